@@ -1,0 +1,74 @@
+cmake_minimum_required(VERSION 3.22)
+project(dtd3 LANGUAGES CXX VERSION 0.1.0)
+
+# Dynamic-TD3 over DDS. One library target per component (see
+# docs/ARCHITECTURE.md) and one `dtd3` executable with subcommands.
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1")
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+find_package(Protobuf REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(spdlog REQUIRED)
+find_package(GTest REQUIRED)
+find_package(Torch REQUIRED)
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_program(FASTDDSGEN fastddsgen REQUIRED)
+
+# Warnings for our own code only (generated and third-party headers are
+# included as SYSTEM).
+set(DTD3_WARNINGS -Wall -Wextra)
+
+# Every target sees includes relative to the repository root
+# ("common/env/uav_env.h") and to the build tree ("idl/config.pb.h").
+function(dtd3_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_library(${name} STATIC ${ARG_SOURCES})
+  target_include_directories(${name} PUBLIC ${PROJECT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${DTD3_WARNINGS})
+  target_link_libraries(${name} PUBLIC ${ARG_DEPS})
+endfunction()
+
+enable_testing()
+include(GoogleTest)
+# dtd3_test(name SOURCES ... DEPS ...): one GoogleTest binary, registered
+# with ctest test by test.
+function(dtd3_test name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_compile_options(${name} PRIVATE ${DTD3_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 120)
+  endif()
+  # Paths tests need are compiled in (robust against ctest's list quoting).
+  target_compile_definitions(${name} PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
+  set(props TIMEOUT ${ARG_TIMEOUT} ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+  if(ARG_LABELS)
+    list(APPEND props LABELS "${ARG_LABELS}")
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
+endfunction()
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(replay_server)
+add_subdirectory(learner)
+add_subdirectory(actor)
+add_subdirectory(app)
+add_subdirectory(tests)

@@ -1,0 +1,4 @@
+add_executable(dtd3 main.cc eval_command.cc bench_command.cc)
+target_compile_options(dtd3 PRIVATE ${DTD3_WARNINGS})
+target_include_directories(dtd3 PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(dtd3 PRIVATE dtd3_config dtd3_env dtd3_eval dtd3_planners dtd3_render)

@@ -1,0 +1,102 @@
+// dtd3 eval: fixed-seed evaluation of a policy, Table I metrics as JSON and
+// Markdown, optional pictures.
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "app/command.h"
+#include "common/env/types.h"
+#include "common/eval/evaluator.h"
+#include "common/planners/apf_planner.h"
+#include "common/render/episode_renderer.h"
+
+namespace dtd3::app {
+namespace {
+
+struct EvalArgs {
+  ConfigOptions config;
+  std::string policy = "apf";
+  int episodes = 0;  // 0 = eval.episodes of the configuration
+  int64_t seed = -1; // -1 = eval.seed of the configuration
+  std::string report_path;
+  std::string render_dir;
+  int render_episodes = 0;  // 0 = every episode
+};
+
+void WriteFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+    out << text;
+    if (!out.flush()) throw std::runtime_error("cannot write " + tmp);
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+int RunEval(const EvalArgs& args) {
+  config::Config cfg = args.config.Load();
+  if (args.episodes < 0) throw BadInput{"--episodes (" + std::to_string(args.episodes) + ") must be > 0"};
+  if (args.episodes > 0) cfg.mutable_eval()->set_episodes(args.episodes);
+  if (args.seed >= 0) cfg.mutable_eval()->set_seed(static_cast<uint64_t>(args.seed));
+
+  std::unique_ptr<policy::BatchPolicy> policy;
+  if (args.policy == "apf") {
+    policy = std::make_unique<planners::ApfPlanner>(cfg.env());
+  } else {
+    throw BadInput{"--policy (" + args.policy + ") must be one of: apf"};
+  }
+
+  eval::EvalOptions options;
+  options.episodes = cfg.eval().episodes();
+  options.seed = cfg.eval().seed();
+  options.num_envs = cfg.eval().num_envs();
+  if (!args.render_dir.empty()) {
+    options.trace_episodes = args.render_episodes > 0 ? args.render_episodes : options.episodes;
+  }
+  const eval::EvalResult result = eval::Evaluate(cfg.env(), policy.get(), options);
+  report::EvalReport report = eval::Aggregate(result.episodes);
+  report.set_scenario(cfg.scenario());
+  report.set_policy(policy->name());
+  report.set_seed(options.seed);
+
+  std::printf("%s", eval::ReportToMarkdown(report).c_str());
+  if (!args.report_path.empty()) {
+    WriteFileAtomically(args.report_path, eval::ReportToJson(report));
+    std::printf("report: %s\n", args.report_path.c_str());
+  }
+  if (!args.render_dir.empty()) {
+    std::filesystem::create_directories(args.render_dir);
+    for (const auto& trace : result.traces) {
+      char name[64], title[256];
+      std::snprintf(name, sizeof name, "episode_%04d.png", trace.episode);
+      std::snprintf(title, sizeof title, "%s  %s  episode %d: %s after %d steps (cost %.0f, min gap %.1f m)",
+                    cfg.scenario().c_str(), policy->name().c_str(), trace.episode, env::OutcomeName(trace.metrics.outcome),
+                    trace.metrics.steps, trace.metrics.episode_cost, trace.metrics.min_gap_m);
+      render::RenderEpisodePng(trace, cfg.env().arena_size_m(), cfg.env().goal_radius_m(), title,
+                               (std::filesystem::path(args.render_dir) / name).string());
+    }
+    std::printf("pictures: %zu in %s\n", result.traces.size(), args.render_dir.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+Command AddEvalCommand(CLI::App* parent) {
+  auto args = std::make_shared<EvalArgs>();
+  CLI::App* app = parent->add_subcommand("eval", "fixed-seed evaluation of a policy (Table I metrics)");
+  args->config.AddTo(app);
+  app->add_option("--policy", args->policy, "policy to evaluate: apf (classical potential field)")
+      ->capture_default_str();
+  app->add_option("--episodes", args->episodes, "episodes (default: eval.episodes)");
+  app->add_option("--seed", args->seed, "base seed; episode e uses MixSeed(seed, e) (default: eval.seed)");
+  app->add_option("--report", args->report_path, "write the aggregated metrics as JSON to FILE");
+  app->add_option("--render", args->render_dir, "write one PNG per episode into DIR");
+  app->add_option("--render-episodes", args->render_episodes, "with --render: only the first N episodes")
+      ->check(CLI::NonNegativeNumber);
+  return {app, [args] { return RunEval(*args); }};
+}
+
+}  // namespace dtd3::app

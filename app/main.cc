@@ -1,0 +1,56 @@
+// dtd3: one executable, one subcommand per role (DESIGN.md section 8).
+#include <cstdio>
+#include <exception>
+#include <vector>
+
+#include "app/command.h"
+#include "common/config/config.h"
+
+namespace dtd3::app {
+
+void ConfigOptions::AddTo(CLI::App* app) {
+  app->add_option("--config", path, "configuration file (protobuf text format, e.g. deploy/configs/s3d5.textproto)")
+      ->check(CLI::ExistingFile);
+  app->add_option("--set", overrides, "override one field: --set env.dynamic_obstacles=4 (repeatable)")
+      ->type_name("PATH=VALUE");
+}
+
+config::Config ConfigOptions::Load() const {
+  try {
+    return config::LoadConfig(path, overrides);
+  } catch (const config::ConfigError& e) {
+    throw BadInput{e.what()};
+  }
+}
+
+}  // namespace dtd3::app
+
+int main(int argc, char** argv) {
+  using namespace dtd3::app;
+  CLI::App app{"dtd3: Dynamic-TD3 safe reinforcement learning for UAV path planning over DDS"};
+  app.require_subcommand(1);
+  std::vector<Command> commands = {AddEvalCommand(&app), AddBenchCommand(&app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+  for (const Command& c : commands) {
+    if (!c.app->parsed()) continue;
+    try {
+      return c.run();
+    } catch (const BadInput& e) {
+      std::fprintf(stderr, "dtd3 %s: error: %s\n", c.app->get_name().c_str(), e.message.c_str());
+      return kExitBadInput;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "dtd3 %s: fatal: %s\n", c.app->get_name().c_str(), e.what());
+      return kExitFailure;
+    }
+  }
+  return kExitBadInput;
+}

@@ -1,0 +1,7 @@
+add_subdirectory(config)
+add_subdirectory(env)
+add_subdirectory(planners)
+add_subdirectory(eval)
+add_subdirectory(render)
+add_subdirectory(nn)
+add_subdirectory(dds)

@@ -1,0 +1,44 @@
+// Loading and validating the run configuration (idl/config.proto).
+//
+// A configuration is a protobuf text file plus `--set path=value` overrides,
+// applied in order, then validated as a whole. Any problem is reported as a
+// ConfigError whose message names the field path, the value and the rule,
+// e.g. "env.dt_s (-1) must be > 0". Callers in the CLI turn it into exit
+// status 2.
+#ifndef DTD3_COMMON_CONFIG_CONFIG_H_
+#define DTD3_COMMON_CONFIG_CONFIG_H_
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "idl/config.pb.h"
+
+namespace dtd3::config {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Parses `path` (protobuf text format). Empty path = all defaults.
+// Throws ConfigError on unreadable files, syntax errors, unknown fields.
+Config ParseConfigFile(const std::string& path);
+
+// Applies one "a.b.c=value" override. Repeated fields take a comma-separated
+// list. Throws ConfigError for unknown paths or values of the wrong type.
+void ApplyOverride(const std::string& assignment, Config* config);
+
+// ParseConfigFile + every override + Validate.
+Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides);
+
+// Throws ConfigError naming the first invalid field ("env.dt_s (0) must be > 0").
+void Validate(const Config& config);
+void ValidateEnv(const EnvConfig& env, const std::string& prefix = "env");
+
+// The resolved configuration as text format (written into run directories).
+std::string ToText(const Config& config);
+
+}  // namespace dtd3::config
+
+#endif  // DTD3_COMMON_CONFIG_CONFIG_H_

@@ -1,0 +1,124 @@
+#include "common/config/config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+
+namespace dtd3::config {
+namespace {
+
+std::string WriteTemp(const std::string& text) {
+  char name[] = "/tmp/dtd3_config_XXXXXX";
+  const int fd = mkstemp(name);
+  EXPECT_GE(fd, 0);
+  std::FILE* f = fdopen(fd, "w");
+  std::fputs(text.c_str(), f);
+  std::fclose(f);
+  return name;
+}
+
+// Returns the ConfigError message of loading `text` with `overrides`, or "".
+std::string LoadError(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  const std::string path = WriteTemp(text);
+  std::string message;
+  try {
+    LoadConfig(path, overrides);
+  } catch (const ConfigError& e) {
+    message = e.what();
+  }
+  std::remove(path.c_str());
+  return message;
+}
+
+TEST(ConfigTest, DefaultsAreValidAndMatchDesign) {
+  const Config c = LoadConfig("", {});
+  EXPECT_DOUBLE_EQ(c.env().arena_size_m(), 100.0);
+  EXPECT_DOUBLE_EQ(c.env().dt_s(), 0.5);
+  EXPECT_EQ(c.env().max_steps(), 500);
+  EXPECT_DOUBLE_EQ(c.env().sensor().outlier_prob(), 0.03);
+  EXPECT_DOUBLE_EQ(c.env().cost().cost_limit(), 10.0);
+  EXPECT_EQ(c.agent().batch_size(), 64);
+}
+
+TEST(ConfigTest, OverridesApplyInOrder) {
+  const std::string path = WriteTemp("scenario: \"x\"\nenv { dynamic_obstacles: 2 }\n");
+  const Config c = LoadConfig(path, {"env.dynamic_obstacles=4", "env.sensor.noise=OFF", "env.dt_s=0.25",
+                                     "env.threat.intent_weights=1,0,0,0,0", "scenario=y"});
+  std::remove(path.c_str());
+  EXPECT_EQ(c.env().dynamic_obstacles(), 4);
+  EXPECT_EQ(c.env().sensor().noise(), SensorConfig::OFF);
+  EXPECT_DOUBLE_EQ(c.env().dt_s(), 0.25);
+  ASSERT_EQ(c.env().threat().intent_weights_size(), 5);
+  EXPECT_DOUBLE_EQ(c.env().threat().intent_weights(0), 1.0);
+  EXPECT_EQ(c.scenario(), "y");
+}
+
+TEST(ConfigTest, SyntaxErrorNamesLine) {
+  const std::string e = LoadError("env {\n  max_steps: 10\n  dt_s: fast\n}\n");
+  EXPECT_NE(e.find("line 3"), std::string::npos) << e;
+}
+
+TEST(ConfigTest, UnknownFieldInFileIsRejected) {
+  const std::string e = LoadError("env { no_such_field: 1 }\n");
+  EXPECT_NE(e.find("no_such_field"), std::string::npos) << e;
+}
+
+TEST(ConfigTest, UnknownOverridePathIsRejected) {
+  const std::string e = LoadError("", {"env.nope=1"});
+  EXPECT_NE(e.find("env.nope"), std::string::npos) << e;
+}
+
+TEST(ConfigTest, WrongTypeIsRejected) {
+  EXPECT_NE(LoadError("", {"env.dt_s=fast"}).find("env.dt_s (fast) must be a number"), std::string::npos);
+  EXPECT_NE(LoadError("", {"env.max_steps=1.5"}).find("must be an integer"), std::string::npos);
+  EXPECT_NE(LoadError("", {"env.sensor.noise=MAYBE"}).find("must be one of ON, OFF"), std::string::npos);
+  EXPECT_NE(LoadError("", {"env=3"}).find("is a message"), std::string::npos);
+}
+
+struct BadValueCase {
+  std::string override_;
+  std::string expected;  // substring of the message
+};
+
+class BadValueTest : public ::testing::TestWithParam<BadValueCase> {};
+
+TEST_P(BadValueTest, RejectedWithFieldPathValueAndRule) {
+  const std::string e = LoadError("", {GetParam().override_});
+  EXPECT_NE(e.find(GetParam().expected), std::string::npos) << "message: " << e;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Rules, BadValueTest,
+    ::testing::Values(BadValueCase{"env.dt_s=0", "env.dt_s (0) must be > 0"},
+                      BadValueCase{"env.dt_s=-1", "env.dt_s (-1) must be > 0"},
+                      BadValueCase{"env.uav_radius_m=-0.5", "env.uav_radius_m (-0.5) must be > 0"},
+                      BadValueCase{"env.threat.radius_m=-1", "env.threat.radius_m (-1) must be > 0"},
+                      BadValueCase{"env.dynamic_obstacles=6", "env.dynamic_obstacles (6) must be in [0, 5]"},
+                      BadValueCase{"env.static_obstacles=4", "env.static_obstacles (4) must be in [0, 3]"},
+                      BadValueCase{"env.sensor.outlier_prob=1.5", "env.sensor.outlier_prob (1.5) must be in [0, 1]"},
+                      BadValueCase{"env.v_max_mps=0", "env.v_max_mps (0) must be > env.v_min_mps"},
+                      BadValueCase{"env.static_radius_max_m=1", "env.static_radius_max_m (1) must be >="},
+                      BadValueCase{"env.threat.intent_weights=1,2", "env.threat.intent_weights (2) must have 5"},
+                      BadValueCase{"env.dt_s=nan", "env.dt_s (nan) must be > 0"},
+                      BadValueCase{"agent.gamma=1", "agent.gamma (1) must be in [0, 1)"},
+                      BadValueCase{"eval.episodes=0", "eval.episodes (0) must be > 0"},
+                      BadValueCase{"replay.min_size_to_sample=0", "replay.min_size_to_sample (0) must be >= 1"},
+                      BadValueCase{"transport.run_namespace=a/b", "transport.run_namespace (\"a/b\")"},
+                      BadValueCase{"eval.seed=-3", "eval.seed (-3) must be >= 0"}));
+
+TEST(ConfigTest, PresetsLoadAndDifferInObstacleCounts) {
+  const std::string root = DTD3_SOURCE_DIR;
+  const std::pair<const char*, std::pair<int, int>> presets[] = {
+      {"s1d1", {1, 1}}, {"s3d2", {3, 2}}, {"s3d3", {3, 3}}, {"s3d4", {3, 4}}, {"s3d5", {3, 5}}};
+  for (const auto& [name, counts] : presets) {
+    const Config c = LoadConfig(root + "/deploy/configs/" + name + ".textproto", {});
+    EXPECT_EQ(c.scenario(), name);
+    EXPECT_EQ(c.env().static_obstacles(), counts.first) << name;
+    EXPECT_EQ(c.env().dynamic_obstacles(), counts.second) << name;
+  }
+}
+
+}  // namespace
+}  // namespace dtd3::config

@@ -1,0 +1,201 @@
+// One validation function per configuration message (CONVENTIONS.md 5).
+// Each rule throws ConfigError("path (value) must ...").
+#include <cmath>
+#include <sstream>
+
+#include "common/config/config.h"
+
+namespace dtd3::config {
+namespace {
+
+template <typename T>
+std::string Str(T v) {
+  std::ostringstream out;
+  out << v;
+  return out.str();
+}
+
+template <typename T>
+void Require(bool ok, const std::string& path, T value, const std::string& rule) {
+  if (!ok) throw ConfigError(path + " (" + Str(value) + ") " + rule);
+}
+
+void Positive(const std::string& path, double v) { Require(std::isfinite(v) && v > 0, path, v, "must be > 0"); }
+void NonNegative(const std::string& path, double v) {
+  Require(std::isfinite(v) && v >= 0, path, v, "must be >= 0");
+}
+void Probability(const std::string& path, double v) {
+  Require(std::isfinite(v) && v >= 0 && v <= 1, path, v, "must be in [0, 1]");
+}
+void Finite(const std::string& path, double v) { Require(std::isfinite(v), path, v, "must be finite"); }
+
+void ValidateThreat(const ThreatConfig& t, const std::string& p) {
+  Positive(p + ".radius_m", t.radius_m());
+  NonNegative(p + ".max_speed_mps", t.max_speed_mps());
+  NonNegative(p + ".max_accel_mps2", t.max_accel_mps2());
+  NonNegative(p + ".spawn_min_distance_m", t.spawn_min_distance_m());
+  Positive(p + ".mean_dwell_s", t.mean_dwell_s());
+  NonNegative(p + ".ambush_loiter_radius_m", t.ambush_loiter_radius_m());
+  NonNegative(p + ".ambush_trigger_m", t.ambush_trigger_m());
+  Positive(p + ".patrol_waypoint_tolerance_m", t.patrol_waypoint_tolerance_m());
+  NonNegative(p + ".intercept_max_lead_s", t.intercept_max_lead_s());
+  if (t.intent_weights_size() > 0) {
+    Require(t.intent_weights_size() == 5, p + ".intent_weights", t.intent_weights_size(),
+            "must have 5 entries (PURSUIT, INTERCEPT, PATROL, ERRATIC, AMBUSH) or none");
+    double sum = 0;
+    for (int i = 0; i < t.intent_weights_size(); ++i) {
+      NonNegative(p + ".intent_weights[" + Str(i) + "]", t.intent_weights(i));
+      sum += t.intent_weights(i);
+    }
+    Require(sum > 0, p + ".intent_weights", sum, "must not all be 0");
+  }
+}
+
+void ValidateSensor(const SensorConfig& s, const std::string& p) {
+  NonNegative(p + ".calm_std_m", s.calm_std_m());
+  NonNegative(p + ".storm_std_m", s.storm_std_m());
+  Probability(p + ".p_calm_to_storm", s.p_calm_to_storm());
+  Probability(p + ".p_storm_to_calm", s.p_storm_to_calm());
+  Probability(p + ".outlier_prob", s.outlier_prob());
+  NonNegative(p + ".outlier_min_m", s.outlier_min_m());
+  Require(std::isfinite(s.outlier_max_m()) && s.outlier_max_m() >= s.outlier_min_m(), p + ".outlier_max_m",
+          s.outlier_max_m(), "must be >= " + p + ".outlier_min_m (" + Str(s.outlier_min_m()) + ")");
+  NonNegative(p + ".static_std_m", s.static_std_m());
+  NonNegative(p + ".self_pos_std_m", s.self_pos_std_m());
+  NonNegative(p + ".self_vel_std_mps", s.self_vel_std_mps());
+}
+
+void ValidateReward(const RewardConfig& r, const std::string& p) {
+  Finite(p + ".goal", r.goal());
+  Finite(p + ".crash", r.crash());
+  Finite(p + ".out_of_bounds", r.out_of_bounds());
+  Finite(p + ".shaping_per_m", r.shaping_per_m());
+  NonNegative(p + ".edge_band_m", r.edge_band_m());
+  Finite(p + ".edge_penalty", r.edge_penalty());
+  NonNegative(p + ".risk_distance_m", r.risk_distance_m());
+  Finite(p + ".risk_penalty", r.risk_penalty());
+  Finite(p + ".step_cost", r.step_cost());
+}
+
+}  // namespace
+
+void ValidateEnv(const EnvConfig& e, const std::string& p) {
+  Positive(p + ".arena_size_m", e.arena_size_m());
+  Positive(p + ".dt_s", e.dt_s());
+  Require(e.max_steps() > 0, p + ".max_steps", e.max_steps(), "must be > 0");
+  NonNegative(p + ".v_min_mps", e.v_min_mps());
+  Require(std::isfinite(e.v_max_mps()) && e.v_max_mps() > e.v_min_mps(), p + ".v_max_mps", e.v_max_mps(),
+          "must be > " + p + ".v_min_mps (" + Str(e.v_min_mps()) + ")");
+  Positive(p + ".u_max_mps2", e.u_max_mps2());
+  Positive(p + ".w_max_radps", e.w_max_radps());
+  Positive(p + ".uav_radius_m", e.uav_radius_m());
+  Positive(p + ".goal_radius_m", e.goal_radius_m());
+  NonNegative(p + ".min_start_goal_distance_m", e.min_start_goal_distance_m());
+  NonNegative(p + ".spawn_margin_m", e.spawn_margin_m());
+  Require(2 * e.spawn_margin_m() < e.arena_size_m(), p + ".spawn_margin_m", e.spawn_margin_m(),
+          "must be < half of " + p + ".arena_size_m (" + Str(e.arena_size_m()) + ")");
+  const double span = e.arena_size_m() - 2 * e.spawn_margin_m();
+  Require(e.min_start_goal_distance_m() < span * std::sqrt(2.0), p + ".min_start_goal_distance_m",
+          e.min_start_goal_distance_m(), "must be < the diagonal of the spawn area (" + Str(span * std::sqrt(2.0)) + ")");
+  Require(e.static_obstacles() >= 0 && e.static_obstacles() <= 3, p + ".static_obstacles", e.static_obstacles(),
+          "must be in [0, 3] (observation slots)");
+  Require(e.dynamic_obstacles() >= 0 && e.dynamic_obstacles() <= 5, p + ".dynamic_obstacles",
+          e.dynamic_obstacles(), "must be in [0, 5] (observation slots)");
+  Positive(p + ".static_radius_min_m", e.static_radius_min_m());
+  Require(std::isfinite(e.static_radius_max_m()) && e.static_radius_max_m() >= e.static_radius_min_m(),
+          p + ".static_radius_max_m", e.static_radius_max_m(),
+          "must be >= " + p + ".static_radius_min_m (" + Str(e.static_radius_min_m()) + ")");
+  NonNegative(p + ".static_clearance_m", e.static_clearance_m());
+  Require(std::isfinite(e.sentinel()) && std::fabs(e.sentinel()) > 1.0, p + ".sentinel", e.sentinel(),
+          "must be finite with |sentinel| > 1 (beyond any in-arena relative position)");
+  ValidateThreat(e.threat(), p + ".threat");
+  ValidateSensor(e.sensor(), p + ".sensor");
+  ValidateReward(e.reward(), p + ".reward");
+  NonNegative(p + ".cost.safety_margin_m", e.cost().safety_margin_m());
+  NonNegative(p + ".cost.cost_limit", e.cost().cost_limit());
+}
+
+namespace {
+
+void ValidateEval(const EvalConfig& v, const std::string& p) {
+  Require(v.episodes() > 0, p + ".episodes", v.episodes(), "must be > 0");
+  Require(v.num_envs() > 0 && v.num_envs() <= 4096, p + ".num_envs", v.num_envs(), "must be in [1, 4096]");
+}
+
+void ValidateReplay(const ReplayConfig& r, const std::string& p) {
+  Require(r.capacity() > 0 && r.capacity() <= (int64_t{1} << 31), p + ".capacity", r.capacity(),
+          "must be in [1, 2^31]");
+  Require(std::isfinite(r.alpha()) && r.alpha() >= 0, p + ".alpha", r.alpha(), "must be >= 0");
+  Probability(p + ".beta_start", r.beta_start());
+  Probability(p + ".beta_end", r.beta_end());
+  Require(r.beta_anneal_samples() >= 0, p + ".beta_anneal_samples", r.beta_anneal_samples(), "must be >= 0");
+  Positive(p + ".priority_eps", r.priority_eps());
+  Require(r.min_size_to_sample() >= 1, p + ".min_size_to_sample", r.min_size_to_sample(), "must be >= 1");
+  Require(r.min_size_to_sample() <= r.capacity(), p + ".min_size_to_sample", r.min_size_to_sample(),
+          "must be <= " + p + ".capacity (" + Str(r.capacity()) + ")");
+  NonNegative(p + ".samples_per_insert", r.samples_per_insert());
+  NonNegative(p + ".samples_per_insert_error_buffer", r.samples_per_insert_error_buffer());
+}
+
+void ValidateAgent(const AgentConfig& a, const std::string& p) {
+  Require(a.hidden() > 0 && a.hidden() <= 8192, p + ".hidden", a.hidden(), "must be in [1, 8192]");
+  Positive(p + ".actor_lr", a.actor_lr());
+  Positive(p + ".critic_lr", a.critic_lr());
+  Require(a.batch_size() > 0 && a.batch_size() <= 65536, p + ".batch_size", a.batch_size(),
+          "must be in [1, 65536]");
+  Require(std::isfinite(a.gamma()) && a.gamma() >= 0 && a.gamma() < 1, p + ".gamma", a.gamma(),
+          "must be in [0, 1)");
+  Require(std::isfinite(a.tau()) && a.tau() > 0 && a.tau() <= 1, p + ".tau", a.tau(), "must be in (0, 1]");
+  NonNegative(p + ".target_noise", a.target_noise());
+  NonNegative(p + ".target_noise_clip", a.target_noise_clip());
+  Require(a.policy_delay() >= 1, p + ".policy_delay", a.policy_delay(), "must be >= 1");
+}
+
+void ValidateActor(const ActorConfig& a, const std::string& p) {
+  Require(a.num_envs() > 0 && a.num_envs() <= 4096, p + ".num_envs", a.num_envs(), "must be in [1, 4096]");
+  NonNegative(p + ".exploration_noise", a.exploration_noise());
+  Require(a.warmup_steps() >= 0, p + ".warmup_steps", a.warmup_steps(), "must be >= 0");
+  Require(a.batch_transitions() > 0 && a.batch_transitions() <= 4096, p + ".batch_transitions",
+          a.batch_transitions(), "must be in [1, 4096]");
+  Require(a.torch_threads() >= 1, p + ".torch_threads", a.torch_threads(), "must be >= 1");
+}
+
+void ValidateLearner(const LearnerConfig& l, const std::string& p) {
+  Require(l.requests_in_flight() >= 1 && l.requests_in_flight() <= 64, p + ".requests_in_flight",
+          l.requests_in_flight(), "must be in [1, 64]");
+  Require(l.publish_every_updates() >= 1, p + ".publish_every_updates", l.publish_every_updates(), "must be >= 1");
+  Positive(p + ".checkpoint_every_s", l.checkpoint_every_s());
+  Require(l.checkpoints_kept() >= 1, p + ".checkpoints_kept", l.checkpoints_kept(), "must be >= 1");
+  Require(l.torch_threads() >= 1, p + ".torch_threads", l.torch_threads(), "must be >= 1");
+}
+
+void ValidateTransport(const TransportConfig& t, const std::string& p) {
+  const std::string& ns = t.run_namespace();
+  bool ok = !ns.empty() && ns.size() <= 64;
+  for (char c : ns) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-');
+  Require(ok, p + ".run_namespace", "\"" + ns + "\"", "must be 1-64 characters of [A-Za-z0-9_-]");
+  Require(t.domain_id() >= 0 && t.domain_id() <= 232, p + ".domain_id", t.domain_id(), "must be in [0, 232]");
+}
+
+void ValidateRun(const RunConfig& r, const std::string& p) {
+  Require(!r.run_dir().empty(), p + ".run_dir", "\"\"", "must not be empty");
+  Require(r.budget_env_steps() >= 0, p + ".budget_env_steps", r.budget_env_steps(), "must be >= 0");
+  Require(r.budget_updates() >= 0, p + ".budget_updates", r.budget_updates(), "must be >= 0");
+  NonNegative(p + ".budget_seconds", r.budget_seconds());
+  Positive(p + ".status_period_s", r.status_period_s());
+}
+
+}  // namespace
+
+void Validate(const Config& c) {
+  ValidateEnv(c.env(), "env");
+  ValidateEval(c.eval(), "eval");
+  ValidateReplay(c.replay(), "replay");
+  ValidateAgent(c.agent(), "agent");
+  ValidateActor(c.actor(), "actor");
+  ValidateLearner(c.learner(), "learner");
+  ValidateTransport(c.transport(), "transport");
+  ValidateRun(c.run(), "run");
+}
+
+}  // namespace dtd3::config

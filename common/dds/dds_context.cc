@@ -1,0 +1,102 @@
+#include "common/dds/dds_context.h"
+
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include <cstdlib>
+#include <memory>
+#include <stdexcept>
+
+namespace dtd3::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+namespace frtps = eprosima::fastdds::rtps;
+
+namespace {
+
+constexpr uint32_t kShmSegmentBytes = 16u << 20;  // notes: 16 MB segment
+constexpr uint32_t kShmMaxMessageBytes = 2u << 20;  // notes: 2 MB message, <= segment
+constexpr uint32_t kUdpSocketBufferBytes = 4u << 20;
+
+fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::string& participant_name) {
+  fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
+  qos.name(participant_name);
+  if (name == "shm") {
+    auto shm = std::make_shared<frtps::SharedMemTransportDescriptor>();
+    shm->segment_size(kShmSegmentBytes);
+    shm->max_message_size(kShmMaxMessageBytes);
+    qos.transport().user_transports.push_back(shm);
+    qos.transport().use_builtin_transports = false;
+  } else if (name == "udp") {
+    auto udp = std::make_shared<frtps::UDPv4TransportDescriptor>();
+    udp->sendBufferSize = kUdpSocketBufferBytes;
+    udp->receiveBufferSize = kUdpSocketBufferBytes;
+    qos.transport().user_transports.push_back(udp);
+    qos.transport().use_builtin_transports = false;
+    qos.transport().send_socket_buffer_size = kUdpSocketBufferBytes;
+    qos.transport().listen_socket_buffer_size = kUdpSocketBufferBytes;
+  } else if (name != "default") {
+    throw std::runtime_error("transport.participant_profile (" + name +
+                             ") must be shm, udp or default when no profiles file is given");
+  }
+  return qos;
+}
+
+}  // namespace
+
+DdsContext::DdsContext(const config::TransportConfig& transport, const std::string& participant_name)
+    : namespace_(transport.run_namespace()), profile_(transport.participant_profile()) {
+  fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
+  std::string profiles_file = transport.profiles_file();
+  if (profiles_file.empty()) {
+    if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE")) profiles_file = env;
+  }
+  if (!profiles_file.empty()) {
+    if (factory->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot load Fast DDS profiles from " + profiles_file);
+    }
+    fdds::DomainParticipantQos qos;
+    if (factory->get_participant_qos_from_profile(profile_, qos) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("profile '" + profile_ + "' not found in " + profiles_file);
+    }
+    qos.name(participant_name);
+    participant_ = factory->create_participant(transport.domain_id(), qos);
+    profile_ += " (" + profiles_file + ")";
+  } else {
+    participant_ = factory->create_participant(transport.domain_id(), BuiltinProfile(profile_, participant_name));
+  }
+  if (participant_ == nullptr) {
+    throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(transport.domain_id()) +
+                             " with profile " + profile_);
+  }
+  publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (publisher_ == nullptr || subscriber_ == nullptr) {
+    throw std::runtime_error("cannot create DDS publisher/subscriber");
+  }
+}
+
+DdsContext::~DdsContext() {
+  if (participant_ != nullptr) {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+fdds::Topic* DdsContext::GetTopic(const std::string& name, fdds::TypeSupport type) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = topics_.find(name);
+  if (it != topics_.end()) return it->second;
+  if (participant_->find_type(type.get_type_name()).empty()) {
+    if (type.register_type(participant_) != ReturnCode_t::RETCODE_OK) {
+      throw std::runtime_error("cannot register DDS type " + type.get_type_name());
+    }
+  }
+  fdds::Topic* topic = participant_->create_topic(namespace_ + "/" + name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw std::runtime_error("cannot create DDS topic " + namespace_ + "/" + name);
+  topics_[name] = topic;
+  return topic;
+}
+
+}  // namespace dtd3::dds

@@ -1,0 +1,59 @@
+// DdsContext: one Fast DDS participant per process with one publisher and
+// one subscriber, topics named "<run_namespace>/<topic>" so runs sharing a
+// domain never mix (DESIGN.md section 7, docs/QOS.md).
+//
+// Transport selection (TransportConfig):
+//   * profiles_file (or FASTRTPS_DEFAULT_PROFILES_FILE) set: the participant
+//     comes from that XML file's profile `participant_profile`;
+//   * otherwise a built-in profile by name: "shm" (shared memory only, 16 MB
+//     segments, 2 MB messages: same-host clusters), "udp" (UDPv4 with 4 MB
+//     socket buffers: many hosts), "default" (Fast DDS builtin transports).
+// Construction throws std::runtime_error if the participant cannot be made.
+// Thread-safe after construction (Fast DDS entities are).
+#ifndef DTD3_COMMON_DDS_DDS_CONTEXT_H_
+#define DTD3_COMMON_DDS_DDS_CONTEXT_H_
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include <map>
+#include <mutex>
+#include <string>
+
+#include "idl/config.pb.h"
+
+namespace dtd3::dds {
+
+class DdsContext {
+ public:
+  DdsContext(const config::TransportConfig& transport, const std::string& participant_name);
+  ~DdsContext();
+  DdsContext(const DdsContext&) = delete;
+  DdsContext& operator=(const DdsContext&) = delete;
+
+  // Registers `type` once and returns the namespaced topic (created once).
+  eprosima::fastdds::dds::Topic* GetTopic(const std::string& name, eprosima::fastdds::dds::TypeSupport type);
+
+  eprosima::fastdds::dds::DomainParticipant* participant() const { return participant_; }
+  eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
+  eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
+  const std::string& run_namespace() const { return namespace_; }
+  // Name of the transport profile in use, for logs.
+  const std::string& profile() const { return profile_; }
+
+ private:
+  std::string namespace_;
+  std::string profile_;
+  eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
+  eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
+  eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::mutex mu_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;  // guarded by mu_
+};
+
+}  // namespace dtd3::dds
+
+#endif  // DTD3_COMMON_DDS_DDS_CONTEXT_H_

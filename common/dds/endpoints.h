@@ -1,0 +1,121 @@
+// Typed DDS endpoints over a DdsContext: a writer that honours backpressure
+// and a reader that takes in the caller's thread (no listener callbacks, so
+// no state is written from Fast DDS's threads).
+//
+// Include only from service .cc files: it pulls in Fast DDS headers.
+#ifndef DTD3_COMMON_DDS_ENDPOINTS_H_
+#define DTD3_COMMON_DDS_ENDPOINTS_H_
+
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+
+#include <atomic>
+#include <chrono>
+#include <stdexcept>
+#include <string>
+#include <thread>
+
+#include "common/dds/dds_context.h"
+#include "common/dds/qos.h"
+
+namespace dtd3::dds {
+
+// Writes samples of T. Write() blocks while the readers' queues are full
+// (RELIABLE + KEEP_ALL backpressure) up to `timeout`, and retries the
+// Fast DDS 2.9 spurious `false` (sample never queued; notes trap 2).
+// Thread-compatible: one thread writes.
+template <typename T, typename PubSubType>
+class TypedWriter {
+ public:
+  TypedWriter(DdsContext* ctx, const std::string& topic, Channel channel, int depth = 32) : ctx_(ctx) {
+    namespace fdds = eprosima::fastdds::dds;
+    fdds::Topic* t = ctx->GetTopic(topic, fdds::TypeSupport(new PubSubType()));
+    writer_ = ctx->publisher()->create_datawriter(t, WriterQos(channel, depth));
+    if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
+  }
+  ~TypedWriter() { ctx_->publisher()->delete_datawriter(writer_); }
+  TypedWriter(const TypedWriter&) = delete;
+  TypedWriter& operator=(const TypedWriter&) = delete;
+
+  // True once queued. False if it could not be queued within `timeout`
+  // (the caller counts it; nothing is dropped silently).
+  bool Write(T& sample, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (true) {
+      if (writer_->write(&sample)) return true;  // bool in 2.9 (notes trap 1)
+      retries_.fetch_add(1, std::memory_order_relaxed);
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(std::chrono::microseconds(200));
+    }
+  }
+
+  int matched() const {
+    eprosima::fastdds::dds::PublicationMatchedStatus status;
+    writer_->get_publication_matched_status(status);
+    return status.current_count;
+  }
+  // Waits until at least `n` readers are matched. False on timeout.
+  bool WaitForMatch(int n, std::chrono::milliseconds timeout) const {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (matched() < n) {
+      if (std::chrono::steady_clock::now() >= deadline) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    return true;
+  }
+  uint64_t retries() const { return retries_.load(std::memory_order_relaxed); }
+
+ private:
+  DdsContext* ctx_;
+  eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
+  std::atomic<uint64_t> retries_{0};
+};
+
+// Takes samples of T in the calling thread. Thread-compatible.
+template <typename T, typename PubSubType>
+class TypedReader {
+ public:
+  TypedReader(DdsContext* ctx, const std::string& topic, Channel channel, int depth = 32) : ctx_(ctx) {
+    namespace fdds = eprosima::fastdds::dds;
+    fdds::Topic* t = ctx->GetTopic(topic, fdds::TypeSupport(new PubSubType()));
+    reader_ = ctx->subscriber()->create_datareader(t, ReaderQos(channel, depth));
+    if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
+  }
+  ~TypedReader() { ctx_->subscriber()->delete_datareader(reader_); }
+  TypedReader(const TypedReader&) = delete;
+  TypedReader& operator=(const TypedReader&) = delete;
+
+  // Waits up to `timeout` for data, then hands every available valid sample
+  // to fn(T&) (the sample object is reused between calls). Returns the
+  // number handed over.
+  template <typename Fn>
+  int Take(Fn&& fn, std::chrono::milliseconds timeout, int max_samples = 1 << 30) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    eprosima::fastrtps::Duration_t wait(static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000));
+    if (!reader_->wait_for_unread_message(wait)) return 0;
+    int n = 0;
+    eprosima::fastdds::dds::SampleInfo info;
+    while (n < max_samples && reader_->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      ++n;
+      fn(sample_);
+    }
+    return n;
+  }
+
+  int matched() const {
+    eprosima::fastdds::dds::SubscriptionMatchedStatus status;
+    reader_->get_subscription_matched_status(status);
+    return status.current_count;
+  }
+
+ private:
+  DdsContext* ctx_;
+  eprosima::fastdds::dds::DataReader* reader_ = nullptr;
+  T sample_;
+};
+
+}  // namespace dtd3::dds
+
+#endif  // DTD3_COMMON_DDS_ENDPOINTS_H_

@@ -1,0 +1,46 @@
+// The transition batch layout shared by actors, the replay server and the
+// learner (struct of arrays, see idl/wire.idl), and its hash.
+#ifndef DTD3_COMMON_DDS_LAYOUT_H_
+#define DTD3_COMMON_DDS_LAYOUT_H_
+
+#include <cstddef>
+#include <cstdint>
+
+namespace dtd3::dds {
+
+struct TransitionLayout {
+  int obs_dim = 0;
+  int act_dim = 0;
+
+  // Floats per transition in `data`, and octets in `flags`.
+  int floats_per_item() const { return 2 * obs_dim + act_dim + 2; }
+  static constexpr int kFlagsPerItem = 2;
+  // Block offsets into `data` for a batch of `count`.
+  size_t obs(size_t) const { return 0; }
+  size_t act(size_t count) const { return count * obs_dim; }
+  size_t reward(size_t count) const { return count * (obs_dim + act_dim); }
+  size_t cost(size_t count) const { return count * (obs_dim + act_dim + 1); }
+  size_t next_obs(size_t count) const { return count * (obs_dim + act_dim + 2); }
+  // Offsets into `flags`.
+  size_t terminated(size_t) const { return 0; }
+  size_t truncated(size_t count) const { return count; }
+
+  // FNV-1a over a tag, the layout version and the dimensions: a receiver
+  // rejects a batch whose hash differs from its own.
+  uint64_t Hash() const {
+    uint64_t h = 1469598103934665603ull;
+    const uint64_t parts[] = {0x647464337472616eull /* "dtd3tran" */, 2 /* layout version: SoA */,
+                              static_cast<uint64_t>(obs_dim), static_cast<uint64_t>(act_dim)};
+    for (uint64_t p : parts) {
+      for (int i = 0; i < 8; ++i) {
+        h ^= (p >> (8 * i)) & 0xff;
+        h *= 1099511628211ull;
+      }
+    }
+    return h;
+  }
+};
+
+}  // namespace dtd3::dds
+
+#endif  // DTD3_COMMON_DDS_LAYOUT_H_

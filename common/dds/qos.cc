@@ -1,0 +1,65 @@
+#include "common/dds/qos.h"
+
+namespace dtd3::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+fdds::DataWriterQos WriterQos(Channel channel, int depth) {
+  // Start from the default and only then set fields (never re-fetch the
+  // default afterwards: that would overwrite what was set).
+  fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.reliability().max_blocking_time = {5, 0};
+  qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  // Default acknowledgement timers cap throughput (notes, trap 3).
+  qos.reliable_writer_qos().times.heartbeatPeriod = {0, 100 * 1000 * 1000};
+  qos.reliable_writer_qos().times.nackResponseDelay = {0, 0};
+  switch (channel) {
+    case Channel::kStream:
+      qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+      qos.resource_limits().max_samples = depth;
+      qos.resource_limits().max_samples_per_instance = depth;
+      qos.resource_limits().max_instances = 1;
+      break;
+    case Channel::kLatest:
+      qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = 1;
+      break;
+    case Channel::kStatus:
+      qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = 8;
+      break;
+  }
+  return qos;
+}
+
+fdds::DataReaderQos ReaderQos(Channel channel, int depth) {
+  fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  qos.reliable_reader_qos().times.heartbeatResponseDelay = {0, 0};
+  switch (channel) {
+    case Channel::kStream:
+      qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
+      qos.resource_limits().max_samples = depth;
+      qos.resource_limits().max_samples_per_instance = depth;
+      qos.resource_limits().max_instances = 1;
+      break;
+    case Channel::kLatest:
+      qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = 1;
+      break;
+    case Channel::kStatus:
+      qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = 8;
+      break;
+  }
+  return qos;
+}
+
+}  // namespace dtd3::dds

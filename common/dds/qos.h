@@ -1,0 +1,30 @@
+// The QoS of every dtd3 topic, chosen on purpose (docs/QOS.md; measured
+// settings from the project's Fast DDS notes).
+#ifndef DTD3_COMMON_DDS_QOS_H_
+#define DTD3_COMMON_DDS_QOS_H_
+
+#include <fastdds/dds/publisher/qos/DataWriterQos.hpp>
+#include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
+
+namespace dtd3::dds {
+
+enum class Channel {
+  // Data that must not be lost (transitions, sample requests and batches,
+  // priorities, episodes): RELIABLE, VOLATILE, KEEP_ALL with bounded depth,
+  // so a full writer blocks (backpressure) instead of dropping.
+  kStream,
+  // Only the newest sample matters and late joiners need it at once
+  // (weights): RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1.
+  kLatest,
+  // Periodic status: RELIABLE, VOLATILE, KEEP_LAST 8 (an old status is
+  // superseded by the next one).
+  kStatus,
+};
+
+// `depth` bounds the writer's queue of unacknowledged samples (kStream).
+eprosima::fastdds::dds::DataWriterQos WriterQos(Channel channel, int depth = 32);
+eprosima::fastdds::dds::DataReaderQos ReaderQos(Channel channel, int depth = 32);
+
+}  // namespace dtd3::dds
+
+#endif  // DTD3_COMMON_DDS_QOS_H_

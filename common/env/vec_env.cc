@@ -1,0 +1,42 @@
+#include "common/env/vec_env.h"
+
+#include <algorithm>
+
+#include "common/env/check.h"
+#include "common/env/rng.h"
+
+namespace dtd3::env {
+
+uint64_t MixSeed(uint64_t a, uint64_t b) {
+  return Mix64(Mix64(a ^ 0x6A09E667F3BCC908ULL) + 0x9E3779B97F4A7C15ULL * (b + 1));
+}
+
+uint64_t MixSeed(uint64_t a, uint64_t b, uint64_t c) { return MixSeed(MixSeed(a, b), c); }
+
+VecEnv::VecEnv(const config::EnvConfig& config, int num_envs, uint64_t seed)
+    : episode_index_(num_envs, 0), seed_(seed) {
+  DTD3_ENV_CHECK(num_envs > 0, "VecEnv needs at least one copy");
+  envs_.reserve(num_envs);
+  for (int i = 0; i < num_envs; ++i) envs_.emplace_back(config);
+}
+
+void VecEnv::Reset(float* obs) {
+  for (int i = 0; i < size(); ++i) {
+    episode_index_[i] = 0;
+    envs_[i].Reset(MixSeed(seed_, i, 0), obs + i * kObsDim);
+  }
+}
+
+void VecEnv::Step(const float* actions, float* obs, float* final_obs, StepResult* results,
+                  EpisodeMetrics* finished_metrics) {
+  for (int i = 0; i < size(); ++i) {
+    float* row = obs + i * kObsDim;
+    results[i] = envs_[i].Step(actions + i * kActDim, row);
+    if (!envs_[i].done()) continue;
+    if (final_obs != nullptr) std::copy(row, row + kObsDim, final_obs + i * kObsDim);
+    if (finished_metrics != nullptr) finished_metrics[i] = envs_[i].metrics();
+    envs_[i].Reset(MixSeed(seed_, i, ++episode_index_[i]), row);
+  }
+}
+
+}  // namespace dtd3::env

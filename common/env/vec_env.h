@@ -1,0 +1,57 @@
+// VecEnv: K UavEnv copies stepped together, with auto-reset, so a policy can
+// run one batched forward pass per tick over all copies.
+//
+// Layout: observations are [K, kObsDim] row-major, actions [K, kActDim].
+// When copy i ends, its result carries terminated/truncated and its final
+// metrics are returned through `finished_metrics`; the observation written
+// for i is already the first one of its next episode, and the final
+// observation of the finished episode is written to `final_obs` (row i) for
+// bootstrapping.
+//
+// Seeds: episode e (0, 1, ...) of copy i is UavEnv::Reset(MixSeed(seed, i, e)),
+// so the whole vector is reproducible from one seed and any copy's episode
+// can be replayed alone. Reset() restarts every copy at episode 0.
+// Reset must come before the first Step. Not thread-safe. No allocation per
+// Step. O(K) per Step.
+#ifndef DTD3_COMMON_ENV_VEC_ENV_H_
+#define DTD3_COMMON_ENV_VEC_ENV_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "common/env/uav_env.h"
+
+namespace dtd3::env {
+
+class VecEnv {
+ public:
+  VecEnv(const config::EnvConfig& config, int num_envs, uint64_t seed);
+
+  int size() const { return static_cast<int>(envs_.size()); }
+  // Resets every copy to its episode 0; writes [K, kObsDim].
+  void Reset(float* obs);
+  // Steps every copy. `results` has K entries. For finished copies,
+  // `final_obs` row i holds the last observation of the ended episode and
+  // `finished_metrics[i]` its metrics (other rows untouched). `final_obs`
+  // and `finished_metrics` may be null when the caller does not need them.
+  void Step(const float* actions, float* obs, float* final_obs, StepResult* results,
+            EpisodeMetrics* finished_metrics);
+  const UavEnv& env(int i) const { return envs_[i]; }
+  // Episodes started so far by copy i, minus one (the current episode index).
+  uint64_t episode_index(int i) const { return episode_index_[i]; }
+
+ private:
+  std::vector<UavEnv> envs_;
+  std::vector<uint64_t> episode_index_;
+  uint64_t seed_;
+};
+
+// Deterministic seed mixing (splitmix64) used by VecEnv and evaluation:
+// well-spread, distinct for distinct inputs with overwhelming probability.
+uint64_t MixSeed(uint64_t a, uint64_t b);
+// MixSeed(MixSeed(a, b), c).
+uint64_t MixSeed(uint64_t a, uint64_t b, uint64_t c);
+
+}  // namespace dtd3::env
+
+#endif  // DTD3_COMMON_ENV_VEC_ENV_H_

@@ -1,0 +1,25 @@
+// EpisodeTrace: what one evaluated episode looked like, for pictures.
+#ifndef DTD3_COMMON_EVAL_EPISODE_TRACE_H_
+#define DTD3_COMMON_EVAL_EPISODE_TRACE_H_
+
+#include <cstdint>
+#include <vector>
+
+#include "common/env/types.h"
+
+namespace dtd3::eval {
+
+struct EpisodeTrace {
+  uint64_t seed = 0;
+  int episode = 0;
+  env::Vec2 goal;
+  std::vector<env::StaticObstacle> statics;
+  double threat_radius_m = 0.0;
+  std::vector<env::Vec2> uav;                   // true positions, reset state first
+  std::vector<std::vector<env::Vec2>> threats;  // [threat][step]
+  env::EpisodeMetrics metrics;
+};
+
+}  // namespace dtd3::eval
+
+#endif  // DTD3_COMMON_EVAL_EPISODE_TRACE_H_

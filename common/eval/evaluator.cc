@@ -1,0 +1,144 @@
+#include "common/eval/evaluator.h"
+
+#include <google/protobuf/util/json_util.h>
+
+#include <cstdio>
+#include <stdexcept>
+
+#include "common/env/uav_env.h"
+#include "common/env/vec_env.h"
+
+namespace dtd3::eval {
+namespace {
+
+void RecordStep(const env::UavEnv& e, EpisodeTrace* trace) {
+  trace->uav.push_back(e.uav().pos);
+  for (size_t j = 0; j < e.threats().size(); ++j) trace->threats[j].push_back(e.threats()[j].pos);
+}
+
+void StartTrace(const env::UavEnv& e, uint64_t seed, int episode, EpisodeTrace* trace) {
+  trace->seed = seed;
+  trace->episode = episode;
+  trace->goal = e.goal();
+  trace->statics = e.static_obstacles();
+  trace->threat_radius_m = e.config().threat().radius_m();
+  trace->threats.assign(e.threats().size(), {});
+  RecordStep(e, trace);
+}
+
+}  // namespace
+
+EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* policy, const EvalOptions& options) {
+  if (policy->obs_dim() != env::kObsDim || policy->act_dim() != env::kActDim) {
+    throw std::invalid_argument("policy " + policy->name() + " has obs_dim " + std::to_string(policy->obs_dim()) +
+                                ", act_dim " + std::to_string(policy->act_dim()) + "; the environment needs " +
+                                std::to_string(env::kObsDim) + ", " + std::to_string(env::kActDim));
+  }
+  EvalResult result;
+  result.episodes.resize(options.episodes);
+  result.traces.resize(std::min(options.trace_episodes, options.episodes));
+  const int k = std::max(1, std::min(options.num_envs, options.episodes));
+  std::vector<env::UavEnv> envs(k, env::UavEnv(env_config));
+  std::vector<int> episode_of(k, -1);  // episode played by copy i, -1 = idle
+  std::vector<float> obs(k * env::kObsDim), batch_obs(k * env::kObsDim), actions(k * env::kActDim);
+  std::vector<int> live;
+  int next_episode = 0;
+  auto start = [&](int i) {
+    if (next_episode >= options.episodes) {
+      episode_of[i] = -1;
+      return;
+    }
+    const int e = next_episode++;
+    episode_of[i] = e;
+    const uint64_t seed = env::MixSeed(options.seed, static_cast<uint64_t>(e));
+    envs[i].Reset(seed, obs.data() + i * env::kObsDim);
+    if (e < static_cast<int>(result.traces.size())) StartTrace(envs[i], seed, e, &result.traces[e]);
+  };
+  for (int i = 0; i < k; ++i) start(i);
+  while (true) {
+    live.clear();
+    for (int i = 0; i < k; ++i) {
+      if (episode_of[i] >= 0) live.push_back(i);
+    }
+    if (live.empty()) break;
+    // Gather the live copies into one contiguous batch: one policy call.
+    for (size_t j = 0; j < live.size(); ++j) {
+      std::copy_n(obs.data() + live[j] * env::kObsDim, env::kObsDim, batch_obs.data() + j * env::kObsDim);
+    }
+    policy->Act(batch_obs.data(), static_cast<int>(live.size()), actions.data());
+    for (size_t j = 0; j < live.size(); ++j) {
+      const int i = live[j];
+      const env::StepResult r = envs[i].Step(actions.data() + j * env::kActDim, obs.data() + i * env::kObsDim);
+      const int e = episode_of[i];
+      if (e < static_cast<int>(result.traces.size())) RecordStep(envs[i], &result.traces[e]);
+      if (r.terminated || r.truncated) {
+        result.episodes[e] = envs[i].metrics();
+        if (e < static_cast<int>(result.traces.size())) result.traces[e].metrics = envs[i].metrics();
+        start(i);
+      }
+    }
+  }
+  return result;
+}
+
+report::EvalReport Aggregate(const std::vector<env::EpisodeMetrics>& episodes) {
+  report::EvalReport r;
+  const int n = static_cast<int>(episodes.size());
+  int goal = 0, collision = 0, oob = 0, timeout = 0;
+  double flight = 0, traj = 0, energy = 0, cost = 0, ret = 0, gap = 0;
+  for (const auto& m : episodes) {
+    switch (m.outcome) {
+      case env::Outcome::kGoal:
+        ++goal;
+        flight += m.flight_time_s;
+        traj += m.trajectory_m;
+        energy += m.energy;
+        break;
+      case env::Outcome::kCollision: ++collision; break;
+      case env::Outcome::kOutOfBounds: ++oob; break;
+      case env::Outcome::kTimeout: ++timeout; break;
+      case env::Outcome::kRunning: break;
+    }
+    cost += m.episode_cost;
+    ret += m.episode_return;
+    gap += m.min_gap_m;
+  }
+  const double dn = n > 0 ? n : 1;
+  r.set_episodes(n);
+  r.set_success_rate(goal / dn);
+  r.set_collision_rate(collision / dn);
+  r.set_out_of_bounds_rate(oob / dn);
+  r.set_timeout_rate(timeout / dn);
+  r.set_flight_time_s(goal ? flight / goal : 0.0);
+  r.set_trajectory_m(goal ? traj / goal : 0.0);
+  r.set_energy(goal ? energy / goal : 0.0);
+  r.set_mean_cost(cost / dn);
+  r.set_mean_return(ret / dn);
+  r.set_mean_min_gap_m(gap / dn);
+  return r;
+}
+
+std::string ReportToJson(const report::EvalReport& report) {
+  google::protobuf::util::JsonPrintOptions options;
+  options.add_whitespace = true;
+  options.always_print_primitive_fields = true;
+  options.preserve_proto_field_names = true;
+  std::string out;
+  google::protobuf::util::MessageToJsonString(report, &out, options);
+  return out;
+}
+
+std::string ReportToMarkdown(const report::EvalReport& r) {
+  char buf[1024];
+  std::snprintf(buf, sizeof buf,
+                "| scenario | policy | episodes | success | collision | out of bounds | timeout | flight time (s) | "
+                "trajectory (m) | energy | mean cost |\n"
+                "|---|---|---|---|---|---|---|---|---|---|---|\n"
+                "| %s | %s | %d | %.3f | %.3f | %.3f | %.3f | %.2f | %.2f | %.2f | %.2f |\n",
+                r.scenario().c_str(), r.policy().c_str(), r.episodes(), r.success_rate(), r.collision_rate(),
+                r.out_of_bounds_rate(), r.timeout_rate(), r.flight_time_s(), r.trajectory_m(), r.energy(),
+                r.mean_cost());
+  return buf;
+}
+
+}  // namespace dtd3::eval

@@ -1,0 +1,45 @@
+// Fixed-seed evaluation of any BatchPolicy: the one evaluation path of the
+// project (`dtd3 eval`), for the classical planner and learned policies.
+//
+// Episode e is always played from seed MixSeed(options.seed, e), whatever
+// num_envs is, so reports are comparable between policies and runs. The
+// policy is called once per tick for all live copies (batched).
+#ifndef DTD3_COMMON_EVAL_EVALUATOR_H_
+#define DTD3_COMMON_EVAL_EVALUATOR_H_
+
+#include <string>
+#include <vector>
+
+#include "common/env/types.h"
+#include "common/eval/episode_trace.h"
+#include "common/policy/batch_policy.h"
+#include "idl/config.pb.h"
+#include "idl/report.pb.h"
+
+namespace dtd3::eval {
+
+struct EvalOptions {
+  int episodes = 200;
+  uint64_t seed = 1;
+  int num_envs = 16;
+  int trace_episodes = 0;  // record traces of the first N episodes
+};
+
+struct EvalResult {
+  std::vector<env::EpisodeMetrics> episodes;  // indexed by episode
+  std::vector<EpisodeTrace> traces;           // first trace_episodes episodes
+};
+
+// Throws std::invalid_argument if the policy's dimensions do not fit.
+EvalResult Evaluate(const config::EnvConfig& env, policy::BatchPolicy* policy, const EvalOptions& options);
+
+// Table I aggregation: rates over all episodes; flight time, trajectory and
+// energy over successful episodes (0 when there are none); cost over all.
+report::EvalReport Aggregate(const std::vector<env::EpisodeMetrics>& episodes);
+
+std::string ReportToJson(const report::EvalReport& report);
+std::string ReportToMarkdown(const report::EvalReport& report);
+
+}  // namespace dtd3::eval
+
+#endif  // DTD3_COMMON_EVAL_EVALUATOR_H_

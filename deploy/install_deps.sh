@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package dtd3 needs to build, test and run.
+# Idempotent; run as root (or with sudo). Nothing is downloaded from
+# anywhere but Debian's archive.
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libfastrtps-dev fastddsgen            # Fast DDS 2.9 + IDL compiler
+  libtorch-dev libopenblas0-pthread     # LibTorch 1.13 CPU on a threaded OpenBLAS (18x faster than reference BLAS)
+  libeigen3-dev                         # PAG-KF
+  libprotobuf-dev protobuf-compiler     # configuration and reports
+  libspdlog-dev                         # logging
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcli11-dev                          # argument parsing for the dtd3 subcommands
+  libcairo2-dev                         # episode pictures (PNG)
+  openssl                               # DDS Security certificates
+)
+
+if [ "$(id -u)" -ne 0 ]; then
+  SUDO=sudo
+else
+  SUDO=
+fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install_deps: all ${#PACKAGES[@]} packages already installed"
+  exit 0
+fi
+
+echo "install_deps: installing ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -q
+$SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+echo "install_deps: done"
