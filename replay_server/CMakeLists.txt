@@ -1,1 +1,28 @@
-# (component not landed yet)
+# Replay server: transport-free core (table, selectors, rate limiter). The DDS
+# service layer comes on top of dtd3_replay_core.
+dtd3_library(dtd3_replay_core
+  SOURCES
+    status.cc
+    transition.cc
+    sum_tree.cc
+    selectors/slot_set.cc
+    selectors/uniform_selector.cc
+    selectors/prioritized_selector.cc
+    rate_limiter.cc
+    replay_config.cc
+    table.cc
+    replay_bench.cc
+  DEPS dtd3_proto)
+find_package(Threads REQUIRED)
+target_link_libraries(dtd3_replay_core PUBLIC Threads::Threads)
+
+dtd3_test(replay_sum_tree_test SOURCES sum_tree_test.cc DEPS dtd3_replay_core)
+dtd3_test(replay_selectors_test
+  SOURCES selectors/uniform_selector_test.cc selectors/prioritized_selector_test.cc
+  DEPS dtd3_replay_core)
+dtd3_test(replay_rate_limiter_test SOURCES rate_limiter_test.cc DEPS dtd3_replay_core)
+dtd3_test(replay_table_test SOURCES table_test.cc replay_config_test.cc DEPS dtd3_replay_core)
+
+add_executable(replay_bench replay_bench_main.cc)
+target_compile_options(replay_bench PRIVATE ${DTD3_WARNINGS})
+target_link_libraries(replay_bench PRIVATE dtd3_replay_core)

@@ -123,8 +123,8 @@ void ValidateEval(const EvalConfig& v, const std::string& p) {
 }
 
 void ValidateReplay(const ReplayConfig& r, const std::string& p) {
-  Require(r.capacity() > 0 && r.capacity() <= (int64_t{1} << 31), p + ".capacity", r.capacity(),
-          "must be in [1, 2^31]");
+  Require(r.capacity() > 0 && r.capacity() < (int64_t{1} << 31), p + ".capacity", r.capacity(),
+          "must be in [1, 2^31 - 1]");
   Require(std::isfinite(r.alpha()) && r.alpha() >= 0, p + ".alpha", r.alpha(), "must be >= 0");
   Probability(p + ".beta_start", r.beta_start());
   Probability(p + ".beta_end", r.beta_end());
@@ -135,6 +135,13 @@ void ValidateReplay(const ReplayConfig& r, const std::string& p) {
           "must be <= " + p + ".capacity (" + Str(r.capacity()) + ")");
   NonNegative(p + ".samples_per_insert", r.samples_per_insert());
   NonNegative(p + ".samples_per_insert_error_buffer", r.samples_per_insert_error_buffer());
+  if (r.samples_per_insert() > 0) {
+    // A narrower band can leave both inserts and samples blocked (Reverb).
+    const double min_buffer = (r.samples_per_insert() + 1) / 2;
+    Require(r.samples_per_insert_error_buffer() >= min_buffer, p + ".samples_per_insert_error_buffer",
+            r.samples_per_insert_error_buffer(),
+            "must be >= (samples_per_insert + 1) / 2 = " + Str(min_buffer) + " when samples_per_insert > 0");
+  }
 }
 
 void ValidateAgent(const AgentConfig& a, const std::string& p) {

@@ -1,0 +1,142 @@
+#include "replay_server/rate_limiter.h"
+
+#include <algorithm>
+#include <limits>
+#include <string>
+
+#include "replay_server/check.h"
+
+namespace dtd3::replay {
+
+namespace {
+constexpr std::chrono::nanoseconds kMaxWait = std::chrono::hours(24 * 365 * 100);
+}  // namespace
+
+RateLimiter::Params RateLimiter::ParamsFromConfig(const ReplayConfig& config) {
+  Params p;
+  p.samples_per_insert = config.samples_per_insert();
+  p.min_size_to_sample = config.min_size_to_sample();
+  if (p.samples_per_insert == 0.0) {
+    p.min_diff = -std::numeric_limits<double>::infinity();
+    p.max_diff = std::numeric_limits<double>::infinity();
+  } else {
+    const double center = p.samples_per_insert * static_cast<double>(p.min_size_to_sample);
+    p.min_diff = center - config.samples_per_insert_error_buffer();
+    p.max_diff = center + config.samples_per_insert_error_buffer();
+  }
+  return p;
+}
+
+RateLimiter::RateLimiter(std::mutex* mu, const Params& params) : mu_(mu), params_(params) {
+  REPLAY_CHECK(mu != nullptr);
+  REPLAY_CHECK(params.min_size_to_sample >= 1) << "min_size_to_sample " << params.min_size_to_sample;
+  REPLAY_CHECK(params.samples_per_insert >= 0.0) << "samples_per_insert " << params.samples_per_insert;
+  REPLAY_CHECK(params.min_diff <= params.max_diff) << "min_diff " << params.min_diff << " max_diff " << params.max_diff;
+}
+
+void RateLimiter::CheckLock(const Lock& lock) const {
+  REPLAY_CHECK(lock.owns_lock() && lock.mutex() == mu_) << "caller must hold the table mutex";
+}
+
+bool RateLimiter::CanSampleLocked(int64_t n) const {
+  REPLAY_CHECK(n > 0) << "n " << n;
+  if (inserts_ - deletes_ < params_.min_size_to_sample) return false;
+  const double diff = static_cast<double>(inserts_) * params_.samples_per_insert - static_cast<double>(samples_);
+  return diff - static_cast<double>(n) >= params_.min_diff;
+}
+
+bool RateLimiter::CanInsertLocked(int64_t n) const {
+  REPLAY_CHECK(n > 0) << "n " << n;
+  if (inserts_ + n - deletes_ <= params_.min_size_to_sample) return true;
+  const double diff =
+      static_cast<double>(inserts_ + n) * params_.samples_per_insert - static_cast<double>(samples_);
+  return diff <= params_.max_diff;
+}
+
+bool RateLimiter::CanSample(const Lock& lock, int64_t n) const {
+  CheckLock(lock);
+  return CanSampleLocked(n);
+}
+
+bool RateLimiter::CanInsert(const Lock& lock, int64_t n) const {
+  CheckLock(lock);
+  return CanInsertLocked(n);
+}
+
+Status RateLimiter::Await(Lock& lock, std::condition_variable& cv, int* waiters, std::chrono::nanoseconds timeout,
+                          bool (RateLimiter::*can)(int64_t) const, int64_t n, const char* what) {
+  CheckLock(lock);
+  // Saturate so that a huge timeout ("forever") cannot overflow the clock.
+  timeout = std::min<std::chrono::nanoseconds>(timeout, kMaxWait);
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!cancelled_ && !(this->*can)(n)) {
+    if (timeout <= std::chrono::nanoseconds::zero() || std::chrono::steady_clock::now() >= deadline) {
+      return Status::DeadlineExceeded(std::string("rate limiter: timeout before the right to ") + what + " " +
+                                      std::to_string(n) + " items was acquired");
+    }
+    ++*waiters;
+    cv.wait_until(lock, deadline);
+    --*waiters;
+  }
+  if (cancelled_) return Status::Cancelled("rate limiter: table closed");
+  return Status::Ok();
+}
+
+Status RateLimiter::AwaitCanSample(Lock& lock, int64_t n, std::chrono::nanoseconds timeout) {
+  return Await(lock, can_sample_cv_, &sample_waiters_, timeout, &RateLimiter::CanSampleLocked, n, "sample");
+}
+
+Status RateLimiter::AwaitCanInsert(Lock& lock, int64_t n, std::chrono::nanoseconds timeout) {
+  return Await(lock, can_insert_cv_, &insert_waiters_, timeout, &RateLimiter::CanInsertLocked, n, "insert");
+}
+
+void RateLimiter::Notify() {
+  // Waiters may wait for different n, so wake them all; each re-checks.
+  if (sample_waiters_ > 0) can_sample_cv_.notify_all();
+  if (insert_waiters_ > 0) can_insert_cv_.notify_all();
+}
+
+void RateLimiter::RecordInserts(const Lock& lock, int64_t n) {
+  CheckLock(lock);
+  REPLAY_CHECK(n >= 0) << "n " << n;
+  inserts_ += n;
+  Notify();
+}
+
+void RateLimiter::RecordSamples(const Lock& lock, int64_t n) {
+  CheckLock(lock);
+  REPLAY_CHECK(n >= 0) << "n " << n;
+  samples_ += n;
+  Notify();
+}
+
+void RateLimiter::RecordDeletes(const Lock& lock, int64_t n) {
+  CheckLock(lock);
+  REPLAY_CHECK(n >= 0 && deletes_ + n <= inserts_) << "n " << n;
+  deletes_ += n;
+  Notify();
+}
+
+void RateLimiter::Cancel(const Lock& lock) {
+  CheckLock(lock);
+  cancelled_ = true;
+  can_sample_cv_.notify_all();
+  can_insert_cv_.notify_all();
+}
+
+bool RateLimiter::cancelled(const Lock& lock) const {
+  CheckLock(lock);
+  return cancelled_;
+}
+
+double RateLimiter::Diff(const Lock& lock) const {
+  CheckLock(lock);
+  return static_cast<double>(inserts_) * params_.samples_per_insert - static_cast<double>(samples_);
+}
+
+int64_t RateLimiter::size(const Lock& lock) const {
+  CheckLock(lock);
+  return inserts_ - deletes_;
+}
+
+}  // namespace dtd3::replay

@@ -1,0 +1,189 @@
+// Table: the replay table of one replay server. A fixed-capacity FIFO ring of
+// transitions (transition.h), a selector that decides what a sample returns
+// (uniform or prioritized, selectors/), and a rate limiter that decides when
+// sampling and inserting may proceed (rate_limiter.h).
+//
+//   actors --InsertBatch--> [ring of capacity items, oldest evicted first]
+//   learner <--SampleBatch-- keys, importance weights, copies of the items
+//   learner --UpdatePriorities(keys, td_errors)--> selector
+//
+// Storage: one preallocated struct-of-arrays ring (obs, action, reward, cost,
+// next_obs, flags, metadata), BytesPerTransition() * capacity bytes, plus the
+// selector (~50 bytes per slot for prioritized). Nothing is allocated per call.
+//
+// Keys: the i-th item ever inserted gets key first_key + i, unique for the
+// table's lifetime; its slot is i % capacity. The live keys are exactly
+// [next_key - size, next_key). A priority update for any other key (its slot
+// has been overwritten, or it was never issued) is ignored and counted in
+// stale_priority_updates.
+//
+// Sampling: batch_size independent draws with replacement from the selector.
+// Importance weights w_i = (N * P(i))^-beta, N = current size, divided by the
+// largest w in the same batch (Schaul et al. 2016, Alg. 1), so the largest
+// weight of every batch is 1 and the normalisation needs no global minimum
+// priority. beta rises linearly from beta_start to beta_end over the first
+// beta_anneal_samples sampled items (counting every item of every batch; the
+// value for a batch is taken at the count before it). Uniform sampling gives
+// weights of 1.
+//
+// Priorities: new items get the priorities the producer gave or, without any,
+// the largest priority present (1.0 in an empty table), so they are sampled
+// soon. UpdatePriorities sets p = |td_error| + priority_eps (alpha is applied
+// by the selector).
+//
+// Threading: every public method is safe to call from any number of threads
+// (DDS listener threads insert while the learner's requests sample). One
+// mutex guards everything, including the rate limiter; data copies happen
+// under it (a 128-item insert of 44-dim observations is ~50 KB).
+// Blocking: SampleBatch waits for the rate limiter; InsertBatch waits only if
+// TableOptions::rate_limit_inserts. Both take a timeout (kDeadlineExceeded
+// when it passes, <= 0 means do not wait) and return kCancelled once Close()
+// was called, waking any waiter.
+// Errors: bad input (wrong shape, NaN or infinite values, negative
+// priorities, a batch larger than capacity, null buffers) is rejected whole
+// with kInvalidArgument naming the item and field, counted, and never stored.
+// Costs: InsertBatch O(n (bytes + log capacity)), SampleBatch O(n (bytes +
+// log capacity)), UpdatePriorities O(n log capacity), Stats O(1).
+#ifndef DTD3_REPLAY_SERVER_TABLE_H_
+#define DTD3_REPLAY_SERVER_TABLE_H_
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <vector>
+
+#include "replay_server/rate_limiter.h"
+#include "replay_server/replay_config.h"
+#include "replay_server/selectors/selector.h"
+#include "replay_server/status.h"
+#include "replay_server/transition.h"
+
+namespace dtd3::replay {
+
+using Key = uint64_t;
+
+struct TableOptions {
+  // True: inserts wait for the rate limiter too (actors slow down when the
+  // learner lags; exact samples-per-insert, for reproducibility). False:
+  // inserts never wait and only the learner is limited.
+  // TODO(lead): wants a ReplayConfig field (e.g. `rate_limit_inserts`).
+  bool rate_limit_inserts = false;
+  // The first key handed out. A restarted server should start above every key
+  // a learner may still hold (e.g. wall-clock nanoseconds), so that updates
+  // meant for the previous incarnation's items count as stale.
+  Key first_key = 0;
+};
+
+// Caller-owned output of SampleBatch; every pointer non-null except
+// `probabilities`, every array at least batch_size long.
+struct SampleOutput {
+  MutableTransitionSpan transitions;
+  Key* keys = nullptr;
+  float* weights = nullptr;         // importance weights, max 1 per batch
+  double* probabilities = nullptr;  // P(i) at the draw; optional
+};
+
+// Owning buffers for SampleBatch (allocate once, reuse).
+class SampleBuffers {
+ public:
+  SampleBuffers(int64_t batch_size, TransitionShape shape);
+  SampleOutput Output();
+  TransitionBatch transitions;
+  std::vector<Key> keys;
+  std::vector<float> weights;
+  std::vector<double> probabilities;
+};
+
+struct TableStats {
+  int64_t capacity = 0;
+  int64_t size = 0;
+  int64_t inserts = 0;    // items stored, ever
+  int64_t samples = 0;    // items sampled, ever (with repetitions)
+  int64_t evictions = 0;  // items overwritten by newer ones
+  int64_t priority_updates = 0;        // applied
+  int64_t stale_priority_updates = 0;  // ignored: key not live
+  int64_t rejected_inserts = 0;        // items in rejected InsertBatch calls
+  int64_t rejected_priority_updates = 0;  // items in rejected UpdatePriorities calls
+  double beta = 0.0;                   // for the next sample
+  double max_priority = 0.0;           // what a new item would get
+  double rate_limiter_diff = 0.0;      // inserts * samples_per_insert - samples
+  Key next_key = 0;
+  bool closed = false;
+};
+
+class Table {
+ public:
+  // Validates `config` (replay_config.h) and shape (dims > 0); throws
+  // std::invalid_argument naming the field otherwise. Allocates everything.
+  Table(const ReplayConfig& config, TransitionShape shape, TableOptions options = {});
+  ~Table();
+  Table(const Table&) = delete;
+  Table& operator=(const Table&) = delete;
+
+  // Stores items.size transitions, evicting the oldest when full. priorities:
+  // items.size values (finite, >= 0), or null for the current max priority.
+  // keys_out: items.size keys, or null. All or nothing.
+  Status InsertBatch(const TransitionSpan& items, const double* priorities, std::chrono::nanoseconds timeout,
+                     Key* keys_out);
+
+  // Waits (up to timeout) for the rate limiter, then draws batch_size items
+  // and fills `out`.
+  Status SampleBatch(int64_t batch_size, std::chrono::nanoseconds timeout, const SampleOutput& out);
+
+  // p = |td_errors[i]| + priority_eps for every live keys[i]; stale keys are
+  // counted and skipped (num_stale_out, if non-null, gets their number). A
+  // non-finite td_error rejects the whole call. Duplicates: the last wins.
+  Status UpdatePriorities(const Key* keys, const double* td_errors, int64_t n, int64_t* num_stale_out = nullptr);
+
+  // Wakes every waiter with kCancelled; later inserts, samples and updates
+  // return kCancelled. Idempotent.
+  void Close();
+
+  TableStats Stats() const;
+  // Whether `key` is stored now, and its probability of being sampled (0 if
+  // not live). For tests and diagnostics. O(1).
+  bool Contains(Key key) const;
+  double Probability(Key key) const;
+
+  const TransitionShape& shape() const { return shape_; }
+  int64_t capacity() const { return capacity_; }
+  ReplayConfig::Sampler sampler() const { return config_.sampler(); }
+
+ private:
+  using Lock = std::unique_lock<std::mutex>;
+
+  bool IsLive(const Lock& lock, Key key) const;
+  int64_t SlotOf(Key key) const;
+  double Beta(const Lock& lock) const;
+  void CopyIn(const TransitionSpan& items, int64_t from, int64_t slot, int64_t count);
+  void CopyOut(int64_t slot, const MutableTransitionSpan& out, int64_t index) const;
+  void CountRejectedInserts(int64_t n);
+
+  const ReplayConfig config_;
+  const TransitionShape shape_;
+  const TableOptions options_;
+  const int64_t capacity_;
+
+  mutable std::mutex mu_;
+  RateLimiter limiter_;                     // guarded by mu_ (takes mu_ itself)
+  std::unique_ptr<ItemSelector> selector_;  // guarded by mu_
+  Rng rng_;                                 // guarded by mu_
+  std::vector<double> weight_scratch_;      // guarded by mu_; grows to the largest batch
+
+  // The ring, struct of arrays; slot s of obs is obs_[s * obs_dim, ...).
+  std::vector<float> obs_, action_, reward_, cost_, next_obs_;  // guarded by mu_
+  std::vector<uint8_t> terminated_, truncated_;                 // guarded by mu_
+  std::vector<int32_t> actor_id_;                               // guarded by mu_
+  std::vector<int64_t> policy_version_;                         // guarded by mu_
+
+  Key next_key_;         // guarded by mu_
+  int64_t head_ = 0;     // guarded by mu_; slot of next_key_
+  int64_t size_ = 0;     // guarded by mu_
+  bool closed_ = false;  // guarded by mu_
+  TableStats counters_;  // guarded by mu_; only the counter fields are used
+};
+
+}  // namespace dtd3::replay
+
+#endif  // DTD3_REPLAY_SERVER_TABLE_H_
