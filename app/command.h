@@ -39,6 +39,10 @@ struct BadInput {
 
 Command AddEvalCommand(CLI::App* parent);
 Command AddBenchCommand(CLI::App* parent);
+Command AddReplayCommand(CLI::App* parent);
+Command AddLearnerCommand(CLI::App* parent);
+Command AddActorCommand(CLI::App* parent);
+Command AddLaunchCommand(CLI::App* parent);
 
 }  // namespace dtd3::app
 

@@ -8,7 +8,10 @@
 #include "app/command.h"
 #include "common/env/types.h"
 #include "common/eval/evaluator.h"
+#include "common/nn/policy.h"
 #include "common/planners/apf_planner.h"
+#include "common/policy/network_policy.h"
+#include "learner/checkpoint.h"
 #include "common/render/episode_renderer.h"
 
 namespace dtd3::app {
@@ -16,7 +19,8 @@ namespace {
 
 struct EvalArgs {
   ConfigOptions config;
-  std::string policy = "apf";
+  std::string policy;  // default: apf, or "checkpoint" with --checkpoint
+  std::string checkpoint;
   int episodes = 0;  // 0 = eval.episodes of the configuration
   int64_t seed = -1; // -1 = eval.seed of the configuration
   std::string report_path;
@@ -42,10 +46,22 @@ int RunEval(const EvalArgs& args) {
   if (args.seed >= 0) cfg.mutable_eval()->set_seed(static_cast<uint64_t>(args.seed));
 
   std::unique_ptr<policy::BatchPolicy> policy;
-  if (args.policy == "apf") {
+  std::unique_ptr<nn::PolicyNetwork> network;
+  const std::string kind = args.policy.empty() ? (args.checkpoint.empty() ? "apf" : "checkpoint") : args.policy;
+  if (kind == "apf") {
+    if (!args.checkpoint.empty()) throw BadInput{"--checkpoint goes with --policy checkpoint, not apf"};
     policy = std::make_unique<planners::ApfPlanner>(cfg.env());
+  } else if (kind == "checkpoint") {
+    if (args.checkpoint.empty()) throw BadInput{"--policy checkpoint needs --checkpoint DIR"};
+    try {
+      network = learner::LoadPolicyFromCheckpoint(args.checkpoint);
+    } catch (const std::exception& e) {
+      throw BadInput{"--checkpoint " + args.checkpoint + ": " + e.what()};
+    }
+    nn::SetTorchThreads(1);
+    policy = std::make_unique<policy::NetworkPolicy>(network.get(), "learned");
   } else {
-    throw BadInput{"--policy (" + args.policy + ") must be one of: apf"};
+    throw BadInput{"--policy (" + kind + ") must be one of: apf, checkpoint"};
   }
 
   eval::EvalOptions options;
@@ -60,6 +76,7 @@ int RunEval(const EvalArgs& args) {
   report.set_scenario(cfg.scenario());
   report.set_policy(policy->name());
   report.set_seed(options.seed);
+  report.set_checkpoint(args.checkpoint);
 
   std::printf("%s", eval::ReportToMarkdown(report).c_str());
   if (!args.report_path.empty()) {
@@ -88,8 +105,9 @@ Command AddEvalCommand(CLI::App* parent) {
   auto args = std::make_shared<EvalArgs>();
   CLI::App* app = parent->add_subcommand("eval", "fixed-seed evaluation of a policy (Table I metrics)");
   args->config.AddTo(app);
-  app->add_option("--policy", args->policy, "policy to evaluate: apf (classical potential field)")
-      ->capture_default_str();
+  app->add_option("--policy", args->policy,
+                  "policy to evaluate: apf (classical potential field, the default) or checkpoint");
+  app->add_option("--checkpoint", args->checkpoint, "learned policy: a checkpoint directory written by the learner");
   app->add_option("--episodes", args->episodes, "episodes (default: eval.episodes)");
   app->add_option("--seed", args->seed, "base seed; episode e uses MixSeed(seed, e) (default: eval.seed)");
   app->add_option("--report", args->report_path, "write the aggregated metrics as JSON to FILE");

@@ -29,7 +29,8 @@ int main(int argc, char** argv) {
   using namespace dtd3::app;
   CLI::App app{"dtd3: Dynamic-TD3 safe reinforcement learning for UAV path planning over DDS"};
   app.require_subcommand(1);
-  std::vector<Command> commands = {AddEvalCommand(&app), AddBenchCommand(&app)};
+  std::vector<Command> commands = {AddLaunchCommand(&app), AddReplayCommand(&app), AddLearnerCommand(&app),
+                                   AddActorCommand(&app),  AddEvalCommand(&app),   AddBenchCommand(&app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

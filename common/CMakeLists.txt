@@ -1,4 +1,5 @@
 add_subdirectory(config)
+add_subdirectory(util)
 add_subdirectory(env)
 add_subdirectory(planners)
 add_subdirectory(eval)

@@ -23,6 +23,10 @@ dtd3_test(replay_selectors_test
 dtd3_test(replay_rate_limiter_test SOURCES rate_limiter_test.cc DEPS dtd3_replay_core)
 dtd3_test(replay_table_test SOURCES table_test.cc replay_config_test.cc DEPS dtd3_replay_core)
 
-add_executable(replay_bench replay_bench_main.cc)
-target_compile_options(replay_bench PRIVATE ${DTD3_WARNINGS})
-target_link_libraries(replay_bench PRIVATE dtd3_replay_core)
+
+dtd3_test(replay_sequence_tracker_test SOURCES sequence_tracker_test.cc DEPS dtd3_replay_service)
+
+# The DDS service layer.
+dtd3_library(dtd3_replay_service
+  SOURCES replay_service.cc sequence_tracker.cc
+  DEPS dtd3_replay_core dtd3_dds dtd3_util)

@@ -165,6 +165,7 @@ void ValidateActor(const ActorConfig& a, const std::string& p) {
   Require(a.batch_transitions() > 0 && a.batch_transitions() <= 4096, p + ".batch_transitions",
           a.batch_transitions(), "must be in [1, 4096]");
   Require(a.torch_threads() >= 1, p + ".torch_threads", a.torch_threads(), "must be >= 1");
+  NonNegative(p + ".max_env_steps_per_s", a.max_env_steps_per_s());
 }
 
 void ValidateLearner(const LearnerConfig& l, const std::string& p) {

@@ -10,6 +10,7 @@
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <stdexcept>
@@ -18,6 +19,7 @@
 
 #include "common/dds/dds_context.h"
 #include "common/dds/qos.h"
+#include "common/util/shutdown.h"
 
 namespace dtd3::dds {
 
@@ -38,15 +40,20 @@ class TypedWriter {
   TypedWriter(const TypedWriter&) = delete;
   TypedWriter& operator=(const TypedWriter&) = delete;
 
-  // True once queued. False if it could not be queued within `timeout`
-  // (the caller counts it; nothing is dropped silently).
+  // True once queued. False if it could not be queued within `timeout` or
+  // the process is stopping (the caller counts it; nothing is dropped
+  // silently). Each attempt blocks at most the QoS max_blocking_time.
   bool Write(T& sample, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
+    // Under backpressure 2.9's write() often returns false at once instead
+    // of blocking; back off exponentially so a waiting writer costs no CPU.
+    auto backoff = std::chrono::microseconds(50);
     while (true) {
       if (writer_->write(&sample)) return true;  // bool in 2.9 (notes trap 1)
       retries_.fetch_add(1, std::memory_order_relaxed);
-      if (std::chrono::steady_clock::now() >= deadline) return false;
-      std::this_thread::sleep_for(std::chrono::microseconds(200));
+      if (std::chrono::steady_clock::now() >= deadline || util::StopRequested()) return false;
+      std::this_thread::sleep_for(backoff);
+      backoff = std::min(backoff * 2, std::chrono::microseconds(5000));
     }
   }
 
@@ -65,6 +72,15 @@ class TypedWriter {
     return true;
   }
   uint64_t retries() const { return retries_.load(std::memory_order_relaxed); }
+
+  // Blocks until every matched reader acknowledged everything written, or
+  // `timeout`. Call before exiting so reliable data is not cut off.
+  bool WaitForAcks(std::chrono::milliseconds timeout) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
+               static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000))) ==
+           ReturnCode_t::RETCODE_OK;
+  }
 
  private:
   DdsContext* ctx_;

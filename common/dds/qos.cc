@@ -9,7 +9,9 @@ fdds::DataWriterQos WriterQos(Channel channel, int depth) {
   // default afterwards: that would overwrite what was set).
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-  qos.reliability().max_blocking_time = {5, 0};
+  // Short enough that a stopping process is never stuck in write() for
+  // long; TypedWriter::Write retries up to its own timeout.
+  qos.reliability().max_blocking_time = {0, 500 * 1000 * 1000};
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
   // Default acknowledgement timers cap throughput (notes, trap 3).
   qos.reliable_writer_qos().times.heartbeatPeriod = {0, 100 * 1000 * 1000};

@@ -1,0 +1,265 @@
+#include "actor/actor_service.h"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "actor/observation_pipeline.h"
+#include "actor/rollout_worker.h"
+#include "common/dds/endpoints.h"
+#include "common/nn/policy.h"
+#include "common/policy/network_policy.h"
+#include "common/policy/state_dim.h"
+#include "common/util/logging.h"
+#include "common/util/shutdown.h"
+#include "idl/dds/wirePubSubTypes.h"
+
+namespace dtd3::actor {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+uint64_t WallNanos() {
+  return static_cast<uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
+}
+
+class Service {
+ public:
+  Service(const config::Config& config, int actor_id)
+      : config_(config),
+        actor_id_(actor_id),
+        incarnation_(WallNanos() ^ (static_cast<uint64_t>(getpid()) << 48)),
+        network_(policy::PolicyStateDim(config), env::kActDim, config.agent().hidden(),
+                 config.actor().seed() + static_cast<uint64_t>(actor_id)),
+        policy_(&network_, "actor"),
+        worker_(config.env(), WorkerConfig(config, actor_id), &policy_, &pipeline_),
+        layout_(worker_.layout()),
+        dds_(config.transport(), "actor-" + std::to_string(actor_id)),
+        transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
+        episodes_(&dds_, "episodes", dds::Channel::kStream, 256),
+        status_(&dds_, "status", dds::Channel::kStatus),
+        weights_(&dds_, "weights", dds::Channel::kLatest) {}
+
+  int Run(int64_t max_env_steps) {
+    spdlog::info("actor {}: {} env copies, state dim {}, batches of {} transitions, domain {} namespace '{}' "
+                 "profile {}",
+                 actor_id_, worker_.num_envs(), layout_.obs_dim, config_.actor().batch_transitions(),
+                 config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+    const auto period = std::chrono::duration<double>(config_.run().status_period_s());
+    auto next_status = Clock::now() + period;
+    auto last_time = Clock::now();
+    int64_t last_steps = 0;
+    const double max_rate = config_.actor().max_env_steps_per_s();
+    const auto tick_period = std::chrono::duration<double>(max_rate > 0 ? worker_.num_envs() / max_rate : 0.0);
+    auto next_tick = Clock::now();
+    while (!util::StopRequested() && (max_env_steps <= 0 || worker_.env_steps() < max_env_steps)) {
+      if (max_rate > 0) {
+        // Pace without drift: ticks at fixed times, never catching up in bursts.
+        next_tick = std::max(next_tick + std::chrono::duration_cast<Clock::duration>(tick_period),
+                             Clock::now() - std::chrono::duration_cast<Clock::duration>(tick_period));
+        std::this_thread::sleep_until(next_tick);
+      }
+      PollWeights();  // between ticks only
+      worker_.Tick();
+      while (worker_.pending() >= config_.actor().batch_transitions()) {
+        SendBatch(config_.actor().batch_transitions());
+      }
+      SendEpisodes();
+      if (Clock::now() >= next_status) {
+        next_status += period;
+        const double dt = std::chrono::duration<double>(Clock::now() - last_time).count();
+        last_time = Clock::now();
+        Report((worker_.env_steps() - last_steps) / dt);
+        last_steps = worker_.env_steps();
+      }
+    }
+    // Flush what is left (the replay server stops after the actors), then
+    // wait until it is acknowledged so nothing is cut off at exit.
+    if (worker_.pending() > 0) SendBatch(worker_.pending());
+    SendEpisodes();
+    if (!transitions_.WaitForAcks(5s)) spdlog::warn("actor {}: not every transition was acknowledged", actor_id_);
+    episodes_.WaitForAcks(1s);
+    Report(0);
+    status_.WaitForAcks(std::chrono::milliseconds(500));
+    spdlog::info("actor {}: stopped after {} env steps, {} episodes, {} transitions sent, {} unsent", actor_id_,
+                 worker_.env_steps(), worker_.episodes(), sent_transitions_, unsent_transitions_);
+    return 0;
+  }
+
+ private:
+  static config::ActorConfig WorkerConfig(const config::Config& config, int actor_id) {
+    config::ActorConfig a = config.actor();
+    a.set_seed(env::MixSeed(a.seed(), static_cast<uint64_t>(actor_id)));
+    return a;
+  }
+
+  void PollWeights() {
+    weights_.Take(
+        [&](wire::Weights& w) {
+          std::string why;
+          if (w.layout_hash() != network_.LayoutHash()) {
+            why = "layout hash " + std::to_string(w.layout_hash()) + " != " + std::to_string(network_.LayoutHash());
+          } else if (w.params().size() != network_.num_parameters()) {
+            why = std::to_string(w.params().size()) + " parameters != " + std::to_string(network_.num_parameters());
+          } else if (w.version() <= version_) {
+            return;  // already have it (transient-local redelivery)
+          } else {
+            for (float v : w.params()) {
+              if (!std::isfinite(v)) {
+                why = "non-finite parameter";
+                break;
+              }
+            }
+          }
+          if (!why.empty()) {
+            ++rejected_weights_;
+            uint64_t suppressed = 0;
+            if (weights_log_.ShouldLog(&suppressed)) {
+              spdlog::warn("actor {}: rejected weights version {}: {}; keeping version {} [{} suppressed]", actor_id_,
+                           w.version(), why, version_, suppressed);
+            }
+            return;
+          }
+          network_.LoadFlatParameters(w.params().data(), w.params().size());
+          version_ = w.version();
+          learner_step_ = w.learner_step();
+          weights_latency_ms_ = (static_cast<double>(WallNanos()) - static_cast<double>(w.publish_time_ns())) * 1e-6;
+          if (applied_weights_ == 0) {
+            first_weights_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - started_).count();
+            spdlog::info("actor {}: applied weights version {} (learner step {}, {:.2f} ms after publish, {:.0f} ms "
+                         "after start)",
+                         actor_id_, version_, learner_step_, weights_latency_ms_, first_weights_ms_);
+          }
+          ++applied_weights_;
+        },
+        0ms);
+  }
+
+  // Blocks until a replay server reads transitions (a batch written with no
+  // reader would be lost: the stream is VOLATILE). False if stopped first.
+  bool AwaitReplay() {
+    if (transitions_.matched() > 0) return true;
+    spdlog::info("actor {}: waiting for a replay server", actor_id_);
+    while (!util::StopRequested()) {
+      if (transitions_.WaitForMatch(1, 100ms)) {
+        spdlog::info("actor {}: replay server found", actor_id_);
+        return true;
+      }
+    }
+    return false;
+  }
+
+  bool SendBatch(int n) {
+    if (!AwaitReplay()) return false;
+    msg_.layout_hash(layout_.Hash());
+    msg_.actor_id(static_cast<uint32_t>(actor_id_));
+    msg_.seq_no(seq_no_);
+    msg_.incarnation(incarnation_);
+    msg_.policy_version(version_);
+    msg_.obs_dim(static_cast<uint16_t>(layout_.obs_dim));
+    msg_.act_dim(static_cast<uint16_t>(layout_.act_dim));
+    const int got = worker_.TakeBatch(n, &msg_.data(), &msg_.flags());
+    msg_.count(static_cast<uint32_t>(got));
+    // Backpressure: Write blocks while the replay server's queue is full.
+    // A batch that still cannot be queued is counted, never hidden.
+    if (!transitions_.Write(msg_, 30s)) {
+      unsent_transitions_ += got;
+      spdlog::warn("actor {}: could not send {} transitions within 30 s (replay server gone?)", actor_id_, got);
+      return false;
+    }
+    ++seq_no_;
+    sent_transitions_ += got;
+    return true;
+  }
+
+  void SendEpisodes() {
+    for (const env::EpisodeMetrics& m : worker_.TakeEpisodes()) {
+      wire::EpisodeReport e;
+      e.actor_id(static_cast<uint32_t>(actor_id_));
+      e.seq_no(episode_seq_++);
+      e.policy_version(version_);
+      e.outcome(static_cast<int32_t>(m.outcome));
+      e.steps(m.steps);
+      e.flight_time_s(m.flight_time_s);
+      e.trajectory_m(m.trajectory_m);
+      e.energy(m.energy);
+      e.episode_cost(m.episode_cost);
+      e.episode_return(m.episode_return);
+      e.min_gap_m(std::isfinite(m.min_gap_m) ? m.min_gap_m : 1e9);
+      if (!episodes_.Write(e, 1s)) ++unsent_episodes_;
+    }
+  }
+
+  void Report(double steps_per_s) {
+    char json[768];
+    std::snprintf(json, sizeof json,
+                  "{\"env_steps\":%lld,\"env_steps_per_s\":%.1f,\"episodes\":%lld,\"transitions_sent\":%lld,"
+                  "\"transitions_unsent\":%lld,\"episodes_unsent\":%lld,\"policy_version\":%llu,"
+                  "\"learner_step\":%llu,\"weights_latency_ms\":%.3f,\"weights_applied\":%llu,"
+                  "\"weights_rejected\":%llu,\"write_retries\":%llu,\"first_weights_ms\":%.1f}",
+                  static_cast<long long>(worker_.env_steps()), steps_per_s, static_cast<long long>(worker_.episodes()),
+                  static_cast<long long>(sent_transitions_), static_cast<long long>(unsent_transitions_),
+                  static_cast<long long>(unsent_episodes_), static_cast<unsigned long long>(version_),
+                  static_cast<unsigned long long>(learner_step_), weights_latency_ms_,
+                  static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
+                  static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_);
+    spdlog::info("actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
+                 "weights rejected {}",
+                 actor_id_, steps_per_s, worker_.env_steps(), worker_.episodes(), sent_transitions_, version_,
+                 learner_step_, rejected_weights_);
+    wire::Status msg;
+    msg.role("actor");
+    msg.id(static_cast<uint32_t>(actor_id_));
+    msg.seq_no(status_seq_++);
+    msg.time_ns(WallNanos());
+    msg.json(json);
+    status_.Write(msg, 100ms);
+  }
+
+  const config::Config config_;
+  const int actor_id_;
+  const uint64_t incarnation_;
+  nn::PolicyNetwork network_;
+  policy::NetworkPolicy policy_;
+  IdentityPipeline pipeline_;
+  RolloutWorker worker_;
+  const dds::TransitionLayout layout_;
+  dds::DdsContext dds_;
+  dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> transitions_;
+  dds::TypedWriter<wire::EpisodeReport, wire::EpisodeReportPubSubType> episodes_;
+  dds::TypedWriter<wire::Status, wire::StatusPubSubType> status_;
+  dds::TypedReader<wire::Weights, wire::WeightsPubSubType> weights_;
+  wire::TransitionBatch msg_;  // reused: no allocation per batch in steady state
+  util::RateLimitedLog weights_log_;
+  uint64_t seq_no_ = 0;
+  uint64_t episode_seq_ = 0;
+  uint64_t status_seq_ = 0;
+  uint64_t version_ = 0;
+  uint64_t learner_step_ = 0;
+  uint64_t applied_weights_ = 0;
+  uint64_t rejected_weights_ = 0;
+  double weights_latency_ms_ = 0;
+  double first_weights_ms_ = -1;  // from start to the first applied weights
+  const Clock::time_point started_ = Clock::now();
+  int64_t sent_transitions_ = 0;
+  int64_t unsent_transitions_ = 0;
+  int64_t unsent_episodes_ = 0;
+};
+
+}  // namespace
+
+int RunActorService(const config::Config& config, int actor_id, int64_t max_env_steps) {
+  Service service(config, actor_id);
+  return service.Run(max_env_steps);
+}
+
+}  // namespace dtd3::actor

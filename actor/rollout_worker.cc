@@ -1,0 +1,138 @@
+#include "actor/rollout_worker.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+
+namespace dtd3::actor {
+namespace {
+
+uint64_t SplitMix(uint64_t* state) {
+  uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+double Uniform01(uint64_t* state) { return (SplitMix(state) >> 11) * 0x1.0p-53; }
+
+}  // namespace
+
+RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor,
+                             policy::BatchPolicy* policy, ObservationPipeline* pipeline)
+    : actor_(actor),
+      vec_(env, actor.num_envs(), actor.seed()),
+      policy_(policy),
+      pipeline_(pipeline),
+      k_(actor.num_envs()),
+      rng_state_(env::MixSeed(actor.seed(), 0x5eedull)) {
+  if (policy_->obs_dim() != pipeline_->state_dim() || policy_->act_dim() != env::kActDim) {
+    throw std::invalid_argument("policy dimensions (" + std::to_string(policy_->obs_dim()) + ", " +
+                                std::to_string(policy_->act_dim()) + ") do not match the pipeline (" +
+                                std::to_string(pipeline_->state_dim()) + ", " + std::to_string(env::kActDim) + ")");
+  }
+  layout_ = {pipeline_->state_dim(), env::kActDim};
+  const int sd = layout_.obs_dim;
+  obs_.resize(k_ * env::kObsDim);
+  next_obs_.resize(k_ * env::kObsDim);
+  final_obs_.resize(k_ * env::kObsDim);
+  state_.resize(k_ * sd);
+  next_state_.resize(k_ * sd);
+  actions_.resize(k_ * env::kActDim);
+  results_.resize(k_);
+  finished_.resize(k_);
+  // Room for two outgoing batches plus one tick, so TakeRecords never has to
+  // grow the buffer in steady state.
+  records_.resize(static_cast<size_t>(2 * actor.batch_transitions() + k_) * record_stride());
+  vec_.Reset(obs_.data());
+  for (int i = 0; i < k_; ++i) {
+    pipeline_->Reset(i);
+    pipeline_->Process(i, obs_.data() + i * env::kObsDim, state_.data() + i * sd);
+  }
+}
+
+double RolloutWorker::Gaussian() {
+  // Box-Muller on the worker's own generator: reproducible everywhere.
+  const double u1 = std::max(Uniform01(&rng_state_), 1e-300);
+  const double u2 = Uniform01(&rng_state_);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+void RolloutWorker::Tick() {
+  const int sd = layout_.obs_dim;
+  if (env_steps_ < actor_.warmup_steps()) {
+    for (float& a : actions_) a = static_cast<float>(2.0 * Uniform01(&rng_state_) - 1.0);
+  } else {
+    policy_->Act(state_.data(), k_, actions_.data());
+    const double sigma = actor_.exploration_noise();
+    if (sigma > 0) {
+      for (float& a : actions_) a = static_cast<float>(std::clamp(a + sigma * Gaussian(), -1.0, 1.0));
+    }
+  }
+  vec_.Step(actions_.data(), next_obs_.data(), final_obs_.data(), results_.data(), finished_.data());
+  env_steps_ += k_;
+
+  const int stride = record_stride();
+  const int r_at = sd + env::kActDim;  // reward, cost, s', terminated, truncated follow
+  if (static_cast<size_t>(pending_ + k_) * stride > records_.size()) {
+    records_.resize(static_cast<size_t>(pending_ + k_) * stride);  // only if the service fell behind
+  }
+  for (int i = 0; i < k_; ++i) {
+    const env::StepResult& r = results_[i];
+    const bool done = r.terminated || r.truncated;
+    float* rec = records_.data() + static_cast<size_t>(pending_) * stride;
+    std::memcpy(rec, state_.data() + i * sd, sd * sizeof(float));
+    std::memcpy(rec + sd, actions_.data() + i * env::kActDim, env::kActDim * sizeof(float));
+    rec[r_at] = r.reward;
+    rec[r_at + 1] = r.cost;
+    // s' of a finished episode is its final observation, not the reset one.
+    float* next = rec + r_at + 2;
+    pipeline_->Process(i, (done ? final_obs_ : next_obs_).data() + i * env::kObsDim, next);
+    rec[r_at + 2 + sd] = r.terminated ? 1.0f : 0.0f;
+    rec[r_at + 3 + sd] = r.truncated ? 1.0f : 0.0f;
+    ++pending_;
+    if (done) {
+      episodes_out_.push_back(finished_[i]);
+      ++episodes_;
+      pipeline_->Reset(i);
+      pipeline_->Process(i, next_obs_.data() + i * env::kObsDim, state_.data() + i * sd);
+    } else {
+      std::memcpy(state_.data() + i * sd, next, sd * sizeof(float));
+    }
+  }
+  obs_.swap(next_obs_);
+}
+
+int RolloutWorker::TakeBatch(int max_count, std::vector<float>* data, std::vector<uint8_t>* flags) {
+  const int n = std::min(max_count, pending_);
+  const int stride = record_stride();
+  const int sd = layout_.obs_dim;
+  const int ad = layout_.act_dim;
+  data->resize(static_cast<size_t>(n) * layout_.floats_per_item());
+  flags->resize(static_cast<size_t>(n) * dds::TransitionLayout::kFlagsPerItem);
+  float* d = data->data();
+  uint8_t* f = flags->data();
+  for (int j = 0; j < n; ++j) {
+    const float* rec = records_.data() + static_cast<size_t>(j) * stride;
+    std::memcpy(d + layout_.obs(n) + static_cast<size_t>(j) * sd, rec, sd * sizeof(float));
+    std::memcpy(d + layout_.act(n) + static_cast<size_t>(j) * ad, rec + sd, ad * sizeof(float));
+    d[layout_.reward(n) + j] = rec[sd + ad];
+    d[layout_.cost(n) + j] = rec[sd + ad + 1];
+    std::memcpy(d + layout_.next_obs(n) + static_cast<size_t>(j) * sd, rec + sd + ad + 2, sd * sizeof(float));
+    f[layout_.terminated(n) + j] = rec[2 * sd + ad + 2] != 0.0f;
+    f[layout_.truncated(n) + j] = rec[2 * sd + ad + 3] != 0.0f;
+  }
+  std::memmove(records_.data(), records_.data() + static_cast<size_t>(n) * stride,
+               static_cast<size_t>(pending_ - n) * stride * sizeof(float));
+  pending_ -= n;
+  return n;
+}
+
+std::vector<env::EpisodeMetrics> RolloutWorker::TakeEpisodes() {
+  std::vector<env::EpisodeMetrics> out;
+  out.swap(episodes_out_);
+  return out;
+}
+
+}  // namespace dtd3::actor

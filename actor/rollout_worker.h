@@ -1,0 +1,77 @@
+// RolloutWorker: the transport-free core of an actor.
+//
+// Data path of one Tick:
+//   K states -> one batched policy call (or uniform random during warm-up)
+//   -> + Gaussian exploration noise, clip -> VecEnv::Step (auto-reset)
+//   -> K transition records appended to the outgoing buffer
+//   -> finished episodes' metrics queued.
+// Pending transitions are kept record by record in a preallocated buffer and
+// handed out as struct-of-arrays batches in the wire layout of
+// common/dds/layout.h; no allocation per transition.
+// Not thread-safe: the actor service calls everything from one thread, and
+// swaps policy weights only between ticks.
+#ifndef DTD3_ACTOR_ROLLOUT_WORKER_H_
+#define DTD3_ACTOR_ROLLOUT_WORKER_H_
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "actor/observation_pipeline.h"
+#include "common/dds/layout.h"
+#include "common/env/vec_env.h"
+#include "common/policy/batch_policy.h"
+#include "idl/config.pb.h"
+
+namespace dtd3::actor {
+
+class RolloutWorker {
+ public:
+  // `policy` and `pipeline` are borrowed and must outlive the worker;
+  // policy->obs_dim() must equal pipeline->state_dim().
+  RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor, policy::BatchPolicy* policy,
+                ObservationPipeline* pipeline);
+
+  // One step of every copy. Costs one policy call and K env steps.
+  void Tick();
+
+  dds::TransitionLayout layout() const { return layout_; }
+  // Number of complete records waiting.
+  int pending() const { return pending_; }
+  // Moves up to `max_count` waiting transitions, oldest first, into `data`
+  // and `flags` (resized) in the wire layout; returns how many were moved.
+  int TakeBatch(int max_count, std::vector<float>* data, std::vector<uint8_t>* flags);
+  // Episodes finished since the last call.
+  std::vector<env::EpisodeMetrics> TakeEpisodes();
+
+  int64_t env_steps() const { return env_steps_; }
+  int64_t episodes() const { return episodes_; }
+  int num_envs() const { return vec_.size(); }
+
+ private:
+  double Gaussian();
+
+  config::ActorConfig actor_;
+  env::VecEnv vec_;
+  policy::BatchPolicy* policy_;
+  ObservationPipeline* pipeline_;
+  dds::TransitionLayout layout_;
+  int k_;
+  std::vector<float> obs_, next_obs_, final_obs_;  // [K, kObsDim]
+  std::vector<float> state_, next_state_;          // [K, state_dim]
+  std::vector<float> actions_;                     // [K, kActDim]
+  std::vector<env::StepResult> results_;
+  std::vector<env::EpisodeMetrics> finished_;
+  std::vector<env::EpisodeMetrics> episodes_out_;
+  // Pending records, kRecord layout: s a r c s' terminated truncated.
+  int record_stride() const { return layout_.floats_per_item() + 2; }
+  std::vector<float> records_;
+  int pending_ = 0;
+  int64_t env_steps_ = 0;
+  int64_t episodes_ = 0;
+  uint64_t rng_state_;
+};
+
+}  // namespace dtd3::actor
+
+#endif  // DTD3_ACTOR_ROLLOUT_WORKER_H_

@@ -1,0 +1,122 @@
+#include "actor/rollout_worker.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "common/env/uav_env.h"
+
+namespace dtd3::actor {
+namespace {
+
+// Records every call so the tests can check batching.
+class CountingPolicy : public policy::BatchPolicy {
+ public:
+  std::string name() const override { return "counting"; }
+  int obs_dim() const override { return env::kObsDim; }
+  int act_dim() const override { return env::kActDim; }
+  void Act(const float* obs, int n, float* actions) override {
+    ++calls;
+    last_batch = n;
+    for (int i = 0; i < n; ++i) {
+      actions[2 * i] = 1.0f;  // full throttle, straight on
+      actions[2 * i + 1] = 0.0f;
+      (void)obs;
+    }
+  }
+  int calls = 0;
+  int last_batch = 0;
+};
+
+config::EnvConfig ShortEpisodes() {
+  config::EnvConfig env;
+  env.set_max_steps(7);
+  env.set_dynamic_obstacles(2);
+  return env;
+}
+
+config::ActorConfig Actor(int k, int warmup) {
+  config::ActorConfig a;
+  a.set_num_envs(k);
+  a.set_warmup_steps(warmup);
+  a.set_batch_transitions(16);
+  a.set_exploration_noise(0.0);
+  return a;
+}
+
+TEST(RolloutWorkerTest, OneBatchedPolicyCallPerTick) {
+  CountingPolicy policy;
+  IdentityPipeline pipeline;
+  RolloutWorker worker(ShortEpisodes(), Actor(5, 0), &policy, &pipeline);
+  for (int t = 0; t < 10; ++t) worker.Tick();
+  EXPECT_EQ(policy.calls, 10);
+  EXPECT_EQ(policy.last_batch, 5);
+  EXPECT_EQ(worker.env_steps(), 50);
+  EXPECT_EQ(worker.pending(), 50);
+}
+
+TEST(RolloutWorkerTest, WarmupActsRandomlyWithoutThePolicy) {
+  CountingPolicy policy;
+  IdentityPipeline pipeline;
+  RolloutWorker worker(ShortEpisodes(), Actor(4, 40), &policy, &pipeline);
+  for (int t = 0; t < 10; ++t) worker.Tick();
+  EXPECT_EQ(policy.calls, 0);
+  std::vector<float> data;
+  std::vector<uint8_t> flags;
+  const int n = worker.TakeBatch(40, &data, &flags);
+  ASSERT_EQ(n, 40);
+  const dds::TransitionLayout l = worker.layout();
+  double mean = 0;
+  for (int j = 0; j < n * env::kActDim; ++j) {
+    const float a = data[l.act(n) + j];
+    EXPECT_GE(a, -1.0f);
+    EXPECT_LE(a, 1.0f);
+    mean += a;
+  }
+  EXPECT_LT(std::fabs(mean / (n * env::kActDim)), 0.25);  // uniform on [-1, 1]
+  worker.Tick();
+  EXPECT_EQ(policy.calls, 1);  // warm-up over
+}
+
+TEST(RolloutWorkerTest, BatchesAreTheEnvironmentsTransitionsInOrder) {
+  CountingPolicy policy;
+  IdentityPipeline pipeline;
+  const config::EnvConfig env_cfg = ShortEpisodes();
+  RolloutWorker worker(env_cfg, Actor(1, 0), &policy, &pipeline);
+  // The same copy, stepped by hand with the same seed, gives the same data.
+  env::VecEnv reference(env_cfg, 1, Actor(1, 0).seed());
+  std::vector<float> obs(env::kObsDim), next(env::kObsDim), final_obs(env::kObsDim);
+  reference.Reset(obs.data());
+  const float action[2] = {1.0f, 0.0f};
+  for (int t = 0; t < 10; ++t) worker.Tick();
+  std::vector<float> data;
+  std::vector<uint8_t> flags;
+  const int n = worker.TakeBatch(10, &data, &flags);
+  ASSERT_EQ(n, 10);
+  const dds::TransitionLayout l = worker.layout();
+  int episodes = 0;
+  for (int j = 0; j < n; ++j) {
+    env::StepResult r;
+    env::EpisodeMetrics m;
+    reference.Step(action, next.data(), final_obs.data(), &r, &m);
+    const bool done = r.terminated || r.truncated;
+    for (int d = 0; d < env::kObsDim; ++d) {
+      ASSERT_EQ(data[l.obs(n) + j * env::kObsDim + d], obs[d]) << "transition " << j;
+      // s' of the last step of an episode is the final observation, not the
+      // first observation of the next episode.
+      ASSERT_EQ(data[l.next_obs(n) + j * env::kObsDim + d], done ? final_obs[d] : next[d]) << "transition " << j;
+    }
+    EXPECT_EQ(data[l.reward(n) + j], r.reward);
+    EXPECT_EQ(data[l.cost(n) + j], r.cost);
+    EXPECT_EQ(flags[l.terminated(n) + j], r.terminated ? 1 : 0);
+    EXPECT_EQ(flags[l.truncated(n) + j], r.truncated ? 1 : 0);
+    episodes += done;
+    obs = next;
+  }
+  EXPECT_GE(episodes, 1);  // max_steps 7: at least one episode ended in 10 steps
+  EXPECT_EQ(static_cast<int>(worker.TakeEpisodes().size()), episodes);
+  EXPECT_EQ(worker.pending(), 0);
+}
+
+}  // namespace
+}  // namespace dtd3::actor

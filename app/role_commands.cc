@@ -1,0 +1,88 @@
+// dtd3 replay | learner | actor: one role per process (DESIGN.md section 8).
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+
+#include "actor/actor_service.h"
+#include "app/command.h"
+#include "common/config/config.h"
+#include "common/nn/policy.h"
+#include "common/policy/state_dim.h"
+#include "common/util/logging.h"
+#include "common/util/shutdown.h"
+#include "learner/learner_service.h"
+#include "replay_server/replay_service.h"
+
+namespace dtd3::app {
+namespace {
+
+struct RoleArgs {
+  ConfigOptions config;
+  std::string run_dir;  // overrides run.run_dir
+  int id = 0;
+  int64_t max_env_steps = 0;
+};
+
+config::Config LoadRoleConfig(const RoleArgs& args) {
+  config::Config c = args.config.Load();
+  if (!args.run_dir.empty()) c.mutable_run()->set_run_dir(args.run_dir);
+  return c;
+}
+
+void AddRoleOptions(CLI::App* app, RoleArgs* args) {
+  args->config.AddTo(app);
+  app->add_option("--run-dir", args->run_dir, "run directory for logs and checkpoints (default: run.run_dir)");
+}
+
+// Threads on purpose: one intra-op thread per role unless configured (two
+// cores shared by every process of a local cluster).
+void SetThreads(int n) {
+  setenv("OPENBLAS_NUM_THREADS", std::to_string(n).c_str(), 0);
+  nn::SetTorchThreads(n);
+}
+
+}  // namespace
+
+Command AddReplayCommand(CLI::App* parent) {
+  auto args = std::make_shared<RoleArgs>();
+  CLI::App* app = parent->add_subcommand("replay", "run the replay server (one per run)");
+  AddRoleOptions(app, args.get());
+  return {app, [args] {
+            const config::Config c = LoadRoleConfig(*args);
+            util::SetupLogging("replay", 0, c.run().run_dir());
+            util::InstallStopSignalHandlers();
+            return replay::RunReplayService(c, policy::PolicyStateDim(c));
+          }};
+}
+
+Command AddLearnerCommand(CLI::App* parent) {
+  auto args = std::make_shared<RoleArgs>();
+  CLI::App* app = parent->add_subcommand("learner", "run the learner (one per run); broadcasts weights");
+  AddRoleOptions(app, args.get());
+  return {app, [args] {
+            const config::Config c = LoadRoleConfig(*args);
+            util::SetupLogging("learner", 0, c.run().run_dir());
+            util::InstallStopSignalHandlers();
+            SetThreads(c.learner().torch_threads());
+            return learner::RunLearnerService(c, 0);
+          }};
+}
+
+Command AddActorCommand(CLI::App* parent) {
+  auto args = std::make_shared<RoleArgs>();
+  CLI::App* app = parent->add_subcommand("actor", "run one actor (K environment copies); start as many as you like");
+  AddRoleOptions(app, args.get());
+  app->add_option("--actor-id", args->id, "this actor's id, unique in the run")->check(CLI::Range(0, 1 << 20));
+  app->add_option("--max-env-steps", args->max_env_steps, "stop after this many env steps (0 = until stopped)")
+      ->check(CLI::NonNegativeNumber);
+  return {app, [args] {
+            const config::Config c = LoadRoleConfig(*args);
+            util::SetupLogging("actor", args->id, c.run().run_dir());
+            util::InstallStopSignalHandlers();
+            SetThreads(c.actor().torch_threads());
+            return actor::RunActorService(c, args->id, args->max_env_steps);
+          }};
+}
+
+}  // namespace dtd3::app

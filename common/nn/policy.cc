@@ -1,0 +1,154 @@
+// Implements both policy.h and the private mlp.h: one LibTorch translation
+// unit for common/nn keeps the build cheap (each one costs ~a minute).
+#include "common/nn/policy.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <dlfcn.h>
+
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+#include <string>
+
+#include "common/nn/mlp.h"
+
+namespace dtd3::nn {
+
+// ---------------------------------------------------------------- mlp.h
+
+MlpImpl::MlpImpl(int in_dim, int hidden, int out_dim) : in_dim_(in_dim), hidden_(hidden), out_dim_(out_dim) {
+  if (in_dim < 1 || hidden < 1 || out_dim < 1) {
+    throw std::invalid_argument("Mlp dimensions (in " + std::to_string(in_dim) + ", hidden " + std::to_string(hidden) +
+                                ", out " + std::to_string(out_dim) + ") must be >= 1");
+  }
+  fc1_ = register_module("fc1", torch::nn::Linear(in_dim, hidden));
+  fc2_ = register_module("fc2", torch::nn::Linear(hidden, hidden));
+  fc3_ = register_module("fc3", torch::nn::Linear(hidden, out_dim));
+}
+
+torch::Tensor MlpImpl::forward(const torch::Tensor& x) {
+  torch::Tensor h = fc1_->forward(x).relu_();
+  h = fc2_->forward(h).relu_();
+  return fc3_->forward(h);
+}
+
+void ResetParameters(MlpImpl& mlp, at::Generator& generator) {
+  torch::NoGradGuard no_grad;
+  for (auto& module : mlp.children()) {
+    auto* linear = module->as<torch::nn::LinearImpl>();
+    const double bound = 1.0 / std::sqrt(static_cast<double>(linear->weight.size(1)));
+    linear->weight.uniform_(-bound, bound, generator);
+    linear->bias.uniform_(-bound, bound, generator);
+  }
+}
+
+void CopyParameters(MlpImpl& src, MlpImpl& dst) {
+  torch::NoGradGuard no_grad;
+  auto from = src.parameters();
+  auto to = dst.parameters();
+  TORCH_CHECK(from.size() == to.size(), "CopyParameters: architectures differ");
+  for (size_t i = 0; i < from.size(); ++i) to[i].copy_(from[i]);
+}
+
+size_t CountParameters(const MlpImpl& mlp) {
+  size_t n = 0;
+  for (const auto& p : mlp.parameters()) n += static_cast<size_t>(p.numel());
+  return n;
+}
+
+void FlattenParameters(const MlpImpl& mlp, float* out) {
+  for (const auto& p : mlp.parameters()) {
+    const torch::Tensor c = p.detach().contiguous();
+    std::memcpy(out, c.data_ptr<float>(), sizeof(float) * static_cast<size_t>(c.numel()));
+    out += c.numel();
+  }
+}
+
+void LoadFlatParameters(MlpImpl& mlp, const float* flat, size_t n) {
+  const size_t expected = CountParameters(mlp);
+  if (n != expected) {
+    throw std::invalid_argument("flat parameter vector has " + std::to_string(n) + " floats, the network needs " +
+                                std::to_string(expected));
+  }
+  torch::NoGradGuard no_grad;
+  for (auto& p : mlp.parameters()) {
+    p.copy_(WrapRows(flat, 1, p.numel()).view(p.sizes()));
+    flat += p.numel();
+  }
+}
+
+uint64_t PolicyLayoutHash(const MlpImpl& actor) {
+  std::string layout = "policy:obs=" + std::to_string(actor.in_dim()) + ";act=" + std::to_string(actor.out_dim()) +
+                       ";hidden=" + std::to_string(actor.hidden()) + ";";
+  for (const auto& item : actor.named_parameters()) {
+    layout += item.key() + ":";
+    for (int64_t d = 0; d < item.value().dim(); ++d) {
+      layout += (d ? "x" : "") + std::to_string(item.value().size(d));
+    }
+    layout += ";";
+  }
+  uint64_t hash = 14695981039346656037ULL;  // FNV-1a 64
+  for (unsigned char c : layout) {
+    hash ^= c;
+    hash *= 1099511628211ULL;
+  }
+  return hash;
+}
+
+// ------------------------------------------------------------- policy.h
+
+struct PolicyNetwork::Impl {
+  Impl(int obs_dim, int act_dim, int hidden, uint64_t seed) : mlp(obs_dim, hidden, act_dim) {
+    at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(seed);
+    ResetParameters(*mlp, generator);
+    mlp->eval();
+  }
+  Mlp mlp;
+};
+
+PolicyNetwork::PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed)
+    : impl_(std::make_unique<Impl>(obs_dim, act_dim, hidden, seed)) {}
+PolicyNetwork::~PolicyNetwork() = default;
+PolicyNetwork::PolicyNetwork(PolicyNetwork&&) noexcept = default;
+PolicyNetwork& PolicyNetwork::operator=(PolicyNetwork&&) noexcept = default;
+
+void PolicyNetwork::Forward(const float* obs, int batch, float* actions_out) const {
+  if (batch < 0)
+    throw std::invalid_argument("PolicyNetwork::Forward batch (" + std::to_string(batch) + ") must be >= 0");
+  if (batch == 0) return;
+  c10::InferenceMode inference;
+  torch::Tensor out = torch::from_blob(actions_out, {batch, impl_->mlp->out_dim()}, torch::kFloat32);
+  torch::tanh_out(out, impl_->mlp->forward(WrapRows(obs, batch, impl_->mlp->in_dim())));
+}
+
+std::vector<float> PolicyNetwork::FlatParameters() const {
+  std::vector<float> flat(num_parameters());
+  FlattenParameters(*impl_->mlp, flat.data());
+  return flat;
+}
+
+void PolicyNetwork::LoadFlatParameters(const float* flat, size_t n) { nn::LoadFlatParameters(*impl_->mlp, flat, n); }
+
+size_t PolicyNetwork::num_parameters() const { return CountParameters(*impl_->mlp); }
+uint64_t PolicyNetwork::LayoutHash() const { return PolicyLayoutHash(*impl_->mlp); }
+int PolicyNetwork::obs_dim() const { return impl_->mlp->in_dim(); }
+int PolicyNetwork::act_dim() const { return impl_->mlp->out_dim(); }
+int PolicyNetwork::hidden() const { return impl_->mlp->hidden(); }
+
+void SetTorchThreads(int n) {
+  if (n < 1) {
+    throw std::invalid_argument("torch thread count (" + std::to_string(n) + ") must be >= 1");
+  }
+  torch::set_num_threads(n);
+  static std::once_flag interop_once;
+  std::call_once(interop_once, [n] { at::set_num_interop_threads(n); });
+  // Looked up at run time so this works whichever BLAS libtorch was linked
+  // against (Debian picks it through alternatives).
+  using SetBlasThreads = void (*)(int);
+  if (auto* set_blas = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
+    set_blas(n);
+  }
+}
+
+}  // namespace dtd3::nn

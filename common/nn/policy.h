@@ -1,0 +1,77 @@
+// PolicyNetwork: the deterministic actor as the actor processes run it, with
+// a torch-free interface (LibTorch stays inside policy.cc).
+//
+//   Linear(obs, h) - ReLU - Linear(h, h) - ReLU - Linear(h, act) - tanh
+//
+// Actors call Forward once per tick for all their environment copies, and
+// LoadFlatParameters whenever the learner broadcasts new weights. The flat
+// vector holds every parameter as float32 in a fixed order (fc1.weight
+// [h, obs], fc1.bias, fc2.weight [h, h], fc2.bias, fc3.weight [act, h],
+// fc3.bias; row-major); learner agents produce exactly this layout
+// (Agent::ActorParameters), and LayoutHash lets a receiver reject weights of
+// a different shape before loading them.
+//
+// Threading: Forward may run concurrently with other Forward calls;
+// LoadFlatParameters must not run concurrently with anything on the same
+// object (callers swap under their own lock). The constructor does not touch
+// global thread settings; call SetTorchThreads once at process start.
+#ifndef DTD3_COMMON_NN_POLICY_H_
+#define DTD3_COMMON_NN_POLICY_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace dtd3::nn {
+
+class PolicyNetwork {
+ public:
+  // Throws std::invalid_argument if a dimension is < 1. Initial weights are
+  // PyTorch's default Linear init drawn from a private generator seeded with
+  // `seed` (they are normally overwritten by LoadFlatParameters).
+  PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed = 0);
+  ~PolicyNetwork();
+  PolicyNetwork(PolicyNetwork&&) noexcept;
+  PolicyNetwork& operator=(PolicyNetwork&&) noexcept;
+  PolicyNetwork(const PolicyNetwork&) = delete;
+  PolicyNetwork& operator=(const PolicyNetwork&) = delete;
+
+  // obs: [batch, obs_dim] row-major; actions_out: [batch, act_dim], each in
+  // [-1, 1]. Runs under c10::InferenceMode and writes straight into
+  // actions_out (no copy of the output). batch == 0 is a no-op; batch < 0
+  // throws std::invalid_argument. Cost: one MLP pass, O(batch * h * (obs+h+act)).
+  void Forward(const float* obs, int batch, float* actions_out) const;
+
+  // All parameters in the fixed order above; size num_parameters().
+  std::vector<float> FlatParameters() const;
+  // Throws std::invalid_argument if n != num_parameters() (weights unchanged).
+  void LoadFlatParameters(const float* flat, size_t n);
+  void LoadFlatParameters(const std::vector<float>& flat) { LoadFlatParameters(flat.data(), flat.size()); }
+
+  size_t num_parameters() const;
+  // Hash of (obs_dim, act_dim, hidden, parameter names and shapes). Equal
+  // hashes mean a flat vector from one network loads into the other.
+  uint64_t LayoutHash() const;
+
+  int obs_dim() const;
+  int act_dim() const;
+  int hidden() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// Sets LibTorch's intra-op thread count to n (n >= 1, else
+// std::invalid_argument) and, on the first call only, the inter-op count to
+// n as well (LibTorch allows that once, before any inter-op work). If the
+// process's BLAS is OpenBLAS, its pool is also set to n. Call it from main()
+// before any network runs. OPENBLAS_NUM_THREADS should still be set in the
+// environment before the process starts (OpenBLAS sizes its pool when it is
+// loaded, and a pthread OpenBLAS pool oversubscribes the cores otherwise).
+void SetTorchThreads(int n);
+
+}  // namespace dtd3::nn
+
+#endif  // DTD3_COMMON_NN_POLICY_H_

@@ -1,0 +1,27 @@
+#include "common/util/shutdown.h"
+
+#include <atomic>
+#include <csignal>
+
+namespace dtd3::util {
+namespace {
+
+volatile std::sig_atomic_t g_stop = 0;
+
+extern "C" void OnStopSignal(int) { g_stop = 1; }
+
+}  // namespace
+
+void InstallStopSignalHandlers() {
+  struct sigaction action {};
+  action.sa_handler = OnStopSignal;
+  sigemptyset(&action.sa_mask);
+  action.sa_flags = 0;
+  sigaction(SIGINT, &action, nullptr);
+  sigaction(SIGTERM, &action, nullptr);
+}
+
+bool StopRequested() { return g_stop != 0; }
+void RequestStop() { g_stop = 1; }
+
+}  // namespace dtd3::util

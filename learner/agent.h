@@ -1,0 +1,107 @@
+// Agent: the interface every off-policy learner agent implements (TD3 and
+// I-TD3 today; DDPG, SAC, TD3-EE and Dynamic-TD3 plug in through MakeAgent).
+//
+// Data path: replay server -> Batch (plain float arrays, no copy) ->
+// Agent::Update -> UpdateStats (losses, per-item |TD error| for priority
+// updates) ; Agent::ActorParameters -> weight broadcast -> actors'
+// nn::PolicyNetwork::LoadFlatParameters.
+//
+// Torch-free on purpose: this header is included by the learner service and
+// the CLI; LibTorch lives in the agents' .cc files.
+//
+// Threading: an Agent is not thread-safe. One thread (the learner loop)
+// calls Update, ActorParameters, Save and Load; callers that share it
+// synchronise externally.
+#ifndef DTD3_LEARNER_AGENT_H_
+#define DTD3_LEARNER_AGENT_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace dtd3::config {
+class AgentConfig;
+}  // namespace dtd3::config
+
+namespace dtd3::learner {
+
+// A read-only view over one sampled minibatch. All arrays are contiguous,
+// row-major and owned by the caller; they must stay valid (and unchanged)
+// for the duration of Update. Agents read them in place without copying.
+struct Batch {
+  int size = 0;                     // B
+  int obs_dim = 0;                  // must equal the agent's
+  int act_dim = 0;                  // must equal the agent's
+  const float* obs = nullptr;       // [B * obs_dim]
+  const float* act = nullptr;       // [B * act_dim], in [-1, 1]
+  const float* reward = nullptr;    // [B]
+  const float* cost = nullptr;      // [B]; ignored by agents without a cost critic (may be null)
+  const float* next_obs = nullptr;  // [B * obs_dim]
+  // [B], 1 if the episode terminated at this step (no bootstrapping), else 0.
+  // A truncated (time-limit) step is 0: its value is still bootstrapped.
+  const float* terminated = nullptr;
+  // [B] importance-sampling weights of prioritized replay, scaling each
+  // item's critic loss; null means all ones (uniform replay).
+  const float* is_weights = nullptr;
+};
+
+struct UpdateStats {
+  // Critic loss: sum over critics of mean_i(w_i * (Q(s_i, a_i) - y_i)^2).
+  float critic_loss = 0.0f;
+  // True if this update also stepped the actor (and the targets).
+  bool actor_updated = false;
+  // -mean_i Q1(s_i, pi(s_i)); 0 when !actor_updated.
+  float actor_loss = 0.0f;
+  // mean_i Q1(s_i, a_i) before the update.
+  float mean_q = 0.0f;
+  // [B] per-item |TD error| before the update, for priority updates. For
+  // twin critics it is the mean of |y - Q1| and |y - Q2| (so neither critic's
+  // error is ignored); for a single critic it is |y - Q|.
+  std::vector<float> td_errors;
+};
+
+class Agent {
+ public:
+  virtual ~Agent() = default;
+
+  // One gradient step on `batch`. Throws std::invalid_argument if the batch
+  // dimensions do not match the agent or a required array is null.
+  virtual UpdateStats Update(const Batch& batch) = 0;
+
+  // Deterministic policy (no exploration noise) for evaluation:
+  // obs [batch, obs_dim] -> actions [batch, act_dim] in [-1, 1].
+  virtual void Act(const float* obs, int batch, float* actions) const = 0;
+
+  // The current actor as the flat float32 vector nn::PolicyNetwork loads
+  // (same order, same values, bit for bit). Resizes *out.
+  virtual void ActorParameters(std::vector<float>* out) const = 0;
+  // Equals nn::PolicyNetwork(obs_dim, act_dim, hidden).LayoutHash().
+  virtual uint64_t PolicyLayoutHash() const = 0;
+
+  // Writes a complete checkpoint (networks, targets, optimizers, RNG state,
+  // update count, config) to directory `dir`, atomically: it is built in
+  // "<dir>.tmp" and renamed over `dir`, so `dir` is always either the old
+  // or the new checkpoint. Throws std::runtime_error on I/O failure.
+  virtual void Save(const std::string& dir) const = 0;
+  // Restores a checkpoint written by Save of the same kind and dimensions,
+  // so that the next Update equals the one the saved agent would have made.
+  // Throws std::runtime_error on a missing/corrupt checkpoint or a mismatch
+  // (the message names the field and both values).
+  virtual void Load(const std::string& dir) = 0;
+
+  // Number of Update calls so far (restored by Load).
+  virtual int64_t updates() const = 0;
+  virtual int obs_dim() const = 0;
+  virtual int act_dim() const = 0;
+};
+
+// Builds the agent for config.kind(): TD3 and ITD3 (TD3 trained from
+// prioritized replay; the replay side differs, the agent is the same).
+// Throws std::invalid_argument naming the kind for kinds not implemented yet
+// and for invalid dimensions or hyperparameters.
+std::unique_ptr<Agent> MakeAgent(const config::AgentConfig& config, int obs_dim, int act_dim);
+
+}  // namespace dtd3::learner
+
+#endif  // DTD3_LEARNER_AGENT_H_

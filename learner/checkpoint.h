@@ -1,0 +1,64 @@
+// Checkpoint directories: layout, atomic replacement, and the evaluation
+// loader. Torch-free (the torch archive is written by each agent's .cc).
+//
+// A checkpoint is a directory:
+//   manifest.txt           "key value" lines: format, kind, obs_dim, act_dim,
+//                          hidden, policy_layout_hash, policy_floats, updates
+//   agent_config.textproto the AgentConfig the agent was built with
+//   state.pt               agent-specific torch archive (networks, targets,
+//                          optimizers, RNG state)
+//   policy.f32             the actor as the flat float32 vector of
+//                          nn::PolicyNetwork (host byte order)
+//
+// Writers build everything in "<dir>.tmp" (BeginCheckpoint) and publish it
+// with CommitCheckpoint, which renames the old checkpoint to "<dir>.old",
+// the new one to "<dir>", then deletes "<dir>.old". A crash leaves either
+// "<dir>" or "<dir>.old" complete; readers go through ResolveCheckpointDir,
+// which falls back to "<dir>.old". Files are fsync'ed before the renames.
+// Not safe against two writers of the same `dir` at once.
+#ifndef DTD3_LEARNER_CHECKPOINT_H_
+#define DTD3_LEARNER_CHECKPOINT_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/nn/policy.h"
+
+namespace dtd3::learner {
+
+struct CheckpointManifest {
+  std::string kind;  // AgentConfig.Kind name, e.g. "TD3"
+  int obs_dim = 0;
+  int act_dim = 0;
+  int hidden = 0;
+  uint64_t policy_layout_hash = 0;
+  uint64_t policy_floats = 0;
+  int64_t updates = 0;
+};
+
+// Creates an empty "<dir>.tmp" (removing a stale one) and returns its path.
+std::string BeginCheckpoint(const std::string& dir);
+// Fsyncs every file in "<dir>.tmp" and atomically replaces `dir` with it.
+void CommitCheckpoint(const std::string& dir);
+// `dir` if it holds a manifest, else "<dir>.old" if that does (a crash
+// between CommitCheckpoint's renames); throws std::runtime_error otherwise.
+std::string ResolveCheckpointDir(const std::string& dir);
+
+void WriteManifest(const std::string& checkpoint_dir, const CheckpointManifest& manifest);
+// Throws std::runtime_error naming the file and the missing/bad key.
+CheckpointManifest ReadManifest(const std::string& checkpoint_dir);
+
+void WriteTextFile(const std::string& path, const std::string& text);
+void WritePolicyFile(const std::string& checkpoint_dir, const std::vector<float>& flat);
+
+// Evaluation loader: a PolicyNetwork with the checkpoint's dims and actor
+// weights (from manifest.txt + policy.f32; no optimizer state, no torch
+// archive). Throws std::runtime_error if the checkpoint is missing, its
+// policy file has the wrong size, or its layout hash does not match.
+std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& dir);
+
+}  // namespace dtd3::learner
+
+#endif  // DTD3_LEARNER_CHECKPOINT_H_

@@ -1,0 +1,145 @@
+#include "learner/checkpoint.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "idl/config.pb.h"
+#include "learner/td3_agent.h"
+#include "learner/test_util.h"
+
+namespace dtd3::learner {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::OwnedBatch;
+using testing::RandomBatch;
+using testing::SmallConfig;
+
+// A fresh directory per test (tests may run in parallel under ctest).
+std::string TestDir() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  const fs::path dir =
+      fs::path(::testing::TempDir()) / (std::string("dtd3_ckpt_") + info->name() + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir.string();
+}
+
+struct Snapshot {
+  std::vector<float> actor, actions, q1, q2;
+  bool operator==(const Snapshot& o) const {
+    return actor == o.actor && actions == o.actions && q1 == o.q1 && q2 == o.q2;
+  }
+};
+
+Snapshot Take(const Td3Agent& agent, const OwnedBatch& probe) {
+  Snapshot s;
+  agent.ActorParameters(&s.actor);
+  s.actions.resize(probe.act.size());
+  agent.Act(probe.obs.data(), probe.size, s.actions.data());
+  s.q1.resize(probe.size);
+  s.q2.resize(probe.size);
+  agent.QValues(probe.obs.data(), probe.act.data(), probe.size, s.q1.data(), s.q2.data());
+  return s;
+}
+
+TEST(CheckpointTest, RoundTripRestoresNetworksAndTheNextUpdates) {
+  const std::string dir = TestDir() + "/ckpt";
+  const OwnedBatch b = RandomBatch(32, 6, 2, 1), probe = RandomBatch(16, 6, 2, 2);
+  Td3Agent saved(SmallConfig(32, /*seed=*/1), 6, 2);
+  for (int i = 0; i < 5; ++i) saved.Update(b.view());  // Adam moments, odd count
+  saved.Save(dir);
+
+  Td3Agent loaded(SmallConfig(32, /*seed=*/99), 6, 2);
+  ASSERT_FALSE(Take(loaded, probe) == Take(saved, probe));  // Load has work to do
+  loaded.Load(dir);
+  EXPECT_EQ(loaded.updates(), 5);
+  EXPECT_TRUE(Take(loaded, probe) == Take(saved, probe));
+
+  // The next updates (critic-only, then critic + actor + targets) match
+  // bit for bit: optimizer state, target networks and the target-noise
+  // generator all came back.
+  for (int i = 0; i < 3; ++i) {
+    const OwnedBatch next = RandomBatch(32, 6, 2, 10 + i);
+    const UpdateStats a = saved.Update(next.view()), c = loaded.Update(next.view());
+    EXPECT_EQ(a.critic_loss, c.critic_loss) << i;
+    EXPECT_EQ(a.actor_loss, c.actor_loss) << i;
+    EXPECT_EQ(a.td_errors, c.td_errors) << i;
+    EXPECT_TRUE(Take(loaded, probe) == Take(saved, probe)) << i;
+  }
+  EXPECT_EQ(saved.ComputeTargets(b.view()), loaded.ComputeTargets(b.view()));
+}
+
+TEST(CheckpointTest, EvaluationLoaderReturnsTheActor) {
+  const std::string dir = TestDir() + "/ckpt";
+  const OwnedBatch b = RandomBatch(32, 6, 2, 3), probe = RandomBatch(16, 6, 2, 4);
+  Td3Agent agent(SmallConfig(24), 6, 2);
+  agent.Update(b.view());
+  agent.Save(dir);
+  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir);
+  EXPECT_EQ(policy->obs_dim(), 6);
+  EXPECT_EQ(policy->act_dim(), 2);
+  EXPECT_EQ(policy->hidden(), 24);
+  std::vector<float> expected(32), actual(32);
+  agent.Act(probe.obs.data(), 16, expected.data());
+  policy->Forward(probe.obs.data(), 16, actual.data());
+  EXPECT_EQ(actual, expected);
+  const CheckpointManifest m = ReadManifest(dir);
+  EXPECT_EQ(m.kind, "TD3");
+  EXPECT_EQ(m.updates, 1);
+  EXPECT_TRUE(fs::exists(dir + "/agent_config.textproto"));
+}
+
+TEST(CheckpointTest, SaveReplacesAnOlderCheckpointAndLeavesNoTemporaries) {
+  const std::string dir = TestDir() + "/ckpt";
+  const OwnedBatch b = RandomBatch(32, 6, 2, 5);
+  Td3Agent agent(SmallConfig(), 6, 2);
+  agent.Save(dir);
+  agent.Update(b.view());
+  agent.Save(dir);
+  EXPECT_EQ(ReadManifest(dir).updates, 1);
+  std::vector<float> flat;
+  agent.ActorParameters(&flat);
+  EXPECT_EQ(LoadPolicyFromCheckpoint(dir)->FlatParameters(), flat);
+  EXPECT_FALSE(fs::exists(dir + ".tmp"));
+  EXPECT_FALSE(fs::exists(dir + ".old"));
+}
+
+TEST(CheckpointTest, ReadersFallBackToTheOldCheckpointAfterACrashBetweenRenames) {
+  const std::string dir = TestDir() + "/ckpt";
+  Td3Agent agent(SmallConfig(), 6, 2);
+  agent.Save(dir);
+  fs::rename(dir, dir + ".old");  // as if the process died mid-commit
+  fs::create_directories(dir + ".tmp");
+  Td3Agent loaded(SmallConfig(32, 7), 6, 2);
+  EXPECT_NO_THROW(loaded.Load(dir));
+  EXPECT_NO_THROW(LoadPolicyFromCheckpoint(dir));
+  agent.Save(dir);  // the next save cleans up
+  EXPECT_FALSE(fs::exists(dir + ".old"));
+  EXPECT_FALSE(fs::exists(dir + ".tmp"));
+}
+
+TEST(CheckpointTest, RejectsMismatchesAndMissingCheckpoints) {
+  const std::string dir = TestDir() + "/ckpt";
+  Td3Agent(SmallConfig(32), 6, 2).Save(dir);
+  Td3Agent wider(SmallConfig(64), 6, 2);
+  try {
+    wider.Load(dir);
+    ADD_FAILURE() << "loaded a hidden=32 checkpoint into a hidden=64 agent";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("hidden (32)"), std::string::npos) << e.what();
+  }
+  Td3Agent other_obs(SmallConfig(32), 7, 2);
+  EXPECT_THROW(other_obs.Load(dir), std::runtime_error);
+  EXPECT_THROW(LoadPolicyFromCheckpoint(dir + "_missing"), std::runtime_error);
+  fs::resize_file(dir + "/policy.f32", 12);
+  EXPECT_THROW(LoadPolicyFromCheckpoint(dir), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace dtd3::learner

@@ -1,0 +1,307 @@
+#include "learner/learner_service.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/dds/endpoints.h"
+#include "common/dds/layout.h"
+#include "common/env/types.h"
+#include "common/policy/state_dim.h"
+#include "common/util/logging.h"
+#include "common/util/shutdown.h"
+#include "idl/dds/wirePubSubTypes.h"
+#include "learner/agent.h"
+
+namespace dtd3::learner {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+uint64_t WallNanos() {
+  return static_cast<uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
+}
+
+// Running means over the last `window` episodes.
+class EpisodeWindow {
+ public:
+  explicit EpisodeWindow(size_t window) : window_(window) {}
+  void Add(const wire::EpisodeReport& e) {
+    items_.push_back(e);
+    if (items_.size() > window_) items_.pop_front();
+    ++total_;
+  }
+  double Mean(double (wire::EpisodeReport::*field)() const) const {
+    if (items_.empty()) return 0;
+    double s = 0;
+    for (const auto& e : items_) s += (e.*field)();
+    return s / items_.size();
+  }
+  double SuccessRate() const {
+    if (items_.empty()) return 0;
+    double s = 0;
+    for (const auto& e : items_) s += e.outcome() == static_cast<int32_t>(env::Outcome::kGoal);
+    return s / items_.size();
+  }
+  uint64_t total() const { return total_; }
+
+ private:
+  size_t window_;
+  std::deque<wire::EpisodeReport> items_;
+  uint64_t total_ = 0;
+};
+
+class Service {
+ public:
+  Service(const config::Config& config, int learner_id)
+      : config_(config),
+        learner_id_(learner_id),
+        layout_{policy::PolicyStateDim(config), env::kActDim},
+        agent_(MakeAgent(config.agent(), layout_.obs_dim, layout_.act_dim)),
+        checkpoint_dir_((std::filesystem::path(config.run().run_dir()) / "checkpoint").string()),
+        dds_(config.transport(), "learner-" + std::to_string(learner_id)),
+        requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
+        priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
+        weights_(&dds_, "weights", dds::Channel::kLatest),
+        status_(&dds_, "status", dds::Channel::kStatus),
+        batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
+        episodes_reader_(&dds_, "episodes", dds::Channel::kStream, 256),
+        episodes_(100) {}
+
+  int Run() {
+    if (std::filesystem::exists(checkpoint_dir_ + "/manifest.txt") ||
+        std::filesystem::exists(checkpoint_dir_ + ".old/manifest.txt")) {
+      agent_->Load(checkpoint_dir_);
+      spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
+    }
+    spdlog::info("learner: agent {} state dim {} batch {} in flight {} publish every {} updates, domain {} "
+                 "namespace '{}' profile {}",
+                 config::AgentConfig::Kind_Name(config_.agent().kind()), layout_.obs_dim, config_.agent().batch_size(),
+                 config_.learner().requests_in_flight(), config_.learner().publish_every_updates(),
+                 config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+    PublishWeights();
+    const auto period = std::chrono::duration<double>(config_.run().status_period_s());
+    const auto checkpoint_period = std::chrono::duration<double>(config_.learner().checkpoint_every_s());
+    const auto start = Clock::now();
+    auto next_status = start + period;
+    auto next_checkpoint = start + checkpoint_period;
+    auto last_time = start;
+    int64_t last_updates = agent_->updates();
+    double busy_s = 0;
+    const int64_t budget = config_.run().budget_updates();
+    while (!util::StopRequested() && (budget <= 0 || agent_->updates() < budget)) {
+      IssueRequests();
+      batches_.Take(
+          [&](wire::SampleBatch& b) {
+            const auto t0 = Clock::now();
+            Learn(b);
+            busy_s += std::chrono::duration<double>(Clock::now() - t0).count();
+          },
+          20ms, config_.learner().requests_in_flight());
+      episodes_reader_.Take([&](wire::EpisodeReport& e) { episodes_.Add(e); }, 0ms);
+      const auto now = Clock::now();
+      if (now >= next_checkpoint) {
+        next_checkpoint += checkpoint_period;
+        SaveCheckpoint();
+      }
+      if (now >= next_status) {
+        next_status += period;
+        const double dt = std::chrono::duration<double>(now - last_time).count();
+        Report((agent_->updates() - last_updates) / dt, busy_s / dt);
+        last_time = now;
+        last_updates = agent_->updates();
+        busy_s = 0;
+      }
+    }
+    PublishWeights();
+    SaveCheckpoint();
+    Report(0, 0);
+    status_.WaitForAcks(std::chrono::milliseconds(500));
+    spdlog::info("learner: stopped at update {}; checkpoint {}", agent_->updates(), checkpoint_dir_);
+    return 0;
+  }
+
+ private:
+  void IssueRequests() {
+    const auto now = Clock::now();
+    // Requests written with no replay reader are lost (VOLATILE): issue only
+    // when one is matched, and start afresh when it (re)appears.
+    const bool replay_present = requests_.matched() > 0 && batches_.matched() > 0;
+    if (replay_present != replay_present_) {
+      replay_present_ = replay_present;
+      outstanding_.clear();
+      spdlog::info("learner: replay server {}", replay_present ? "found" : "lost; waiting for it");
+    }
+    if (!replay_present) return;
+    for (auto it = outstanding_.begin(); it != outstanding_.end();) {
+      if (now - it->second > kRequestTimeout) {
+        ++expired_requests_;
+        spdlog::warn("learner: sample request {} unanswered for {} s; re-issuing", it->first,
+                     std::chrono::duration_cast<std::chrono::seconds>(kRequestTimeout).count());
+        it = outstanding_.erase(it);
+      } else {
+        ++it;
+      }
+    }
+    while (static_cast<int>(outstanding_.size()) < config_.learner().requests_in_flight()) {
+      wire::SampleRequest r;
+      r.learner_id(static_cast<uint32_t>(learner_id_));
+      r.request_id(next_request_id_);
+      r.batch_size(static_cast<uint32_t>(config_.agent().batch_size()));
+      if (!requests_.Write(r, 100ms)) break;  // replay not there yet: try next loop
+      outstanding_[next_request_id_++] = now;
+    }
+  }
+
+  void Reject(const std::string& why) {
+    ++rejected_batches_;
+    uint64_t suppressed = 0;
+    if (reject_log_.ShouldLog(&suppressed)) {
+      spdlog::warn("learner: rejected a sample batch: {} [{} suppressed]", why, suppressed);
+    }
+  }
+
+  void Learn(wire::SampleBatch& b) {
+    if (b.learner_id() != static_cast<uint32_t>(learner_id_)) return;  // another learner's
+    auto it = outstanding_.find(b.request_id());
+    if (it == outstanding_.end()) return Reject("unknown request id " + std::to_string(b.request_id()));
+    outstanding_.erase(it);
+    const size_t n = b.count();
+    if (b.layout_hash() != layout_.Hash()) return Reject("layout hash " + std::to_string(b.layout_hash()));
+    if (b.obs_dim() != layout_.obs_dim || b.act_dim() != layout_.act_dim) {
+      return Reject("dims (" + std::to_string(b.obs_dim()) + ", " + std::to_string(b.act_dim()) + ")");
+    }
+    if (n == 0 || b.data().size() != n * layout_.floats_per_item() ||
+        b.flags().size() != n * dds::TransitionLayout::kFlagsPerItem || b.keys().size() != n ||
+        b.is_weights().size() != n) {
+      return Reject("inconsistent sizes for count " + std::to_string(n));
+    }
+    terminated_.resize(n);
+    for (size_t i = 0; i < n; ++i) terminated_[i] = b.flags()[layout_.terminated(n) + i] ? 1.0f : 0.0f;
+    const float* d = b.data().data();
+    Batch batch;
+    batch.size = static_cast<int>(n);
+    batch.obs_dim = layout_.obs_dim;
+    batch.act_dim = layout_.act_dim;
+    batch.obs = d + layout_.obs(n);
+    batch.act = d + layout_.act(n);
+    batch.reward = d + layout_.reward(n);
+    batch.cost = d + layout_.cost(n);
+    batch.next_obs = d + layout_.next_obs(n);
+    batch.terminated = terminated_.data();
+    batch.is_weights = config_.replay().sampler() == config::ReplayConfig::PRIORITIZED ? b.is_weights().data() : nullptr;
+    const UpdateStats stats = agent_->Update(batch);
+    samples_consumed_ += n;
+    critic_loss_ = stats.critic_loss;
+    if (stats.actor_updated) actor_loss_ = stats.actor_loss;
+    mean_q_ = stats.mean_q;
+    if (config_.replay().sampler() == config::ReplayConfig::PRIORITIZED) {
+      priority_msg_.learner_id(static_cast<uint32_t>(learner_id_));
+      priority_msg_.seq_no(priority_seq_++);
+      priority_msg_.keys(b.keys());
+      priority_msg_.td_errors(stats.td_errors);
+      if (!priorities_.Write(priority_msg_, 1s)) ++unsent_priority_updates_;
+    }
+    if (agent_->updates() % config_.learner().publish_every_updates() == 0) PublishWeights();
+  }
+
+  void PublishWeights() {
+    weights_msg_.layout_hash(agent_->PolicyLayoutHash());
+    weights_msg_.version(++version_);
+    weights_msg_.learner_step(static_cast<uint64_t>(agent_->updates()));
+    agent_->ActorParameters(&weights_msg_.params());
+    weights_msg_.publish_time_ns(WallNanos());
+    if (!weights_.Write(weights_msg_, 1s)) {
+      ++unsent_weights_;
+      spdlog::warn("learner: weights version {} could not be published", version_);
+    }
+  }
+
+  void SaveCheckpoint() {
+    try {
+      agent_->Save(checkpoint_dir_);
+    } catch (const std::exception& e) {
+      spdlog::error("learner: checkpoint failed: {}", e.what());
+    }
+  }
+
+  void Report(double updates_per_s, double busy) {
+    char json[1024];
+    std::snprintf(json, sizeof json,
+                  "{\"updates\":%lld,\"updates_per_s\":%.1f,\"busy_fraction\":%.3f,\"samples_consumed\":%llu,"
+                  "\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%.5g,"
+                  "\"episodes\":%llu,\"episode_return\":%.3f,\"episode_cost\":%.3f,\"success_rate\":%.3f,"
+                  "\"rejected_batches\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%llu}",
+                  static_cast<long long>(agent_->updates()), updates_per_s, busy,
+                  static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(version_),
+                  critic_loss_, actor_loss_, mean_q_, static_cast<unsigned long long>(episodes_.total()),
+                  episodes_.Mean(&wire::EpisodeReport::episode_return),
+                  episodes_.Mean(&wire::EpisodeReport::episode_cost), episodes_.SuccessRate(),
+                  static_cast<unsigned long long>(rejected_batches_),
+                  static_cast<unsigned long long>(expired_requests_),
+                  static_cast<unsigned long long>(unsent_priority_updates_));
+    spdlog::info("learner: updates/s {:.1f} busy {:.2f} updates {} weights v{} critic loss {:.4g} actor loss {:.4g} "
+                 "episodes {} return {:.1f} cost {:.2f} success {:.2f}",
+                 updates_per_s, busy, agent_->updates(), version_, critic_loss_, actor_loss_, episodes_.total(),
+                 episodes_.Mean(&wire::EpisodeReport::episode_return),
+                 episodes_.Mean(&wire::EpisodeReport::episode_cost), episodes_.SuccessRate());
+    wire::Status msg;
+    msg.role("learner");
+    msg.id(static_cast<uint32_t>(learner_id_));
+    msg.seq_no(status_seq_++);
+    msg.time_ns(WallNanos());
+    msg.json(json);
+    status_.Write(msg, 100ms);
+  }
+
+  const config::Config config_;
+  const int learner_id_;
+  const dds::TransitionLayout layout_;
+  std::unique_ptr<Agent> agent_;
+  const std::string checkpoint_dir_;
+  dds::DdsContext dds_;
+  dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests_;
+  dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities_;
+  dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> weights_;
+  dds::TypedWriter<wire::Status, wire::StatusPubSubType> status_;
+  dds::TypedReader<wire::SampleBatch, wire::SampleBatchPubSubType> batches_;
+  dds::TypedReader<wire::EpisodeReport, wire::EpisodeReportPubSubType> episodes_reader_;
+  EpisodeWindow episodes_;
+  // A request is answered as soon as the rate limiter allows; one that waits
+  // this long was lost with a replay restart.
+  static constexpr auto kRequestTimeout = std::chrono::seconds(30);
+  bool replay_present_ = false;
+  std::map<uint64_t, Clock::time_point> outstanding_;
+  uint64_t next_request_id_ = 1;
+  std::vector<float> terminated_;
+  wire::Weights weights_msg_;
+  wire::PriorityUpdate priority_msg_;
+  util::RateLimitedLog reject_log_;
+  uint64_t version_ = 0;
+  uint64_t priority_seq_ = 0;
+  uint64_t status_seq_ = 0;
+  uint64_t samples_consumed_ = 0;
+  uint64_t rejected_batches_ = 0;
+  uint64_t expired_requests_ = 0;
+  uint64_t unsent_priority_updates_ = 0;
+  uint64_t unsent_weights_ = 0;
+  double critic_loss_ = 0, actor_loss_ = 0, mean_q_ = 0;
+};
+
+}  // namespace
+
+int RunLearnerService(const config::Config& config, int learner_id) {
+  Service service(config, learner_id);
+  return service.Run();
+}
+
+}  // namespace dtd3::learner

@@ -1,0 +1,347 @@
+#include "learner/td3_agent.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+#include "common/nn/policy.h"
+#include "idl/config.pb.h"
+#include "learner/agent.h"
+#include "learner/test_util.h"
+
+namespace dtd3::learner {
+namespace {
+
+using testing::OwnedBatch;
+using testing::RandomBatch;
+using testing::SmallConfig;
+
+std::vector<float> Actions(const Agent& agent, const std::vector<float>& obs) {
+  const int n = static_cast<int>(obs.size()) / agent.obs_dim();
+  std::vector<float> a(n * agent.act_dim());
+  agent.Act(obs.data(), n, a.data());
+  return a;
+}
+
+// ---------------------------------------------------------------- learning
+
+// A 2-D point mass: p' = clip(p + 0.25 a, -2, 2), reward -|p'|, 12 steps per
+// episode ending by time limit (terminated stays 0, so every step is
+// bootstrapped). Optimal: head for the origin at full speed, then hover.
+struct PointMass {
+  static constexpr int kSteps = 12;
+  float x = 0, y = 0;
+  int t = 0;
+  void Reset(std::mt19937& rng) {
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    x = u(rng);
+    y = u(rng);
+    t = 0;
+  }
+  float Step(const float* a) {
+    x = std::clamp(x + 0.25f * a[0], -2.0f, 2.0f);
+    y = std::clamp(y + 0.25f * a[1], -2.0f, 2.0f);
+    ++t;
+    return -std::hypot(x, y);
+  }
+  bool truncated() const { return t >= kSteps; }
+};
+
+// Mean distance to the origin after a full episode of the deterministic policy.
+float EvaluateFinalDistance(const Agent& agent) {
+  std::mt19937 rng(12345);
+  float total = 0;
+  const int episodes = 50;
+  for (int e = 0; e < episodes; ++e) {
+    PointMass env;
+    env.Reset(rng);
+    while (!env.truncated()) {
+      float obs[2] = {env.x, env.y}, a[2];
+      agent.Act(obs, 1, a);
+      env.Step(a);
+    }
+    total += std::hypot(env.x, env.y);
+  }
+  return total / episodes;
+}
+
+TEST(Td3AgentTest, LearnsToReachTheOriginOfAPointMass) {
+  config::AgentConfig c = SmallConfig(/*hidden=*/64, /*seed=*/3);
+  c.set_actor_lr(1e-3);  // faster than the paper's 1e-4 so the test is short
+  c.set_critic_lr(1e-3);
+  c.set_gamma(0.9);
+  Td3Agent agent(c, 2, 2);
+  const float initial_distance = EvaluateFinalDistance(agent);
+
+  std::mt19937 rng(7);
+  std::normal_distribution<float> explore(0.0f, 0.3f);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  struct Transition {
+    float s[2], a[2], r, s2[2];
+  };
+  std::vector<Transition> replay;
+  PointMass env;
+  env.Reset(rng);
+  const int kWarmup = 500, kSteps = 5000, kBatch = 64;
+  OwnedBatch batch = RandomBatch(kBatch, 2, 2, 0);
+  for (int step = 0; step < kSteps; ++step) {
+    Transition tr{{env.x, env.y}, {0, 0}, 0, {0, 0}};
+    if (step < kWarmup) {
+      tr.a[0] = uniform(rng);
+      tr.a[1] = uniform(rng);
+    } else {
+      agent.Act(tr.s, 1, tr.a);
+      for (float& a : tr.a) a = std::clamp(a + explore(rng), -1.0f, 1.0f);
+    }
+    tr.r = env.Step(tr.a);
+    tr.s2[0] = env.x;
+    tr.s2[1] = env.y;
+    replay.push_back(tr);
+    if (env.truncated()) env.Reset(rng);
+    if (step < kWarmup) continue;
+    std::uniform_int_distribution<size_t> pick(0, replay.size() - 1);
+    for (int i = 0; i < kBatch; ++i) {
+      const Transition& t = replay[pick(rng)];
+      std::copy(t.s, t.s + 2, &batch.obs[2 * i]);
+      std::copy(t.a, t.a + 2, &batch.act[2 * i]);
+      std::copy(t.s2, t.s2 + 2, &batch.next_obs[2 * i]);
+      batch.reward[i] = t.r;
+    }
+    agent.Update(batch.view());
+  }
+  const float final_distance = EvaluateFinalDistance(agent);
+  // Random starts are ~0.77 from the origin on average; an untrained policy
+  // drifts; the trained one should hover close to the goal.
+  EXPECT_GT(initial_distance, 0.3f);
+  EXPECT_LT(final_distance, 0.05f) << "initial " << initial_distance;
+  EXPECT_EQ(agent.updates(), kSteps - kWarmup);
+}
+
+// ------------------------------------------------------------------ target
+
+TEST(Td3AgentTest, TerminatedTargetIsTheReward) {
+  Td3Agent agent(SmallConfig(), 5, 2);
+  OwnedBatch b = RandomBatch(16, 5, 2, 1);
+  b.terminated.assign(16, 1.0f);
+  const std::vector<float> y = agent.ComputeTargets(b.view());
+  for (int i = 0; i < 16; ++i) EXPECT_EQ(y[i], b.reward[i]) << i;
+}
+
+TEST(Td3AgentTest, TargetIsClippedDoubleQOfTheTargetPolicy) {
+  config::AgentConfig c = SmallConfig();
+  c.set_target_noise(0.0);
+  Td3Agent agent(c, 5, 2);  // fresh: target networks equal the online ones
+  const int n = 64;
+  OwnedBatch b = RandomBatch(n, 5, 2, 2);
+  for (int i = 0; i < n; i += 2) b.terminated[i] = 1.0f;
+  const std::vector<float> a2 = Actions(agent, b.next_obs);
+  std::vector<float> q1(n), q2(n);
+  agent.QValues(b.next_obs.data(), a2.data(), n, q1.data(), q2.data());
+  const std::vector<float> y = agent.ComputeTargets(b.view());
+  int min_is_q2 = 0;
+  for (int i = 0; i < n; ++i) {
+    const float expected = b.reward[i] + 0.99f * (1.0f - b.terminated[i]) * std::min(q1[i], q2[i]);
+    EXPECT_NEAR(y[i], expected, 1e-5f) << i;
+    min_is_q2 += q2[i] < q1[i];
+  }
+  // Both critics take the minimum somewhere, so the check above tells
+  // min from "always Q1" or "always Q2".
+  EXPECT_GT(min_is_q2, 0);
+  EXPECT_LT(min_is_q2, n);
+}
+
+TEST(Td3AgentTest, TargetSmoothingNoiseIsClipped) {
+  // Huge noise, clip 0.3: almost every draw is clipped to +-0.3, so each
+  // target must be the clipped double-Q at clip(pi'(s') +- 0.3, -1, 1).
+  config::AgentConfig c = SmallConfig();
+  c.set_target_noise(10.0);
+  c.set_target_noise_clip(0.3);
+  Td3Agent agent(c, 4, 1);
+  const int n = 256;
+  OwnedBatch b = RandomBatch(n, 4, 1, 3);
+  const std::vector<float> pi = Actions(agent, b.next_obs);
+  std::vector<float> up(n), down(n), q1(n), q2(n), y_up(n), y_down(n);
+  for (int i = 0; i < n; ++i) {
+    up[i] = std::clamp(pi[i] + 0.3f, -1.0f, 1.0f);
+    down[i] = std::clamp(pi[i] - 0.3f, -1.0f, 1.0f);
+  }
+  agent.QValues(b.next_obs.data(), up.data(), n, q1.data(), q2.data());
+  for (int i = 0; i < n; ++i) y_up[i] = b.reward[i] + 0.99f * std::min(q1[i], q2[i]);
+  agent.QValues(b.next_obs.data(), down.data(), n, q1.data(), q2.data());
+  for (int i = 0; i < n; ++i) y_down[i] = b.reward[i] + 0.99f * std::min(q1[i], q2[i]);
+
+  const std::vector<float> y = agent.ComputeTargets(b.view());
+  int matched_up = 0, matched_down = 0;
+  for (int i = 0; i < n; ++i) {
+    if (std::abs(y_up[i] - y_down[i]) < 1e-4f) continue;  // ambiguous item
+    matched_up += std::abs(y[i] - y_up[i]) < 1e-5f;
+    matched_down += std::abs(y[i] - y_down[i]) < 1e-5f;
+  }
+  // P(|N(0, 10)| < 0.3) ~ 2.4%: expect ~48.8% each side.
+  EXPECT_GT(matched_up + matched_down, 0.9 * n);
+  EXPECT_GT(matched_up, 0.3 * n);
+  EXPECT_GT(matched_down, 0.3 * n);
+}
+
+// ------------------------------------------------------------------ update
+
+TEST(Td3AgentTest, StatsReportPreUpdateTdErrorsAndMeanQ) {
+  config::AgentConfig c = SmallConfig();
+  c.set_target_noise(0.0);
+  Td3Agent probe(c, 5, 2), agent(c, 5, 2);  // same seed: identical networks
+  const int n = 32;
+  const OwnedBatch b = RandomBatch(n, 5, 2, 4);
+  const std::vector<float> y = probe.ComputeTargets(b.view());
+  std::vector<float> q1(n), q2(n);
+  probe.QValues(b.obs.data(), b.act.data(), n, q1.data(), q2.data());
+
+  const UpdateStats stats = agent.Update(b.view());
+  ASSERT_EQ(stats.td_errors.size(), size_t{n});
+  double mean_q = 0, loss = 0;
+  for (int i = 0; i < n; ++i) {
+    EXPECT_NEAR(stats.td_errors[i], 0.5f * (std::abs(y[i] - q1[i]) + std::abs(y[i] - q2[i])), 1e-5f);
+    mean_q += q1[i] / n;
+    loss += ((q1[i] - y[i]) * (q1[i] - y[i]) + (q2[i] - y[i]) * (q2[i] - y[i])) / n;
+  }
+  EXPECT_NEAR(stats.mean_q, mean_q, 1e-5);
+  EXPECT_NEAR(stats.critic_loss, loss, 1e-4 * std::max(1.0, loss));
+  EXPECT_TRUE(stats.actor_updated);  // the first update steps the actor
+}
+
+TEST(Td3AgentTest, ActorAndTargetsMoveOnlyEveryPolicyDelayUpdates) {
+  config::AgentConfig c = SmallConfig();
+  c.set_policy_delay(3);
+  c.set_target_noise(0.0);
+  Td3Agent agent(c, 5, 2);
+  const OwnedBatch b = RandomBatch(32, 5, 2, 5);
+  std::vector<float> before, after;
+  agent.ActorParameters(&before);
+  std::vector<float> targets_before = agent.ComputeTargets(b.view());
+  for (int i = 0; i < 9; ++i) {
+    const UpdateStats stats = agent.Update(b.view());
+    agent.ActorParameters(&after);
+    const std::vector<float> targets_after = agent.ComputeTargets(b.view());
+    const bool expect_actor = i % 3 == 0;
+    EXPECT_EQ(stats.actor_updated, expect_actor) << "update " << i;
+    EXPECT_EQ(after != before, expect_actor) << "update " << i;
+    EXPECT_EQ(targets_after != targets_before, expect_actor) << "update " << i;
+    before = after;
+    targets_before = targets_after;
+  }
+  EXPECT_EQ(agent.updates(), 9);
+}
+
+TEST(Td3AgentTest, ZeroImportanceWeightRemovesAnItem) {
+  const int n = 8, last = n - 1;
+  const OwnedBatch base = RandomBatch(n, 5, 2, 6);
+  OwnedBatch changed = base;  // same states, different transition for `last`
+  changed.reward[last] = 1000.0f;
+  changed.act[2 * last] = -changed.act[2 * last];
+  changed.next_obs[5 * last] += 3.0f;
+  changed.terminated[last] = 1.0f;
+  const OwnedBatch probe = RandomBatch(16, 5, 2, 7);
+
+  auto train = [&](OwnedBatch b, float weight) {
+    b.is_weights[last] = weight;
+    auto agent = std::make_unique<Td3Agent>(SmallConfig(), 5, 2);
+    for (int i = 0; i < 3; ++i) agent->Update(b.view());
+    std::vector<float> params, q1(16), q2(16);
+    agent->ActorParameters(&params);
+    agent->QValues(probe.obs.data(), probe.act.data(), 16, q1.data(), q2.data());
+    params.insert(params.end(), q1.begin(), q1.end());
+    params.insert(params.end(), q2.begin(), q2.end());
+    return params;
+  };
+  const std::vector<float> a = train(base, 0.0f), b = train(changed, 0.0f);
+  ASSERT_EQ(a.size(), b.size());
+  for (size_t i = 0; i < a.size(); ++i) ASSERT_FLOAT_EQ(a[i], b[i]) << i;
+  // Control: with weight 1 the changed item does move the networks.
+  EXPECT_NE(train(base, 1.0f), train(changed, 1.0f));
+}
+
+TEST(Td3AgentTest, SameSeedAndBatchesGiveTheSameRun) {
+  const OwnedBatch b = RandomBatch(16, 5, 2, 8);
+  auto run = [&](uint64_t seed) {
+    Td3Agent agent(SmallConfig(32, seed), 5, 2);
+    for (int i = 0; i < 4; ++i) agent.Update(b.view());
+    std::vector<float> p;
+    agent.ActorParameters(&p);
+    return p;
+  };
+  EXPECT_EQ(run(5), run(5));
+  EXPECT_NE(run(5), run(6));
+}
+
+TEST(Td3AgentTest, RejectsMismatchedBatches) {
+  Td3Agent agent(SmallConfig(), 5, 2);
+  OwnedBatch b = RandomBatch(4, 5, 2, 9);
+  Batch view = b.view();
+  view.obs_dim = 6;
+  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  view = b.view();
+  view.next_obs = nullptr;
+  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  view = b.view();
+  view.size = 0;
+  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  EXPECT_NO_THROW(agent.Update(b.view(/*with_weights=*/false)));
+}
+
+// ------------------------------------------------------- policy transfer
+
+TEST(Td3AgentTest, ActorParametersLoadBitExactlyIntoPolicyNetwork) {
+  Td3Agent agent(SmallConfig(48), 7, 3);
+  const OwnedBatch b = RandomBatch(32, 7, 3, 10);
+  for (int i = 0; i < 3; ++i) agent.Update(b.view());
+  std::vector<float> flat;
+  agent.ActorParameters(&flat);
+  nn::PolicyNetwork policy(7, 3, 48);
+  ASSERT_EQ(policy.LayoutHash(), agent.PolicyLayoutHash());
+  ASSERT_EQ(policy.num_parameters(), flat.size());
+  policy.LoadFlatParameters(flat);
+  EXPECT_EQ(policy.FlatParameters(), flat);
+  const OwnedBatch probe = RandomBatch(20, 7, 3, 11);
+  std::vector<float> from_policy(20 * 3);
+  policy.Forward(probe.obs.data(), 20, from_policy.data());
+  EXPECT_EQ(from_policy, Actions(agent, probe.obs));  // bit-exact
+}
+
+TEST(Td3AgentTest, PolicyLayoutHashDiffersForDifferentHiddenSizes) {
+  EXPECT_NE(Td3Agent(SmallConfig(32), 5, 2).PolicyLayoutHash(), Td3Agent(SmallConfig(64), 5, 2).PolicyLayoutHash());
+  EXPECT_EQ(Td3Agent(SmallConfig(32, 1), 5, 2).PolicyLayoutHash(),
+            Td3Agent(SmallConfig(32, 2), 5, 2).PolicyLayoutHash());
+}
+
+// ---------------------------------------------------------------- factory
+
+TEST(MakeAgentTest, BuildsTd3ForTd3AndItd3) {
+  config::AgentConfig c = SmallConfig();
+  EXPECT_NE(dynamic_cast<Td3Agent*>(MakeAgent(c, 5, 2).get()), nullptr);
+  c.set_kind(config::AgentConfig::ITD3);
+  EXPECT_NE(dynamic_cast<Td3Agent*>(MakeAgent(c, 5, 2).get()), nullptr);
+}
+
+TEST(MakeAgentTest, NamesKindsThatAreNotImplemented) {
+  config::AgentConfig c = SmallConfig();
+  for (auto kind : {config::AgentConfig::DDPG, config::AgentConfig::SAC, config::AgentConfig::TD3_EE,
+                    config::AgentConfig::DYNAMIC_TD3}) {
+    c.set_kind(kind);
+    try {
+      MakeAgent(c, 5, 2);
+      ADD_FAILURE() << "no exception for " << config::AgentConfig::Kind_Name(kind);
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(config::AgentConfig::Kind_Name(kind)), std::string::npos) << e.what();
+    }
+  }
+  c.set_kind(config::AgentConfig::TD3);
+  EXPECT_THROW(MakeAgent(c, 0, 2), std::invalid_argument);
+  c.set_policy_delay(0);
+  EXPECT_THROW(MakeAgent(c, 5, 2), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace dtd3::learner

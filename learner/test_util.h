@@ -1,0 +1,70 @@
+// Small factories shared by the learner tests (test-only header).
+#ifndef DTD3_LEARNER_TEST_UTIL_H_
+#define DTD3_LEARNER_TEST_UTIL_H_
+
+#include <random>
+#include <vector>
+
+#include "idl/config.pb.h"
+#include "learner/agent.h"
+
+namespace dtd3::learner::testing {
+
+// Small networks so tests stay fast; everything else is the schema default
+// unless a test overrides it.
+inline config::AgentConfig SmallConfig(int hidden = 32, uint64_t seed = 1) {
+  config::AgentConfig c;
+  c.set_kind(config::AgentConfig::TD3);
+  c.set_hidden(hidden);
+  c.set_seed(seed);
+  return c;
+}
+
+// Owns the arrays a Batch points into.
+struct OwnedBatch {
+  int size = 0, obs_dim = 0, act_dim = 0;
+  std::vector<float> obs, act, reward, cost, next_obs, terminated, is_weights;
+
+  Batch view(bool with_weights = true) const {
+    Batch b;
+    b.size = size;
+    b.obs_dim = obs_dim;
+    b.act_dim = act_dim;
+    b.obs = obs.data();
+    b.act = act.data();
+    b.reward = reward.data();
+    b.cost = cost.data();
+    b.next_obs = next_obs.data();
+    b.terminated = terminated.data();
+    b.is_weights = with_weights ? is_weights.data() : nullptr;
+    return b;
+  }
+};
+
+// Gaussian observations, uniform actions in [-1, 1], Gaussian rewards,
+// terminated = 0, weights = 1.
+inline OwnedBatch RandomBatch(int size, int obs_dim, int act_dim, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  OwnedBatch b;
+  b.size = size;
+  b.obs_dim = obs_dim;
+  b.act_dim = act_dim;
+  b.obs.resize(size * obs_dim);
+  b.next_obs.resize(size * obs_dim);
+  b.act.resize(size * act_dim);
+  b.reward.resize(size);
+  for (float& x : b.obs) x = normal(rng);
+  for (float& x : b.next_obs) x = normal(rng);
+  for (float& x : b.act) x = uniform(rng);
+  for (float& x : b.reward) x = normal(rng);
+  b.cost.assign(size, 0.0f);
+  b.terminated.assign(size, 0.0f);
+  b.is_weights.assign(size, 1.0f);
+  return b;
+}
+
+}  // namespace dtd3::learner::testing
+
+#endif  // DTD3_LEARNER_TEST_UTIL_H_

@@ -1,0 +1,311 @@
+#include "replay_server/replay_service.h"
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/dds/endpoints.h"
+#include "common/dds/layout.h"
+#include "common/util/logging.h"
+#include "common/util/shutdown.h"
+#include "idl/dds/wirePubSubTypes.h"
+#include "replay_server/sequence_tracker.h"
+#include "replay_server/table.h"
+
+namespace dtd3::replay {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+enum Reject { kLayoutHash, kDimensions, kSize, kInvalidValue, kSequence, kNumRejects };
+constexpr const char* kRejectNames[kNumRejects] = {"layout_hash", "dimensions", "size", "invalid_value",
+                                                   "sequence"};
+
+uint64_t WallNanos() {
+  return static_cast<uint64_t>(
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+          .count());
+}
+
+class Service {
+ public:
+  Service(const config::Config& config, int obs_dim)
+      : config_(config),
+        layout_{obs_dim, 2},
+        // Keys start at wall-clock nanoseconds so a restarted server never
+        // reissues a key a learner may still hold (its updates count stale).
+        table_(config.replay(), TransitionShape{obs_dim, 2},
+               TableOptions{false, WallNanos()}),
+        dds_(config.transport(), "replay"),
+        transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
+        requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
+        priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
+        batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
+        status_(&dds_, "status", dds::Channel::kStatus) {}
+
+  int Run() {
+    spdlog::info("replay: table capacity {} sampler {} obs_dim {} on domain {} namespace '{}' profile {}",
+                 table_.capacity(), config::ReplayConfig::Sampler_Name(table_.sampler()), layout_.obs_dim,
+                 config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+    std::thread ingest([this] { IngestLoop(); });
+    std::thread sampler([this] { SampleLoop(); });
+    const auto period = std::chrono::duration<double>(config_.run().status_period_s());
+    auto next_status = Clock::now() + period;
+    TableStats last = table_.Stats();
+    auto last_time = Clock::now();
+    while (!util::StopRequested()) {
+      std::this_thread::sleep_for(20ms);
+      if (Clock::now() < next_status) continue;
+      next_status += period;
+      const TableStats now = table_.Stats();
+      const double dt = std::chrono::duration<double>(Clock::now() - last_time).count();
+      last_time = Clock::now();
+      Report(now, (now.inserts - last.inserts) / dt, (now.samples - last.samples) / dt);
+      last = now;
+    }
+    ingest.join();  // drains what already arrived
+    table_.Close();
+    sampler.join();
+    Report(table_.Stats(), 0, 0);
+    status_.WaitForAcks(std::chrono::milliseconds(500));
+    spdlog::info("replay: stopped");
+    return 0;
+  }
+
+ private:
+  void CountReject(Reject reason, const std::string& detail) {
+    rejects_[reason].fetch_add(1, std::memory_order_relaxed);
+    uint64_t suppressed = 0;
+    if (reject_log_[reason].ShouldLog(&suppressed)) {
+      spdlog::warn("replay: rejected a transition batch ({}): {} [{} similar suppressed]", kRejectNames[reason],
+                   detail, suppressed);
+    }
+  }
+
+  void IngestLoop() {
+    std::vector<int32_t> actor_ids;
+    std::vector<int64_t> versions;
+    while (!util::StopRequested()) {
+      transitions_.Take([&](wire::TransitionBatch& m) { Ingest(m, &actor_ids, &versions); }, 100ms);
+    }
+    // Store what already arrived before stopping.
+    while (transitions_.Take([&](wire::TransitionBatch& m) { Ingest(m, &actor_ids, &versions); }, 0ms) > 0) {
+    }
+  }
+
+  void Ingest(wire::TransitionBatch& m, std::vector<int32_t>* actor_ids, std::vector<int64_t>* versions) {
+    if (m.layout_hash() != layout_.Hash()) {
+      CountReject(kLayoutHash, "actor " + std::to_string(m.actor_id()) + " layout hash " +
+                                   std::to_string(m.layout_hash()) + " != " + std::to_string(layout_.Hash()));
+      return;
+    }
+    if (m.obs_dim() != layout_.obs_dim || m.act_dim() != layout_.act_dim) {
+      CountReject(kDimensions, "actor " + std::to_string(m.actor_id()) + " dims (" + std::to_string(m.obs_dim()) +
+                                   ", " + std::to_string(m.act_dim()) + ") != (" + std::to_string(layout_.obs_dim) +
+                                   ", " + std::to_string(layout_.act_dim) + ")");
+      return;
+    }
+    const size_t n = m.count();
+    if (n == 0 || m.data().size() != n * layout_.floats_per_item() ||
+        m.flags().size() != n * dds::TransitionLayout::kFlagsPerItem || n > static_cast<size_t>(table_.capacity())) {
+      CountReject(kSize, "actor " + std::to_string(m.actor_id()) + " count " + std::to_string(n) + " with " +
+                             std::to_string(m.data().size()) + " floats and " + std::to_string(m.flags().size()) +
+                             " flags");
+      return;
+    }
+    // Sequence check after the cheap shape checks but before the data is
+    // trusted: an impossible number rejects the batch.
+    const auto seq = sequences_.Check(m.actor_id(), m.incarnation(), m.seq_no());
+    senders_.store(sequences_.senders(), std::memory_order_relaxed);
+    if (seq.verdict == SequenceTracker::Verdict::kImpossible) {
+      CountReject(kSequence, "actor " + std::to_string(m.actor_id()) + " seq_no " + std::to_string(m.seq_no()) +
+                                 " is not after the last one seen");
+      return;
+    }
+    if (seq.verdict == SequenceTracker::Verdict::kGap) {
+      gap_batches_.fetch_add(seq.missing, std::memory_order_relaxed);
+      spdlog::warn("replay: actor {} skipped {} batch(es) before seq_no {}", m.actor_id(), seq.missing, m.seq_no());
+    }
+    actor_ids->assign(n, static_cast<int32_t>(m.actor_id()));
+    versions->assign(n, static_cast<int64_t>(m.policy_version()));
+    const float* d = m.data().data();
+    const uint8_t* f = m.flags().data();
+    TransitionSpan span;
+    span.size = static_cast<int64_t>(n);
+    span.shape = table_.shape();
+    span.obs = d + layout_.obs(n);
+    span.action = d + layout_.act(n);
+    span.reward = d + layout_.reward(n);
+    span.cost = d + layout_.cost(n);
+    span.next_obs = d + layout_.next_obs(n);
+    span.terminated = f + layout_.terminated(n);
+    span.truncated = f + layout_.truncated(n);
+    span.actor_id = actor_ids->data();
+    span.policy_version = versions->data();
+    // Inserts never wait for the rate limiter: blocking this thread would
+    // fill the DDS reader and turn reliable backpressure into a resend storm
+    // (measured: half a core per actor). Actors pace themselves instead
+    // (actor.max_env_steps_per_s).
+    const Status s = table_.InsertBatch(span, nullptr, 0ns, nullptr);
+    if (!s.ok()) {
+      CountReject(kInvalidValue, "actor " + std::to_string(m.actor_id()) + ": " + s.message());
+      return;
+    }
+    std::lock_guard<std::mutex> lock(by_actor_mu_);
+    inserts_by_actor_[m.actor_id()] += n;
+  }
+
+  void SampleLoop() {
+    std::deque<wire::SampleRequest> pending;
+    wire::SampleBatch out;
+    std::vector<Key> keys;
+    std::vector<double> td;
+    std::vector<int32_t> actor_ids;
+    std::vector<int64_t> versions;
+    while (!util::StopRequested()) {
+      requests_.Take([&](wire::SampleRequest& r) { pending.push_back(r); }, pending.empty() ? 20ms : 0ms);
+      priorities_.Take(
+          [&](wire::PriorityUpdate& u) {
+            if (u.keys().size() != u.td_errors().size()) {
+              bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
+              return;
+            }
+            td.assign(u.td_errors().begin(), u.td_errors().end());
+            if (!table_.UpdatePriorities(u.keys().data(), td.data(), static_cast<int64_t>(td.size())).ok()) {
+              bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
+            }
+          },
+          0ms);
+      // A batch written before the learner's reader matched would be lost
+      // (VOLATILE): wait for the match.
+      if (pending.empty() || batches_.matched() == 0) continue;
+      const wire::SampleRequest& r = pending.front();
+      const int64_t b = r.batch_size();
+      if (b <= 0 || b > 65536) {
+        spdlog::warn("replay: sample request {} with batch_size {} ignored (must be in [1, 65536])", r.request_id(), b);
+        pending.pop_front();
+        continue;
+      }
+      const size_t n = static_cast<size_t>(b);
+      out.layout_hash(layout_.Hash());
+      out.learner_id(r.learner_id());
+      out.request_id(r.request_id());
+      out.obs_dim(static_cast<uint16_t>(layout_.obs_dim));
+      out.act_dim(static_cast<uint16_t>(layout_.act_dim));
+      out.count(static_cast<uint32_t>(n));
+      out.data().resize(n * layout_.floats_per_item());
+      out.flags().resize(n * dds::TransitionLayout::kFlagsPerItem);
+      out.keys().resize(n);
+      out.is_weights().resize(n);
+      actor_ids.resize(n);
+      versions.resize(n);
+      float* d = out.data().data();
+      uint8_t* f = out.flags().data();
+      SampleOutput so;
+      so.transitions.size = b;
+      so.transitions.shape = table_.shape();
+      so.transitions.obs = d + layout_.obs(n);
+      so.transitions.action = d + layout_.act(n);
+      so.transitions.reward = d + layout_.reward(n);
+      so.transitions.cost = d + layout_.cost(n);
+      so.transitions.next_obs = d + layout_.next_obs(n);
+      so.transitions.terminated = f + layout_.terminated(n);
+      so.transitions.truncated = f + layout_.truncated(n);
+      so.transitions.actor_id = actor_ids.data();
+      so.transitions.policy_version = versions.data();
+      so.keys = out.keys().data();
+      so.weights = out.is_weights().data();
+      const Status s = table_.SampleBatch(b, 10ms, so);
+      if (s.code() == StatusCode::kDeadlineExceeded) continue;  // rate limiter: retry
+      if (!s.ok()) {
+        if (s.code() != StatusCode::kCancelled) spdlog::warn("replay: sampling failed: {}", s.message());
+        pending.pop_front();
+        continue;
+      }
+      if (!batches_.Write(out, 2s)) {
+        unsent_batches_.fetch_add(1, std::memory_order_relaxed);
+        spdlog::warn("replay: sample batch {} could not be sent within 2 s (learner gone?)", r.request_id());
+      }
+      pending.pop_front();
+    }
+  }
+
+  void Report(const TableStats& s, double inserts_per_s, double samples_per_s) {
+    uint64_t rejected = 0;
+    std::string by_reason;
+    for (int i = 0; i < kNumRejects; ++i) {
+      const uint64_t v = rejects_[i].load();
+      rejected += v;
+      by_reason += std::string(i ? "," : "") + "\"" + kRejectNames[i] + "\":" + std::to_string(v);
+    }
+    std::string by_actor;
+    {
+      std::lock_guard<std::mutex> lock(by_actor_mu_);
+      for (const auto& [id, n] : inserts_by_actor_) {
+        by_actor += std::string(by_actor.empty() ? "" : ",") + "\"" + std::to_string(id) + "\":" + std::to_string(n);
+      }
+    }
+    char json[2048];
+    std::snprintf(json, sizeof json,
+                  "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,\"inserts_per_s\":%.1f,"
+                  "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
+                  "\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,"
+                  "\"unsent_batches\":%llu,\"beta\":%.4f}",
+                  by_actor.c_str(), static_cast<long long>(s.size), static_cast<long long>(s.inserts), static_cast<long long>(s.samples),
+                  static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
+                  static_cast<unsigned long long>(rejected), by_reason.c_str(),
+                  static_cast<unsigned long long>(gap_batches_.load()),
+                  static_cast<unsigned long long>(senders_.load()),
+                  static_cast<long long>(s.stale_priority_updates),
+                  static_cast<unsigned long long>(bad_priority_updates_.load()),
+                  static_cast<unsigned long long>(unsent_batches_.load()), s.beta);
+    spdlog::info("replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
+                 "gaps {}",
+                 s.size, inserts_per_s, samples_per_s, s.inserts, s.samples, s.evictions, rejected,
+                 gap_batches_.load());
+    wire::Status msg;
+    msg.role("replay");
+    msg.id(0);
+    msg.seq_no(status_seq_++);
+    msg.time_ns(WallNanos());
+    msg.json(json);
+    status_.Write(msg, 100ms);
+  }
+
+  const config::Config config_;
+  const dds::TransitionLayout layout_;
+  Table table_;
+  dds::DdsContext dds_;
+  dds::TypedReader<wire::TransitionBatch, wire::TransitionBatchPubSubType> transitions_;
+  dds::TypedReader<wire::SampleRequest, wire::SampleRequestPubSubType> requests_;
+  dds::TypedReader<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities_;
+  dds::TypedWriter<wire::SampleBatch, wire::SampleBatchPubSubType> batches_;
+  dds::TypedWriter<wire::Status, wire::StatusPubSubType> status_;
+  SequenceTracker sequences_;  // ingest thread only
+  std::atomic<uint64_t> senders_{0};
+  std::atomic<uint64_t> rejects_[kNumRejects] = {};
+  util::RateLimitedLog reject_log_[kNumRejects];  // ingest thread only
+  std::atomic<uint64_t> gap_batches_{0};
+  std::atomic<uint64_t> bad_priority_updates_{0};
+  std::atomic<uint64_t> unsent_batches_{0};
+  uint64_t status_seq_ = 0;  // main thread only
+  std::mutex by_actor_mu_;
+  std::map<uint32_t, uint64_t> inserts_by_actor_;  // guarded by by_actor_mu_
+};
+
+}  // namespace
+
+int RunReplayService(const config::Config& config, int obs_dim) {
+  Service service(config, obs_dim);
+  return service.Run();
+}
+
+}  // namespace dtd3::replay
