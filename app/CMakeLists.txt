@@ -1,6 +1,10 @@
+# Process supervision, shared by `dtd3 launch`, benchmarks and the
+# multi-process tests.
+dtd3_library(dtd3_supervisor SOURCES supervisor.cc)
+
 # The `dtd3` executable: subcommands over the component libraries.
-add_executable(dtd3 main.cc eval_command.cc bench_command.cc role_commands.cc launch_command.cc supervisor.cc)
+add_executable(dtd3 main.cc eval_command.cc bench_command.cc role_commands.cc launch_command.cc)
 target_compile_options(dtd3 PRIVATE ${DTD3_WARNINGS})
 target_include_directories(dtd3 PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(dtd3 PRIVATE dtd3_config dtd3_env dtd3_eval dtd3_planners dtd3_render dtd3_util
-  dtd3_replay_service dtd3_learner_service dtd3_actor_service dtd3_learner dtd3_dds)
+  dtd3_replay_service dtd3_learner_service dtd3_actor_service dtd3_learner dtd3_dds dtd3_supervisor)

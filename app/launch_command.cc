@@ -14,6 +14,7 @@
 #include "app/supervisor.h"
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
+#include "common/util/json_fields.h"
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -29,14 +30,6 @@ struct LaunchArgs {
   int actors = 2;
   std::string run_dir;
 };
-
-// The number after "key": in a flat JSON object, or `fallback`.
-double JsonNumber(const std::string& json, const std::string& key, double fallback = 0) {
-  const std::string needle = "\"" + key + "\":";
-  const auto at = json.find(needle);
-  if (at == std::string::npos) return fallback;
-  return std::strtod(json.c_str() + at + needle.size(), nullptr);
-}
 
 std::string SelfExe() {
   std::error_code ec;
@@ -95,8 +88,8 @@ int RunLaunch(const LaunchArgs& args) {
   while (true) {
     status.Take(
         [&](wire::Status& s) {
-          if (s.role() == "actor") actor_steps[s.id()] = JsonNumber(s.json(), "env_steps");
-          if (s.role() == "learner") updates = JsonNumber(s.json(), "updates");
+          if (s.role() == "actor") actor_steps[s.id()] = util::JsonNumber(s.json(), "env_steps");
+          if (s.role() == "learner") updates = util::JsonNumber(s.json(), "updates");
         },
         50ms);
     for (int i : sup.Poll()) {

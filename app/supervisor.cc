@@ -1,6 +1,7 @@
 #include "app/supervisor.h"
 
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -17,9 +18,12 @@ int Supervisor::Start(const std::string& name, bool essential, const std::vector
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("fork failed: " + std::string(std::strerror(errno)));
   if (pid == 0) {
-    // Child: a fresh signal disposition, then the role.
+    // Child: a fresh signal disposition, then the role. If the supervisor
+    // dies (even by SIGKILL) the child is told to stop, so no orphaned role
+    // keeps running.
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);
     execv(args[0], args.data());
     _exit(127);
   }

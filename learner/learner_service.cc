@@ -278,7 +278,7 @@ class Service {
   EpisodeWindow episodes_;
   // A request is answered as soon as the rate limiter allows; one that waits
   // this long was lost with a replay restart.
-  static constexpr auto kRequestTimeout = std::chrono::seconds(30);
+  static constexpr auto kRequestTimeout = std::chrono::seconds(10);
   bool replay_present_ = false;
   std::map<uint64_t, Clock::time_point> outstanding_;
   uint64_t next_request_id_ = 1;

@@ -1,1 +1,11 @@
-# (empty for now)
+# Multi-process tests: real dtd3 processes on per-test DDS domains and
+# namespaces. They run one at a time (RUN_SERIAL) so their timing does not
+# depend on what else ctest runs on the two cores.
+dtd3_library(dtd3_test_harness SOURCES cluster_harness.cc DEPS dtd3_config dtd3_dds GTest::gtest)
+target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
+
+dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 180 SERIAL)
+dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 900 SERIAL)
+add_dependencies(cluster_test dtd3)
+add_dependencies(learning_test dtd3)

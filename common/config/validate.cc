@@ -193,6 +193,16 @@ void ValidateRun(const RunConfig& r, const std::string& p) {
   Positive(p + ".status_period_s", r.status_period_s());
 }
 
+// Cross-message rules.
+void ValidateAgentAndReplay(const Config& c) {
+  const auto kind = c.agent().kind();
+  if (kind == AgentConfig::ITD3 || kind == AgentConfig::DYNAMIC_TD3) {
+    Require(c.replay().sampler() == ReplayConfig::PRIORITIZED, "replay.sampler",
+            ReplayConfig::Sampler_Name(c.replay().sampler()),
+            "must be PRIORITIZED for agent.kind " + AgentConfig::Kind_Name(kind) + " (SumTree PER is part of it)");
+  }
+}
+
 }  // namespace
 
 void Validate(const Config& c) {
@@ -204,6 +214,7 @@ void Validate(const Config& c) {
   ValidateLearner(c.learner(), "learner");
   ValidateTransport(c.transport(), "transport");
   ValidateRun(c.run(), "run");
+  ValidateAgentAndReplay(c);
 }
 
 }  // namespace dtd3::config

@@ -19,9 +19,22 @@ constexpr uint32_t kShmSegmentBytes = 16u << 20;  // notes: 16 MB segment
 constexpr uint32_t kShmMaxMessageBytes = 2u << 20;  // notes: 2 MB message, <= segment
 constexpr uint32_t kUdpSocketBufferBytes = 4u << 20;
 
+// Discovery tuned for processes that come and go: announce often at start
+// (the default 5 x 100 ms is easily missed while peers are still starting,
+// and the next announcement is 3 s later) and every second after that; a
+// participant silent for 10 s (a killed actor) is dropped.
+void TuneDiscovery(fdds::DomainParticipantQos* qos) {
+  auto& d = qos->wire_protocol().builtin.discovery_config;
+  d.initial_announcements.count = 20;
+  d.initial_announcements.period = {0, 100 * 1000 * 1000};
+  d.leaseDuration_announcementperiod = {1, 0};
+  d.leaseDuration = {10, 0};
+}
+
 fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::string& participant_name) {
   fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
   qos.name(participant_name);
+  TuneDiscovery(&qos);
   if (name == "shm") {
     auto shm = std::make_shared<frtps::SharedMemTransportDescriptor>();
     shm->segment_size(kShmSegmentBytes);

@@ -18,7 +18,12 @@ fdds::DataWriterQos WriterQos(Channel channel, int depth) {
   qos.reliable_writer_qos().times.nackResponseDelay = {0, 0};
   switch (channel) {
     case Channel::kStream:
-      qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      // TRANSIENT_LOCAL, not VOLATILE: discovery can match the writer to a
+      // reader before the reader matches the writer, and a VOLATILE reader
+      // then never gets what was written in between (measured: the first
+      // sample requests vanished). Durable writers hand those over once the
+      // reader side matches; KEEP_ALL still bounds the queue at `depth`.
+      qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
       qos.resource_limits().max_samples = depth;
       qos.resource_limits().max_samples_per_instance = depth;
@@ -44,7 +49,7 @@ fdds::DataReaderQos ReaderQos(Channel channel, int depth) {
   qos.reliable_reader_qos().times.heartbeatResponseDelay = {0, 0};
   switch (channel) {
     case Channel::kStream:
-      qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
       qos.resource_limits().max_samples = depth;
       qos.resource_limits().max_samples_per_instance = depth;

@@ -10,8 +10,9 @@ namespace dtd3::dds {
 
 enum class Channel {
   // Data that must not be lost (transitions, sample requests and batches,
-  // priorities, episodes): RELIABLE, VOLATILE, KEEP_ALL with bounded depth,
-  // so a full writer blocks (backpressure) instead of dropping.
+  // priorities, episodes): RELIABLE, TRANSIENT_LOCAL, KEEP_ALL with bounded
+  // depth, so a full writer blocks (backpressure) instead of dropping, and
+  // nothing written during a half-finished discovery is lost.
   kStream,
   // Only the newest sample matters and late joiners need it at once
   // (weights): RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1.

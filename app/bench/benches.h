@@ -1,0 +1,38 @@
+// Multi-process DDS benchmarks of the distributed service, one JSON line per
+// (case, metric) on `out`:
+//   {"bench": "...", "metric": "...", "value": ..., "unit": "...", <case fields>}
+//
+//   RunTransportBench  synthetic actors -> a real `dtd3 replay` server:
+//                      transitions/s stored with zero loss, and the raw
+//                      Fast DDS rate of the same messages (no table), per
+//                      transport (shm, udp) and actor count (1, 2, 4).
+//   RunWeightsBench    learner-sized weights (kLatest, shm) to 1 and 4
+//                      subscriber processes that apply them: latency p50/p99.
+//   RunE2eBench        `dtd3 launch`-equivalent clusters with 1, 2, 4 actors:
+//                      env steps/s, learner updates/s and busy fraction.
+//                      `seconds_per_case` is the measured window after the
+//                      learner starts updating (15 is a good value).
+//
+// Each case runs on its own DDS domain and namespace, with children that are
+// fresh processes of this executable: a Run*Bench function started with the
+// DTD3_BENCH_CHILD environment variable (app/bench/bench_util.h) runs a
+// child role instead, so `<self> bench transport` and `<self> bench weights`
+// must reach these functions with no other arguments. Logs and configs stay
+// in /tmp/dtd3-bench-*. Returns 0, or 1 if a case failed (the failing line
+// says why).
+#ifndef DTD3_APP_BENCH_BENCHES_H_
+#define DTD3_APP_BENCH_BENCHES_H_
+
+#include <ostream>
+
+#include "idl/config.pb.h"
+
+namespace dtd3::bench {
+
+int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case);
+int RunWeightsBench(const config::Config& base, std::ostream& out, double seconds_per_case);
+int RunE2eBench(const config::Config& base, std::ostream& out, double seconds_per_case);
+
+}  // namespace dtd3::bench
+
+#endif  // DTD3_APP_BENCH_BENCHES_H_

@@ -1,0 +1,294 @@
+// `dtd3 bench transport`: how many transitions per second one replay server
+// stores, with zero loss, from N synthetic actor processes, next to what raw
+// Fast DDS moves with the same messages between the same kind of processes.
+//
+// Per transport (shm, udp) and actor count (1, 2, 4), two cases:
+//   raw:    N writer processes -> 1 reader process that only takes and
+//           counts (TypedWriter/TypedReader<TransitionBatch>, Channel::kStream,
+//           depth 64 as the real actors and replay server use);
+//   stored: N writer processes -> `dtd3 replay` (the real server; capacity
+//           2,000,000, min_size_to_sample = capacity so nothing samples),
+//           counters read from its status topic after it stopped.
+// Writers are synthetic actors (no simulator): one message of the real
+// size (actor.batch_transitions of obs_dim PolicyStateDim, act_dim 2, finite
+// data, valid flags, the dds::TransitionLayout hash), re-sent with
+// seq_no 0, 1, 2, ... under a random incarnation. All writers start at one
+// wall-clock time after discovery and stop at a common end time, then wait
+// for acknowledgements; the rate is (items received or stored) /
+// (last acknowledged - first start). Zero loss means stored == sent with no
+// rejected batches, no sequence gaps and no failed writes.
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/bench/bench_util.h"
+#include "app/bench/benches.h"
+#include "common/config/config.h"
+#include "common/dds/endpoints.h"
+#include "common/dds/layout.h"
+#include "common/env/types.h"
+#include "common/policy/state_dim.h"
+#include "common/util/shutdown.h"
+#include "idl/dds/wirePubSubTypes.h"
+
+namespace dtd3::bench {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using Batch = wire::TransitionBatch;
+using BatchType = wire::TransitionBatchPubSubType;
+constexpr int kDepth = 64;  // the transitions stream depth of actors and replay server
+
+Batch MakeBatch(const dds::TransitionLayout& layout, int count, uint32_t actor_id, uint64_t incarnation) {
+  Batch m;
+  m.layout_hash(layout.Hash());
+  m.actor_id(actor_id);
+  m.incarnation(incarnation);
+  m.policy_version(0);
+  m.obs_dim(static_cast<uint16_t>(layout.obs_dim));
+  m.act_dim(static_cast<uint16_t>(layout.act_dim));
+  m.count(static_cast<uint32_t>(count));
+  std::mt19937 rng(actor_id);
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  m.data().resize(static_cast<size_t>(count) * layout.floats_per_item());
+  for (float& v : m.data()) v = u(rng);
+  m.flags().assign(static_cast<size_t>(count) * dds::TransitionLayout::kFlagsPerItem, 0);
+  for (int i = 0; i < count; i += 50) m.flags()[layout.truncated(count) + i] = 1;
+  return m;
+}
+
+// Child: a synthetic actor. Args: config, id, start_ns, end_ns, out.
+int RunWriter(const ChildArgs& a) {
+  util::InstallStopSignalHandlers();
+  const config::Config cfg = config::LoadConfig(a.at("config"), {});
+  const uint32_t id = static_cast<uint32_t>(std::stoul(a.at("id")));
+  const uint64_t start_ns = std::stoull(a.at("start_ns")), end_ns = std::stoull(a.at("end_ns"));
+  const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim};
+  dds::DdsContext ctx(cfg.transport(), "bench-writer-" + std::to_string(id));
+  dds::TypedWriter<Batch, BatchType> writer(&ctx, "transitions", dds::Channel::kStream, kDepth);
+  Batch msg = MakeBatch(layout, cfg.actor().batch_transitions(), id, WallNanos() ^ (uint64_t(getpid()) << 40));
+  std::string result;
+  if (!writer.WaitForMatch(1, 30s)) {
+    WriteFileAtomic(a.at("out"), "matched 0\n");
+    return 1;
+  }
+  while (WallNanos() < start_ns && !util::StopRequested()) std::this_thread::sleep_for(1ms);
+  const uint64_t t0 = WallNanos();
+  const double cpu0 = SelfCpuSeconds();
+  uint64_t seq = 0, failed = 0;
+  while (WallNanos() < end_ns && !util::StopRequested()) {
+    msg.seq_no(seq);
+    if (!writer.Write(msg, 30s)) {
+      ++failed;
+      break;
+    }
+    ++seq;
+  }
+  const bool acked = writer.WaitForAcks(20s);
+  const uint64_t t1 = WallNanos();
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "matched 1\nbatches %llu\ntransitions %llu\nfailed %llu\nretries %llu\nacked %d\nstart_ns %llu\n"
+                "end_ns %llu\ncpu_s %.3f\nmessage_bytes %zu\n",
+                static_cast<unsigned long long>(seq), static_cast<unsigned long long>(seq * msg.count()),
+                static_cast<unsigned long long>(failed), static_cast<unsigned long long>(writer.retries()),
+                acked ? 1 : 0, static_cast<unsigned long long>(t0), static_cast<unsigned long long>(t1),
+                SelfCpuSeconds() - cpu0, Batch::getCdrSerializedSize(msg));
+  WriteFileAtomic(a.at("out"), buf);
+  return failed == 0 && acked ? 0 : 1;
+}
+
+// Child: the raw reader (takes and counts, no table). Args: config, out.
+int RunReader(const ChildArgs& a) {
+  util::InstallStopSignalHandlers();
+  const config::Config cfg = config::LoadConfig(a.at("config"), {});
+  dds::DdsContext ctx(cfg.transport(), "bench-reader");
+  dds::TypedReader<Batch, BatchType> reader(&ctx, "transitions", dds::Channel::kStream, kDepth);
+  uint64_t messages = 0, transitions = 0;
+  auto count = [&](Batch& m) {
+    ++messages;
+    transitions += m.count();
+  };
+  while (!util::StopRequested()) reader.Take(count, 100ms);
+  while (reader.Take(count, 0ms) > 0) {
+  }
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "messages %llu\ntransitions %llu\ncpu_s %.3f\n",
+                static_cast<unsigned long long>(messages), static_cast<unsigned long long>(transitions),
+                SelfCpuSeconds());
+  WriteFileAtomic(a.at("out"), buf);
+  return 0;
+}
+
+struct Sent {
+  double batches = 0, transitions = 0, failed = 0, retries = 0, cpu_s = 0, message_bytes = 0;
+  uint64_t start_ns = ~0ull, end_ns = 0;
+  bool ok = true;  // every writer matched, acknowledged and exited 0
+  std::vector<double> by_actor;
+  double window_s() const { return end_ns > start_ns ? (end_ns - start_ns) * 1e-9 : 0; }
+};
+
+struct CaseSpec {
+  std::string transport;
+  int actors = 1;
+  bool raw = false;
+  int index = 0;
+};
+
+// Runs one case; returns its transitions/s (0 on failure) and emits its lines.
+double RunCase(const config::Config& base, const CaseSpec& spec, double seconds, double raw_rate, std::ostream& out,
+               bool* failed) {
+  const std::string tag = std::string(spec.raw ? "raw-" : "stored-") + spec.transport + std::to_string(spec.actors);
+  const std::string dir = MakeTempDir("transport-" + tag);
+  config::Config cfg = CaseConfig(base, 100 + spec.index,
+                                  "bench_" + std::to_string(getpid()) + "_" + std::to_string(spec.index), dir, 0.5);
+  cfg.mutable_transport()->set_participant_profile(spec.transport);
+  cfg.mutable_replay()->set_capacity(2000000);
+  cfg.mutable_replay()->set_min_size_to_sample(2000000);
+  const std::string config_path = WriteConfig(cfg, dir);
+
+  ChildSet kids;
+  // The status reader exists before the server so its last reports arrive.
+  std::unique_ptr<dds::DdsContext> ctx;
+  std::unique_ptr<dds::TypedReader<wire::Status, wire::StatusPubSubType>> status;
+  if (!spec.raw) {
+    ctx = std::make_unique<dds::DdsContext>(cfg.transport(), "bench-monitor");
+    status = std::make_unique<dds::TypedReader<wire::Status, wire::StatusPubSubType>>(ctx.get(), "status",
+                                                                                      dds::Channel::kStatus, 64);
+  }
+  std::string replay_json;
+  auto poll = [&](std::chrono::milliseconds timeout) {
+    if (!status) return std::this_thread::sleep_for(timeout);
+    status->Take([&](wire::Status& s) { if (s.role() == "replay") replay_json = s.json(); }, timeout);
+  };
+  const int server = spec.raw ? kids.SpawnSelf("transport", {{"role", "reader"}, {"config", config_path},
+                                                            {"out", dir + "/reader.txt"}}, dir + "/reader.log")
+                              : kids.Spawn({SelfExe(), "replay", "--config", config_path}, {}, dir + "/replay.log");
+  // Start after the server allocated its table and everyone discovered it.
+  const uint64_t start_ns = WallNanos() + 3000000000ull;
+  const uint64_t end_ns = start_ns + static_cast<uint64_t>(seconds * 1e9);
+  std::vector<int> writers;
+  for (int i = 0; i < spec.actors; ++i) {
+    writers.push_back(kids.SpawnSelf("transport",
+                                     {{"role", "writer"}, {"config", config_path}, {"id", std::to_string(i)},
+                                      {"start_ns", std::to_string(start_ns)}, {"end_ns", std::to_string(end_ns)},
+                                      {"out", dir + "/writer" + std::to_string(i) + ".txt"}},
+                                     dir + "/writer" + std::to_string(i) + ".log"));
+  }
+  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(seconds + 60));
+  bool server_died = false;
+  for (int w : writers) {
+    while (!kids.Exited(w) && Clock::now() < deadline) {
+      poll(50ms);
+      server_died = server_died || kids.Exited(server);
+    }
+  }
+  Sent sent;
+  for (int i = 0; i < spec.actors; ++i) {
+    const int code = kids.Wait(writers[i], 1s);  // kills a writer stuck past the deadline
+    auto kv = ReadKeyValues(dir + "/writer" + std::to_string(i) + ".txt");
+    sent.ok = sent.ok && code == 0 && kv["matched"] == 1 && kv["acked"] == 1;
+    sent.batches += kv["batches"];
+    sent.transitions += kv["transitions"];
+    sent.failed += kv["failed"];
+    sent.retries += kv["retries"];
+    sent.cpu_s += kv["cpu_s"];
+    sent.message_bytes = kv["message_bytes"];
+    sent.by_actor.push_back(kv["transitions"]);
+    if (kv["start_ns"] > 0) sent.start_ns = std::min(sent.start_ns, static_cast<uint64_t>(kv["start_ns"]));
+    sent.end_ns = std::max(sent.end_ns, static_cast<uint64_t>(kv["end_ns"]));
+  }
+  const double window = sent.window_s();
+  double rate = 0;
+  JsonLine line = [&] {
+    if (spec.raw) {
+      kids.Stop(server, 10s);
+      auto kv = ReadKeyValues(dir + "/reader.txt");
+      rate = window > 0 ? kv["transitions"] / window : 0;
+      JsonLine l("transport", "raw_dds_transitions_per_s", rate, "transitions/s");
+      l.Num("messages_per_s", window > 0 ? kv["messages"] / window : 0)
+          .Num("mb_per_s", window > 0 ? kv["messages"] * sent.message_bytes / window / 1e6 : 0)
+          .Int("received", static_cast<int64_t>(kv["transitions"]))
+          .Bool("zero_loss", sent.ok && kv["transitions"] == sent.transitions)
+          .Num("reader_cpu_s", kv["cpu_s"]);
+      return l;
+    }
+    // Let the server store what is acknowledged, then stop it and keep
+    // reading status until it exited (its last report comes at the end).
+    const auto settle = Clock::now() + 5s;
+    while (Clock::now() < settle &&
+           JsonNumber(replay_json, "inserts") + JsonNumber(replay_json, "rejected") < sent.transitions) {
+      poll(50ms);
+    }
+    const double server_cpu = ProcessCpuSeconds(kids.pid(server));
+    kids.Terminate(server);
+    const auto stop_deadline = Clock::now() + 15s;
+    while (!kids.Exited(server) && Clock::now() < stop_deadline) poll(50ms);
+    server_died = server_died || kids.Wait(server, 1s) != 0;
+    poll(0ms);
+    const double stored = JsonNumber(replay_json, "inserts", -1);
+    const double rejected = JsonNumber(replay_json, "rejected", -1);
+    const double gaps = JsonNumber(replay_json, "gap_batches", -1);
+    bool per_actor_ok = true;
+    for (int i = 0; i < spec.actors; ++i) {
+      per_actor_ok = per_actor_ok && JsonNumber(replay_json, std::to_string(i), -1) == sent.by_actor[i];
+    }
+    const bool zero_loss = sent.ok && !server_died && stored == sent.transitions && rejected == 0 && gaps == 0 &&
+                           sent.failed == 0 && per_actor_ok;
+    if (!zero_loss) *failed = true;
+    rate = window > 0 && stored > 0 ? stored / window : 0;
+    JsonLine l("transport", "stored_transitions_per_s", rate, "transitions/s");
+    l.Int("stored", static_cast<int64_t>(stored))
+        .Int("rejected", static_cast<int64_t>(rejected))
+        .Int("gap_batches", static_cast<int64_t>(gaps))
+        .Bool("zero_loss", zero_loss)
+        .Num("raw_transitions_per_s", raw_rate)
+        .Num("ratio", raw_rate > 0 ? rate / raw_rate : 0)
+        .Num("replay_cpu_s", server_cpu)
+        .Str("sampler", config::ReplayConfig::Sampler_Name(cfg.replay().sampler()));
+    return l;
+  }();
+  line.Str("transport", spec.transport)
+      .Int("actors", spec.actors)
+      .Int("sent", static_cast<int64_t>(sent.transitions))
+      .Int("write_failures", static_cast<int64_t>(sent.failed))
+      .Int("write_retries", static_cast<int64_t>(sent.retries))
+      .Num("window_s", window)
+      .Int("batch_transitions", cfg.actor().batch_transitions())
+      .Int("message_bytes", static_cast<int64_t>(sent.message_bytes))
+      .Num("writers_cpu_s", sent.cpu_s)
+      .Str("logs", dir)
+      .Emit(out);
+  if (!sent.ok || server_died) *failed = true;
+  return rate;
+}
+
+}  // namespace
+
+int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case) {
+  if (auto child = ChildArgsFromEnv()) {
+    const std::string role = (*child)["role"];
+    if (role == "writer") return RunWriter(*child);
+    if (role == "reader") return RunReader(*child);
+    std::fprintf(stderr, "bench transport: unknown child role '%s'\n", role.c_str());
+    return 1;
+  }
+  bool failed = false;
+  int index = 0;
+  for (const std::string transport : {"shm", "udp"}) {
+    for (int actors : {1, 2, 4}) {
+      const double raw = RunCase(base, {transport, actors, true, index++}, seconds_per_case, 0, out, &failed);
+      RunCase(base, {transport, actors, false, index++}, seconds_per_case, raw, out, &failed);
+    }
+  }
+  return failed ? 1 : 0;
+}
+
+}  // namespace dtd3::bench

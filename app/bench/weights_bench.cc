@@ -1,0 +1,165 @@
+// `dtd3 bench weights`: publish-to-applied latency of the policy weights the
+// learner broadcasts, at their real size (nn::PolicyNetwork of
+// PolicyStateDim x act_dim 2 x agent.hidden; 74,498 floats = 298 KB on the
+// TD3 defaults), to 1 and 4 subscriber processes, on Channel::kLatest (as the
+// learner and the actors) over the shm profile.
+//
+// The publisher (this process) sends a new version at 20 Hz, stamping
+// publish_time_ns (CLOCK_REALTIME) just before the write as the learner
+// does. Each subscriber process takes as the actor does, checks layout hash,
+// size and finiteness, applies it with PolicyNetwork::LoadFlatParameters and
+// records now - publish_time_ns; it writes its latencies to a file when
+// stopped, which this process reads after reaping it. At least 100 versions
+// are published (more if seconds_per_case * 20 is larger). Lines: p50, p99
+// and max in ms, with the count received (KEEP_LAST 1 may skip versions
+// under load; skipped ones are reported, not hidden).
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "app/bench/bench_util.h"
+#include "app/bench/benches.h"
+#include "common/config/config.h"
+#include "common/dds/endpoints.h"
+#include "common/env/types.h"
+#include "common/nn/policy.h"
+#include "common/policy/state_dim.h"
+#include "common/util/shutdown.h"
+#include "idl/dds/wirePubSubTypes.h"
+
+namespace dtd3::bench {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+using WeightsReader = dds::TypedReader<wire::Weights, wire::WeightsPubSubType>;
+using WeightsWriter = dds::TypedWriter<wire::Weights, wire::WeightsPubSubType>;
+
+nn::PolicyNetwork MakeNetwork(const config::Config& cfg) {
+  return nn::PolicyNetwork(policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().hidden(), 1);
+}
+
+// Child: one subscriber. Args: config, id, out.
+int RunSubscriber(const ChildArgs& a) {
+  util::InstallStopSignalHandlers();
+  nn::SetTorchThreads(1);
+  const config::Config cfg = config::LoadConfig(a.at("config"), {});
+  nn::PolicyNetwork network = MakeNetwork(cfg);
+  dds::DdsContext ctx(cfg.transport(), "bench-weights-sub-" + a.at("id"));
+  WeightsReader reader(&ctx, "weights", dds::Channel::kLatest);
+  std::string latencies;
+  uint64_t version = 0, rejected = 0;
+  auto apply = [&](wire::Weights& w) {
+    if (w.layout_hash() != network.LayoutHash() || w.params().size() != network.num_parameters()) {
+      ++rejected;
+      return;
+    }
+    if (w.version() <= version) return;  // transient-local redelivery
+    for (float v : w.params()) {
+      if (!std::isfinite(v)) {
+        ++rejected;
+        return;
+      }
+    }
+    network.LoadFlatParameters(w.params().data(), w.params().size());
+    version = w.version();
+    const double ms = (static_cast<double>(WallNanos()) - static_cast<double>(w.publish_time_ns())) * 1e-6;
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4f\n", ms);
+    latencies += buf;
+  };
+  while (!util::StopRequested()) reader.Take(apply, 100ms);
+  WriteFileAtomic(a.at("out") + ".rejected", "rejected " + std::to_string(rejected) + "\n");
+  WriteFileAtomic(a.at("out"), latencies);
+  return 0;
+}
+
+bool RunCase(const config::Config& base, int subscribers, int index, double seconds, std::ostream& out) {
+  const std::string dir = MakeTempDir("weights-" + std::to_string(subscribers));
+  config::Config cfg =
+      CaseConfig(base, 150 + index, "bench_" + std::to_string(getpid()) + "_w" + std::to_string(index), dir, 1.0);
+  cfg.mutable_transport()->set_participant_profile("shm");
+  const std::string config_path = WriteConfig(cfg, dir);
+
+  nn::PolicyNetwork network = MakeNetwork(cfg);
+  wire::Weights msg;
+  msg.layout_hash(network.LayoutHash());
+  msg.params(network.FlatParameters());
+  dds::DdsContext ctx(cfg.transport(), "bench-weights-pub");
+  WeightsWriter writer(&ctx, "weights", dds::Channel::kLatest);
+
+  ChildSet kids;
+  std::vector<int> subs;
+  for (int i = 0; i < subscribers; ++i) {
+    const std::string id = std::to_string(i);
+    subs.push_back(kids.SpawnSelf(
+        "weights", {{"role", "subscriber"}, {"config", config_path}, {"id", id}, {"out", dir + "/sub" + id + ".txt"}},
+        dir + "/sub" + id + ".log"));
+  }
+  const bool matched = writer.WaitForMatch(subscribers, 30s);
+  std::this_thread::sleep_for(500ms);  // let the readers' side of discovery finish too
+  const int versions = std::max(100, static_cast<int>(seconds * 20));
+  int unsent = 0;
+  auto next = Clock::now();
+  for (int v = 1; matched && v <= versions; ++v) {
+    next += 50ms;
+    std::this_thread::sleep_until(next);
+    msg.params()[static_cast<size_t>(v) % msg.params().size()] += 1e-6f;  // a different vector each time
+    msg.version(static_cast<uint64_t>(v));
+    msg.learner_step(static_cast<uint64_t>(v));
+    msg.publish_time_ns(WallNanos());
+    if (!writer.Write(msg, 1s)) ++unsent;
+  }
+  writer.WaitForAcks(2s);
+  std::this_thread::sleep_for(200ms);
+  std::vector<double> all;
+  int rejected = 0;
+  bool ok = matched && unsent == 0;
+  for (int i = 0; i < subscribers; ++i) {
+    ok = kids.Stop(subs[i], 10s) == 0 && ok;
+    const std::string file = dir + "/sub" + std::to_string(i) + ".txt";
+    const std::vector<double> l = ReadNumbers(file);
+    all.insert(all.end(), l.begin(), l.end());
+    rejected += static_cast<int>(ReadKeyValues(file + ".rejected")["rejected"]);
+  }
+  ok = ok && rejected == 0 && !all.empty();
+  const double bytes = static_cast<double>(wire::Weights::getCdrSerializedSize(msg));
+  for (const auto& [metric, p] : {std::pair<const char*, double>{"latency_p50", 0.5}, {"latency_p99", 0.99},
+                                  {"latency_max", 1.0}}) {
+    JsonLine(std::string("weights"), metric, Percentile(all, p), "ms")
+        .Str("transport", "shm")
+        .Int("subscribers", subscribers)
+        .Int("params", static_cast<int64_t>(network.num_parameters()))
+        .Int("message_bytes", static_cast<int64_t>(bytes))
+        .Int("published", matched ? versions - unsent : 0)
+        .Int("applied", static_cast<int64_t>(all.size()))
+        .Int("expected", static_cast<int64_t>(matched ? (versions - unsent) * subscribers : 0))
+        .Int("rejected", rejected)
+        .Num("rate_hz", 20)
+        .Bool("ok", ok)
+        .Str("logs", dir)
+        .Emit(out);
+  }
+  return ok;
+}
+
+}  // namespace
+
+int RunWeightsBench(const config::Config& base, std::ostream& out, double seconds_per_case) {
+  if (auto child = ChildArgsFromEnv()) {
+    if ((*child)["role"] == "subscriber") return RunSubscriber(*child);
+    std::fprintf(stderr, "bench weights: unknown child role '%s'\n", (*child)["role"].c_str());
+    return 1;
+  }
+  bool ok = true;
+  int index = 0;
+  for (int subscribers : {1, 4}) ok = RunCase(base, subscribers, index++, seconds_per_case, out) && ok;
+  return ok ? 0 : 1;
+}
+
+}  // namespace dtd3::bench

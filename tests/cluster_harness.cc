@@ -1,0 +1,133 @@
+#include "tests/cluster_harness.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/config/config.h"
+#include "common/dds/endpoints.h"
+#include "common/util/json_fields.h"
+#include "idl/dds/wirePubSubTypes.h"
+
+namespace dtd3::testing {
+
+namespace {
+int g_runs = 0;
+}
+
+TestRun::TestRun(const std::string& name) {
+  char templ[] = "/tmp/dtd3_test_XXXXXX";
+  dir = mkdtemp(templ);
+  // Domain ids 1..231 spread by pid and a per-process counter: parallel test
+  // processes practically never share one, and the namespace (with the pid)
+  // keeps them apart even if they do.
+  domain_id = 1 + static_cast<int>((getpid() * 7 + g_runs++ * 13) % 230);
+  run_namespace = "t" + std::to_string(getpid()) + "_" + name;
+}
+
+TestRun::~TestRun() {
+  if (::testing::Test::HasFailure()) {
+    std::fprintf(stderr, "test run kept for diagnosis: %s\n", dir.c_str());
+    return;
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+}
+
+std::string TestRun::WriteConfig(const std::string& preset, const std::vector<std::string>& overrides) const {
+  std::vector<std::string> all = {"transport.domain_id=" + std::to_string(domain_id),
+                                  "transport.run_namespace=" + run_namespace, "run.run_dir=" + dir};
+  all.insert(all.end(), overrides.begin(), overrides.end());
+  config::Config c = config::LoadConfig(SourceDir() + "/deploy/configs/" + preset + ".textproto", all);
+  const std::string path = dir + "/config.textproto";
+  std::ofstream(path) << config::ToText(c);
+  const_cast<TestRun*>(this)->config = c;
+  return path;
+}
+
+StatusWatcher::StatusWatcher(const config::TransportConfig& transport)
+    : dds_(std::make_unique<dds::DdsContext>(transport, "test-watcher")) {
+  thread_ = std::thread([this] {
+    dds::TypedReader<wire::Status, wire::StatusPubSubType> reader(dds_.get(), "status", dds::Channel::kStatus, 64);
+    while (!stop_) {
+      reader.Take(
+          [&](wire::Status& s) {
+            std::lock_guard<std::mutex> lock(mu_);
+            latest_[s.role() + "/" + std::to_string(s.id())] = s.json();
+          },
+          std::chrono::milliseconds(50));
+    }
+  });
+}
+
+StatusWatcher::~StatusWatcher() {
+  stop_ = true;
+  thread_.join();
+}
+
+std::string StatusWatcher::Latest(const std::string& role, int id) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = latest_.find(role + "/" + std::to_string(id));
+  return it == latest_.end() ? "" : it->second;
+}
+
+double StatusWatcher::Number(const std::string& role, int id, const std::string& key, double fallback) const {
+  const std::string json = Latest(role, id);
+  return json.empty() ? fallback : util::JsonNumber(json, key, fallback);
+}
+
+bool StatusWatcher::WaitFor(const std::function<bool()>& condition, std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (!condition()) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return true;
+}
+
+std::string DtdBin() { return DTD3_BIN; }
+std::string SourceDir() { return DTD3_SOURCE_DIR; }
+
+double LastNumberAfter(const std::string& path, const std::string& prefix) {
+  std::ifstream in(path);
+  std::string line;
+  double value = -1;
+  while (std::getline(in, line)) {
+    const auto at = line.rfind(prefix);
+    if (at != std::string::npos) value = std::strtod(line.c_str() + at + prefix.size(), nullptr);
+  }
+  return value;
+}
+
+int RunCommand(const std::vector<std::string>& argv, double timeout_s) {
+  std::vector<char*> args;
+  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
+  args.push_back(nullptr);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    execv(args[0], args.data());
+    _exit(127);
+  }
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() >= deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return -1;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+}  // namespace dtd3::testing

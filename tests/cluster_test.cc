@@ -1,0 +1,192 @@
+// Multi-process tests of the distributed service: real dtd3 processes, each
+// test on its own DDS domain and namespace, every wait bounded.
+#include <signal.h>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <limits>
+
+#include "app/supervisor.h"
+#include "common/dds/endpoints.h"
+#include "common/dds/layout.h"
+#include "common/env/types.h"
+#include "idl/dds/wirePubSubTypes.h"
+#include "tests/cluster_harness.h"
+
+namespace dtd3::testing {
+namespace {
+
+using namespace std::chrono_literals;
+
+// Small, fast settings: frequent status, early sampling, paced actors.
+const std::vector<std::string> kFast = {
+    "run.status_period_s=0.2",        "run.budget_env_steps=0",         "replay.min_size_to_sample=300",
+    "actor.warmup_steps=200",         "actor.num_envs=4",               "actor.batch_transitions=32",
+    "actor.max_env_steps_per_s=1500", "agent.hidden=64",                "learner.publish_every_updates=20",
+    "learner.checkpoint_every_s=600"};
+
+class ClusterTest : public ::testing::Test {
+ protected:
+  void TearDown() override { sup_.Stop("", 10s); }
+  std::vector<std::string> Role(const std::string& role, const std::string& config) {
+    return {DtdBin(), role, "--config", config};
+  }
+  app::Supervisor sup_;
+};
+
+TEST_F(ClusterTest, LaunchTrainsFromTwoActorsWithoutLossAndStopsOnSigint) {
+  TestRun run("launch");
+  const std::string config = run.WriteConfig("s1d1", kFast);
+  StatusWatcher status(run.config.transport());
+  const int launch = sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "2", "--config", config});
+
+  const bool trained = StatusWatcher::WaitFor(
+      [&] {
+        return status.Number("learner", 0, "updates") >= 100 && status.Number("actor", 0, "policy_version") >= 2 &&
+               status.Number("actor", 1, "policy_version") >= 2 && status.Number("replay", 0, "senders") == 2;
+      },
+      90s);
+  ASSERT_TRUE(trained) << "learner: " << status.Latest("learner", 0) << "\nactor 0: " << status.Latest("actor", 0)
+                       << "\nreplay: " << status.Latest("replay", 0);
+  const std::string replay = status.Latest("replay", 0);
+  EXPECT_GT(status.Number("replay", 0, "0"), 0) << replay;  // inserts_by_actor
+  EXPECT_GT(status.Number("replay", 0, "1"), 0) << replay;
+  EXPECT_EQ(status.Number("replay", 0, "gap_batches"), 0) << replay;
+  EXPECT_EQ(status.Number("replay", 0, "rejected"), 0) << replay;
+
+  const auto t0 = std::chrono::steady_clock::now();
+  kill(sup_.children()[launch].pid, SIGINT);
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return !sup_.Poll().empty() || !sup_.children()[launch].running; }, 15s));
+  const double stop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  EXPECT_EQ(sup_.children()[launch].exit_code, 0);
+  EXPECT_LT(stop_s, 5.0) << "dtd3 launch took " << stop_s << " s to stop";
+
+  // Nothing lost: everything the actors sent is in the table.
+  const std::string logs = run.dir + "/logs/";
+  const double sent0 = LastNumberAfter(logs + "actor-0.log", "episodes, ");
+  const double sent1 = LastNumberAfter(logs + "actor-1.log", "episodes, ");
+  const double stored = LastNumberAfter(logs + "replay-0.log", " inserts ");
+  ASSERT_GT(sent0, 0);
+  ASSERT_GT(sent1, 0);
+  EXPECT_EQ(stored, sent0 + sent1);
+  EXPECT_TRUE(std::filesystem::exists(run.dir + "/checkpoint/manifest.txt"));
+}
+
+TEST_F(ClusterTest, LateActorGetsTheCurrentWeightsWithinASecond) {
+  TestRun run("late");
+  const std::string config = run.WriteConfig("s1d1", kFast);
+  StatusWatcher status(run.config.transport());
+  sup_.Start("replay", true, Role("replay", config));
+  sup_.Start("learner", true, Role("learner", config));
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "weights_version") >= 1; }, 30s));
+  const double version = status.Number("learner", 0, "weights_version");
+  auto actor = Role("actor", config);
+  actor.insert(actor.end(), {"--actor-id", "7"});
+  sup_.Start("actor-7", false, actor);
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("actor", 7, "first_weights_ms") >= 0; }, 30s))
+      << status.Latest("actor", 7);
+  EXPECT_LT(status.Number("actor", 7, "first_weights_ms"), 1000.0) << status.Latest("actor", 7);
+  EXPECT_GE(status.Number("actor", 7, "policy_version"), version);
+}
+
+TEST_F(ClusterTest, KilledActorDoesNotStopTraining) {
+  TestRun run("kill");
+  const std::string config = run.WriteConfig("s1d1", kFast);
+  StatusWatcher status(run.config.transport());
+  sup_.Start("replay", true, Role("replay", config));
+  sup_.Start("learner", true, Role("learner", config));
+  for (int id : {0, 1}) {
+    auto a = Role("actor", config);
+    a.insert(a.end(), {"--actor-id", std::to_string(id)});
+    sup_.Start("actor-" + std::to_string(id), false, a);
+  }
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= 50; }, 60s))
+      << status.Latest("learner", 0);
+  kill(sup_.children()[2].pid, SIGKILL);  // actor-0, without warning
+  const double updates_at_kill = status.Number("learner", 0, "updates");
+  const double inserts_at_kill = status.Number("replay", 0, "inserts");
+  EXPECT_TRUE(StatusWatcher::WaitFor(
+      [&] {
+        return status.Number("learner", 0, "updates") >= updates_at_kill + 200 &&
+               status.Number("replay", 0, "inserts") >= inserts_at_kill + 500;
+      },
+      60s))
+      << "learner: " << status.Latest("learner", 0) << "\nreplay: " << status.Latest("replay", 0);
+  sup_.Poll();
+  EXPECT_TRUE(sup_.children()[0].running) << "replay server died";
+  EXPECT_TRUE(sup_.children()[1].running) << "learner died";
+}
+
+// A rogue participant on the run's domain sends broken transition batches
+// and broken weights: all are rejected and counted, training continues.
+TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
+  TestRun run("rogue");
+  const std::string config = run.WriteConfig("s1d1", kFast);
+  StatusWatcher status(run.config.transport());
+  sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "1", "--config", config});
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= 20; }, 60s));
+
+  dds::DdsContext rogue(run.config.transport(), "rogue");
+  dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> tx(&rogue, "transitions",
+                                                                              dds::Channel::kStream, 64);
+  dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, "weights", dds::Channel::kLatest);
+  ASSERT_TRUE(tx.WaitForMatch(1, 10s));
+  const dds::TransitionLayout layout{env::kObsDim, env::kActDim};
+  auto batch = [&](uint64_t seq) {
+    wire::TransitionBatch b;
+    b.layout_hash(layout.Hash());
+    b.actor_id(99);
+    b.incarnation(12345);
+    b.seq_no(seq);
+    b.obs_dim(static_cast<uint16_t>(layout.obs_dim));
+    b.act_dim(static_cast<uint16_t>(layout.act_dim));
+    b.count(8);
+    b.data(std::vector<float>(8 * layout.floats_per_item(), 0.1f));
+    b.flags(std::vector<uint8_t>(8 * 2, 0));
+    return b;
+  };
+  wire::TransitionBatch good = batch(0);
+  ASSERT_TRUE(tx.Write(good));
+  wire::TransitionBatch nan = batch(1);
+  nan.data()[5] = std::numeric_limits<float>::quiet_NaN();
+  ASSERT_TRUE(tx.Write(nan));
+  wire::TransitionBatch dims = batch(2);
+  dims.obs_dim(30);
+  ASSERT_TRUE(tx.Write(dims));
+  wire::TransitionBatch hash = batch(3);
+  hash.layout_hash(layout.Hash() ^ 1);
+  ASSERT_TRUE(tx.Write(hash));
+  wire::TransitionBatch size = batch(4);
+  size.count(9);
+  ASSERT_TRUE(tx.Write(size));
+  wire::TransitionBatch replayed = batch(0);  // seq_no 0 again
+  ASSERT_TRUE(tx.Write(replayed));
+
+  wire::Weights w;
+  w.layout_hash(12345);
+  w.version(1000000);
+  w.params(std::vector<float>(100, 1.0f));
+  ASSERT_TRUE(wx.WaitForMatch(1, 10s));
+  ASSERT_TRUE(wx.Write(w));
+
+  const bool counted = StatusWatcher::WaitFor(
+      [&] {
+        return status.Number("replay", 0, "invalid_value") >= 1 && status.Number("replay", 0, "dimensions") >= 1 &&
+               status.Number("replay", 0, "layout_hash") >= 1 && status.Number("replay", 0, "size") >= 1 &&
+               status.Number("replay", 0, "sequence") >= 1 && status.Number("actor", 0, "weights_rejected") >= 1;
+      },
+      20s);
+  EXPECT_TRUE(counted) << "replay: " << status.Latest("replay", 0) << "\nactor: " << status.Latest("actor", 0);
+  EXPECT_EQ(status.Number("replay", 0, "99"), 8) << "only the good rogue batch is stored";
+  EXPECT_LT(status.Number("actor", 0, "policy_version"), 1000000);
+  const double updates = status.Number("learner", 0, "updates");
+  EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= updates + 100; }, 60s))
+      << status.Latest("learner", 0);
+  sup_.Poll();
+  EXPECT_TRUE(sup_.children()[0].running) << "launch exited";
+}
+
+}  // namespace
+}  // namespace dtd3::testing
