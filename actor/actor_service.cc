@@ -16,6 +16,7 @@
 #include "common/nn/policy.h"
 #include "common/policy/network_policy.h"
 #include "common/policy/state_dim.h"
+#include "common/util/clock.h"
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -26,18 +27,12 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-uint64_t WallNanos() {
-  return static_cast<uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count());
-}
-
 class Service {
  public:
   Service(const config::Config& config, int actor_id)
       : config_(config),
         actor_id_(actor_id),
-        incarnation_(WallNanos() ^ (static_cast<uint64_t>(getpid()) << 48)),
+        incarnation_(util::WallNanos() ^ (static_cast<uint64_t>(getpid()) << 48)),
         network_(policy::PolicyStateDim(config), env::kActDim, config.agent().hidden(),
                  config.actor().seed() + static_cast<uint64_t>(actor_id)),
         policy_(&network_, "actor"),
@@ -132,7 +127,7 @@ class Service {
           network_.LoadFlatParameters(w.params().data(), w.params().size());
           version_ = w.version();
           learner_step_ = w.learner_step();
-          weights_latency_ms_ = (static_cast<double>(WallNanos()) - static_cast<double>(w.publish_time_ns())) * 1e-6;
+          weights_latency_ms_ = (static_cast<double>(util::WallNanos()) - static_cast<double>(w.publish_time_ns())) * 1e-6;
           if (applied_weights_ == 0) {
             first_weights_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - started_).count();
             spdlog::info("actor {}: applied weights version {} (learner step {}, {:.2f} ms after publish, {:.0f} ms "
@@ -220,7 +215,7 @@ class Service {
     msg.role("actor");
     msg.id(static_cast<uint32_t>(actor_id_));
     msg.seq_no(status_seq_++);
-    msg.time_ns(WallNanos());
+    msg.time_ns(util::WallNanos());
     msg.json(json);
     status_.Write(msg, 100ms);
   }

@@ -14,6 +14,7 @@
 #include "common/dds/layout.h"
 #include "common/env/types.h"
 #include "common/policy/state_dim.h"
+#include "common/util/clock.h"
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -24,12 +25,6 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
-
-uint64_t WallNanos() {
-  return static_cast<uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count());
-}
 
 // Running means over the last `window` episodes.
 class EpisodeWindow {
@@ -219,7 +214,7 @@ class Service {
     weights_msg_.version(++version_);
     weights_msg_.learner_step(static_cast<uint64_t>(agent_->updates()));
     agent_->ActorParameters(&weights_msg_.params());
-    weights_msg_.publish_time_ns(WallNanos());
+    weights_msg_.publish_time_ns(util::WallNanos());
     if (!weights_.Write(weights_msg_, 1s)) {
       ++unsent_weights_;
       spdlog::warn("learner: weights version {} could not be published", version_);
@@ -258,7 +253,7 @@ class Service {
     msg.role("learner");
     msg.id(static_cast<uint32_t>(learner_id_));
     msg.seq_no(status_seq_++);
-    msg.time_ns(WallNanos());
+    msg.time_ns(util::WallNanos());
     msg.json(json);
     status_.Write(msg, 100ms);
   }

@@ -4,7 +4,7 @@
 #include <limits>
 #include <string>
 
-#include "replay_server/check.h"
+#include "common/util/check.h"
 
 namespace dtd3::replay {
 
@@ -28,25 +28,25 @@ RateLimiter::Params RateLimiter::ParamsFromConfig(const ReplayConfig& config) {
 }
 
 RateLimiter::RateLimiter(std::mutex* mu, const Params& params) : mu_(mu), params_(params) {
-  REPLAY_CHECK(mu != nullptr);
-  REPLAY_CHECK(params.min_size_to_sample >= 1) << "min_size_to_sample " << params.min_size_to_sample;
-  REPLAY_CHECK(params.samples_per_insert >= 0.0) << "samples_per_insert " << params.samples_per_insert;
-  REPLAY_CHECK(params.min_diff <= params.max_diff) << "min_diff " << params.min_diff << " max_diff " << params.max_diff;
+  DTD3_CHECK(mu != nullptr);
+  DTD3_CHECK(params.min_size_to_sample >= 1) << "min_size_to_sample " << params.min_size_to_sample;
+  DTD3_CHECK(params.samples_per_insert >= 0.0) << "samples_per_insert " << params.samples_per_insert;
+  DTD3_CHECK(params.min_diff <= params.max_diff) << "min_diff " << params.min_diff << " max_diff " << params.max_diff;
 }
 
 void RateLimiter::CheckLock(const Lock& lock) const {
-  REPLAY_CHECK(lock.owns_lock() && lock.mutex() == mu_) << "caller must hold the table mutex";
+  DTD3_CHECK(lock.owns_lock() && lock.mutex() == mu_) << "caller must hold the table mutex";
 }
 
 bool RateLimiter::CanSampleLocked(int64_t n) const {
-  REPLAY_CHECK(n > 0) << "n " << n;
+  DTD3_CHECK(n > 0) << "n " << n;
   if (inserts_ - deletes_ < params_.min_size_to_sample) return false;
   const double diff = static_cast<double>(inserts_) * params_.samples_per_insert - static_cast<double>(samples_);
   return diff - static_cast<double>(n) >= params_.min_diff;
 }
 
 bool RateLimiter::CanInsertLocked(int64_t n) const {
-  REPLAY_CHECK(n > 0) << "n " << n;
+  DTD3_CHECK(n > 0) << "n " << n;
   if (inserts_ + n - deletes_ <= params_.min_size_to_sample) return true;
   const double diff =
       static_cast<double>(inserts_ + n) * params_.samples_per_insert - static_cast<double>(samples_);
@@ -98,21 +98,21 @@ void RateLimiter::Notify() {
 
 void RateLimiter::RecordInserts(const Lock& lock, int64_t n) {
   CheckLock(lock);
-  REPLAY_CHECK(n >= 0) << "n " << n;
+  DTD3_CHECK(n >= 0) << "n " << n;
   inserts_ += n;
   Notify();
 }
 
 void RateLimiter::RecordSamples(const Lock& lock, int64_t n) {
   CheckLock(lock);
-  REPLAY_CHECK(n >= 0) << "n " << n;
+  DTD3_CHECK(n >= 0) << "n " << n;
   samples_ += n;
   Notify();
 }
 
 void RateLimiter::RecordDeletes(const Lock& lock, int64_t n) {
   CheckLock(lock);
-  REPLAY_CHECK(n >= 0 && deletes_ + n <= inserts_) << "n " << n;
+  DTD3_CHECK(n >= 0 && deletes_ + n <= inserts_) << "n " << n;
   deletes_ += n;
   Notify();
 }

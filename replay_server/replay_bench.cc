@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "replay_server/check.h"
+#include "common/util/check.h"
 #include "replay_server/table.h"
 
 namespace dtd3::replay {
@@ -88,13 +88,13 @@ void RunReplayBench(std::ostream& out) {
   auto t0 = Clock::now();
   for (int64_t b = 0; b < batches; ++b) {
     Status st = table.InsertBatch(pool[b % kPoolBatches].Span(), nullptr, std::chrono::nanoseconds(0), keys.data());
-    REPLAY_CHECK(st.ok()) << st;
+    DTD3_CHECK(st.ok()) << st;
   }
   const double fill_rate = static_cast<double>(batches * kInsertBatch) / SecondsSince(t0);
   t0 = Clock::now();
   for (int64_t b = 0; b < batches; ++b) {
     Status st = table.InsertBatch(pool[b % kPoolBatches].Span(), nullptr, std::chrono::nanoseconds(0), keys.data());
-    REPLAY_CHECK(st.ok()) << st;
+    DTD3_CHECK(st.ok()) << st;
   }
   const double insert_rate = static_cast<double>(batches * kInsertBatch) / SecondsSince(t0);
 
@@ -126,7 +126,7 @@ void RunReplayBench(std::ostream& out) {
         all_keys[i] = k + i;
         td[i] = td_dist(rng);
       }
-      REPLAY_CHECK(table.UpdatePriorities(all_keys.data(), td.data(), kInsertBatch).ok());
+      DTD3_CHECK(table.UpdatePriorities(all_keys.data(), td.data(), kInsertBatch).ok());
     }
   }
   SampleBuffers buffers(kSampleBatch, shape);
@@ -136,7 +136,7 @@ void RunReplayBench(std::ostream& out) {
   t0 = Clock::now();
   for (int64_t b = 0; b < sample_batches; ++b) {
     Status st = table.SampleBatch(kSampleBatch, std::chrono::nanoseconds(0), output);
-    REPLAY_CHECK(st.ok()) << st;
+    DTD3_CHECK(st.ok()) << st;
   }
   const double sample_rate = static_cast<double>(sample_batches * kSampleBatch) / SecondsSince(t0);
 
@@ -176,12 +176,12 @@ void RunReplayBench(std::ostream& out) {
   const int64_t update_batches = 20000;
   std::vector<Key> sampled(update_batches * kSampleBatch);
   for (int64_t b = 0; b < update_batches; ++b) {
-    REPLAY_CHECK(table.SampleBatch(kSampleBatch, std::chrono::nanoseconds(0), output).ok());
+    DTD3_CHECK(table.SampleBatch(kSampleBatch, std::chrono::nanoseconds(0), output).ok());
     std::copy(buffers.keys.begin(), buffers.keys.end(), sampled.begin() + b * kSampleBatch);
   }
   t0 = Clock::now();
   for (int64_t b = 0; b < update_batches; ++b) {
-    REPLAY_CHECK(table.UpdatePriorities(&sampled[b * kSampleBatch], td.data(), kSampleBatch).ok());
+    DTD3_CHECK(table.UpdatePriorities(&sampled[b * kSampleBatch], td.data(), kSampleBatch).ok());
   }
   const double update_rate = static_cast<double>(update_batches * kSampleBatch) / SecondsSince(t0);
   PrintLine(out, "priority_updates_per_s", update_rate, "updates/s", sample_extra);

@@ -13,6 +13,7 @@
 
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
+#include "common/util/clock.h"
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -29,12 +30,6 @@ enum Reject { kLayoutHash, kDimensions, kSize, kInvalidValue, kSequence, kNumRej
 constexpr const char* kRejectNames[kNumRejects] = {"layout_hash", "dimensions", "size", "invalid_value",
                                                    "sequence"};
 
-uint64_t WallNanos() {
-  return static_cast<uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count());
-}
-
 class Service {
  public:
   Service(const config::Config& config, int obs_dim)
@@ -43,7 +38,7 @@ class Service {
         // Keys start at wall-clock nanoseconds so a restarted server never
         // reissues a key a learner may still hold (its updates count stale).
         table_(config.replay(), TransitionShape{obs_dim, 2},
-               TableOptions{false, WallNanos()}),
+               TableOptions{false, util::WallNanos()}),
         dds_(config.transport(), "replay"),
         transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
         requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
@@ -275,7 +270,7 @@ class Service {
     msg.role("replay");
     msg.id(0);
     msg.seq_no(status_seq_++);
-    msg.time_ns(WallNanos());
+    msg.time_ns(util::WallNanos());
     msg.json(json);
     status_.Write(msg, 100ms);
   }

@@ -2,8 +2,8 @@
 // input comes from outside the process (actors, the learner, the network) or
 // that may block (rate limiter waits).
 //
-// Broken internal invariants are not statuses; they are REPLAY_CHECKs
-// (check.h). A Status is a plain value: copyable, no allocation when ok.
+// Broken internal invariants are not statuses; they are DTD3_CHECKs
+// (common/util/check.h). A Status is a plain value: copyable, no allocation when ok.
 #ifndef DTD3_REPLAY_SERVER_STATUS_H_
 #define DTD3_REPLAY_SERVER_STATUS_H_
 

@@ -3,12 +3,12 @@
 #include <algorithm>
 #include <cmath>
 
-#include "replay_server/check.h"
+#include "common/util/check.h"
 
 namespace dtd3::replay {
 
 SumTree::SumTree(int64_t capacity) : capacity_(capacity), leaves_(1) {
-  REPLAY_CHECK(capacity > 0) << "capacity " << capacity;
+  DTD3_CHECK(capacity > 0) << "capacity " << capacity;
   while (leaves_ < capacity_) leaves_ *= 2;
   sum_.assign(2 * leaves_, 0.0);
   max_.assign(2 * leaves_, 0.0);
@@ -22,8 +22,8 @@ void SumTree::Recompute(int64_t node) {
 }
 
 void SumTree::Set(int64_t index, double value) {
-  REPLAY_CHECK(index >= 0 && index < capacity_) << "index " << index << " capacity " << capacity_;
-  REPLAY_CHECK(std::isfinite(value) && value >= 0.0) << "value " << value;
+  DTD3_CHECK(index >= 0 && index < capacity_) << "index " << index << " capacity " << capacity_;
+  DTD3_CHECK(std::isfinite(value) && value >= 0.0) << "value " << value;
   int64_t node = leaves_ + index;
   sum_[node] = value;
   max_[node] = value;
@@ -31,7 +31,7 @@ void SumTree::Set(int64_t index, double value) {
 }
 
 double SumTree::Get(int64_t index) const {
-  REPLAY_CHECK(index >= 0 && index < capacity_) << "index " << index << " capacity " << capacity_;
+  DTD3_CHECK(index >= 0 && index < capacity_) << "index " << index << " capacity " << capacity_;
   return sum_[leaves_ + index];
 }
 
@@ -45,7 +45,7 @@ int64_t SumTree::ArgMax() const {
 }
 
 int64_t SumTree::Find(double prefix_sum) const {
-  REPLAY_CHECK(sum_[1] > 0.0) << "Find on a tree with total " << sum_[1];
+  DTD3_CHECK(sum_[1] > 0.0) << "Find on a tree with total " << sum_[1];
   // Invariant: sum_[node] > 0, so at least one child has a positive sum and
   // we never descend into an empty subtree (padding leaves, rounding).
   int64_t node = 1;

@@ -145,10 +145,10 @@ TEST(SumTreeTest, RoundingDriftStaysBoundedAfterMillionsOfUpdates) {
 
 TEST(SumTreeDeathTest, RejectsInvalidUse) {
   SumTree tree(4);
-  EXPECT_DEATH(tree.Set(0, -1.0), "REPLAY_CHECK failed");
-  EXPECT_DEATH(tree.Set(0, std::nan("")), "REPLAY_CHECK failed");
-  EXPECT_DEATH(tree.Set(4, 1.0), "REPLAY_CHECK failed");
-  EXPECT_DEATH(tree.Find(0.0), "REPLAY_CHECK failed");  // empty tree
+  EXPECT_DEATH(tree.Set(0, -1.0), "check failed");
+  EXPECT_DEATH(tree.Set(0, std::nan("")), "check failed");
+  EXPECT_DEATH(tree.Set(4, 1.0), "check failed");
+  EXPECT_DEATH(tree.Find(0.0), "check failed");  // empty tree
 }
 
 }  // namespace

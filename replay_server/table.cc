@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "replay_server/check.h"
+#include "common/util/check.h"
 #include "replay_server/replay_config.h"
 #include "replay_server/selectors/prioritized_selector.h"
 #include "replay_server/selectors/uniform_selector.h"
@@ -202,7 +202,7 @@ Status Table::SampleBatch(int64_t batch_size, std::chrono::nanoseconds timeout, 
   Lock lock(mu_);
   if (Status wait = limiter_.AwaitCanSample(lock, batch_size, timeout); !wait.ok()) return wait;
   if (closed_) return Status::Cancelled("table closed");
-  REPLAY_CHECK(size_ > 0 && selector_->Size() == size_) << "size " << size_ << " selector " << selector_->Size();
+  DTD3_CHECK(size_ > 0 && selector_->Size() == size_) << "size " << size_ << " selector " << selector_->Size();
 
   const double beta = Beta(lock);
   const double n_items = static_cast<double>(size_);

@@ -1,7 +1,7 @@
 // BuildObservation and ObservationHistory (declared in uav_env.h).
 #include <algorithm>
 
-#include "common/env/check.h"
+#include "common/util/check.h"
 #include "common/env/geometry.h"
 #include "common/env/uav_env.h"
 
@@ -83,8 +83,8 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
   if (history != nullptr) {
     for (const TrackReport& report : frame.tracks) {
       const int id = report.track_id;
-      DTD3_ENV_CHECK(id >= 0 && id < static_cast<int>(history->count.size()),
-                     "track id outside the observation history");
+      DTD3_CHECK(id >= 0 && id < static_cast<int>(history->count.size()))
+          << "track id outside the observation history";
       history->prev2_pos[id] = history->prev_pos[id];
       history->prev_pos[id] = history->last_pos[id];
       history->last_pos[id] = report.pos;

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "common/env/check.h"
+#include "common/util/check.h"
 #include "common/env/geometry.h"
 
 namespace dtd3::env {
@@ -73,8 +73,7 @@ ThreatParams ThreatParams::FromConfig(const config::EnvConfig& config) {
   p.trigger_m = t.ambush_trigger_m();
   p.waypoint_tolerance_m = t.patrol_waypoint_tolerance_m();
   p.max_lead_s = t.intercept_max_lead_s();
-  DTD3_ENV_CHECK(t.intent_weights_size() == 0 || t.intent_weights_size() == kNumIntents,
-                 "threat.intent_weights must be empty or have 5 entries");
+  DTD3_CHECK(t.intent_weights_size() == 0 || t.intent_weights_size() == kNumIntents) << "threat.intent_weights must be empty or have 5 entries";
   for (int i = 0; i < kNumIntents; ++i) {
     p.weights[i] = t.intent_weights_size() == 0 ? 1.0 : t.intent_weights(i);
   }

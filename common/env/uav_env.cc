@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "common/env/check.h"
+#include "common/util/check.h"
 #include "common/env/geometry.h"
 
 namespace dtd3::env {
@@ -48,8 +48,7 @@ UavEnv::UavEnv(const config::EnvConfig& config)
   p_.risk_penalty = r.risk_penalty();
   p_.step_cost = r.step_cost();
   p_.safety_margin_m = config.cost().safety_margin_m();
-  DTD3_ENV_CHECK(config.static_obstacles() >= 0 && config.dynamic_obstacles() >= 0,
-                 "obstacle counts must be >= 0");
+  DTD3_CHECK(config.static_obstacles() >= 0 && config.dynamic_obstacles() >= 0) << "obstacle counts must be >= 0";
 }
 
 void UavEnv::PlaceWorld() {
@@ -64,7 +63,7 @@ void UavEnv::PlaceWorld() {
     goal_ = {rng_.Uniform(margin, arena - margin), rng_.Uniform(margin, arena - margin)};
     placed_goal = Distance(goal_, uav_.pos) >= min_sg;
   }
-  DTD3_ENV_CHECK(placed_goal, "cannot place start and goal; is the config feasible?");
+  DTD3_CHECK(placed_goal) << "cannot place start and goal; is the config feasible?";
   const Vec2 to_goal = goal_ - uav_.pos;
   uav_.heading_rad = WrapAngle(std::atan2(to_goal.y, to_goal.x) +
                                rng_.Uniform(-kHeadingJitterRad, kHeadingJitterRad));
@@ -90,7 +89,7 @@ void UavEnv::PlaceWorld() {
       statics_[i] = {c, r};
       placed = true;
     }
-    DTD3_ENV_CHECK(placed, "cannot place a static obstacle; is the config feasible?");
+    DTD3_CHECK(placed) << "cannot place a static obstacle; is the config feasible?";
   }
 
   const double rt = threat_params_.radius_m;
@@ -111,7 +110,7 @@ void UavEnv::PlaceWorld() {
       }
       placed = !inside;
     }
-    DTD3_ENV_CHECK(placed, "cannot place a threat; is the config feasible?");
+    DTD3_CHECK(placed) << "cannot place a threat; is the config feasible?";
     EnterIntent(threat_params_, DrawIntent(threat_params_, Intent::kPursuit, false, &rng_),
                 ctx, &t, &rng_);
     t.next_switch_s = rng_.Exponential(threat_params_.mean_dwell_s);
@@ -165,7 +164,7 @@ void UavEnv::RefreshObservation(float* obs) {
 }
 
 StepResult UavEnv::Step(const float* action, float* obs) {
-  DTD3_ENV_CHECK(!done_, "Step called on a finished episode; call Reset first");
+  DTD3_CHECK(!done_) << "Step called on a finished episode; call Reset first";
   const double a_u = SanitizeAction(action[0]);
   const double a_w = SanitizeAction(action[1]);
 

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "common/env/check.h"
+#include "common/util/check.h"
 #include "common/env/rng.h"
 
 namespace dtd3::env {
@@ -15,7 +15,7 @@ uint64_t MixSeed(uint64_t a, uint64_t b, uint64_t c) { return MixSeed(MixSeed(a,
 
 VecEnv::VecEnv(const config::EnvConfig& config, int num_envs, uint64_t seed)
     : episode_index_(num_envs, 0), seed_(seed) {
-  DTD3_ENV_CHECK(num_envs > 0, "VecEnv needs at least one copy");
+  DTD3_CHECK(num_envs > 0) << "VecEnv needs at least one copy";
   envs_.reserve(num_envs);
   for (int i = 0; i < num_envs; ++i) envs_.emplace_back(config);
 }

@@ -3,22 +3,22 @@
 #include <algorithm>
 #include <cmath>
 
-#include "replay_server/check.h"
+#include "common/util/check.h"
 
 namespace dtd3::replay {
 
 PrioritizedSelector::PrioritizedSelector(int64_t capacity, double alpha)
     : alpha_(alpha), tree_(capacity), priority_(capacity, 0.0), present_(capacity) {
-  REPLAY_CHECK(std::isfinite(alpha) && alpha >= 0.0) << "alpha " << alpha;
+  DTD3_CHECK(std::isfinite(alpha) && alpha >= 0.0) << "alpha " << alpha;
 }
 
 double PrioritizedSelector::Weight(double priority) const {
-  REPLAY_CHECK(std::isfinite(priority) && priority >= 0.0) << "priority " << priority;
+  DTD3_CHECK(std::isfinite(priority) && priority >= 0.0) << "priority " << priority;
   if (priority == 0.0) return 0.0;
   if (alpha_ == 1.0) return priority;
   const double w = std::pow(priority, alpha_);
   // p^alpha overflows only for absurd priorities (p > 1e308^(1/alpha)).
-  REPLAY_CHECK(std::isfinite(w)) << "priority " << priority << " ^ alpha " << alpha_ << " overflows";
+  DTD3_CHECK(std::isfinite(w)) << "priority " << priority << " ^ alpha " << alpha_ << " overflows";
   return w;
 }
 
@@ -31,7 +31,7 @@ void PrioritizedSelector::Insert(int64_t slot, double priority) {
 
 void PrioritizedSelector::Update(int64_t slot, double priority) {
   const double w = Weight(priority);
-  REPLAY_CHECK(present_.Contains(slot)) << "update of absent slot " << slot;
+  DTD3_CHECK(present_.Contains(slot)) << "update of absent slot " << slot;
   priority_[slot] = priority;
   tree_.Set(slot, w);
 }
@@ -43,14 +43,14 @@ void PrioritizedSelector::Delete(int64_t slot) {
 }
 
 ItemSelector::Selection PrioritizedSelector::Sample(Rng& rng) {
-  REPLAY_CHECK(Size() > 0) << "sample from an empty selector";
+  DTD3_CHECK(Size() > 0) << "sample from an empty selector";
   const double total = tree_.Total();
   if (total <= 0.0) {
     return {present_.Draw(rng), 1.0 / static_cast<double>(Size())};
   }
   const int64_t slot = tree_.Find(UniformDouble(rng) * total);
   // Absent slots have weight 0 and Find never returns a zero leaf.
-  REPLAY_CHECK(present_.Contains(slot)) << "sum tree returned absent slot " << slot;
+  DTD3_CHECK(present_.Contains(slot)) << "sum tree returned absent slot " << slot;
   return {slot, tree_.Get(slot) / total};
 }
 

@@ -2,12 +2,12 @@
 
 #include <limits>
 
-#include "replay_server/check.h"
+#include "common/util/check.h"
 
 namespace dtd3::replay {
 
 SlotSet::SlotSet(int64_t capacity) {
-  REPLAY_CHECK(capacity > 0 && capacity <= std::numeric_limits<int32_t>::max()) << "capacity " << capacity;
+  DTD3_CHECK(capacity > 0 && capacity <= std::numeric_limits<int32_t>::max()) << "capacity " << capacity;
   slots_.reserve(capacity);
   position_.assign(capacity, -1);
 }
@@ -17,14 +17,14 @@ bool SlotSet::Contains(int64_t slot) const {
 }
 
 void SlotSet::Insert(int64_t slot) {
-  REPLAY_CHECK(slot >= 0 && slot < static_cast<int64_t>(position_.size())) << "slot " << slot;
-  REPLAY_CHECK(position_[slot] < 0) << "slot " << slot << " already present";
+  DTD3_CHECK(slot >= 0 && slot < static_cast<int64_t>(position_.size())) << "slot " << slot;
+  DTD3_CHECK(position_[slot] < 0) << "slot " << slot << " already present";
   position_[slot] = static_cast<int32_t>(slots_.size());
   slots_.push_back(static_cast<int32_t>(slot));  // never reallocates: reserved
 }
 
 void SlotSet::Erase(int64_t slot) {
-  REPLAY_CHECK(Contains(slot)) << "slot " << slot << " absent";
+  DTD3_CHECK(Contains(slot)) << "slot " << slot << " absent";
   const int32_t pos = position_[slot];
   const int32_t last = slots_.back();
   slots_[pos] = last;
@@ -34,7 +34,7 @@ void SlotSet::Erase(int64_t slot) {
 }
 
 int64_t SlotSet::Draw(Rng& rng) const {
-  REPLAY_CHECK(!slots_.empty()) << "draw from an empty set";
+  DTD3_CHECK(!slots_.empty()) << "draw from an empty set";
   return slots_[UniformIndex(rng, static_cast<int64_t>(slots_.size()))];
 }
 

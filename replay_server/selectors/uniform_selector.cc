@@ -2,13 +2,13 @@
 
 #include <cmath>
 
-#include "replay_server/check.h"
+#include "common/util/check.h"
 
 namespace dtd3::replay {
 
 namespace {
 void CheckPriority(double priority) {
-  REPLAY_CHECK(std::isfinite(priority) && priority >= 0.0) << "priority " << priority;
+  DTD3_CHECK(std::isfinite(priority) && priority >= 0.0) << "priority " << priority;
 }
 }  // namespace
 
@@ -21,7 +21,7 @@ void UniformSelector::Insert(int64_t slot, double priority) {
 
 void UniformSelector::Update(int64_t slot, double priority) {
   CheckPriority(priority);
-  REPLAY_CHECK(slots_.Contains(slot)) << "update of absent slot " << slot;
+  DTD3_CHECK(slots_.Contains(slot)) << "update of absent slot " << slot;
 }
 
 void UniformSelector::Delete(int64_t slot) { slots_.Erase(slot); }
