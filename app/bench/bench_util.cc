@@ -2,6 +2,7 @@
 
 #include <fcntl.h>
 #include <signal.h>
+#include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -23,24 +24,11 @@ extern char** environ;
 
 namespace dtd3::bench {
 
-uint64_t WallNanos() {
-  return static_cast<uint64_t>(
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-          .count());
-}
-
 std::string SelfExe() {
   std::error_code ec;
   const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot find this executable: " + ec.message());
   return p.string();
-}
-
-double JsonNumber(const std::string& json, const std::string& key, double fallback) {
-  const std::string needle = "\"" + key + "\":";
-  const auto at = json.find(needle);
-  if (at == std::string::npos) return fallback;
-  return std::strtod(json.c_str() + at + needle.size(), nullptr);
 }
 
 double ProcessCpuSeconds(pid_t pid) {
@@ -208,6 +196,7 @@ int ChildSet::Spawn(const std::vector<std::string>& argv, const ChildArgs& args,
   if (pid == 0) {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
+    prctl(PR_SET_PDEATHSIG, SIGTERM);  // no orphan outlives a killed bench
     dup2(log_fd, 1);
     dup2(log_fd, 2);
     execve(cargv[0], cargv.data(), cenv.data());

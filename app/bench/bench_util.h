@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include "common/util/clock.h"
+#include "common/util/json_fields.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::bench {
@@ -32,12 +34,10 @@ namespace dtd3::bench {
 inline constexpr const char* kChildEnv = "DTD3_BENCH_CHILD";
 using ChildArgs = std::map<std::string, std::string>;
 
-// CLOCK_REALTIME nanoseconds (comparable across processes on one host).
-uint64_t WallNanos();
+using util::WallNanos;   // CLOCK_REALTIME ns, comparable across processes
+using util::JsonNumber;  // the number after "key": in a flat JSON object
 // Path of this executable (/proc/self/exe).
 std::string SelfExe();
-// The number after the first "key": in a flat JSON object, or `fallback`.
-double JsonNumber(const std::string& json, const std::string& key, double fallback = 0);
 // CPU seconds (user + system) used so far by a live process; -1 if unknown.
 double ProcessCpuSeconds(pid_t pid);
 // CPU seconds used so far by this process.

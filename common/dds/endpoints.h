@@ -107,9 +107,14 @@ class TypedReader {
   // number handed over.
   template <typename Fn>
   int Take(Fn&& fn, std::chrono::milliseconds timeout, int max_samples = 1 << 30) {
+    // Wait only for a positive timeout: with 0 just take what is there
+    // (wait_for_unread_message(0) is not a reliable "anything unread?").
     const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
-    eprosima::fastrtps::Duration_t wait(static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000));
-    if (!reader_->wait_for_unread_message(wait)) return 0;
+    if (ns > 0) {
+      eprosima::fastrtps::Duration_t wait(static_cast<int32_t>(ns / 1000000000),
+                                          static_cast<uint32_t>(ns % 1000000000));
+      if (!reader_->wait_for_unread_message(wait)) return 0;
+    }
     int n = 0;
     eprosima::fastdds::dds::SampleInfo info;
     while (n < max_samples && reader_->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {

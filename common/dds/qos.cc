@@ -4,6 +4,10 @@ namespace dtd3::dds {
 
 namespace fdds = eprosima::fastdds::dds;
 
+namespace {
+constexpr int32_t kReaderStreamCeiling = 1 << 16;
+}  // namespace
+
 fdds::DataWriterQos WriterQos(Channel channel, int depth) {
   // Start from the default and only then set fields (never re-fetch the
   // default afterwards: that would overwrite what was set).
@@ -49,11 +53,19 @@ fdds::DataReaderQos ReaderQos(Channel channel, int depth) {
   qos.reliable_reader_qos().times.heartbeatResponseDelay = {0, 0};
   switch (channel) {
     case Channel::kStream:
+      // The bound lives on the writers (each keeps at most its depth
+      // unacknowledged), not here: a reader with a small KEEP_ALL limit
+      // shared by several writers can fill up with samples it cannot yet
+      // deliver (waiting for a gap from another writer) and then never
+      // accept the missing one: measured as a frozen episodes stream with
+      // 4 actors. The reader's ceiling is therefore far above the sum of
+      // the writers' depths; memory grows only as samples arrive.
       qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = fdds::KEEP_ALL_HISTORY_QOS;
-      qos.resource_limits().max_samples = depth;
-      qos.resource_limits().max_samples_per_instance = depth;
+      qos.resource_limits().max_samples = kReaderStreamCeiling;
+      qos.resource_limits().max_samples_per_instance = kReaderStreamCeiling;
       qos.resource_limits().max_instances = 1;
+      qos.resource_limits().allocated_samples = depth;
       break;
     case Channel::kLatest:
       qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;

@@ -22,7 +22,9 @@ enum class Channel {
   kStatus,
 };
 
-// `depth` bounds the writer's queue of unacknowledged samples (kStream).
+// `depth` bounds the writer's queue of unacknowledged samples (kStream);
+// for a reader it is the initial allocation (its ceiling is much higher,
+// see qos.cc).
 eprosima::fastdds::dds::DataWriterQos WriterQos(Channel channel, int depth = 32);
 eprosima::fastdds::dds::DataReaderQos ReaderQos(Channel channel, int depth = 32);
 
