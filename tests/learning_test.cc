@@ -4,6 +4,7 @@
 // by the same `dtd3 eval` as every other policy.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <fstream>
 #include <sstream>
 
@@ -28,6 +29,7 @@ TEST(LearningTest, Td3ReachesTheGoalThroughTheDistributedPath) {
   std::stringstream text;
   text << std::ifstream(report).rdbuf();
   const double success = util::JsonNumber(text.str(), "success_rate", -1);
+  std::printf("evaluation of the trained policy: success_rate %.3f\n", success);
   EXPECT_GE(success, 0.8) << text.str();
 }
 
