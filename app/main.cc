@@ -1,6 +1,7 @@
 // dtd3: one executable, one subcommand per role (DESIGN.md section 8).
 #include <cstdio>
 #include <exception>
+#include <stdexcept>
 #include <vector>
 
 #include "app/command.h"
@@ -47,6 +48,10 @@ int main(int argc, char** argv) {
       return c.run();
     } catch (const BadInput& e) {
       std::fprintf(stderr, "dtd3 %s: error: %s\n", c.app->get_name().c_str(), e.message.c_str());
+      return kExitBadInput;
+    } catch (const std::invalid_argument& e) {
+      // Raised for settings only checkable at run time (a Fast DDS profile name, a checkpoint's shape).
+      std::fprintf(stderr, "dtd3 %s: error: %s\n", c.app->get_name().c_str(), e.what());
       return kExitBadInput;
     } catch (const std::exception& e) {
       std::fprintf(stderr, "dtd3 %s: fatal: %s\n", c.app->get_name().c_str(), e.what());

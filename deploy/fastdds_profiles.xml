@@ -28,6 +28,17 @@
     <!-- Every process on one host. -->
     <participant profile_name="shm">
       <rtps>
+        <builtin>
+          <!-- As the built-in profiles: announce often while peers start, then every second. -->
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>20</count>
+              <period><nanosec>100000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>
         <userTransports>
           <transport_id>dtd3_shm</transport_id>
         </userTransports>
@@ -38,6 +49,17 @@
     <!-- Processes on several hosts (multicast discovery on the LAN). -->
     <participant profile_name="udp">
       <rtps>
+        <builtin>
+          <!-- As the built-in profiles: announce often while peers start, then every second. -->
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>20</count>
+              <period><nanosec>100000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>
         <sendSocketBufferSize>4194304</sendSocketBufferSize>
         <listenSocketBufferSize>4194304</listenSocketBufferSize>
         <userTransports>
@@ -50,6 +72,17 @@
     <!-- Both: shared memory to local peers, UDP to remote ones. -->
     <participant profile_name="shm_udp">
       <rtps>
+        <builtin>
+          <!-- As the built-in profiles: announce often while peers start, then every second. -->
+          <discovery_config>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+            <initialAnnouncements>
+              <count>20</count>
+              <period><nanosec>100000000</nanosec></period>
+            </initialAnnouncements>
+          </discovery_config>
+        </builtin>
         <sendSocketBufferSize>4194304</sendSocketBufferSize>
         <listenSocketBufferSize>4194304</listenSocketBufferSize>
         <userTransports>

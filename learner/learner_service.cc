@@ -189,7 +189,14 @@ class Service {
     batch.act_dim = layout_.act_dim;
     batch.obs = d + layout_.obs(n);
     batch.act = d + layout_.act(n);
-    batch.reward = d + layout_.reward(n);
+    const float* reward = d + layout_.reward(n);
+    if (config_.agent().reward_scale() != 1.0) {
+      scaled_reward_.resize(n);
+      const float scale = static_cast<float>(config_.agent().reward_scale());
+      for (size_t i = 0; i < n; ++i) scaled_reward_[i] = reward[i] * scale;
+      reward = scaled_reward_.data();
+    }
+    batch.reward = reward;
     batch.cost = d + layout_.cost(n);
     batch.next_obs = d + layout_.next_obs(n);
     batch.terminated = terminated_.data();
@@ -221,9 +228,20 @@ class Service {
     }
   }
 
+  // <run_dir>/checkpoint is always the newest (atomic replace); copies of
+  // the last learner.checkpoints_kept ones stay as checkpoint-<updates>.
   void SaveCheckpoint() {
+    namespace fs = std::filesystem;
     try {
       agent_->Save(checkpoint_dir_);
+      const std::string copy = checkpoint_dir_ + "-" + std::to_string(agent_->updates());
+      fs::remove_all(copy);
+      fs::copy(checkpoint_dir_, copy, fs::copy_options::recursive);
+      kept_.push_back(copy);
+      while (static_cast<int>(kept_.size()) > config_.learner().checkpoints_kept()) {
+        fs::remove_all(kept_.front());
+        kept_.pop_front();
+      }
     } catch (const std::exception& e) {
       spdlog::error("learner: checkpoint failed: {}", e.what());
     }
@@ -276,8 +294,10 @@ class Service {
   static constexpr auto kRequestTimeout = std::chrono::seconds(10);
   bool replay_present_ = false;
   std::map<uint64_t, Clock::time_point> outstanding_;
+  std::deque<std::string> kept_;  // numbered checkpoint copies, oldest first
   uint64_t next_request_id_ = 1;
   std::vector<float> terminated_;
+  std::vector<float> scaled_reward_;
   wire::Weights weights_msg_;
   wire::PriorityUpdate priority_msg_;
   util::RateLimitedLog reject_log_;

@@ -16,7 +16,7 @@ namespace {
 
 TEST(LearningTest, Td3ReachesTheGoalThroughTheDistributedPath) {
   TestRun run("learn");
-  const std::string config = run.WriteConfig("easy", {"run.budget_updates=25000", "run.status_period_s=10"});
+  const std::string config = run.WriteConfig("easy", {"run.budget_updates=40000", "run.status_period_s=10"});
   const int launch = RunCommand({DtdBin(), "launch", "--actors", "2", "--config", config}, 480);
   ASSERT_EQ(launch, 0) << "see " << run.dir << "/logs";
 

@@ -156,6 +156,7 @@ void ValidateAgent(const AgentConfig& a, const std::string& p) {
   NonNegative(p + ".target_noise", a.target_noise());
   NonNegative(p + ".target_noise_clip", a.target_noise_clip());
   Require(a.policy_delay() >= 1, p + ".policy_delay", a.policy_delay(), "must be >= 1");
+  Positive(p + ".reward_scale", a.reward_scale());
 }
 
 void ValidateActor(const ActorConfig& a, const std::string& p) {

@@ -50,8 +50,8 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
     qos.transport().send_socket_buffer_size = kUdpSocketBufferBytes;
     qos.transport().listen_socket_buffer_size = kUdpSocketBufferBytes;
   } else if (name != "default") {
-    throw std::runtime_error("transport.participant_profile (" + name +
-                             ") must be shm, udp or default when no profiles file is given");
+    throw std::invalid_argument("transport.participant_profile (" + name +
+                                ") must be shm, udp or default when no profiles file is given");
   }
   return qos;
 }
@@ -67,11 +67,12 @@ DdsContext::DdsContext(const config::TransportConfig& transport, const std::stri
   }
   if (!profiles_file.empty()) {
     if (factory->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error("cannot load Fast DDS profiles from " + profiles_file);
+      throw std::invalid_argument("transport.profiles_file (" + profiles_file + ") cannot be loaded as Fast DDS XML");
     }
     fdds::DomainParticipantQos qos;
     if (factory->get_participant_qos_from_profile(profile_, qos) != ReturnCode_t::RETCODE_OK) {
-      throw std::runtime_error("profile '" + profile_ + "' not found in " + profiles_file);
+      throw std::invalid_argument("transport.participant_profile (" + profile_ + ") is not a participant profile in " +
+                                  profiles_file);
     }
     qos.name(participant_name);
     participant_ = factory->create_participant(transport.domain_id(), qos);
