@@ -45,10 +45,11 @@ class Service {
         weights_(&dds_, "weights", dds::Channel::kLatest) {}
 
   int Run(int64_t max_env_steps) {
-    spdlog::info("actor {}: {} env copies, state dim {}, batches of {} transitions, domain {} namespace '{}' "
-                 "profile {}",
-                 actor_id_, worker_.num_envs(), layout_.obs_dim, config_.actor().batch_transitions(),
-                 config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+    spdlog::info(
+        "actor {}: {} env copies, state dim {}, batches of {} transitions, domain {} namespace '{}' "
+        "profile {}",
+        actor_id_, worker_.num_envs(), layout_.obs_dim, config_.actor().batch_transitions(),
+        config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     auto next_status = Clock::now() + period;
     auto last_time = Clock::now();
@@ -127,12 +128,14 @@ class Service {
           network_.LoadFlatParameters(w.params().data(), w.params().size());
           version_ = w.version();
           learner_step_ = w.learner_step();
-          weights_latency_ms_ = (static_cast<double>(util::WallNanos()) - static_cast<double>(w.publish_time_ns())) * 1e-6;
+          weights_latency_ms_ =
+              (static_cast<double>(util::WallNanos()) - static_cast<double>(w.publish_time_ns())) * 1e-6;
           if (applied_weights_ == 0) {
             first_weights_ms_ = std::chrono::duration<double, std::milli>(Clock::now() - started_).count();
-            spdlog::info("actor {}: applied weights version {} (learner step {}, {:.2f} ms after publish, {:.0f} ms "
-                         "after start)",
-                         actor_id_, version_, learner_step_, weights_latency_ms_, first_weights_ms_);
+            spdlog::info(
+                "actor {}: applied weights version {} (learner step {}, {:.2f} ms after publish, {:.0f} ms "
+                "after start)",
+                actor_id_, version_, learner_step_, weights_latency_ms_, first_weights_ms_);
           }
           ++applied_weights_;
         },
@@ -207,10 +210,11 @@ class Service {
                   static_cast<unsigned long long>(learner_step_), weights_latency_ms_,
                   static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
                   static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_);
-    spdlog::info("actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
-                 "weights rejected {}",
-                 actor_id_, steps_per_s, worker_.env_steps(), worker_.episodes(), sent_transitions_, version_,
-                 learner_step_, rejected_weights_);
+    spdlog::info(
+        "actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
+        "weights rejected {}",
+        actor_id_, steps_per_s, worker_.env_steps(), worker_.episodes(), sent_transitions_, version_, learner_step_,
+        rejected_weights_);
     wire::Status msg;
     msg.role("actor");
     msg.id(static_cast<uint32_t>(actor_id_));

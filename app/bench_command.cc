@@ -41,7 +41,8 @@ Command AddBenchCommand(CLI::App* parent) {
     sub->add_option("--seconds", args->seconds, "seconds per case")->check(CLI::PositiveNumber)->capture_default_str();
   }
   return {app, [=] {
-            if (transport->parsed()) return dtd3::bench::RunTransportBench(args->config.Load(), std::cout, args->seconds);
+            if (transport->parsed())
+              return dtd3::bench::RunTransportBench(args->config.Load(), std::cout, args->seconds);
             if (weights->parsed()) return dtd3::bench::RunWeightsBench(args->config.Load(), std::cout, args->seconds);
             if (e2e->parsed()) return dtd3::bench::RunE2eBench(args->config.Load(), std::cout, args->seconds);
             if (env->parsed()) dtd3::env::RunEnvBench(std::cout, args->seconds);

@@ -5,7 +5,6 @@
 #define DTD3_APP_COMMAND_H_
 
 #include <CLI/CLI.hpp>
-
 #include <functional>
 #include <string>
 #include <vector>

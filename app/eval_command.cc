@@ -11,8 +11,8 @@
 #include "common/nn/policy.h"
 #include "common/planners/apf_planner.h"
 #include "common/policy/network_policy.h"
-#include "learner/checkpoint.h"
 #include "common/render/episode_renderer.h"
+#include "learner/checkpoint.h"
 
 namespace dtd3::app {
 namespace {
@@ -21,8 +21,8 @@ struct EvalArgs {
   ConfigOptions config;
   std::string policy;  // default: apf, or "checkpoint" with --checkpoint
   std::string checkpoint;
-  int episodes = 0;  // 0 = eval.episodes of the configuration
-  int64_t seed = -1; // -1 = eval.seed of the configuration
+  int episodes = 0;   // 0 = eval.episodes of the configuration
+  int64_t seed = -1;  // -1 = eval.seed of the configuration
   std::string report_path;
   std::string render_dir;
   int render_episodes = 0;  // 0 = every episode
@@ -89,8 +89,9 @@ int RunEval(const EvalArgs& args) {
       char name[64], title[256];
       std::snprintf(name, sizeof name, "episode_%04d.png", trace.episode);
       std::snprintf(title, sizeof title, "%s  %s  episode %d: %s after %d steps (cost %.0f, min gap %.1f m)",
-                    cfg.scenario().c_str(), policy->name().c_str(), trace.episode, env::OutcomeName(trace.metrics.outcome),
-                    trace.metrics.steps, trace.metrics.episode_cost, trace.metrics.min_gap_m);
+                    cfg.scenario().c_str(), policy->name().c_str(), trace.episode,
+                    env::OutcomeName(trace.metrics.outcome), trace.metrics.steps, trace.metrics.episode_cost,
+                    trace.metrics.min_gap_m);
       render::RenderEpisodePng(trace, cfg.env().arena_size_m(), cfg.env().goal_radius_m(), title,
                                (std::filesystem::path(args.render_dir) / name).string());
     }

@@ -62,9 +62,7 @@ int RunLaunch(const LaunchArgs& args) {
 
   const std::string exe = SelfExe();
   Supervisor sup;
-  auto role_argv = [&](const std::string& role) {
-    return std::vector<std::string>{exe, role, "--config", resolved};
-  };
+  auto role_argv = [&](const std::string& role) { return std::vector<std::string>{exe, role, "--config", resolved}; };
   sup.Start("replay", true, role_argv("replay"));
   sup.Start("learner", true, role_argv("learner"));
   for (int i = 0; i < args.actors; ++i) {
@@ -73,10 +71,11 @@ int RunLaunch(const LaunchArgs& args) {
     argv.push_back(std::to_string(i));
     sup.Start("actor-" + std::to_string(i), false, argv);
   }
-  spdlog::info("launch: replay, learner and {} actors started in {} (domain {}, namespace '{}'); budgets: "
-               "{} env steps, {} updates, {} s",
-               args.actors, run_dir.string(), cfg.transport().domain_id(), cfg.transport().run_namespace(),
-               cfg.run().budget_env_steps(), cfg.run().budget_updates(), cfg.run().budget_seconds());
+  spdlog::info(
+      "launch: replay, learner and {} actors started in {} (domain {}, namespace '{}'); budgets: "
+      "{} env steps, {} updates, {} s",
+      args.actors, run_dir.string(), cfg.transport().domain_id(), cfg.transport().run_namespace(),
+      cfg.run().budget_env_steps(), cfg.run().budget_updates(), cfg.run().budget_seconds());
 
   std::map<uint32_t, double> actor_steps;
   double updates = 0;

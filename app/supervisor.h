@@ -18,7 +18,7 @@ struct ChildProcess {
   bool essential = false;  // the run cannot go on without it
   pid_t pid = -1;
   bool running = false;
-  int exit_code = 0;       // valid once !running; 128 + signal if killed
+  int exit_code = 0;  // valid once !running; 128 + signal if killed
   bool stop_requested = false;
 };
 

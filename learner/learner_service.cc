@@ -78,11 +78,12 @@ class Service {
       agent_->Load(checkpoint_dir_);
       spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
     }
-    spdlog::info("learner: agent {} state dim {} batch {} in flight {} publish every {} updates, domain {} "
-                 "namespace '{}' profile {}",
-                 config::AgentConfig::Kind_Name(config_.agent().kind()), layout_.obs_dim, config_.agent().batch_size(),
-                 config_.learner().requests_in_flight(), config_.learner().publish_every_updates(),
-                 config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+    spdlog::info(
+        "learner: agent {} state dim {} batch {} in flight {} publish every {} updates, domain {} "
+        "namespace '{}' profile {}",
+        config::AgentConfig::Kind_Name(config_.agent().kind()), layout_.obs_dim, config_.agent().batch_size(),
+        config_.learner().requests_in_flight(), config_.learner().publish_every_updates(),
+        config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
     PublishWeights();
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     const auto checkpoint_period = std::chrono::duration<double>(config_.learner().checkpoint_every_s());
@@ -200,7 +201,8 @@ class Service {
     batch.cost = d + layout_.cost(n);
     batch.next_obs = d + layout_.next_obs(n);
     batch.terminated = terminated_.data();
-    batch.is_weights = config_.replay().sampler() == config::ReplayConfig::PRIORITIZED ? b.is_weights().data() : nullptr;
+    batch.is_weights =
+        config_.replay().sampler() == config::ReplayConfig::PRIORITIZED ? b.is_weights().data() : nullptr;
     const UpdateStats stats = agent_->Update(batch);
     samples_consumed_ += n;
     critic_loss_ = stats.critic_loss;
@@ -249,24 +251,24 @@ class Service {
 
   void Report(double updates_per_s, double busy) {
     char json[1024];
-    std::snprintf(json, sizeof json,
-                  "{\"updates\":%lld,\"updates_per_s\":%.1f,\"busy_fraction\":%.3f,\"samples_consumed\":%llu,"
-                  "\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%.5g,"
-                  "\"episodes\":%llu,\"episode_return\":%.3f,\"episode_cost\":%.3f,\"success_rate\":%.3f,"
-                  "\"rejected_batches\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%llu}",
-                  static_cast<long long>(agent_->updates()), updates_per_s, busy,
-                  static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(version_),
-                  critic_loss_, actor_loss_, mean_q_, static_cast<unsigned long long>(episodes_.total()),
-                  episodes_.Mean(&wire::EpisodeReport::episode_return),
-                  episodes_.Mean(&wire::EpisodeReport::episode_cost), episodes_.SuccessRate(),
-                  static_cast<unsigned long long>(rejected_batches_),
-                  static_cast<unsigned long long>(expired_requests_),
-                  static_cast<unsigned long long>(unsent_priority_updates_));
-    spdlog::info("learner: updates/s {:.1f} busy {:.2f} updates {} weights v{} critic loss {:.4g} actor loss {:.4g} "
-                 "episodes {} return {:.1f} cost {:.2f} success {:.2f}",
-                 updates_per_s, busy, agent_->updates(), version_, critic_loss_, actor_loss_, episodes_.total(),
-                 episodes_.Mean(&wire::EpisodeReport::episode_return),
-                 episodes_.Mean(&wire::EpisodeReport::episode_cost), episodes_.SuccessRate());
+    std::snprintf(
+        json, sizeof json,
+        "{\"updates\":%lld,\"updates_per_s\":%.1f,\"busy_fraction\":%.3f,\"samples_consumed\":%llu,"
+        "\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%.5g,"
+        "\"episodes\":%llu,\"episode_return\":%.3f,\"episode_cost\":%.3f,\"success_rate\":%.3f,"
+        "\"rejected_batches\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%llu}",
+        static_cast<long long>(agent_->updates()), updates_per_s, busy,
+        static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(version_), critic_loss_,
+        actor_loss_, mean_q_, static_cast<unsigned long long>(episodes_.total()),
+        episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
+        episodes_.SuccessRate(), static_cast<unsigned long long>(rejected_batches_),
+        static_cast<unsigned long long>(expired_requests_), static_cast<unsigned long long>(unsent_priority_updates_));
+    spdlog::info(
+        "learner: updates/s {:.1f} busy {:.2f} updates {} weights v{} critic loss {:.4g} actor loss {:.4g} "
+        "episodes {} return {:.1f} cost {:.2f} success {:.2f}",
+        updates_per_s, busy, agent_->updates(), version_, critic_loss_, actor_loss_, episodes_.total(),
+        episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
+        episodes_.SuccessRate());
     wire::Status msg;
     msg.role("learner");
     msg.id(static_cast<uint32_t>(learner_id_));

@@ -48,8 +48,7 @@ bool RateLimiter::CanSampleLocked(int64_t n) const {
 bool RateLimiter::CanInsertLocked(int64_t n) const {
   DTD3_CHECK(n > 0) << "n " << n;
   if (inserts_ + n - deletes_ <= params_.min_size_to_sample) return true;
-  const double diff =
-      static_cast<double>(inserts_ + n) * params_.samples_per_insert - static_cast<double>(samples_);
+  const double diff = static_cast<double>(inserts_ + n) * params_.samples_per_insert - static_cast<double>(samples_);
   return diff <= params_.max_diff;
 }
 

@@ -86,12 +86,12 @@ class RateLimiter {
 
   std::mutex* const mu_;
   const Params params_;
-  int64_t inserts_ = 0;       // guarded by *mu_
-  int64_t samples_ = 0;       // guarded by *mu_
-  int64_t deletes_ = 0;       // guarded by *mu_
-  bool cancelled_ = false;    // guarded by *mu_
-  int sample_waiters_ = 0;    // guarded by *mu_
-  int insert_waiters_ = 0;    // guarded by *mu_
+  int64_t inserts_ = 0;     // guarded by *mu_
+  int64_t samples_ = 0;     // guarded by *mu_
+  int64_t deletes_ = 0;     // guarded by *mu_
+  bool cancelled_ = false;  // guarded by *mu_
+  int sample_waiters_ = 0;  // guarded by *mu_
+  int insert_waiters_ = 0;  // guarded by *mu_
   std::condition_variable can_sample_cv_;
   std::condition_variable can_insert_cv_;
 };

@@ -1,12 +1,12 @@
 #include "replay_server/rate_limiter.h"
 
+#include <gtest/gtest.h>
+
 #include <chrono>
 #include <future>
 #include <limits>
 #include <mutex>
 #include <thread>
-
-#include <gtest/gtest.h>
 
 namespace dtd3::replay {
 namespace {
@@ -73,7 +73,7 @@ TEST(RateLimiterTest, SamplesStayWithinTheErrorBufferOfTheRatio) {
   EXPECT_FALSE(limiter.CanInsert(lock, 3));  // 26 > 25
   limiter.RecordSamples(lock, 5);            // diff 15
   EXPECT_FALSE(limiter.CanSample(lock, 1));
-  EXPECT_TRUE(limiter.CanInsert(lock, 5));   // 25
+  EXPECT_TRUE(limiter.CanInsert(lock, 5));  // 25
   EXPECT_EQ(limiter.Diff(lock), 15.0);
 }
 

@@ -1,10 +1,10 @@
 #include "replay_server/replay_config.h"
 
+#include <gtest/gtest.h>
+
 #include <functional>
 #include <string>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace dtd3::replay {
 namespace {
@@ -25,7 +25,8 @@ TEST(ReplayConfigTest, EveryRuleNamesTheFieldAndValue) {
       {[](ReplayConfig* c) { c->set_priority_eps(-1e-3); }, "replay.priority_eps (-0.001) must be finite and >= 0"},
       {[](ReplayConfig* c) { c->set_min_size_to_sample(0); },
        "replay.min_size_to_sample (0) must be in [1, replay.capacity (1000000)]"},
-      {[](ReplayConfig* c) { c->set_samples_per_insert(-2); }, "replay.samples_per_insert (-2) must be finite and >= 0"},
+      {[](ReplayConfig* c) { c->set_samples_per_insert(-2); },
+       "replay.samples_per_insert (-2) must be finite and >= 0"},
       {[](ReplayConfig* c) {
          c->set_samples_per_insert(8);
          c->set_samples_per_insert_error_buffer(2);

@@ -5,8 +5,8 @@
 #include <cstdio>
 #include <deque>
 #include <map>
-#include <mutex>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,8 +27,7 @@ using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
 enum Reject { kLayoutHash, kDimensions, kSize, kInvalidValue, kSequence, kNumRejects };
-constexpr const char* kRejectNames[kNumRejects] = {"layout_hash", "dimensions", "size", "invalid_value",
-                                                   "sequence"};
+constexpr const char* kRejectNames[kNumRejects] = {"layout_hash", "dimensions", "size", "invalid_value", "sequence"};
 
 class Service {
  public:
@@ -37,8 +36,7 @@ class Service {
         layout_{obs_dim, 2},
         // Keys start at wall-clock nanoseconds so a restarted server never
         // reissues a key a learner may still hold (its updates count stale).
-        table_(config.replay(), TransitionShape{obs_dim, 2},
-               TableOptions{false, util::WallNanos()}),
+        table_(config.replay(), TransitionShape{obs_dim, 2}, TableOptions{false, util::WallNanos()}),
         dds_(config.transport(), "replay"),
         // Shared by every actor: deep enough that writers and the ingest thread
         // overlap instead of taking turns (measured +8-57% stored/s).
@@ -82,8 +80,8 @@ class Service {
     rejects_[reason].fetch_add(1, std::memory_order_relaxed);
     uint64_t suppressed = 0;
     if (reject_log_[reason].ShouldLog(&suppressed)) {
-      spdlog::warn("replay: rejected a transition batch ({}): {} [{} similar suppressed]", kRejectNames[reason],
-                   detail, suppressed);
+      spdlog::warn("replay: rejected a transition batch ({}): {} [{} similar suppressed]", kRejectNames[reason], detail,
+                   suppressed);
     }
   }
 
@@ -252,22 +250,22 @@ class Service {
     }
     char json[2048];
     std::snprintf(json, sizeof json,
-                  "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,\"inserts_per_s\":%.1f,"
+                  "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,"
+                  "\"inserts_per_s\":%.1f,"
                   "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
                   "\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,"
                   "\"unsent_batches\":%llu,\"beta\":%.4f}",
-                  by_actor.c_str(), static_cast<long long>(s.size), static_cast<long long>(s.inserts), static_cast<long long>(s.samples),
-                  static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
+                  by_actor.c_str(), static_cast<long long>(s.size), static_cast<long long>(s.inserts),
+                  static_cast<long long>(s.samples), static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
                   static_cast<unsigned long long>(rejected), by_reason.c_str(),
                   static_cast<unsigned long long>(gap_batches_.load()),
-                  static_cast<unsigned long long>(senders_.load()),
-                  static_cast<long long>(s.stale_priority_updates),
+                  static_cast<unsigned long long>(senders_.load()), static_cast<long long>(s.stale_priority_updates),
                   static_cast<unsigned long long>(bad_priority_updates_.load()),
                   static_cast<unsigned long long>(unsent_batches_.load()), s.beta);
-    spdlog::info("replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
-                 "gaps {}",
-                 s.size, inserts_per_s, samples_per_s, s.inserts, s.samples, s.evictions, rejected,
-                 gap_batches_.load());
+    spdlog::info(
+        "replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
+        "gaps {}",
+        s.size, inserts_per_s, samples_per_s, s.inserts, s.samples, s.evictions, rejected, gap_batches_.load());
     wire::Status msg;
     msg.role("replay");
     msg.id(0);

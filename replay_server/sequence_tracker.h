@@ -21,7 +21,7 @@ class SequenceTracker {
   };
   // O(log senders).
   Result Check(uint32_t actor_id, uint64_t incarnation, uint64_t seq_no);
-  uint64_t gaps() const { return gaps_; }            // batches missing, all senders
+  uint64_t gaps() const { return gaps_; }  // batches missing, all senders
   uint64_t senders() const { return last_.size(); }
 
  private:

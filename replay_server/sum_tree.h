@@ -70,9 +70,9 @@ class SumTree {
   void Recompute(int64_t node);
 
   int64_t capacity_;
-  int64_t leaves_;            // power of two >= capacity_; leaf i is node leaves_ + i
-  std::vector<double> sum_;   // node -> sum of subtree; node 1 is the root
-  std::vector<double> max_;   // node -> max leaf in subtree
+  int64_t leaves_;           // power of two >= capacity_; leaf i is node leaves_ + i
+  std::vector<double> sum_;  // node -> sum of subtree; node 1 is the root
+  std::vector<double> max_;  // node -> max leaf in subtree
 };
 
 }  // namespace dtd3::replay

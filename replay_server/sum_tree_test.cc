@@ -1,11 +1,11 @@
 #include "replay_server/sum_tree.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace dtd3::replay {
 namespace {

@@ -98,16 +98,16 @@ class SampleBuffers {
 struct TableStats {
   int64_t capacity = 0;
   int64_t size = 0;
-  int64_t inserts = 0;    // items stored, ever
-  int64_t samples = 0;    // items sampled, ever (with repetitions)
-  int64_t evictions = 0;  // items overwritten by newer ones
-  int64_t priority_updates = 0;        // applied
-  int64_t stale_priority_updates = 0;  // ignored: key not live
-  int64_t rejected_inserts = 0;        // items in rejected InsertBatch calls
+  int64_t inserts = 0;                    // items stored, ever
+  int64_t samples = 0;                    // items sampled, ever (with repetitions)
+  int64_t evictions = 0;                  // items overwritten by newer ones
+  int64_t priority_updates = 0;           // applied
+  int64_t stale_priority_updates = 0;     // ignored: key not live
+  int64_t rejected_inserts = 0;           // items in rejected InsertBatch calls
   int64_t rejected_priority_updates = 0;  // items in rejected UpdatePriorities calls
-  double beta = 0.0;                   // for the next sample
-  double max_priority = 0.0;           // what a new item would get
-  double rate_limiter_diff = 0.0;      // inserts * samples_per_insert - samples
+  double beta = 0.0;                      // for the next sample
+  double max_priority = 0.0;              // what a new item would get
+  double rate_limiter_diff = 0.0;         // inserts * samples_per_insert - samples
   Key next_key = 0;
   bool closed = false;
 };

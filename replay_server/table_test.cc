@@ -1,5 +1,7 @@
 #include "replay_server/table.h"
 
+#include <gtest/gtest.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -10,8 +12,6 @@
 #include <stdexcept>
 #include <thread>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace dtd3::replay {
 namespace {
@@ -212,7 +212,7 @@ TEST(TableTest, BetaAnnealsLinearlyOverSampledItems) {
 
 TEST(TableTest, NewItemsGetTheMaxPriorityOfPresentItems) {
   Table table(MakeConfig(ReplayConfig::PRIORITIZED, 3, /*alpha=*/1.0), kShape);
-  EXPECT_EQ(table.Stats().max_priority, 1.0);  // empty
+  EXPECT_EQ(table.Stats().max_priority, 1.0);        // empty
   ASSERT_TRUE(Insert(table, MakeItems(1, 0)).ok());  // key 0 at 1.0
   const Key k0 = 0;
   const double td0 = 5.0;

@@ -39,8 +39,8 @@ Status CheckFloats(const float* x, int64_t size, int dim, const char* field) {
 Status CheckFlags(const uint8_t* x, int64_t size, const char* field) {
   for (int64_t i = 0; i < size; ++i) {
     if (x[i] > 1) {
-      return Status::InvalidArgument("transitions[" + std::to_string(i) + "]." + field + " (" +
-                                     std::to_string(x[i]) + ") must be 0 or 1");
+      return Status::InvalidArgument("transitions[" + std::to_string(i) + "]." + field + " (" + std::to_string(x[i]) +
+                                     ") must be 0 or 1");
     }
   }
   return Status::Ok();
@@ -102,14 +102,30 @@ TransitionBatch::TransitionBatch(int64_t size, TransitionShape shape)
       shape_(shape) {}
 
 TransitionSpan TransitionBatch::Span() const {
-  return {size_,        shape_,           obs.data(),       action.data(),   reward.data(),
-          cost.data(),  next_obs.data(),  terminated.data(), truncated.data(), actor_id.data(),
+  return {size_,
+          shape_,
+          obs.data(),
+          action.data(),
+          reward.data(),
+          cost.data(),
+          next_obs.data(),
+          terminated.data(),
+          truncated.data(),
+          actor_id.data(),
           policy_version.data()};
 }
 
 MutableTransitionSpan TransitionBatch::MutableSpan() {
-  return {size_,        shape_,           obs.data(),       action.data(),   reward.data(),
-          cost.data(),  next_obs.data(),  terminated.data(), truncated.data(), actor_id.data(),
+  return {size_,
+          shape_,
+          obs.data(),
+          action.data(),
+          reward.data(),
+          cost.data(),
+          next_obs.data(),
+          terminated.data(),
+          truncated.data(),
+          actor_id.data(),
           policy_version.data()};
 }
 

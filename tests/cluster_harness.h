@@ -5,6 +5,7 @@
 #ifndef DTD3_TESTS_CLUSTER_HARNESS_H_
 #define DTD3_TESTS_CLUSTER_HARNESS_H_
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <map>
@@ -12,7 +13,6 @@
 #include <mutex>
 #include <string>
 #include <thread>
-#include <atomic>
 #include <vector>
 
 #include "idl/config.pb.h"

@@ -1,8 +1,7 @@
 // Multi-process tests of the distributed service: real dtd3 processes, each
 // test on its own DDS domain and namespace, every wait bounded.
-#include <signal.h>
-
 #include <gtest/gtest.h>
+#include <signal.h>
 
 #include <cmath>
 #include <filesystem>
@@ -22,9 +21,9 @@ using namespace std::chrono_literals;
 
 // Small, fast settings: frequent status, early sampling, paced actors.
 const std::vector<std::string> kFast = {
-    "run.status_period_s=0.2",        "run.budget_env_steps=0",         "replay.min_size_to_sample=300",
-    "actor.warmup_steps=200",         "actor.num_envs=4",               "actor.batch_transitions=32",
-    "actor.max_env_steps_per_s=1500", "agent.hidden=64",                "learner.publish_every_updates=20",
+    "run.status_period_s=0.2",        "run.budget_env_steps=0", "replay.min_size_to_sample=300",
+    "actor.warmup_steps=200",         "actor.num_envs=4",       "actor.batch_transitions=32",
+    "actor.max_env_steps_per_s=1500", "agent.hidden=64",        "learner.publish_every_updates=20",
     "learner.checkpoint_every_s=600"};
 
 class ClusterTest : public ::testing::Test {

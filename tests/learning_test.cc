@@ -21,10 +21,10 @@ TEST(LearningTest, Td3ReachesTheGoalThroughTheDistributedPath) {
   ASSERT_EQ(launch, 0) << "see " << run.dir << "/logs";
 
   const std::string report = run.dir + "/eval.json";
-  const int eval = RunCommand({DtdBin(), "eval", "--config", SourceDir() + "/deploy/configs/easy.textproto",
-                               "--checkpoint", run.dir + "/checkpoint", "--episodes", "100", "--seed", "11",
-                               "--report", report},
-                              120);
+  const int eval =
+      RunCommand({DtdBin(), "eval", "--config", SourceDir() + "/deploy/configs/easy.textproto", "--checkpoint",
+                  run.dir + "/checkpoint", "--episodes", "100", "--seed", "11", "--report", report},
+                 120);
   ASSERT_EQ(eval, 0);
   std::stringstream text;
   text << std::ifstream(report).rdbuf();

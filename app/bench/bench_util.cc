@@ -95,7 +95,8 @@ void JsonLine::Emit(std::ostream& out) const {
 
 std::string MakeTempDir(const std::string& tag) {
   std::string pattern = "/tmp/dtd3-bench-" + tag + "-XXXXXX";
-  if (mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed: " + std::string(std::strerror(errno)));
+  if (mkdtemp(pattern.data()) == nullptr)
+    throw std::runtime_error("mkdtemp failed: " + std::string(std::strerror(errno)));
   return pattern;
 }
 

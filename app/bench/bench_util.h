@@ -34,8 +34,8 @@ namespace dtd3::bench {
 inline constexpr const char* kChildEnv = "DTD3_BENCH_CHILD";
 using ChildArgs = std::map<std::string, std::string>;
 
-using util::WallNanos;   // CLOCK_REALTIME ns, comparable across processes
 using util::JsonNumber;  // the number after "key": in a flat JSON object
+using util::WallNanos;   // CLOCK_REALTIME ns, comparable across processes
 // Path of this executable (/proc/self/exe).
 std::string SelfExe();
 // CPU seconds (user + system) used so far by a live process; -1 if unknown.

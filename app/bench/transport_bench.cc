@@ -165,24 +165,33 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
   std::string replay_json;
   auto poll = [&](std::chrono::milliseconds timeout) {
     if (!status) return std::this_thread::sleep_for(timeout);
-    status->Take([&](wire::Status& s) { if (s.role() == "replay") replay_json = s.json(); }, timeout);
+    status->Take(
+        [&](wire::Status& s) {
+          if (s.role() == "replay") replay_json = s.json();
+        },
+        timeout);
   };
-  const int server = spec.raw ? kids.SpawnSelf("transport", {{"role", "reader"}, {"config", config_path},
-                                                            {"out", dir + "/reader.txt"}}, dir + "/reader.log")
-                              : kids.Spawn({SelfExe(), "replay", "--config", config_path}, {}, dir + "/replay.log");
+  const int server =
+      spec.raw
+          ? kids.SpawnSelf("transport", {{"role", "reader"}, {"config", config_path}, {"out", dir + "/reader.txt"}},
+                           dir + "/reader.log")
+          : kids.Spawn({SelfExe(), "replay", "--config", config_path}, {}, dir + "/replay.log");
   // Start after the server allocated its table and everyone discovered it.
   const uint64_t start_ns = WallNanos() + 3000000000ull;
   const uint64_t end_ns = start_ns + static_cast<uint64_t>(seconds * 1e9);
   std::vector<int> writers;
   for (int i = 0; i < spec.actors; ++i) {
     writers.push_back(kids.SpawnSelf("transport",
-                                     {{"role", "writer"}, {"config", config_path}, {"id", std::to_string(i)},
-                                      {"start_ns", std::to_string(start_ns)}, {"end_ns", std::to_string(end_ns)},
+                                     {{"role", "writer"},
+                                      {"config", config_path},
+                                      {"id", std::to_string(i)},
+                                      {"start_ns", std::to_string(start_ns)},
+                                      {"end_ns", std::to_string(end_ns)},
                                       {"out", dir + "/writer" + std::to_string(i) + ".txt"}},
                                      dir + "/writer" + std::to_string(i) + ".log"));
   }
-  const auto deadline = Clock::now() + std::chrono::duration_cast<Clock::duration>(
-                                           std::chrono::duration<double>(seconds + 60));
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds + 60));
   bool server_died = false;
   for (int w : writers) {
     while (!kids.Exited(w) && Clock::now() < deadline) {

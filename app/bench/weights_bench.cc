@@ -129,8 +129,8 @@ bool RunCase(const config::Config& base, int subscribers, int index, double seco
   }
   ok = ok && rejected == 0 && !all.empty();
   const double bytes = static_cast<double>(wire::Weights::getCdrSerializedSize(msg));
-  for (const auto& [metric, p] : {std::pair<const char*, double>{"latency_p50", 0.5}, {"latency_p99", 0.99},
-                                  {"latency_max", 1.0}}) {
+  for (const auto& [metric, p] :
+       {std::pair<const char*, double>{"latency_p50", 0.5}, {"latency_p99", 0.99}, {"latency_max", 1.0}}) {
     JsonLine(std::string("weights"), metric, Percentile(all, p), "ms")
         .Str("transport", "shm")
         .Int("subscribers", subscribers)

@@ -46,8 +46,7 @@ std::string Trim(const std::string& s) {
 }
 
 // Sets (or, for repeated fields, appends) one scalar from its text form.
-void SetScalar(pb::Message* msg, const pb::FieldDescriptor* field, const std::string& path,
-               const std::string& raw) {
+void SetScalar(pb::Message* msg, const pb::FieldDescriptor* field, const std::string& path, const std::string& raw) {
   const pb::Reflection* refl = msg->GetReflection();
   const std::string value = Trim(raw);
   const bool repeated = field->is_repeated();

@@ -107,7 +107,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValueCase{"replay.min_size_to_sample=0", "replay.min_size_to_sample (0) must be >= 1"},
                       BadValueCase{"transport.run_namespace=a/b", "transport.run_namespace (\"a/b\")"},
                       BadValueCase{"eval.seed=-3", "eval.seed (-3) must be >= 0"},
-                      BadValueCase{"agent.kind=ITD3", "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
+                      BadValueCase{"agent.kind=ITD3",
+                                   "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
 
 TEST(ConfigTest, PresetsLoadAndDifferInObstacleCounts) {
   const std::string root = DTD3_SOURCE_DIR;

@@ -21,9 +21,7 @@ void Require(bool ok, const std::string& path, T value, const std::string& rule)
 }
 
 void Positive(const std::string& path, double v) { Require(std::isfinite(v) && v > 0, path, v, "must be > 0"); }
-void NonNegative(const std::string& path, double v) {
-  Require(std::isfinite(v) && v >= 0, path, v, "must be >= 0");
-}
+void NonNegative(const std::string& path, double v) { Require(std::isfinite(v) && v >= 0, path, v, "must be >= 0"); }
 void Probability(const std::string& path, double v) {
   Require(std::isfinite(v) && v >= 0 && v <= 1, path, v, "must be in [0, 1]");
 }
@@ -96,11 +94,12 @@ void ValidateEnv(const EnvConfig& e, const std::string& p) {
           "must be < half of " + p + ".arena_size_m (" + Str(e.arena_size_m()) + ")");
   const double span = e.arena_size_m() - 2 * e.spawn_margin_m();
   Require(e.min_start_goal_distance_m() < span * std::sqrt(2.0), p + ".min_start_goal_distance_m",
-          e.min_start_goal_distance_m(), "must be < the diagonal of the spawn area (" + Str(span * std::sqrt(2.0)) + ")");
+          e.min_start_goal_distance_m(),
+          "must be < the diagonal of the spawn area (" + Str(span * std::sqrt(2.0)) + ")");
   Require(e.static_obstacles() >= 0 && e.static_obstacles() <= 3, p + ".static_obstacles", e.static_obstacles(),
           "must be in [0, 3] (observation slots)");
-  Require(e.dynamic_obstacles() >= 0 && e.dynamic_obstacles() <= 5, p + ".dynamic_obstacles",
-          e.dynamic_obstacles(), "must be in [0, 5] (observation slots)");
+  Require(e.dynamic_obstacles() >= 0 && e.dynamic_obstacles() <= 5, p + ".dynamic_obstacles", e.dynamic_obstacles(),
+          "must be in [0, 5] (observation slots)");
   Positive(p + ".static_radius_min_m", e.static_radius_min_m());
   Require(std::isfinite(e.static_radius_max_m()) && e.static_radius_max_m() >= e.static_radius_min_m(),
           p + ".static_radius_max_m", e.static_radius_max_m(),
@@ -148,10 +147,8 @@ void ValidateAgent(const AgentConfig& a, const std::string& p) {
   Require(a.hidden() > 0 && a.hidden() <= 8192, p + ".hidden", a.hidden(), "must be in [1, 8192]");
   Positive(p + ".actor_lr", a.actor_lr());
   Positive(p + ".critic_lr", a.critic_lr());
-  Require(a.batch_size() > 0 && a.batch_size() <= 65536, p + ".batch_size", a.batch_size(),
-          "must be in [1, 65536]");
-  Require(std::isfinite(a.gamma()) && a.gamma() >= 0 && a.gamma() < 1, p + ".gamma", a.gamma(),
-          "must be in [0, 1)");
+  Require(a.batch_size() > 0 && a.batch_size() <= 65536, p + ".batch_size", a.batch_size(), "must be in [1, 65536]");
+  Require(std::isfinite(a.gamma()) && a.gamma() >= 0 && a.gamma() < 1, p + ".gamma", a.gamma(), "must be in [0, 1)");
   Require(std::isfinite(a.tau()) && a.tau() > 0 && a.tau() <= 1, p + ".tau", a.tau(), "must be in (0, 1]");
   NonNegative(p + ".target_noise", a.target_noise());
   NonNegative(p + ".target_noise_clip", a.target_noise_clip());
@@ -163,8 +160,8 @@ void ValidateActor(const ActorConfig& a, const std::string& p) {
   Require(a.num_envs() > 0 && a.num_envs() <= 4096, p + ".num_envs", a.num_envs(), "must be in [1, 4096]");
   NonNegative(p + ".exploration_noise", a.exploration_noise());
   Require(a.warmup_steps() >= 0, p + ".warmup_steps", a.warmup_steps(), "must be >= 0");
-  Require(a.batch_transitions() > 0 && a.batch_transitions() <= 4096, p + ".batch_transitions",
-          a.batch_transitions(), "must be in [1, 4096]");
+  Require(a.batch_transitions() > 0 && a.batch_transitions() <= 4096, p + ".batch_transitions", a.batch_transitions(),
+          "must be in [1, 4096]");
   Require(a.torch_threads() >= 1, p + ".torch_threads", a.torch_threads(), "must be >= 1");
   NonNegative(p + ".max_env_steps_per_s", a.max_env_steps_per_s());
 }

@@ -1,10 +1,10 @@
 #include "common/dds/dds_context.h"
 
-#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include <cstdlib>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <memory>
 #include <stdexcept>
 
@@ -15,7 +15,7 @@ namespace frtps = eprosima::fastdds::rtps;
 
 namespace {
 
-constexpr uint32_t kShmSegmentBytes = 16u << 20;  // notes: 16 MB segment
+constexpr uint32_t kShmSegmentBytes = 16u << 20;    // notes: 16 MB segment
 constexpr uint32_t kShmMaxMessageBytes = 2u << 20;  // notes: 2 MB message, <= segment
 constexpr uint32_t kUdpSocketBufferBytes = 4u << 20;
 
@@ -107,7 +107,8 @@ fdds::Topic* DdsContext::GetTopic(const std::string& name, fdds::TypeSupport typ
       throw std::runtime_error("cannot register DDS type " + type.get_type_name());
     }
   }
-  fdds::Topic* topic = participant_->create_topic(namespace_ + "/" + name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  fdds::Topic* topic =
+      participant_->create_topic(namespace_ + "/" + name, type.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   if (topic == nullptr) throw std::runtime_error("cannot create DDS topic " + namespace_ + "/" + name);
   topics_[name] = topic;
   return topic;

@@ -6,13 +6,12 @@
 #ifndef DTD3_COMMON_DDS_ENDPOINTS_H_
 #define DTD3_COMMON_DDS_ENDPOINTS_H_
 
-#include <fastdds/dds/publisher/DataWriter.hpp>
-#include <fastdds/dds/subscriber/DataReader.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -77,8 +76,8 @@ class TypedWriter {
   // `timeout`. Call before exiting so reliable data is not cut off.
   bool WaitForAcks(std::chrono::milliseconds timeout) {
     const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
-    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(
-               static_cast<int32_t>(ns / 1000000000), static_cast<uint32_t>(ns % 1000000000))) ==
+    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
+                                                                            static_cast<uint32_t>(ns % 1000000000))) ==
            ReturnCode_t::RETCODE_OK;
   }
 

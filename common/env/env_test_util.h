@@ -19,8 +19,7 @@ inline config::EnvConfig ArenaConfig(int static_obstacles, int dynamic_obstacles
 }
 
 // Places the UAV (and goal) by hand after Reset; rebuilds `obs`.
-inline void PlaceUav(UavEnv* env, Vec2 pos, double speed, double heading, Vec2 goal,
-                     float* obs) {
+inline void PlaceUav(UavEnv* env, Vec2 pos, double speed, double heading, Vec2 goal, float* obs) {
   UavState& u = env->mutable_uav();
   u.pos = pos;
   u.speed_mps = speed;

@@ -1,11 +1,11 @@
 // Checks the "no allocation per Step" contract by counting every global
 // operator new of this test binary.
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <cstdlib>
 #include <new>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/env/rng.h"
 #include "common/env/uav_env.h"
@@ -38,8 +38,7 @@ TEST(NoAllocTest, UavEnvStepAndResetDoNotAllocate) {
   const long before = g_allocations.load();
   uint64_t episode = 1;
   for (int i = 0; i < 20000; ++i) {
-    const float a[2] = {static_cast<float>(rng.Uniform(-1, 1)),
-                        static_cast<float>(rng.Uniform(-1, 1))};
+    const float a[2] = {static_cast<float>(rng.Uniform(-1, 1)), static_cast<float>(rng.Uniform(-1, 1))};
     env.Step(a, obs);
     if (env.done()) env.Reset(++episode, obs);
   }

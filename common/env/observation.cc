@@ -1,9 +1,9 @@
 // BuildObservation and ObservationHistory (declared in uav_env.h).
 #include <algorithm>
 
-#include "common/util/check.h"
 #include "common/env/geometry.h"
 #include "common/env/uav_env.h"
+#include "common/util/check.h"
 
 namespace dtd3::env {
 namespace {
@@ -45,8 +45,8 @@ void ObservationHistory::Reset(int num_tracks) {
   count.assign(num_tracks, 0);
 }
 
-void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFrame& frame,
-                      ObservationHistory* history, float* obs) {
+void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFrame& frame, ObservationHistory* history,
+                      float* obs) {
   const double inv_arena = 1.0 / config.arena_size_m();
   const double inv_vmax = 1.0 / config.v_max_mps();
   const float sentinel = static_cast<float>(config.sentinel());
@@ -67,8 +67,7 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
 
   int idx[std::max(kStaticSlots, kDynamicSlots)];
   const int n_static = NearestK<kStaticSlots>(
-      static_cast<int>(frame.static_pos.size()),
-      [&](int i) { return frame.static_pos[i]; }, p, idx);
+      static_cast<int>(frame.static_pos.size()), [&](int i) { return frame.static_pos[i]; }, p, idx);
   for (int k = 0; k < kStaticSlots; ++k) {
     float* slot = obs + kObsStatic + 2 * k;
     if (k < n_static) {
@@ -83,8 +82,7 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
   if (history != nullptr) {
     for (const TrackReport& report : frame.tracks) {
       const int id = report.track_id;
-      DTD3_CHECK(id >= 0 && id < static_cast<int>(history->count.size()))
-          << "track id outside the observation history";
+      DTD3_CHECK(id >= 0 && id < static_cast<int>(history->count.size())) << "track id outside the observation history";
       history->prev2_pos[id] = history->prev_pos[id];
       history->prev_pos[id] = history->last_pos[id];
       history->last_pos[id] = report.pos;
@@ -93,8 +91,7 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
   }
 
   const int n_dyn = NearestK<kDynamicSlots>(
-      static_cast<int>(frame.tracks.size()), [&](int i) { return frame.tracks[i].pos; }, p,
-      idx);
+      static_cast<int>(frame.tracks.size()), [&](int i) { return frame.tracks[i].pos; }, p, idx);
   for (int k = 0; k < kDynamicSlots; ++k) {
     float* slot = obs + kObsDynamic + 2 * k;
     if (k < n_dyn) {

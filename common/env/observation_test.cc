@@ -1,6 +1,6 @@
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 #include "common/env/env_test_util.h"
 #include "common/env/uav_env.h"
@@ -22,15 +22,14 @@ TEST(ObservationTest, LayoutNormalisationOrderingAndSentinels) {
   PlaceUav(&env, {30.0, 40.0}, 2.0, M_PI / 2, {70.0, 40.0}, obs);
 
   const float expected[kObsDim] = {
-      0.30f, 0.40f,                    // UAV position / 100
-      0.0f,  2.0f / 3.0f,              // velocity (0, 2) / v_max
-      0.70f, 0.40f,                    // goal / 100
-      0.40f,                           // goal distance / 100
-      1.0f,  0.0f,                     // unit direction to the goal
-      0.05f, 0.0f,  2.0f, 2.0f, 2.0f, 2.0f,  // one static, two sentinels
-      0.10f, 0.0f,  0.0f, 0.20f,       // threats, nearest first
-      2.0f,  2.0f,  2.0f, 2.0f, 2.0f, 2.0f,
-      0.0f,  0.0f,  0.0f, 0.0f,        // one report so far: no vel/acc
+      0.30f, 0.40f,                                                         // UAV position / 100
+      0.0f,  2.0f / 3.0f,                                                   // velocity (0, 2) / v_max
+      0.70f, 0.40f,                                                         // goal / 100
+      0.40f,                                                                // goal distance / 100
+      1.0f,  0.0f,                                                          // unit direction to the goal
+      0.05f, 0.0f,        2.0f, 2.0f,  2.0f, 2.0f,                          // one static, two sentinels
+      0.10f, 0.0f,        0.0f, 0.20f,                                      // threats, nearest first
+      2.0f,  2.0f,        2.0f, 2.0f,  2.0f, 2.0f, 0.0f, 0.0f, 0.0f, 0.0f,  // one report so far: no vel/acc
   };
   for (int i = 0; i < kObsDim; ++i) EXPECT_NEAR(obs[i], expected[i], 1e-6) << "index " << i;
 }

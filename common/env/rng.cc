@@ -6,8 +6,8 @@ namespace {
 // Doornik (2005), "An Improved Ziggurat Method to Generate Normal Random
 // Samples": 128 layers of equal area kZigV under exp(-x^2 / 2).
 constexpr int kLayers = 128;
-constexpr double kZigR = 3.442619855899;          // start of the tail
-constexpr double kZigV = 9.91256303526217e-3;     // area of every layer
+constexpr double kZigR = 3.442619855899;       // start of the tail
+constexpr double kZigV = 9.91256303526217e-3;  // area of every layer
 
 ZigguratTables MakeTables() {
   ZigguratTables t{};
@@ -44,8 +44,7 @@ double Rng::NormalSlow(int layer, double u) {
     // Wedge of layer `layer`: accept if a uniform height lies under the curve.
     const double x = u * zig_->x[layer];
     const double f0 = std::exp(-0.5 * (zig_->x[layer] * zig_->x[layer] - x * x));
-    const double f1 =
-        std::exp(-0.5 * (zig_->x[layer + 1] * zig_->x[layer + 1] - x * x));
+    const double f1 = std::exp(-0.5 * (zig_->x[layer + 1] * zig_->x[layer + 1] - x * x));
     if (f1 + Uniform() * (f0 - f1) < 1.0) return x;
     // Rejected: draw again.
     const uint64_t bits = NextU64();

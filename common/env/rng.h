@@ -55,9 +55,7 @@ class Rng {
   // Uniform in [0, 1), 53 random bits.
   double Uniform() { return static_cast<double>(NextU64() >> 11) * 0x1.0p-53; }
   // Uniform in (0, 1): safe to take the log of.
-  double UniformOpen() {
-    return (static_cast<double>(NextU64() >> 11) + 0.5) * 0x1.0p-53;
-  }
+  double UniformOpen() { return (static_cast<double>(NextU64() >> 11) + 0.5) * 0x1.0p-53; }
   double Uniform(double lo, double hi) { return lo + (hi - lo) * Uniform(); }
 
   // Standard normal.

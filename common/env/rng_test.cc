@@ -1,8 +1,8 @@
 #include "common/env/rng.h"
 
-#include <cmath>
-
 #include <gtest/gtest.h>
+
+#include <cmath>
 
 namespace dtd3::env {
 namespace {

@@ -45,13 +45,11 @@ bool NextStorm(const SensorParams& params, bool storm, Rng* rng) {
   return rng->Uniform() < p_switch ? !storm : storm;
 }
 
-void SampleSensorFrame(const SensorParams& params, const UavState& uav,
-                       const std::vector<StaticObstacle>& statics,
+void SampleSensorFrame(const SensorParams& params, const UavState& uav, const std::vector<StaticObstacle>& statics,
                        const std::vector<Threat>& threats, Rng* rng, SensorFrame* frame) {
   frame->static_pos.resize(statics.size());
   frame->tracks.resize(threats.size());
-  const Vec2 vel{uav.speed_mps * std::cos(uav.heading_rad),
-                 uav.speed_mps * std::sin(uav.heading_rad)};
+  const Vec2 vel{uav.speed_mps * std::cos(uav.heading_rad), uav.speed_mps * std::sin(uav.heading_rad)};
   if (!params.noise_on) {
     frame->storm = false;
     frame->uav_pos = uav.pos;
@@ -74,8 +72,7 @@ void SampleSensorFrame(const SensorParams& params, const UavState& uav,
     if (rng->Uniform() < params.outlier_prob) {
       const double r = rng->Uniform(params.outlier_min_m, params.outlier_max_m);
       const double angle = rng->Uniform(-kPi, kPi);
-      report.pos = {threats[i].pos.x + r * std::cos(angle),
-                    threats[i].pos.y + r * std::sin(angle)};
+      report.pos = {threats[i].pos.x + r * std::cos(angle), threats[i].pos.y + r * std::sin(angle)};
       report.outlier = true;
     } else {
       report.pos = Noisy(threats[i].pos, std_dev, rng);

@@ -45,10 +45,8 @@ bool NextStorm(const SensorParams& params, bool storm, Rng* rng);
 
 // Fills `frame` (resized to the obstacle counts; no allocation when the
 // counts are unchanged) for the regime already in frame->storm.
-void SampleSensorFrame(const SensorParams& params, const UavState& uav,
-                       const std::vector<StaticObstacle>& statics,
-                       const std::vector<Threat>& threats, Rng* rng,
-                       SensorFrame* frame);
+void SampleSensorFrame(const SensorParams& params, const UavState& uav, const std::vector<StaticObstacle>& statics,
+                       const std::vector<Threat>& threats, Rng* rng, SensorFrame* frame);
 
 }  // namespace dtd3::env
 

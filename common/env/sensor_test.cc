@@ -1,9 +1,9 @@
 #include "common/env/sensor.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/env/env_test_util.h"
 #include "common/env/geometry.h"
@@ -25,8 +25,7 @@ World MakeWorld() {
   w.uav.heading_rad = 0.7;
   w.statics = {{{20.0, 20.0}, 5.0}, {{70.0, 30.0}, 6.0}, {{50.0, 80.0}, 4.0}};
   for (int i = 0; i < 5; ++i) {
-    w.threats.push_back(testing::MakeThreat(i, {10.0 + 15.0 * i, 50.0 - 5.0 * i},
-                                            Intent::kPursuit));
+    w.threats.push_back(testing::MakeThreat(i, {10.0 + 15.0 * i, 50.0 - 5.0 * i}, Intent::kPursuit));
   }
   return w;
 }
@@ -133,7 +132,7 @@ TEST(SensorTest, OutlierRateAndDistance) {
   const double n = frames * 5.0;
   // Binomial std of the rate: sqrt(0.03 * 0.97 / 2e5) = 3.8e-4.
   EXPECT_NEAR(outliers / n, 0.03, 0.0016);
-  EXPECT_NEAR(dist.Mean(), 10.0, 0.15);  // uniform 5..15: std 2.9 / sqrt(6000)
+  EXPECT_NEAR(dist.Mean(), 10.0, 0.15);         // uniform 5..15: std 2.9 / sqrt(6000)
   EXPECT_LT(Length(dir_sum) / outliers, 0.05);  // no preferred direction
 }
 

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "common/util/check.h"
 #include "common/env/geometry.h"
+#include "common/util/check.h"
 
 namespace dtd3::env {
 namespace {
@@ -23,8 +23,7 @@ Vec2 ClampToArena(const ThreatParams& p, Vec2 v) {
 }
 
 Vec2 RandomPatrolPoint(const ThreatParams& p, Rng* rng) {
-  return {rng->Uniform(p.radius_m, p.arena_m - p.radius_m),
-          rng->Uniform(p.radius_m, p.arena_m - p.radius_m)};
+  return {rng->Uniform(p.radius_m, p.arena_m - p.radius_m), rng->Uniform(p.radius_m, p.arena_m - p.radius_m)};
 }
 
 Vec2 RandomLoiterPoint(const ThreatParams& p, Vec2 goal, Rng* rng) {
@@ -73,7 +72,8 @@ ThreatParams ThreatParams::FromConfig(const config::EnvConfig& config) {
   p.trigger_m = t.ambush_trigger_m();
   p.waypoint_tolerance_m = t.patrol_waypoint_tolerance_m();
   p.max_lead_s = t.intercept_max_lead_s();
-  DTD3_CHECK(t.intent_weights_size() == 0 || t.intent_weights_size() == kNumIntents) << "threat.intent_weights must be empty or have 5 entries";
+  DTD3_CHECK(t.intent_weights_size() == 0 || t.intent_weights_size() == kNumIntents)
+      << "threat.intent_weights must be empty or have 5 entries";
   for (int i = 0; i < kNumIntents; ++i) {
     p.weights[i] = t.intent_weights_size() == 0 ? 1.0 : t.intent_weights(i);
   }
@@ -98,8 +98,7 @@ Intent DrawIntent(const ThreatParams& params, Intent current, bool exclude, Rng*
   return static_cast<Intent>(last);  // rounding at the top end
 }
 
-void EnterIntent(const ThreatParams& params, Intent intent, const ThreatContext& ctx,
-                 Threat* threat, Rng* rng) {
+void EnterIntent(const ThreatParams& params, Intent intent, const ThreatContext& ctx, Threat* threat, Rng* rng) {
   threat->intent = intent;
   threat->triggered = false;
   switch (intent) {
@@ -118,8 +117,7 @@ void EnterIntent(const ThreatParams& params, Intent intent, const ThreatContext&
   }
 }
 
-void StepThreat(const ThreatParams& params, const ThreatContext& ctx, Threat* threat,
-                Rng* rng) {
+void StepThreat(const ThreatParams& params, const ThreatContext& ctx, Threat* threat, Rng* rng) {
   Threat& t = *threat;
   for (int n = 0; ctx.time_s >= t.next_switch_s; ++n) {
     if (n == kMaxSwitchesPerStep) {
@@ -165,8 +163,7 @@ void StepThreat(const ThreatParams& params, const ThreatContext& ctx, Threat* th
         break;
       }
       const double loiter_tol = (1.0 - kLoiterPointFraction) * params.loiter_radius_m;
-      if (Distance(t.pos, t.waypoint) <= loiter_tol ||
-          Distance(t.waypoint, ctx.goal) > params.loiter_radius_m) {
+      if (Distance(t.pos, t.waypoint) <= loiter_tol || Distance(t.waypoint, ctx.goal) > params.loiter_radius_m) {
         t.waypoint = RandomLoiterPoint(params, ctx.goal, rng);
       }
       const bool outside = Distance(t.pos, ctx.goal) > params.loiter_radius_m;

@@ -73,13 +73,11 @@ Intent DrawIntent(const ThreatParams& params, Intent current, bool exclude, Rng*
 
 // Makes `intent` the threat's intent and initialises its per-intent state
 // (waypoint, trigger, jink timer).
-void EnterIntent(const ThreatParams& params, Intent intent,
-                 const ThreatContext& ctx, Threat* threat, Rng* rng);
+void EnterIntent(const ThreatParams& params, Intent intent, const ThreatContext& ctx, Threat* threat, Rng* rng);
 
 // One step of `dt_s`: intent switches due by ctx.time_s, then steering,
 // integration and wall reflection. O(1), no allocation.
-void StepThreat(const ThreatParams& params, const ThreatContext& ctx,
-                Threat* threat, Rng* rng);
+void StepThreat(const ThreatParams& params, const ThreatContext& ctx, Threat* threat, Rng* rng);
 
 }  // namespace dtd3::env
 

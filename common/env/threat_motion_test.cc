@@ -1,9 +1,9 @@
 #include "common/env/threat_motion.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/env/env_test_util.h"
 #include "common/env/geometry.h"

@@ -17,14 +17,14 @@ inline constexpr int kStaticSlots = 3;
 inline constexpr int kDynamicSlots = 5;
 
 // Offsets into the 29-value observation.
-inline constexpr int kObsUavPos = 0;         // 2, / arena
-inline constexpr int kObsUavVel = 2;         // 2, / v_max
-inline constexpr int kObsGoalPos = 4;        // 2, / arena
-inline constexpr int kObsGoalDist = 6;       // 1, / arena
-inline constexpr int kObsGoalDir = 7;        // 2, unit vector
-inline constexpr int kObsStatic = 9;         // 3 x 2, relative, / arena
-inline constexpr int kObsDynamic = 15;       // 5 x 2, relative, / arena
-inline constexpr int kObsNearestVelAcc = 25; // vx, vy / v_max; ax, ay / u_max
+inline constexpr int kObsUavPos = 0;          // 2, / arena
+inline constexpr int kObsUavVel = 2;          // 2, / v_max
+inline constexpr int kObsGoalPos = 4;         // 2, / arena
+inline constexpr int kObsGoalDist = 6;        // 1, / arena
+inline constexpr int kObsGoalDir = 7;         // 2, unit vector
+inline constexpr int kObsStatic = 9;          // 3 x 2, relative, / arena
+inline constexpr int kObsDynamic = 15;        // 5 x 2, relative, / arena
+inline constexpr int kObsNearestVelAcc = 25;  // vx, vy / v_max; ax, ay / u_max
 
 struct Vec2 {
   double x = 0.0;
@@ -85,16 +85,16 @@ struct Threat {
 // What the sensor reports this step (noisy unless noise is OFF).
 struct TrackReport {
   int track_id = 0;
-  Vec2 pos;            // reported position (may be an outlier)
+  Vec2 pos;              // reported position (may be an outlier)
   bool outlier = false;  // ground truth, for tests and analysis only
 };
 
 struct SensorFrame {
   Vec2 uav_pos;
   Vec2 uav_vel;
-  std::vector<Vec2> static_pos;       // one per static obstacle, noisy
-  std::vector<TrackReport> tracks;    // one per threat, noisy
-  bool storm = false;                 // current noise regime (ground truth)
+  std::vector<Vec2> static_pos;     // one per static obstacle, noisy
+  std::vector<TrackReport> tracks;  // one per threat, noisy
+  bool storm = false;               // current noise regime (ground truth)
 };
 
 struct StepResult {

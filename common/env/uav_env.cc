@@ -4,8 +4,8 @@
 #include <cmath>
 #include <limits>
 
-#include "common/util/check.h"
 #include "common/env/geometry.h"
+#include "common/util/check.h"
 
 namespace dtd3::env {
 namespace {
@@ -65,8 +65,7 @@ void UavEnv::PlaceWorld() {
   }
   DTD3_CHECK(placed_goal) << "cannot place start and goal; is the config feasible?";
   const Vec2 to_goal = goal_ - uav_.pos;
-  uav_.heading_rad = WrapAngle(std::atan2(to_goal.y, to_goal.x) +
-                               rng_.Uniform(-kHeadingJitterRad, kHeadingJitterRad));
+  uav_.heading_rad = WrapAngle(std::atan2(to_goal.y, to_goal.x) + rng_.Uniform(-kHeadingJitterRad, kHeadingJitterRad));
   uav_.speed_mps = 0.0;
 
   const double clearance = config_.static_clearance_m();
@@ -111,8 +110,7 @@ void UavEnv::PlaceWorld() {
       placed = !inside;
     }
     DTD3_CHECK(placed) << "cannot place a threat; is the config feasible?";
-    EnterIntent(threat_params_, DrawIntent(threat_params_, Intent::kPursuit, false, &rng_),
-                ctx, &t, &rng_);
+    EnterIntent(threat_params_, DrawIntent(threat_params_, Intent::kPursuit, false, &rng_), ctx, &t, &rng_);
     t.next_switch_s = rng_.Exponential(threat_params_.mean_dwell_s);
     threats_[i] = t;
   }
@@ -121,8 +119,7 @@ void UavEnv::PlaceWorld() {
 ThreatContext UavEnv::MakeThreatContext() const {
   ThreatContext ctx;
   ctx.uav_pos = uav_.pos;
-  ctx.uav_vel = {uav_.speed_mps * std::cos(uav_.heading_rad),
-                 uav_.speed_mps * std::sin(uav_.heading_rad)};
+  ctx.uav_vel = {uav_.speed_mps * std::cos(uav_.heading_rad), uav_.speed_mps * std::sin(uav_.heading_rad)};
   ctx.goal = goal_;
   ctx.time_s = steps_ * p_.dt_s;
   return ctx;

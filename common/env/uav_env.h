@@ -82,8 +82,8 @@ struct ObservationHistory {
 // difference of the nearest track's reports / dt / v_max (0 until it has 2
 // reports), acceleration the second difference / dt^2 / u_max (0 until 3).
 // Empty obstacle slots hold config.sentinel() in both coordinates.
-void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFrame& frame,
-                      ObservationHistory* history, float* obs);
+void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFrame& frame, ObservationHistory* history,
+                      float* obs);
 
 class UavEnv {
  public:
@@ -126,8 +126,8 @@ class UavEnv {
   struct Params {
     double arena_m, dt_s, v_min, v_max, u_max, w_max, uav_radius_m, goal_radius_m;
     int max_steps;
-    double r_goal, r_crash, r_out, shaping_per_m, edge_band_m, edge_penalty,
-        risk_distance_m, risk_penalty, step_cost, safety_margin_m;
+    double r_goal, r_crash, r_out, shaping_per_m, edge_band_m, edge_penalty, risk_distance_m, risk_penalty, step_cost,
+        safety_margin_m;
   };
 
   void PlaceWorld();

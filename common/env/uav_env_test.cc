@@ -1,10 +1,10 @@
 #include "common/env/uav_env.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <cstring>
 #include <limits>
-
-#include <gtest/gtest.h>
 
 #include "common/env/env_test_util.h"
 #include "common/env/geometry.h"
@@ -33,10 +33,9 @@ TEST(UavEnvDynamicsTest, FollowsEquationOneStepByStep) {
   PlaceUav(&env, {50.0, 50.0}, 1.0, 0.3, kFarGoal, obs);
 
   // Speed up into v_max, turn left across +pi, slow down into v_min.
-  const float actions[][2] = {{0.5f, -0.2f}, {1, 1},   {1, 1},   {1, 1},      {1, 1},
-                              {1, 1},        {1, 1},   {1, 1},   {-1, 0},     {-1, 0.3f},
-                              {-1, -1},      {-1, -1}, {-1, -1}, {0.25f, -1}, {-1, 0.5f},
-                              {-1, -0.5f},   {-1, 1}};
+  const float actions[][2] = {{0.5f, -0.2f}, {1, 1},      {1, 1},     {1, 1},      {1, 1},   {1, 1},
+                              {1, 1},        {1, 1},      {-1, 0},    {-1, 0.3f},  {-1, -1}, {-1, -1},
+                              {-1, -1},      {0.25f, -1}, {-1, 0.5f}, {-1, -0.5f}, {-1, 1}};
   double x = 50.0, y = 50.0, v = 1.0, psi = 0.3;
   const double dt = config.dt_s();
   bool hit_vmax = false, hit_vmin = false, wrapped = false;
@@ -120,10 +119,8 @@ TEST(UavEnvResetTest, LayoutHonoursTheSpawnRules) {
       const StaticObstacle& o = statics[i];
       EXPECT_GE(o.radius_m, config.static_radius_min_m());
       EXPECT_LE(o.radius_m, config.static_radius_max_m());
-      EXPECT_GE(Distance(o.pos, s) - o.radius_m - config.uav_radius_m(),
-                config.static_clearance_m());
-      EXPECT_GE(Distance(o.pos, g) - o.radius_m - config.uav_radius_m(),
-                config.static_clearance_m());
+      EXPECT_GE(Distance(o.pos, s) - o.radius_m - config.uav_radius_m(), config.static_clearance_m());
+      EXPECT_GE(Distance(o.pos, g) - o.radius_m - config.uav_radius_m(), config.static_clearance_m());
       for (size_t j = 0; j < i; ++j) {
         EXPECT_GE(Distance(o.pos, statics[j].pos), o.radius_m + statics[j].radius_m);
       }
@@ -355,8 +352,7 @@ std::vector<float> RunEpisode(const config::EnvConfig& config, uint64_t seed) {
   env.Reset(seed, obs);
   trace.insert(trace.end(), obs, obs + kObsDim);
   while (!env.done()) {
-    const float a[2] = {static_cast<float>(actions.Uniform(-0.3, 1.0)),
-                        static_cast<float>(actions.Uniform(-1.0, 1.0))};
+    const float a[2] = {static_cast<float>(actions.Uniform(-0.3, 1.0)), static_cast<float>(actions.Uniform(-1.0, 1.0))};
     const StepResult r = env.Step(a, obs);
     trace.insert(trace.end(), obs, obs + kObsDim);
     trace.push_back(r.reward);
@@ -375,8 +371,7 @@ TEST(UavEnvDeterminismTest, SameSeedSameEpisodeBitForBit) {
   EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0);
   EXPECT_GT(a.size(), 10u * kObsDim);
   const std::vector<float> c = RunEpisode(config, 43);
-  EXPECT_FALSE(a.size() == c.size() &&
-               std::memcmp(a.data(), c.data(), a.size() * sizeof(float)) == 0);
+  EXPECT_FALSE(a.size() == c.size() && std::memcmp(a.data(), c.data(), a.size() * sizeof(float)) == 0);
   // The first observations differ too (different layouts).
   EXPECT_NE(std::memcmp(a.data(), c.data(), kObsDim * sizeof(float)), 0);
 }

@@ -2,8 +2,8 @@
 
 #include <algorithm>
 
-#include "common/util/check.h"
 #include "common/env/rng.h"
+#include "common/util/check.h"
 
 namespace dtd3::env {
 

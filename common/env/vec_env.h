@@ -34,8 +34,7 @@ class VecEnv {
   // `final_obs` row i holds the last observation of the ended episode and
   // `finished_metrics[i]` its metrics (other rows untouched). `final_obs`
   // and `finished_metrics` may be null when the caller does not need them.
-  void Step(const float* actions, float* obs, float* final_obs, StepResult* results,
-            EpisodeMetrics* finished_metrics);
+  void Step(const float* actions, float* obs, float* final_obs, StepResult* results, EpisodeMetrics* finished_metrics);
   const UavEnv& env(int i) const { return envs_[i]; }
   // Episodes started so far by copy i, minus one (the current episode index).
   uint64_t episode_index(int i) const { return episode_index_[i]; }

@@ -1,9 +1,9 @@
 #include "common/env/vec_env.h"
 
+#include <gtest/gtest.h>
+
 #include <cstring>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 #include "common/env/rng.h"
 
@@ -41,8 +41,7 @@ Trace RunVec(const config::EnvConfig& config, uint64_t seed, int ticks) {
 
 TEST(VecEnvTest, ReproducibleFromItsSeed) {
   const config::EnvConfig config;
-  const Trace a = RunVec(config, 10, 600), b = RunVec(config, 10, 600),
-              c = RunVec(config, 11, 600);
+  const Trace a = RunVec(config, 10, 600), b = RunVec(config, 10, 600), c = RunVec(config, 11, 600);
   EXPECT_GT(a.finished, kEnvs);  // auto-reset happened
   ASSERT_EQ(a.obs.size(), b.obs.size());
   EXPECT_EQ(std::memcmp(a.obs.data(), b.obs.data(), a.obs.size() * sizeof(float)), 0);

@@ -94,10 +94,17 @@ report::EvalReport Aggregate(const std::vector<env::EpisodeMetrics>& episodes) {
         traj += m.trajectory_m;
         energy += m.energy;
         break;
-      case env::Outcome::kCollision: ++collision; break;
-      case env::Outcome::kOutOfBounds: ++oob; break;
-      case env::Outcome::kTimeout: ++timeout; break;
-      case env::Outcome::kRunning: break;
+      case env::Outcome::kCollision:
+        ++collision;
+        break;
+      case env::Outcome::kOutOfBounds:
+        ++oob;
+        break;
+      case env::Outcome::kTimeout:
+        ++timeout;
+        break;
+      case env::Outcome::kRunning:
+        break;
     }
     cost += m.episode_cost;
     ret += m.episode_return;

@@ -59,8 +59,8 @@ TEST(EvaluatorTest, ApfReachesTheGoalInAnEmptyArena) {
 }
 
 TEST(EvaluatorTest, ApfAvoidsStaticObstaclesBetterThanGoingStraight) {
-  config::Config c = config::LoadConfig("", {"env.static_obstacles=3", "env.dynamic_obstacles=0",
-                                              "env.sensor.noise=OFF"});
+  config::Config c =
+      config::LoadConfig("", {"env.static_obstacles=3", "env.dynamic_obstacles=0", "env.sensor.noise=OFF"});
   planners::ApfPlanner apf(c.env());
   planners::ApfParams straight_params;
   straight_params.repulsion = 0.0;

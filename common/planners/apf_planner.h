@@ -14,12 +14,12 @@
 namespace dtd3::planners {
 
 struct ApfParams {
-  double attraction = 1.0;           // weight of the unit goal direction
-  double static_influence_m = 14.0;  // repulsion range from a static centre
-  double dynamic_influence_m = 12.0; // repulsion range from a threat centre
-  double repulsion = 30.0;           // weight of the repulsive term
-  double heading_gain = 2.0;         // w = gain * heading error (rad/s)
-  double cruise_fraction = 0.8;      // target speed as a fraction of v_max
+  double attraction = 1.0;            // weight of the unit goal direction
+  double static_influence_m = 14.0;   // repulsion range from a static centre
+  double dynamic_influence_m = 12.0;  // repulsion range from a threat centre
+  double repulsion = 30.0;            // weight of the repulsive term
+  double heading_gain = 2.0;          // w = gain * heading error (rad/s)
+  double cruise_fraction = 0.8;       // target speed as a fraction of v_max
 };
 
 class ApfPlanner : public policy::BatchPolicy {

@@ -15,8 +15,8 @@ constexpr double kMarginPx = 40.0;  // room for the title
 struct Palette {
   double r, g, b;
 };
-constexpr Palette kThreatColours[] = {{0.85, 0.15, 0.15}, {0.9, 0.5, 0.0}, {0.6, 0.1, 0.6},
-                                      {0.75, 0.3, 0.45},  {0.5, 0.35, 0.1}};
+constexpr Palette kThreatColours[] = {
+    {0.85, 0.15, 0.15}, {0.9, 0.5, 0.0}, {0.6, 0.1, 0.6}, {0.75, 0.3, 0.45}, {0.5, 0.35, 0.1}};
 
 }  // namespace
 

@@ -26,8 +26,7 @@ void SetupLogging(const std::string& role, int id, const std::string& run_dir) {
 }
 
 bool RateLimitedLog::ShouldLog(uint64_t* suppressed) {
-  const double now =
-      std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+  const double now = std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
   if (now - last_s_ < period_s_) {
     ++suppressed_;
     return false;

@@ -1,9 +1,9 @@
 #include "replay_server/selectors/prioritized_selector.h"
 
+#include <gtest/gtest.h>
+
 #include <cmath>
 #include <vector>
-
-#include <gtest/gtest.h>
 
 namespace dtd3::replay {
 namespace {
@@ -63,7 +63,7 @@ TEST(PrioritizedSelectorTest, UpdatesAndDeletesChangeTheDistribution) {
   for (int i = 0; i < 8; ++i) EXPECT_NEAR(selector.Probability(i), probs[i], 1e-15) << i;
   Rng rng(32);
   EXPECT_LT(ChiSquareOfDraws(selector, probs, 200000, rng), 20.52);  // 5 dof (6 positive slots)
-  EXPECT_NEAR(selector.tree().Total(), 15.0, 1e-12);                // brute force: 5 * 1 + 10
+  EXPECT_NEAR(selector.tree().Total(), 15.0, 1e-12);                 // brute force: 5 * 1 + 10
 }
 
 TEST(PrioritizedSelectorTest, MaxPriorityFollowsPresentItems) {

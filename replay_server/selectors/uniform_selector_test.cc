@@ -1,8 +1,8 @@
 #include "replay_server/selectors/uniform_selector.h"
 
-#include <vector>
-
 #include <gtest/gtest.h>
+
+#include <vector>
 
 namespace dtd3::replay {
 namespace {
