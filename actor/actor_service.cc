@@ -13,6 +13,7 @@
 #include "actor/observation_pipeline.h"
 #include "actor/rollout_worker.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/status_publisher.h"
 #include "common/nn/policy.h"
 #include "common/policy/network_policy.h"
 #include "common/policy/state_dim.h"
@@ -41,7 +42,7 @@ class Service {
         dds_(config.transport(), "actor-" + std::to_string(actor_id)),
         transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
         episodes_(&dds_, "episodes", dds::Channel::kStream, 256),
-        status_(&dds_, "status", dds::Channel::kStatus),
+        status_(&dds_, "actor", actor_id),
         weights_(&dds_, "weights", dds::Channel::kLatest) {}
 
   int Run(int64_t max_env_steps) {
@@ -85,7 +86,7 @@ class Service {
     if (!transitions_.WaitForAcks(5s)) spdlog::warn("actor {}: not every transition was acknowledged", actor_id_);
     episodes_.WaitForAcks(1s);
     Report(0);
-    status_.WaitForAcks(std::chrono::milliseconds(500));
+    status_.Flush();
     spdlog::info("actor {}: stopped after {} env steps, {} episodes, {} transitions sent, {} unsent", actor_id_,
                  worker_.env_steps(), worker_.episodes(), sent_transitions_, unsent_transitions_);
     return 0;
@@ -215,13 +216,7 @@ class Service {
         "weights rejected {}",
         actor_id_, steps_per_s, worker_.env_steps(), worker_.episodes(), sent_transitions_, version_, learner_step_,
         rejected_weights_);
-    wire::Status msg;
-    msg.role("actor");
-    msg.id(static_cast<uint32_t>(actor_id_));
-    msg.seq_no(status_seq_++);
-    msg.time_ns(util::WallNanos());
-    msg.json(json);
-    status_.Write(msg, 100ms);
+    status_.Publish(json);
   }
 
   const config::Config config_;
@@ -235,13 +230,12 @@ class Service {
   dds::DdsContext dds_;
   dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> transitions_;
   dds::TypedWriter<wire::EpisodeReport, wire::EpisodeReportPubSubType> episodes_;
-  dds::TypedWriter<wire::Status, wire::StatusPubSubType> status_;
+  dds::StatusPublisher status_;
   dds::TypedReader<wire::Weights, wire::WeightsPubSubType> weights_;
   wire::TransitionBatch msg_;  // reused: no allocation per batch in steady state
   util::RateLimitedLog weights_log_;
   uint64_t seq_no_ = 0;
   uint64_t episode_seq_ = 0;
-  uint64_t status_seq_ = 0;
   uint64_t version_ = 0;
   uint64_t learner_step_ = 0;
   uint64_t applied_weights_ = 0;

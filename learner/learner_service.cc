@@ -12,6 +12,7 @@
 
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
+#include "common/dds/status_publisher.h"
 #include "common/env/types.h"
 #include "common/policy/state_dim.h"
 #include "common/util/clock.h"
@@ -67,7 +68,7 @@ class Service {
         requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
         priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
         weights_(&dds_, "weights", dds::Channel::kLatest),
-        status_(&dds_, "status", dds::Channel::kStatus),
+        status_(&dds_, "learner", learner_id),
         batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
         episodes_reader_(&dds_, "episodes", dds::Channel::kStream, 256),
         episodes_(100) {}
@@ -121,7 +122,7 @@ class Service {
     PublishWeights();
     SaveCheckpoint();
     Report(0, 0);
-    status_.WaitForAcks(std::chrono::milliseconds(500));
+    status_.Flush();
     spdlog::info("learner: stopped at update {}; checkpoint {}", agent_->updates(), checkpoint_dir_);
     return 0;
   }
@@ -269,13 +270,7 @@ class Service {
         updates_per_s, busy, agent_->updates(), version_, critic_loss_, actor_loss_, episodes_.total(),
         episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
         episodes_.SuccessRate());
-    wire::Status msg;
-    msg.role("learner");
-    msg.id(static_cast<uint32_t>(learner_id_));
-    msg.seq_no(status_seq_++);
-    msg.time_ns(util::WallNanos());
-    msg.json(json);
-    status_.Write(msg, 100ms);
+    status_.Publish(json);
   }
 
   const config::Config config_;
@@ -287,7 +282,7 @@ class Service {
   dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests_;
   dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities_;
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> weights_;
-  dds::TypedWriter<wire::Status, wire::StatusPubSubType> status_;
+  dds::StatusPublisher status_;
   dds::TypedReader<wire::SampleBatch, wire::SampleBatchPubSubType> batches_;
   dds::TypedReader<wire::EpisodeReport, wire::EpisodeReportPubSubType> episodes_reader_;
   EpisodeWindow episodes_;
@@ -305,7 +300,6 @@ class Service {
   util::RateLimitedLog reject_log_;
   uint64_t version_ = 0;
   uint64_t priority_seq_ = 0;
-  uint64_t status_seq_ = 0;
   uint64_t samples_consumed_ = 0;
   uint64_t rejected_batches_ = 0;
   uint64_t expired_requests_ = 0;

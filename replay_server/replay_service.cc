@@ -13,6 +13,7 @@
 
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
+#include "common/dds/status_publisher.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
@@ -44,7 +45,7 @@ class Service {
         requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
         priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
         batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
-        status_(&dds_, "status", dds::Channel::kStatus) {}
+        status_(&dds_, "replay", 0) {}
 
   int Run() {
     spdlog::info("replay: table capacity {} sampler {} obs_dim {} on domain {} namespace '{}' profile {}",
@@ -70,7 +71,7 @@ class Service {
     table_.Close();
     sampler.join();
     Report(table_.Stats(), 0, 0);
-    status_.WaitForAcks(std::chrono::milliseconds(500));
+    status_.Flush();
     spdlog::info("replay: stopped");
     return 0;
   }
@@ -266,13 +267,7 @@ class Service {
         "replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
         "gaps {}",
         s.size, inserts_per_s, samples_per_s, s.inserts, s.samples, s.evictions, rejected, gap_batches_.load());
-    wire::Status msg;
-    msg.role("replay");
-    msg.id(0);
-    msg.seq_no(status_seq_++);
-    msg.time_ns(util::WallNanos());
-    msg.json(json);
-    status_.Write(msg, 100ms);
+    status_.Publish(json);
   }
 
   const config::Config config_;
@@ -283,7 +278,7 @@ class Service {
   dds::TypedReader<wire::SampleRequest, wire::SampleRequestPubSubType> requests_;
   dds::TypedReader<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities_;
   dds::TypedWriter<wire::SampleBatch, wire::SampleBatchPubSubType> batches_;
-  dds::TypedWriter<wire::Status, wire::StatusPubSubType> status_;
+  dds::StatusPublisher status_;
   SequenceTracker sequences_;  // ingest thread only
   std::atomic<uint64_t> senders_{0};
   std::atomic<uint64_t> rejects_[kNumRejects] = {};
@@ -291,7 +286,6 @@ class Service {
   std::atomic<uint64_t> gap_batches_{0};
   std::atomic<uint64_t> bad_priority_updates_{0};
   std::atomic<uint64_t> unsent_batches_{0};
-  uint64_t status_seq_ = 0;  // main thread only
   std::mutex by_actor_mu_;
   std::map<uint32_t, uint64_t> inserts_by_actor_;  // guarded by by_actor_mu_
 };

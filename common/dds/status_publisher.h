@@ -1,0 +1,44 @@
+// StatusPublisher: a role's periodic status on <ns>/status (role, id,
+// sequence number, wall time, counters as one flat JSON object), read by
+// `dtd3 launch`, the tests and any monitor. Thread-compatible.
+// Include only from service .cc files (Fast DDS headers).
+#ifndef DTD3_COMMON_DDS_STATUS_PUBLISHER_H_
+#define DTD3_COMMON_DDS_STATUS_PUBLISHER_H_
+
+#include <chrono>
+#include <string>
+
+#include "common/dds/endpoints.h"
+#include "common/util/clock.h"
+#include "idl/dds/wirePubSubTypes.h"
+
+namespace dtd3::dds {
+
+class StatusPublisher {
+ public:
+  StatusPublisher(DdsContext* ctx, std::string role, int id)
+      : writer_(ctx, "status", Channel::kStatus), role_(std::move(role)), id_(static_cast<uint32_t>(id)) {}
+
+  // Never blocks for long: a status is superseded by the next one.
+  void Publish(const std::string& json) {
+    wire::Status msg;
+    msg.role(role_);
+    msg.id(id_);
+    msg.seq_no(seq_no_++);
+    msg.time_ns(util::WallNanos());
+    msg.json(json);
+    writer_.Write(msg, std::chrono::milliseconds(100));
+  }
+  // Before exiting: lets the final status reach its readers.
+  void Flush() { writer_.WaitForAcks(std::chrono::milliseconds(500)); }
+
+ private:
+  TypedWriter<wire::Status, wire::StatusPubSubType> writer_;
+  const std::string role_;
+  const uint32_t id_;
+  uint64_t seq_no_ = 0;
+};
+
+}  // namespace dtd3::dds
+
+#endif  // DTD3_COMMON_DDS_STATUS_PUBLISHER_H_
