@@ -9,3 +9,5 @@ dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_super
 dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 900 SERIAL)
 add_dependencies(cluster_test dtd3)
 add_dependencies(learning_test dtd3)
+dtd3_test(cli_test SOURCES cli_test.cc DEPS dtd3_test_harness)
+add_dependencies(cli_test dtd3)
