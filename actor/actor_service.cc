@@ -183,6 +183,7 @@ class Service {
   void SendEpisodes() {
     for (const env::EpisodeMetrics& m : worker_.TakeEpisodes()) {
       wire::EpisodeReport e;
+      e.layout_hash(dds::kEpisodeReportVersion);
       e.actor_id(static_cast<uint32_t>(actor_id_));
       e.seq_no(episode_seq_++);
       e.policy_version(version_);

@@ -104,7 +104,15 @@ class Service {
             busy_s += std::chrono::duration<double>(Clock::now() - t0).count();
           },
           20ms, config_.learner().requests_in_flight());
-      episodes_reader_.Take([&](wire::EpisodeReport& e) { episodes_.Add(e); }, 0ms);
+      episodes_reader_.Take(
+          [&](wire::EpisodeReport& e) {
+            if (e.layout_hash() == dds::kEpisodeReportVersion) {
+              episodes_.Add(e);
+            } else {
+              ++rejected_episodes_;
+            }
+          },
+          0ms);
       const auto now = Clock::now();
       if (now >= next_checkpoint) {
         next_checkpoint += checkpoint_period;
@@ -151,6 +159,7 @@ class Service {
     }
     while (static_cast<int>(outstanding_.size()) < config_.learner().requests_in_flight()) {
       wire::SampleRequest r;
+      r.layout_hash(layout_.Hash());
       r.learner_id(static_cast<uint32_t>(learner_id_));
       r.request_id(next_request_id_);
       r.batch_size(static_cast<uint32_t>(config_.agent().batch_size()));
@@ -210,6 +219,7 @@ class Service {
     if (stats.actor_updated) actor_loss_ = stats.actor_loss;
     mean_q_ = stats.mean_q;
     if (config_.replay().sampler() == config::ReplayConfig::PRIORITIZED) {
+      priority_msg_.layout_hash(layout_.Hash());
       priority_msg_.learner_id(static_cast<uint32_t>(learner_id_));
       priority_msg_.seq_no(priority_seq_++);
       priority_msg_.keys(b.keys());
@@ -221,6 +231,7 @@ class Service {
 
   void PublishWeights() {
     weights_msg_.layout_hash(agent_->PolicyLayoutHash());
+    weights_msg_.learner_id(static_cast<uint32_t>(learner_id_));
     weights_msg_.version(++version_);
     weights_msg_.learner_step(static_cast<uint64_t>(agent_->updates()));
     agent_->ActorParameters(&weights_msg_.params());
@@ -257,13 +268,15 @@ class Service {
         "{\"updates\":%lld,\"updates_per_s\":%.1f,\"busy_fraction\":%.3f,\"samples_consumed\":%llu,"
         "\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%.5g,"
         "\"episodes\":%llu,\"episode_return\":%.3f,\"episode_cost\":%.3f,\"success_rate\":%.3f,"
-        "\"rejected_batches\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%llu}",
+        "\"rejected_batches\":%llu,\"rejected_episodes\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%"
+        "llu}",
         static_cast<long long>(agent_->updates()), updates_per_s, busy,
         static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(version_), critic_loss_,
         actor_loss_, mean_q_, static_cast<unsigned long long>(episodes_.total()),
         episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
         episodes_.SuccessRate(), static_cast<unsigned long long>(rejected_batches_),
-        static_cast<unsigned long long>(expired_requests_), static_cast<unsigned long long>(unsent_priority_updates_));
+        static_cast<unsigned long long>(rejected_episodes_), static_cast<unsigned long long>(expired_requests_),
+        static_cast<unsigned long long>(unsent_priority_updates_));
     spdlog::info(
         "learner: updates/s {:.1f} busy {:.2f} updates {} weights v{} critic loss {:.4g} actor loss {:.4g} "
         "episodes {} return {:.1f} cost {:.2f} success {:.2f}",
@@ -302,6 +315,7 @@ class Service {
   uint64_t priority_seq_ = 0;
   uint64_t samples_consumed_ = 0;
   uint64_t rejected_batches_ = 0;
+  uint64_t rejected_episodes_ = 0;
   uint64_t expired_requests_ = 0;
   uint64_t unsent_priority_updates_ = 0;
   uint64_t unsent_weights_ = 0;

@@ -167,10 +167,23 @@ class Service {
     std::vector<int32_t> actor_ids;
     std::vector<int64_t> versions;
     while (!util::StopRequested()) {
-      requests_.Take([&](wire::SampleRequest& r) { pending.push_back(r); }, pending.empty() ? 20ms : 0ms);
+      requests_.Take(
+          [&](wire::SampleRequest& r) {
+            if (r.layout_hash() == layout_.Hash()) {
+              pending.push_back(r);
+              return;
+            }
+            bad_requests_.fetch_add(1, std::memory_order_relaxed);
+            uint64_t suppressed = 0;
+            if (request_log_.ShouldLog(&suppressed)) {
+              spdlog::warn("replay: ignored sample request {} from learner {}: layout hash {} != {} [{} suppressed]",
+                           r.request_id(), r.learner_id(), r.layout_hash(), layout_.Hash(), suppressed);
+            }
+          },
+          pending.empty() ? 20ms : 0ms);
       priorities_.Take(
           [&](wire::PriorityUpdate& u) {
-            if (u.keys().size() != u.td_errors().size()) {
+            if (u.layout_hash() != layout_.Hash() || u.keys().size() != u.td_errors().size()) {
               bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
               return;
             }
@@ -250,19 +263,20 @@ class Service {
       }
     }
     char json[2048];
-    std::snprintf(json, sizeof json,
-                  "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,"
-                  "\"inserts_per_s\":%.1f,"
-                  "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
-                  "\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,"
-                  "\"unsent_batches\":%llu,\"beta\":%.4f}",
-                  by_actor.c_str(), static_cast<long long>(s.size), static_cast<long long>(s.inserts),
-                  static_cast<long long>(s.samples), static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
-                  static_cast<unsigned long long>(rejected), by_reason.c_str(),
-                  static_cast<unsigned long long>(gap_batches_.load()),
-                  static_cast<unsigned long long>(senders_.load()), static_cast<long long>(s.stale_priority_updates),
-                  static_cast<unsigned long long>(bad_priority_updates_.load()),
-                  static_cast<unsigned long long>(unsent_batches_.load()), s.beta);
+    std::snprintf(
+        json, sizeof json,
+        "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,"
+        "\"inserts_per_s\":%.1f,"
+        "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
+        "\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
+        "\"unsent_batches\":%llu,\"beta\":%.4f}",
+        by_actor.c_str(), static_cast<long long>(s.size), static_cast<long long>(s.inserts),
+        static_cast<long long>(s.samples), static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
+        static_cast<unsigned long long>(rejected), by_reason.c_str(),
+        static_cast<unsigned long long>(gap_batches_.load()), static_cast<unsigned long long>(senders_.load()),
+        static_cast<long long>(s.stale_priority_updates), static_cast<unsigned long long>(bad_priority_updates_.load()),
+        static_cast<unsigned long long>(bad_requests_.load()), static_cast<unsigned long long>(unsent_batches_.load()),
+        s.beta);
     spdlog::info(
         "replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
         "gaps {}",
@@ -285,6 +299,8 @@ class Service {
   util::RateLimitedLog reject_log_[kNumRejects];  // ingest thread only
   std::atomic<uint64_t> gap_batches_{0};
   std::atomic<uint64_t> bad_priority_updates_{0};
+  std::atomic<uint64_t> bad_requests_{0};
+  util::RateLimitedLog request_log_;  // sampling thread only
   std::atomic<uint64_t> unsent_batches_{0};
   std::mutex by_actor_mu_;
   std::map<uint32_t, uint64_t> inserts_by_actor_;  // guarded by by_actor_mu_

@@ -163,6 +163,16 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   wire::TransitionBatch replayed = batch(0);  // seq_no 0 again
   ASSERT_TRUE(tx.Write(replayed));
 
+  dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> rx(&rogue, "sample_requests",
+                                                                          dds::Channel::kStream, 64);
+  ASSERT_TRUE(rx.WaitForMatch(1, 10s));
+  wire::SampleRequest request;
+  request.layout_hash(layout.Hash() ^ 2);
+  request.learner_id(0);
+  request.request_id(1);
+  request.batch_size(64);
+  ASSERT_TRUE(rx.Write(request));
+
   wire::Weights w;
   w.layout_hash(12345);
   w.version(1000000);
@@ -174,7 +184,8 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
       [&] {
         return status.Number("replay", 0, "invalid_value") >= 1 && status.Number("replay", 0, "dimensions") >= 1 &&
                status.Number("replay", 0, "layout_hash") >= 1 && status.Number("replay", 0, "size") >= 1 &&
-               status.Number("replay", 0, "sequence") >= 1 && status.Number("actor", 0, "weights_rejected") >= 1;
+               status.Number("replay", 0, "sequence") >= 1 && status.Number("replay", 0, "bad_requests") >= 1 &&
+               status.Number("actor", 0, "weights_rejected") >= 1;
       },
       20s);
   EXPECT_TRUE(counted) << "replay: " << status.Latest("replay", 0) << "\nactor: " << status.Latest("actor", 0);

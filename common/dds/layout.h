@@ -41,6 +41,10 @@ struct TransitionLayout {
   }
 };
 
+// Version tag of the EpisodeReport fields; a receiver ignores (and counts)
+// reports of another version.
+inline constexpr uint64_t kEpisodeReportVersion = 0x6474643365700001ull;  // "dtd3ep" v1
+
 }  // namespace dtd3::dds
 
 #endif  // DTD3_COMMON_DDS_LAYOUT_H_
