@@ -178,9 +178,12 @@ class Service {
 
   void Learn(wire::SampleBatch& b) {
     if (b.learner_id() != static_cast<uint32_t>(learner_id_)) return;  // another learner's
-    auto it = outstanding_.find(b.request_id());
-    if (it == outstanding_.end()) return Reject("unknown request id " + std::to_string(b.request_id()));
-    outstanding_.erase(it);
+    // A batch for a request we already gave up on (re-issued after the
+    // time-out) is still good data: train on it.
+    if (b.request_id() == 0 || b.request_id() >= next_request_id_) {
+      return Reject("unknown request id " + std::to_string(b.request_id()));
+    }
+    outstanding_.erase(b.request_id());
     const size_t n = b.count();
     if (b.layout_hash() != layout_.Hash()) return Reject("layout hash " + std::to_string(b.layout_hash()));
     if (b.obs_dim() != layout_.obs_dim || b.act_dim() != layout_.act_dim) {
@@ -299,9 +302,10 @@ class Service {
   dds::TypedReader<wire::SampleBatch, wire::SampleBatchPubSubType> batches_;
   dds::TypedReader<wire::EpisodeReport, wire::EpisodeReportPubSubType> episodes_reader_;
   EpisodeWindow episodes_;
-  // A request is answered as soon as the rate limiter allows; one that waits
-  // this long was lost with a replay restart.
-  static constexpr auto kRequestTimeout = std::chrono::seconds(10);
+  // A request is answered as soon as the rate limiter allows (which can take
+  // a while: min_size_to_sample); one that waits this long is re-issued, in
+  // case it was lost with a replay restart.
+  static constexpr auto kRequestTimeout = std::chrono::seconds(30);
   bool replay_present_ = false;
   std::map<uint64_t, Clock::time_point> outstanding_;
   std::deque<std::string> kept_;  // numbered checkpoint copies, oldest first

@@ -8,7 +8,7 @@
 //   <ns>/status          (here -> monitor)  updates/s, busy fraction, losses
 //
 // A batch with the wrong layout hash, dimensions, size, or an unknown
-// request id is rejected and counted. Requests unanswered for 10 s are
+// request id is rejected and counted. Requests unanswered for 30 s are
 // re-issued (the replay server restarted). A checkpoint is written
 // atomically every learner.checkpoint_every_s and on exit, to
 // <run_dir>/checkpoint; the learner resumes from it when it exists.
