@@ -72,7 +72,7 @@ class Service {
       }
       SendEpisodes();
       if (Clock::now() >= next_status) {
-        next_status += period;
+        next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);  // no burst after a stall
         const double dt = std::chrono::duration<double>(Clock::now() - last_time).count();
         last_time = Clock::now();
         Report((worker_.env_steps() - last_steps) / dt);

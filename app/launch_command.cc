@@ -77,6 +77,8 @@ int RunLaunch(const LaunchArgs& args) {
       args.actors, run_dir.string(), cfg.transport().domain_id(), cfg.transport().run_namespace(),
       cfg.run().budget_env_steps(), cfg.run().budget_updates(), cfg.run().budget_seconds());
 
+  // Every status of every process, one JSON line each: the run's metrics.
+  std::ofstream metrics(run_dir / "metrics.jsonl", std::ios::app);
   std::map<uint32_t, double> actor_steps;
   double updates = 0;
   const auto start = Clock::now();
@@ -87,6 +89,13 @@ int RunLaunch(const LaunchArgs& args) {
   while (true) {
     status.Take(
         [&](wire::Status& s) {
+          const bool known_role = s.role() == "actor" || s.role() == "learner" || s.role() == "replay";
+          const std::string& j = s.json();
+          if (!known_role || j.size() < 2 || j.front() != '{' || j.back() != '}' || j.find('\n') != std::string::npos) {
+            return;  // not one of ours
+          }
+          metrics << "{\"time_ns\":" << s.time_ns() << ",\"role\":\"" << s.role() << "\",\"id\":" << s.id()
+                  << ",\"status\":" << j << "}\n";
           if (s.role() == "actor") actor_steps[s.id()] = util::JsonNumber(s.json(), "env_steps");
           if (s.role() == "learner") updates = util::JsonNumber(s.json(), "updates");
         },

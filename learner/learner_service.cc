@@ -119,7 +119,7 @@ class Service {
         SaveCheckpoint();
       }
       if (now >= next_status) {
-        next_status += period;
+        next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);  // no burst after a stall
         const double dt = std::chrono::duration<double>(now - last_time).count();
         Report((agent_->updates() - last_updates) / dt, busy_s / dt);
         last_time = now;

@@ -60,7 +60,7 @@ class Service {
     while (!util::StopRequested()) {
       std::this_thread::sleep_for(20ms);
       if (Clock::now() < next_status) continue;
-      next_status += period;
+      next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);  // no burst after a stall
       const TableStats now = table_.Stats();
       const double dt = std::chrono::duration<double>(Clock::now() - last_time).count();
       last_time = Clock::now();

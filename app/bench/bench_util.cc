@@ -110,6 +110,7 @@ config::Config CaseConfig(const config::Config& base, int domain, const std::str
   c.mutable_run()->set_budget_env_steps(0);
   c.mutable_run()->set_budget_updates(0);
   c.mutable_run()->set_budget_seconds(0);
+  c.mutable_actor()->set_max_env_steps_per_s(0);  // benchmarks measure unpaced actors
   return c;
 }
 
