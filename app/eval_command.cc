@@ -53,13 +53,16 @@ int RunEval(const EvalArgs& args) {
     policy = std::make_unique<planners::ApfPlanner>(cfg.env());
   } else if (kind == "checkpoint") {
     if (args.checkpoint.empty()) throw BadInput{"--policy checkpoint needs --checkpoint DIR"};
+    std::string kind_name;
     try {
       network = learner::LoadPolicyFromCheckpoint(args.checkpoint);
+      kind_name = learner::ReadManifest(learner::ResolveCheckpointDir(args.checkpoint)).kind;
     } catch (const std::exception& e) {
       throw BadInput{"--checkpoint " + args.checkpoint + ": " + e.what()};
     }
     nn::SetTorchThreads(1);
-    policy = std::make_unique<policy::NetworkPolicy>(network.get(), "learned");
+    // Named after the agent that trained it (TD3, ITD3, ...), for the results table.
+    policy = std::make_unique<policy::NetworkPolicy>(network.get(), kind_name);
   } else {
     throw BadInput{"--policy (" + kind + ") must be one of: apf, checkpoint"};
   }

@@ -41,14 +41,13 @@ TestRun::~TestRun() {
   std::filesystem::remove_all(dir, ec);
 }
 
-std::string TestRun::WriteConfig(const std::string& preset, const std::vector<std::string>& overrides) const {
+std::string TestRun::WriteConfig(const std::string& preset, const std::vector<std::string>& overrides) {
   std::vector<std::string> all = {"transport.domain_id=" + std::to_string(domain_id),
                                   "transport.run_namespace=" + run_namespace, "run.run_dir=" + dir};
   all.insert(all.end(), overrides.begin(), overrides.end());
-  config::Config c = config::LoadConfig(SourceDir() + "/deploy/configs/" + preset + ".textproto", all);
+  config = config::LoadConfig(SourceDir() + "/deploy/configs/" + preset + ".textproto", all);
   const std::string path = dir + "/config.textproto";
-  std::ofstream(path) << config::ToText(c);
-  const_cast<TestRun*>(this)->config = c;
+  std::ofstream(path) << config::ToText(config);
   return path;
 }
 

@@ -33,7 +33,7 @@ struct TestRun {
   std::string run_namespace;
   // `preset` (e.g. "s1d1"), the test's transport and run dir, then extra
   // overrides; written to <dir>/config.textproto, whose path is returned.
-  std::string WriteConfig(const std::string& preset, const std::vector<std::string>& overrides) const;
+  std::string WriteConfig(const std::string& preset, const std::vector<std::string>& overrides);
   config::Config config;  // what WriteConfig wrote
 };
 
