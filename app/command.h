@@ -42,6 +42,7 @@ Command AddReplayCommand(CLI::App* parent);
 Command AddLearnerCommand(CLI::App* parent);
 Command AddActorCommand(CLI::App* parent);
 Command AddLaunchCommand(CLI::App* parent);
+Command AddMonitorCommand(CLI::App* parent);
 
 }  // namespace dtd3::app
 

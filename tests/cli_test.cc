@@ -76,11 +76,18 @@ TEST(CliTest, BadConfigFileNamesTheLine) {
 }
 
 TEST(CliTest, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "launch", "actor", "replay", "learner", "eval", "bench", "bench env"}) {
+  for (const char* sub : {"", "launch", "actor", "replay", "learner", "monitor", "eval", "bench", "bench env"}) {
     const Result r = RunDtd3(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << ": " << r.output;
     EXPECT_NE(r.output.find("--help"), std::string::npos) << sub;
   }
+}
+
+TEST(CliTest, MonitorOfAnEmptyRunSaysSoAndStops) {
+  const Result r = RunDtd3("monitor --set transport.domain_id=199 --set transport.run_namespace=nobody_here_" +
+                           std::to_string(getpid()) + " --period 0.3 --duration 1");
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("no process of this run seen yet"), std::string::npos) << r.output;
 }
 
 TEST(CliTest, EvalWritesAReportAndPicturesForEveryPreset) {
