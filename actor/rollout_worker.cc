@@ -20,13 +20,16 @@ double Uniform01(uint64_t* state) { return (SplitMix(state) >> 11) * 0x1.0p-53; 
 }  // namespace
 
 RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor,
-                             policy::BatchPolicy* policy, ObservationPipeline* pipeline)
+                             policy::BatchPolicy* policy, ObservationPipeline* pipeline, int n_step, double gamma)
     : actor_(actor),
       vec_(env, actor.num_envs(), actor.seed()),
       policy_(policy),
       pipeline_(pipeline),
       k_(actor.num_envs()),
-      rng_state_(env::MixSeed(actor.seed(), 0x5eedull)) {
+      rng_state_(env::MixSeed(actor.seed(), 0x5eedull)),
+      n_step_(n_step),
+      gamma_(gamma) {
+  if (n_step < 1) throw std::invalid_argument("n_step (" + std::to_string(n_step) + ") must be >= 1");
   if (policy_->obs_dim() != pipeline_->state_dim() || policy_->act_dim() != env::kActDim) {
     throw std::invalid_argument("policy dimensions (" + std::to_string(policy_->obs_dim()) + ", " +
                                 std::to_string(policy_->act_dim()) + ") do not match the pipeline (" +
@@ -44,7 +47,10 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
   finished_.resize(k_);
   // Room for two outgoing batches plus one tick, so TakeRecords never has to
   // grow the buffer in steady state.
-  records_.resize(static_cast<size_t>(2 * actor.batch_transitions() + k_) * record_stride());
+  records_.resize(static_cast<size_t>(2 * actor.batch_transitions() + k_ * n_step_) * record_stride());
+  window_.resize(static_cast<size_t>(k_) * n_step_ * window_stride());
+  head_.assign(k_, 0);
+  count_.assign(k_, 0);
   vec_.Reset(obs_.data());
   for (int i = 0; i < k_; ++i) {
     pipeline_->Reset(i);
@@ -73,35 +79,57 @@ void RolloutWorker::Tick() {
   vec_.Step(actions_.data(), next_obs_.data(), final_obs_.data(), results_.data(), finished_.data());
   env_steps_ += k_;
 
-  const int stride = record_stride();
-  const int r_at = sd + env::kActDim;  // reward, cost, s', terminated, truncated follow
-  if (static_cast<size_t>(pending_ + k_) * stride > records_.size()) {
-    records_.resize(static_cast<size_t>(pending_ + k_) * stride);  // only if the service fell behind
+  const int r_at = sd + env::kActDim;  // reward, cost follow s a
+  if (static_cast<size_t>(pending_ + k_ * n_step_) * record_stride() > records_.size()) {
+    records_.resize(static_cast<size_t>(pending_ + k_ * n_step_) * record_stride());  // only if the service fell behind
   }
   for (int i = 0; i < k_; ++i) {
     const env::StepResult& r = results_[i];
     const bool done = r.terminated || r.truncated;
-    float* rec = records_.data() + static_cast<size_t>(pending_) * stride;
-    std::memcpy(rec, state_.data() + i * sd, sd * sizeof(float));
-    std::memcpy(rec + sd, actions_.data() + i * env::kActDim, env::kActDim * sizeof(float));
-    rec[r_at] = r.reward;
-    rec[r_at + 1] = r.cost;
+    float* slot = WindowSlot(i, (head_[i] + count_[i]) % n_step_);
+    std::memcpy(slot, state_.data() + i * sd, sd * sizeof(float));
+    std::memcpy(slot + sd, actions_.data() + i * env::kActDim, env::kActDim * sizeof(float));
+    slot[r_at] = r.reward;
+    slot[r_at + 1] = r.cost;
+    ++count_[i];
     // s' of a finished episode is its final observation, not the reset one.
-    float* next = rec + r_at + 2;
+    float* next = next_state_.data() + i * sd;
     pipeline_->Process(i, (done ? final_obs_ : next_obs_).data() + i * env::kObsDim, next);
-    rec[r_at + 2 + sd] = r.terminated ? 1.0f : 0.0f;
-    rec[r_at + 3 + sd] = r.truncated ? 1.0f : 0.0f;
-    ++pending_;
     if (done) {
+      while (count_[i] > 0) EmitOldest(i, next, r.terminated, r.truncated);
       episodes_out_.push_back(finished_[i]);
       ++episodes_;
       pipeline_->Reset(i);
       pipeline_->Process(i, next_obs_.data() + i * env::kObsDim, state_.data() + i * sd);
     } else {
+      if (count_[i] == n_step_) EmitOldest(i, next, false, false);
       std::memcpy(state_.data() + i * sd, next, sd * sizeof(float));
     }
   }
   obs_.swap(next_obs_);
+}
+
+void RolloutWorker::EmitOldest(int i, const float* next_state, bool terminated, bool truncated) {
+  const int sd = layout_.obs_dim;
+  const int r_at = sd + env::kActDim;
+  const float* first = WindowSlot(i, head_[i]);
+  double reward = 0.0, cost = 0.0, discount = 1.0;
+  for (int k = 0; k < count_[i]; ++k) {
+    const float* entry = WindowSlot(i, (head_[i] + k) % n_step_);
+    reward += discount * entry[r_at];
+    cost += discount * entry[r_at + 1];
+    discount *= gamma_;
+  }
+  float* rec = records_.data() + static_cast<size_t>(pending_) * record_stride();
+  std::memcpy(rec, first, r_at * sizeof(float));  // s a
+  rec[r_at] = static_cast<float>(reward);
+  rec[r_at + 1] = static_cast<float>(cost);
+  std::memcpy(rec + r_at + 2, next_state, sd * sizeof(float));
+  rec[r_at + 2 + sd] = terminated ? 1.0f : 0.0f;
+  rec[r_at + 3 + sd] = truncated ? 1.0f : 0.0f;
+  ++pending_;
+  head_[i] = (head_[i] + 1) % n_step_;
+  --count_[i];
 }
 
 int RolloutWorker::TakeBatch(int max_count, std::vector<float>* data, std::vector<uint8_t>* flags) {

@@ -3,8 +3,12 @@
 // Data path of one Tick:
 //   K states -> one batched policy call (or uniform random during warm-up)
 //   -> + Gaussian exploration noise, clip -> VecEnv::Step (auto-reset)
-//   -> K transition records appended to the outgoing buffer
+//   -> each copy's step enters its n-step window (n = agent.n_step)
+//   -> a full window, or every entry of an ended episode's window, becomes a
+//      transition record (s_t, a_t, sum_k g^k r_t+k, sum_k g^k c_t+k, s_t+m,
+//      terminated, truncated) appended to the outgoing buffer
 //   -> finished episodes' metrics queued.
+// With n = 1 a record is the plain one-step transition.
 // Pending transitions are kept record by record in a preallocated buffer and
 // handed out as struct-of-arrays batches in the wire layout of
 // common/dds/layout.h; no allocation per transition.
@@ -29,8 +33,9 @@ class RolloutWorker {
  public:
   // `policy` and `pipeline` are borrowed and must outlive the worker;
   // policy->obs_dim() must equal pipeline->state_dim().
+  // `n_step` >= 1 and `gamma` (agent.n_step, agent.gamma) shape the records.
   RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor, policy::BatchPolicy* policy,
-                ObservationPipeline* pipeline);
+                ObservationPipeline* pipeline, int n_step = 1, double gamma = 0.99);
 
   // One step of every copy. Costs one policy call and K env steps.
   void Tick();
@@ -50,6 +55,11 @@ class RolloutWorker {
 
  private:
   double Gaussian();
+  // Appends the oldest entry of copy i's window as a record bootstrapping
+  // from `next_state`, and drops it from the window.
+  void EmitOldest(int i, const float* next_state, bool terminated, bool truncated);
+  float* WindowSlot(int i, int k) { return window_.data() + (static_cast<size_t>(i) * n_step_ + k) * window_stride(); }
+  int window_stride() const { return layout_.obs_dim + env::kActDim + 2; }  // s a r c
 
   config::ActorConfig actor_;
   env::VecEnv vec_;
@@ -70,6 +80,11 @@ class RolloutWorker {
   int64_t env_steps_ = 0;
   int64_t episodes_ = 0;
   uint64_t rng_state_;
+  // n-step windows: [K, n, s a r c], ring buffers starting at head_[i].
+  const int n_step_;
+  const double gamma_;
+  std::vector<float> window_;
+  std::vector<int> head_, count_;
 };
 
 }  // namespace dtd3::actor

@@ -43,6 +43,7 @@ Command AddLearnerCommand(CLI::App* parent);
 Command AddActorCommand(CLI::App* parent);
 Command AddLaunchCommand(CLI::App* parent);
 Command AddMonitorCommand(CLI::App* parent);
+Command AddPlotCommand(CLI::App* parent);
 
 }  // namespace dtd3::app
 

@@ -14,6 +14,7 @@
 #include "app/supervisor.h"
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
+#include "common/plot/run_plots.h"
 #include "common/util/json_fields.h"
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
@@ -142,6 +143,14 @@ int RunLaunch(const LaunchArgs& args) {
     spdlog::info("launch: {} exit status {}", c.name, c.exit_code);
   }
   if (!clean) spdlog::error("launch: some processes had to be killed");
+  // Training curves; a failure here is only a warning.
+  metrics.close();
+  try {
+    const plot::RunPlots plots = plot::PlotRun(run_dir.string(), (run_dir / "plots").string());
+    spdlog::info("launch: {} plots in {} ({})", plots.pngs.size(), (run_dir / "plots").string(), plot::Summary(plots));
+  } catch (const std::exception& e) {
+    spdlog::warn("launch: no plots: {}", e.what());
+  }
   return failed || !clean ? kExitFailure : kExitOk;
 }
 

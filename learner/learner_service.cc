@@ -42,10 +42,25 @@ class EpisodeWindow {
     for (const auto& e : items_) s += (e.*field)();
     return s / items_.size();
   }
-  double SuccessRate() const {
+  // Fraction of the window's episodes that ended with `outcome`.
+  double Rate(env::Outcome outcome) const {
     if (items_.empty()) return 0;
     double s = 0;
-    for (const auto& e : items_) s += e.outcome() == static_cast<int32_t>(env::Outcome::kGoal);
+    for (const auto& e : items_) s += e.outcome() == static_cast<int32_t>(outcome);
+    return s / items_.size();
+  }
+  // Mean over episodes of trajectory length / flight time: how fast the
+  // policy flies (a policy that learned to hover shows it here first).
+  double MeanSpeed() const {
+    if (items_.empty()) return 0;
+    double s = 0;
+    for (const auto& e : items_) s += e.flight_time_s() > 0 ? e.trajectory_m() / e.flight_time_s() : 0.0;
+    return s / items_.size();
+  }
+  double MeanSteps() const {
+    if (items_.empty()) return 0;
+    double s = 0;
+    for (const auto& e : items_) s += e.steps();
     return s / items_.size();
   }
   uint64_t total() const { return total_; }
@@ -265,27 +280,34 @@ class Service {
   }
 
   void Report(double updates_per_s, double busy) {
-    char json[1024];
+    char json[1536];
     std::snprintf(
         json, sizeof json,
         "{\"updates\":%lld,\"updates_per_s\":%.1f,\"busy_fraction\":%.3f,\"samples_consumed\":%llu,"
         "\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%.5g,"
         "\"episodes\":%llu,\"episode_return\":%.3f,\"episode_cost\":%.3f,\"success_rate\":%.3f,"
+        "\"collision_rate\":%.3f,\"out_of_bounds_rate\":%.3f,\"timeout_rate\":%.3f,\"mean_speed_mps\":%.3f,"
+        "\"mean_episode_steps\":%.1f,"
         "\"rejected_batches\":%llu,\"rejected_episodes\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%"
         "llu}",
         static_cast<long long>(agent_->updates()), updates_per_s, busy,
         static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(version_), critic_loss_,
         actor_loss_, mean_q_, static_cast<unsigned long long>(episodes_.total()),
         episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
-        episodes_.SuccessRate(), static_cast<unsigned long long>(rejected_batches_),
+        episodes_.Rate(env::Outcome::kGoal), episodes_.Rate(env::Outcome::kCollision),
+        episodes_.Rate(env::Outcome::kOutOfBounds), episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(),
+        episodes_.MeanSteps(), static_cast<unsigned long long>(rejected_batches_),
         static_cast<unsigned long long>(rejected_episodes_), static_cast<unsigned long long>(expired_requests_),
         static_cast<unsigned long long>(unsent_priority_updates_));
     spdlog::info(
         "learner: updates/s {:.1f} busy {:.2f} updates {} weights v{} critic loss {:.4g} actor loss {:.4g} "
-        "episodes {} return {:.1f} cost {:.2f} success {:.2f}",
+        "episodes {} return {:.1f} cost {:.2f} success {:.2f} collision {:.2f} out {:.2f} timeout {:.2f} "
+        "speed {:.2f} m/s mean Q {:.3g}",
         updates_per_s, busy, agent_->updates(), version_, critic_loss_, actor_loss_, episodes_.total(),
         episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
-        episodes_.SuccessRate());
+        episodes_.Rate(env::Outcome::kGoal), episodes_.Rate(env::Outcome::kCollision),
+        episodes_.Rate(env::Outcome::kOutOfBounds), episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(),
+        mean_q_);
     status_.Publish(json);
   }
 

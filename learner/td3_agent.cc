@@ -6,11 +6,13 @@
 #include <google/protobuf/text_format.h>
 #include <torch/torch.h>
 
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 #include <string>
 
 #include "common/nn/mlp.h"
+#include "common/nn/obs_normalizer.h"
 #include "idl/config.pb.h"
 #include "learner/checkpoint.h"
 #include "learner/fused_adam.h"
@@ -133,7 +135,9 @@ struct Td3Agent::Impl {
         critic2(obs + act, cfg.hidden(), 1),
         actor_target(obs, cfg.hidden(), act),
         critic1_target(obs + act, cfg.hidden(), 1),
-        critic2_target(obs + act, cfg.hidden(), 1) {
+        critic2_target(obs + act, cfg.hidden(), 1),
+        normalizer(obs),
+        gamma_n(std::pow(cfg.gamma(), cfg.n_step())) {
     Mlp online[] = {actor, critic1, critic2};
     Mlp targets[] = {actor_target, critic1_target, critic2_target};
     for (int i = 0; i < 3; ++i) {
@@ -171,9 +175,20 @@ struct Td3Agent::Impl {
     noise = torch::empty({batch, act_dim});
     sa = torch::empty({batch, obs_dim + act_dim});
     next_sa = torch::empty({batch, obs_dim + act_dim});
+    obs_n = torch::empty({batch, obs_dim});
+    next_obs_n = torch::empty({batch, obs_dim});
   }
 
-  // y = r + gamma (1 - terminated) min_i Q_i'(s', clip(pi'(s') + eps, -1, 1)).
+  // Writes the normalised states of `b` into obs_n / next_obs_n (after
+  // folding b.obs into the statistics when that is switched on).
+  void NormalizeBatch(const Batch& b, bool update_statistics) {
+    if (update_statistics && config.obs_norm()) normalizer.Update(b.obs, b.size);
+    normalizer.Apply(b.obs, b.size, obs_n.data_ptr<float>());
+    normalizer.Apply(b.next_obs, b.size, next_obs_n.data_ptr<float>());
+  }
+
+  // y = r + gamma^n (1 - terminated) min_i Q_i'(s', clip(pi'(s') + eps, -1, 1)),
+  // on normalised states; r is the n-step discounted reward the actor sent.
   torch::Tensor Targets(const torch::Tensor& next_obs, const torch::Tensor& reward, const torch::Tensor& terminated) {
     torch::NoGradGuard no_grad;
     const double clip = config.target_noise_clip();
@@ -181,17 +196,17 @@ struct Td3Agent::Impl {
     torch::Tensor next_act = torch::tanh(actor_target->forward(next_obs)).add_(noise).clamp_(-1.0, 1.0);
     torch::cat_out(next_sa, {next_obs, next_act}, 1);
     torch::Tensor next_q = torch::min(critic1_target->forward(next_sa), critic2_target->forward(next_sa)).view(-1);
-    return next_q.mul_(1.0 - terminated).mul_(config.gamma()).add_(reward);
+    return next_q.mul_(1.0 - terminated).mul_(gamma_n).add_(reward);
   }
 
   UpdateStats Update(const Batch& b) {
     CheckBatch(b);
     const int64_t n = b.size;
     EnsureScratch(n);
-    const torch::Tensor obs = WrapRows(b.obs, n, obs_dim);
+    NormalizeBatch(b, /*update_statistics=*/true);
+    const torch::Tensor& obs = obs_n;
     const torch::Tensor act = WrapRows(b.act, n, act_dim);
-    const torch::Tensor y =
-        Targets(WrapRows(b.next_obs, n, obs_dim), WrapVector(b.reward, n), WrapVector(b.terminated, n));
+    const torch::Tensor y = Targets(next_obs_n, WrapVector(b.reward, n), WrapVector(b.terminated, n));
 
     UpdateStats stats;
     {
@@ -257,13 +272,18 @@ struct Td3Agent::Impl {
       put("actor_optimizer", *actor_optimizer);
       put("critic_optimizer", *critic_optimizer);
       archive.write("updates", c10::IValue(updates));
+      const std::vector<double> norm_state = normalizer.State();
+      archive.write("obs_norm_state",
+                    torch::from_blob(const_cast<double*>(norm_state.data()), {static_cast<int64_t>(norm_state.size())},
+                                     torch::kFloat64)
+                        .clone());
       archive.write("rng_state", generator.get_state());
       archive.save_to(tmp + "/state.pt");
     } catch (const c10::Error& e) {
       throw std::runtime_error("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
     }
-    std::vector<float> flat(nn::CountParameters(*actor));
-    nn::FlattenParameters(*actor, flat.data());
+    std::vector<float> flat;
+    nn::FlattenPolicy(normalizer.mean(), normalizer.inv_std(), *actor, &flat);
     WritePolicyFile(tmp, flat);
     std::string config_text;
     google::protobuf::TextFormat::PrintToString(config, &config_text);
@@ -312,6 +332,11 @@ struct Td3Agent::Impl {
       archive.read("rng_state", rng_state);
       generator.set_state(rng_state);
       updates = saved_updates.toInt();
+      torch::Tensor norm_state;
+      archive.read("obs_norm_state", norm_state);
+      norm_state = norm_state.to(torch::kFloat64).contiguous();
+      normalizer.SetState(std::vector<double>(norm_state.data_ptr<double>(),
+                                              norm_state.data_ptr<double>() + norm_state.numel()));
     } catch (const c10::Error& e) {
       throw std::runtime_error("checkpoint " + resolved + ": cannot load state.pt: " + e.what_without_backtrace());
     }
@@ -325,8 +350,10 @@ struct Td3Agent::Impl {
   std::vector<torch::Tensor> online_params, target_params;  // matching order, for Polyak
   std::vector<torch::Tensor> critic1_params;
   std::unique_ptr<ParameterAdam> actor_optimizer, critic_optimizer;
+  nn::ObsNormalizer normalizer;
+  const double gamma_n;  // gamma^n_step: the bootstrap discount of an n-step transition
   int64_t updates = 0;
-  torch::Tensor noise, sa, next_sa;  // scratch, [B, ...]
+  torch::Tensor noise, sa, next_sa, obs_n, next_obs_n;  // scratch, [B, ...]
 };
 
 Td3Agent::Td3Agent(const config::AgentConfig& config, int obs_dim, int act_dim) {
@@ -352,16 +379,21 @@ UpdateStats Td3Agent::Update(const Batch& batch) { return impl_->Update(batch); 
 void Td3Agent::Act(const float* obs, int batch, float* actions) const {
   if (batch < 0) throw std::invalid_argument("TD3 Act: batch (" + std::to_string(batch) + ") must be >= 0");
   if (batch == 0) return;
+  std::vector<float> normalised(static_cast<size_t>(batch) * impl_->obs_dim);
+  impl_->normalizer.Apply(obs, batch, normalised.data());
   c10::InferenceMode inference;
   torch::Tensor out = torch::from_blob(actions, {batch, impl_->act_dim}, torch::kFloat32);
-  torch::tanh_out(out, impl_->actor->forward(WrapRows(obs, batch, impl_->obs_dim)));
+  torch::tanh_out(out, impl_->actor->forward(WrapRows(normalised.data(), batch, impl_->obs_dim)));
 }
 
 void Td3Agent::QValues(const float* obs, const float* act, int n, float* q1, float* q2) const {
   if (n < 0) throw std::invalid_argument("TD3 QValues: n (" + std::to_string(n) + ") must be >= 0");
   if (n == 0) return;
+  std::vector<float> normalised(static_cast<size_t>(n) * impl_->obs_dim);
+  impl_->normalizer.Apply(obs, n, normalised.data());
   c10::InferenceMode inference;
-  const torch::Tensor sa = torch::cat({WrapRows(obs, n, impl_->obs_dim), WrapRows(act, n, impl_->act_dim)}, 1);
+  const torch::Tensor sa =
+      torch::cat({WrapRows(normalised.data(), n, impl_->obs_dim), WrapRows(act, n, impl_->act_dim)}, 1);
   torch::from_blob(q1, {n, 1}, torch::kFloat32).copy_(impl_->critic1->forward(sa));
   torch::from_blob(q2, {n, 1}, torch::kFloat32).copy_(impl_->critic2->forward(sa));
 }
@@ -370,14 +402,13 @@ std::vector<float> Td3Agent::ComputeTargets(const Batch& batch) {
   impl_->CheckBatch(batch);
   const int64_t n = batch.size;
   impl_->EnsureScratch(n);
-  const torch::Tensor y = impl_->Targets(WrapRows(batch.next_obs, n, impl_->obs_dim), WrapVector(batch.reward, n),
-                                         WrapVector(batch.terminated, n));
+  impl_->NormalizeBatch(batch, /*update_statistics=*/false);
+  const torch::Tensor y = impl_->Targets(impl_->next_obs_n, WrapVector(batch.reward, n), WrapVector(batch.terminated, n));
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + n);
 }
 
 void Td3Agent::ActorParameters(std::vector<float>* out) const {
-  out->resize(nn::CountParameters(*impl_->actor));
-  nn::FlattenParameters(*impl_->actor, out->data());
+  nn::FlattenPolicy(impl_->normalizer.mean(), impl_->normalizer.inv_std(), *impl_->actor, out);
 }
 
 uint64_t Td3Agent::PolicyLayoutHash() const { return nn::PolicyLayoutHash(*impl_->actor); }

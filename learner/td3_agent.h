@@ -1,8 +1,11 @@
-// Td3Agent: TD3 (Fujimoto et al. 2018) exactly as
-// /work/shared/anchors/td3_update_pytorch.py computes it:
+// Td3Agent: TD3 (Fujimoto et al. 2018) as the reference PyTorch
+// implementation computes it, plus input normalisation and n-step targets:
 //
+//   s, s' normalised by the agent's ObsNormalizer (agent.obs_norm; its
+//         statistics are updated from every trained-on batch's s first)
 //   a'  = clip(pi'(s') + clip(N(0, target_noise), -c, c), -1, 1)
-//   y   = r + gamma * (1 - terminated) * min(Q1'(s', a'), Q2'(s', a'))
+//   y   = r + gamma^n * (1 - terminated) * min(Q1'(s', a'), Q2'(s', a'))
+//         (n = agent.n_step; r is then the actor's n-step reward sum)
 //   L_Q = mean_i w_i (Q1(s_i, a_i) - y_i)^2 + mean_i w_i (Q2(s_i, a_i) - y_i)^2
 //   every policy_delay-th update (the 1st, then every policy_delay):
 //     L_pi = -mean_i Q1(s_i, pi(s_i))   (not IS-weighted, as in PER-TD3)
@@ -10,7 +13,11 @@
 //   Adam(actor_lr) for the actor, one Adam(critic_lr) over both critics.
 //
 // Networks are nn::Mlp (obs -> h -> h -> out); the actor is the same
-// module as nn::PolicyNetwork, so ActorParameters() loads into it bit-exactly.
+// module as nn::PolicyNetwork, and ActorParameters() is the normaliser's
+// statistics followed by the actor's parameters, so it loads into
+// nn::PolicyNetwork bit-exactly and the actor normalises as the learner does.
+// With obs_norm off (and the reward scale at 1, n_step 1) the update is the
+// anchor's exactly.
 // All randomness (initialisation, target noise) comes from a private
 // generator seeded with config.seed: same seed + same batches = same run.
 //

@@ -17,6 +17,8 @@ inline config::AgentConfig SmallConfig(int hidden = 32, uint64_t seed = 1) {
   c.set_kind(config::AgentConfig::TD3);
   c.set_hidden(hidden);
   c.set_seed(seed);
+  // Exact-value tests compare raw-state arithmetic; normalisation has its own tests.
+  c.set_obs_norm(false);
   return c;
 }
 

@@ -104,6 +104,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadValueCase{"env.dt_s=nan", "env.dt_s (nan) must be > 0"},
                       BadValueCase{"agent.gamma=1", "agent.gamma (1) must be in [0, 1)"},
                       BadValueCase{"eval.episodes=0", "eval.episodes (0) must be > 0"},
+                      BadValueCase{"mpc.samples=0", "mpc.samples (0) must be > 0"},
                       BadValueCase{"replay.min_size_to_sample=0", "replay.min_size_to_sample (0) must be >= 1"},
                       BadValueCase{"transport.run_namespace=a/b", "transport.run_namespace (\"a/b\")"},
                       BadValueCase{"eval.seed=-3", "eval.seed (-3) must be >= 0"},

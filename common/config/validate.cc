@@ -154,6 +154,7 @@ void ValidateAgent(const AgentConfig& a, const std::string& p) {
   NonNegative(p + ".target_noise_clip", a.target_noise_clip());
   Require(a.policy_delay() >= 1, p + ".policy_delay", a.policy_delay(), "must be >= 1");
   Positive(p + ".reward_scale", a.reward_scale());
+  Require(a.n_step() >= 1 && a.n_step() <= 20, p + ".n_step", a.n_step(), "must be in [1, 20]");
 }
 
 void ValidateActor(const ActorConfig& a, const std::string& p) {
@@ -191,6 +192,32 @@ void ValidateRun(const RunConfig& r, const std::string& p) {
   Positive(p + ".status_period_s", r.status_period_s());
 }
 
+void ValidateMpc(const MpcConfig& m, const std::string& p) {
+  Require(m.horizon_steps() > 0 && m.horizon_steps() <= 64, p + ".horizon_steps", m.horizon_steps(),
+          "must be in [1, 64]");
+  Require(m.samples() > 0, p + ".samples", m.samples(), "must be > 0");
+  Require(m.samples() <= 65536, p + ".samples", m.samples(), "must be <= 65536");
+  Require(m.iterations() >= 1 && m.iterations() <= 16, p + ".iterations", m.iterations(), "must be in [1, 16]");
+  Probability(p + ".refine_std_scale", m.refine_std_scale());
+  NonNegative(p + ".accel_noise_std", m.accel_noise_std());
+  NonNegative(p + ".turn_noise_std", m.turn_noise_std());
+  Require(std::isfinite(m.noise_correlation()) && m.noise_correlation() >= 0 && m.noise_correlation() < 1,
+          p + ".noise_correlation", m.noise_correlation(), "must be in [0, 1)");
+  NonNegative(p + ".goal_weight", m.goal_weight());
+  NonNegative(p + ".heading_weight", m.heading_weight());
+  NonNegative(p + ".collision_penalty", m.collision_penalty());
+  NonNegative(p + ".clearance_weight", m.clearance_weight());
+  Positive(p + ".clearance_margin_m", m.clearance_margin_m());
+  NonNegative(p + ".edge_weight", m.edge_weight());
+  Positive(p + ".edge_band_m", m.edge_band_m());
+  Require(std::isfinite(m.discount()) && m.discount() > 0 && m.discount() <= 1, p + ".discount", m.discount(),
+          "must be in (0, 1]");
+  NonNegative(p + ".threat_pad_m", m.threat_pad_m());
+  NonNegative(p + ".threat_pad_growth_mps", m.threat_pad_growth_mps());
+  NonNegative(p + ".static_radius_m", m.static_radius_m());
+  Positive(p + ".track_accel_std_mps2", m.track_accel_std_mps2());
+}
+
 // Cross-message rules.
 void ValidateAgentAndReplay(const Config& c) {
   const auto kind = c.agent().kind();
@@ -212,6 +239,7 @@ void Validate(const Config& c) {
   ValidateLearner(c.learner(), "learner");
   ValidateTransport(c.transport(), "transport");
   ValidateRun(c.run(), "run");
+  ValidateMpc(c.mpc(), "mpc");
   ValidateAgentAndReplay(c);
 }
 

@@ -1,7 +1,8 @@
 # dtd3_nn: LibTorch networks shared by actors and the learner. The public
 # header (policy.h) is torch-free; torch is linked PRIVATE so it does not
 # leak include paths or flags into components that only run a policy.
-dtd3_library(dtd3_nn SOURCES policy.cc)
+dtd3_library(dtd3_nn SOURCES policy.cc obs_normalizer.cc)
 target_link_libraries(dtd3_nn PRIVATE ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 
 dtd3_test(policy_test SOURCES policy_test.cc DEPS dtd3_nn)
+dtd3_test(obs_normalizer_test SOURCES obs_normalizer_test.cc DEPS dtd3_nn)

@@ -55,7 +55,13 @@ void FlattenParameters(const MlpImpl& mlp, float* out);
 // std::invalid_argument naming both numbers).
 void LoadFlatParameters(MlpImpl& mlp, const float* flat, size_t n);
 
-// FNV-1a 64 over "policy:obs=<in>;act=<out>;hidden=<h>;" followed by
+// The policy's flat vector (see policy.h): obs_mean [in], obs_inv_std [in],
+// then the actor's parameters as FlattenParameters writes them.
+size_t PolicyParameterCount(const MlpImpl& actor);
+void FlattenPolicy(const std::vector<float>& obs_mean, const std::vector<float>& obs_inv_std, const MlpImpl& actor,
+                   std::vector<float>* out);
+
+// FNV-1a 64 over "policy:obsnorm;obs=<in>;act=<out>;hidden=<h>;" followed by
 // "<name>:<d0>x<d1>;" for every parameter, so weights from a differently
 // shaped (or differently ordered) network are rejected.
 uint64_t PolicyLayoutHash(const MlpImpl& actor);

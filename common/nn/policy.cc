@@ -5,6 +5,7 @@
 #include <ATen/CPUGeneratorImpl.h>
 #include <dlfcn.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <mutex>
@@ -12,6 +13,7 @@
 #include <string>
 
 #include "common/nn/mlp.h"
+#include "common/nn/obs_normalizer.h"
 
 namespace dtd3::nn {
 
@@ -78,8 +80,20 @@ void LoadFlatParameters(MlpImpl& mlp, const float* flat, size_t n) {
   }
 }
 
+size_t PolicyParameterCount(const MlpImpl& actor) { return 2 * static_cast<size_t>(actor.in_dim()) + CountParameters(actor); }
+
+void FlattenPolicy(const std::vector<float>& obs_mean, const std::vector<float>& obs_inv_std, const MlpImpl& actor,
+                   std::vector<float>* out) {
+  const size_t d = static_cast<size_t>(actor.in_dim());
+  TORCH_CHECK(obs_mean.size() == d && obs_inv_std.size() == d, "FlattenPolicy: statistics do not match obs_dim");
+  out->resize(PolicyParameterCount(actor));
+  std::copy(obs_mean.begin(), obs_mean.end(), out->begin());
+  std::copy(obs_inv_std.begin(), obs_inv_std.end(), out->begin() + d);
+  FlattenParameters(actor, out->data() + 2 * d);
+}
+
 uint64_t PolicyLayoutHash(const MlpImpl& actor) {
-  std::string layout = "policy:obs=" + std::to_string(actor.in_dim()) + ";act=" + std::to_string(actor.out_dim()) +
+  std::string layout = "policy:obsnorm;obs=" + std::to_string(actor.in_dim()) + ";act=" + std::to_string(actor.out_dim()) +
                        ";hidden=" + std::to_string(actor.hidden()) + ";";
   for (const auto& item : actor.named_parameters()) {
     layout += item.key() + ":";
@@ -99,12 +113,14 @@ uint64_t PolicyLayoutHash(const MlpImpl& actor) {
 // ------------------------------------------------------------- policy.h
 
 struct PolicyNetwork::Impl {
-  Impl(int obs_dim, int act_dim, int hidden, uint64_t seed) : mlp(obs_dim, hidden, act_dim) {
+  Impl(int obs_dim, int act_dim, int hidden, uint64_t seed)
+      : mlp(obs_dim, hidden, act_dim), obs_mean(torch::zeros({1, obs_dim})), obs_inv_std(torch::ones({1, obs_dim})) {
     at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(seed);
     ResetParameters(*mlp, generator);
     mlp->eval();
   }
   Mlp mlp;
+  torch::Tensor obs_mean, obs_inv_std;  // [1, obs_dim]
 };
 
 PolicyNetwork::PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed)
@@ -119,18 +135,33 @@ void PolicyNetwork::Forward(const float* obs, int batch, float* actions_out) con
   if (batch == 0) return;
   c10::InferenceMode inference;
   torch::Tensor out = torch::from_blob(actions_out, {batch, impl_->mlp->out_dim()}, torch::kFloat32);
-  torch::tanh_out(out, impl_->mlp->forward(WrapRows(obs, batch, impl_->mlp->in_dim())));
+  const torch::Tensor x = (WrapRows(obs, batch, impl_->mlp->in_dim()) - impl_->obs_mean)
+                              .mul_(impl_->obs_inv_std)
+                              .clamp_(-kObsNormClip, kObsNormClip);
+  torch::tanh_out(out, impl_->mlp->forward(x));
 }
 
 std::vector<float> PolicyNetwork::FlatParameters() const {
+  const int64_t d = impl_->mlp->in_dim();
   std::vector<float> flat(num_parameters());
-  FlattenParameters(*impl_->mlp, flat.data());
+  std::memcpy(flat.data(), impl_->obs_mean.data_ptr<float>(), d * sizeof(float));
+  std::memcpy(flat.data() + d, impl_->obs_inv_std.data_ptr<float>(), d * sizeof(float));
+  FlattenParameters(*impl_->mlp, flat.data() + 2 * d);
   return flat;
 }
 
-void PolicyNetwork::LoadFlatParameters(const float* flat, size_t n) { nn::LoadFlatParameters(*impl_->mlp, flat, n); }
+void PolicyNetwork::LoadFlatParameters(const float* flat, size_t n) {
+  const size_t d = static_cast<size_t>(impl_->mlp->in_dim());
+  if (n != num_parameters()) {
+    throw std::invalid_argument("flat parameter vector has " + std::to_string(n) + " floats, the policy needs " +
+                                std::to_string(num_parameters()));
+  }
+  nn::LoadFlatParameters(*impl_->mlp, flat + 2 * d, n - 2 * d);
+  std::memcpy(impl_->obs_mean.data_ptr<float>(), flat, d * sizeof(float));
+  std::memcpy(impl_->obs_inv_std.data_ptr<float>(), flat + d, d * sizeof(float));
+}
 
-size_t PolicyNetwork::num_parameters() const { return CountParameters(*impl_->mlp); }
+size_t PolicyNetwork::num_parameters() const { return PolicyParameterCount(*impl_->mlp); }
 uint64_t PolicyNetwork::LayoutHash() const { return PolicyLayoutHash(*impl_->mlp); }
 int PolicyNetwork::obs_dim() const { return impl_->mlp->in_dim(); }
 int PolicyNetwork::act_dim() const { return impl_->mlp->out_dim(); }

@@ -1,12 +1,17 @@
 // PolicyNetwork: the deterministic actor as the actor processes run it, with
 // a torch-free interface (LibTorch stays inside policy.cc).
 //
-//   Linear(obs, h) - ReLU - Linear(h, h) - ReLU - Linear(h, act) - tanh
+//   clip((obs - mean) / std) - Linear(obs, h) - ReLU - Linear(h, h) - ReLU
+//   - Linear(h, act) - tanh
+//
+// The input normalisation (nn::ObsNormalizer, common/nn/obs_normalizer.h) is
+// part of the network: its statistics are the first 2 x obs_dim floats of the
+// flat vector, so they travel with the weights and the checkpoint.
 //
 // Actors call Forward once per tick for all their environment copies, and
 // LoadFlatParameters whenever the learner broadcasts new weights. The flat
-// vector holds every parameter as float32 in a fixed order (fc1.weight
-// [h, obs], fc1.bias, fc2.weight [h, h], fc2.bias, fc3.weight [act, h],
+// vector holds every parameter as float32 in a fixed order (obs_mean [obs],
+// obs_inv_std [obs], fc1.weight [h, obs], fc1.bias, fc2.weight [h, h], fc2.bias, fc3.weight [act, h],
 // fc3.bias; row-major); learner agents produce exactly this layout
 // (Agent::ActorParameters), and LayoutHash lets a receiver reject weights of
 // a different shape before loading them.
@@ -29,7 +34,8 @@ class PolicyNetwork {
  public:
   // Throws std::invalid_argument if a dimension is < 1. Initial weights are
   // PyTorch's default Linear init drawn from a private generator seeded with
-  // `seed` (they are normally overwritten by LoadFlatParameters).
+  // `seed`, with the identity normalisation (mean 0, 1/std 1); they are
+  // normally overwritten by LoadFlatParameters.
   PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed = 0);
   ~PolicyNetwork();
   PolicyNetwork(PolicyNetwork&&) noexcept;

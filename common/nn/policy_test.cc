@@ -20,7 +20,7 @@ std::vector<float> RandomObs(int batch, int obs_dim, uint32_t seed) {
 
 TEST(PolicyNetworkTest, ParameterCountMatchesArchitecture) {
   PolicyNetwork net(44, 2, 256);
-  EXPECT_EQ(net.num_parameters(), size_t{44 * 256 + 256 + 256 * 256 + 256 + 256 * 2 + 2});
+  EXPECT_EQ(net.num_parameters(), size_t{2 * 44 + 44 * 256 + 256 + 256 * 256 + 256 + 256 * 2 + 2});
   EXPECT_EQ(net.FlatParameters().size(), net.num_parameters());
 }
 
