@@ -2,4 +2,4 @@
 dtd3_library(dtd3_actor_core SOURCES rollout_worker.cc DEPS dtd3_env dtd3_proto)
 dtd3_test(rollout_worker_test SOURCES rollout_worker_test.cc DEPS dtd3_actor_core dtd3_planners)
 
-dtd3_library(dtd3_actor_service SOURCES actor_service.cc DEPS dtd3_actor_core dtd3_nn dtd3_dds dtd3_util)
+dtd3_library(dtd3_actor_service SOURCES actor_service.cc DEPS dtd3_actor_core dtd3_nn dtd3_dds dtd3_util dtd3_planners)

@@ -15,6 +15,7 @@
 #include "common/dds/endpoints.h"
 #include "common/dds/status_publisher.h"
 #include "common/nn/policy.h"
+#include "common/planners/apf_planner.h"
 #include "common/policy/network_policy.h"
 #include "common/policy/state_dim.h"
 #include "common/util/clock.h"
@@ -37,8 +38,10 @@ class Service {
         network_(policy::PolicyStateDim(config), env::kActDim, config.agent().hidden(),
                  config.actor().seed() + static_cast<uint64_t>(actor_id)),
         policy_(&network_, "actor"),
+        apf_(config.env()),
         worker_(config.env(), WorkerConfig(config, actor_id), &policy_, &pipeline_, config.agent().n_step(),
-                config.agent().gamma()),
+                config.agent().gamma(),
+                config.actor().warmup_policy() == config::ActorConfig::APF ? &apf_ : nullptr),
         layout_(worker_.layout()),
         dds_(config.transport(), "actor-" + std::to_string(actor_id)),
         transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
@@ -226,7 +229,8 @@ class Service {
   const uint64_t incarnation_;
   nn::PolicyNetwork network_;
   policy::NetworkPolicy policy_;
-  IdentityPipeline pipeline_;
+  IdentityPipeline pipeline_{env::ObservationDim(config_.env())};
+  planners::ApfPlanner apf_;  // the warm-up policy when actor.warmup_policy is APF
   RolloutWorker worker_;
   const dds::TransitionLayout layout_;
   dds::DdsContext dds_;

@@ -1,6 +1,7 @@
 // ObservationPipeline: turns the environment's observations into the
 // policy's state, per environment copy. The baselines use the identity
-// (raw 29 values); Dynamic-TD3 plugs in PAG-KF + ATREM fusion here (44
+// (the raw observation: the paper's 29 values, or 34 with env.observation
+// WITH_HEADING_AND_RADII); Dynamic-TD3 plugs in PAG-KF + ATREM fusion here (44
 // values) without the rollout worker changing.
 #ifndef DTD3_ACTOR_OBSERVATION_PIPELINE_H_
 #define DTD3_ACTOR_OBSERVATION_PIPELINE_H_
@@ -17,15 +18,19 @@ class ObservationPipeline {
   virtual int state_dim() const = 0;
   // Copy `env_index` started a new episode.
   virtual void Reset(int env_index) = 0;
-  // obs: kObsDim values of copy `env_index`; writes state_dim() values.
+  // obs: env::ObservationDim values of copy `env_index`; writes state_dim() values.
   virtual void Process(int env_index, const float* obs, float* state) = 0;
 };
 
 class IdentityPipeline : public ObservationPipeline {
  public:
-  int state_dim() const override { return env::kObsDim; }
+  explicit IdentityPipeline(int obs_dim = env::kObsDim) : obs_dim_(obs_dim) {}
+  int state_dim() const override { return obs_dim_; }
   void Reset(int) override {}
-  void Process(int, const float* obs, float* state) override { std::copy_n(obs, env::kObsDim, state); }
+  void Process(int, const float* obs, float* state) override { std::copy_n(obs, obs_dim_, state); }
+
+ private:
+  int obs_dim_;
 };
 
 }  // namespace dtd3::actor

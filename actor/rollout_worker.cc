@@ -20,11 +20,13 @@ double Uniform01(uint64_t* state) { return (SplitMix(state) >> 11) * 0x1.0p-53; 
 }  // namespace
 
 RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor,
-                             policy::BatchPolicy* policy, ObservationPipeline* pipeline, int n_step, double gamma)
+                             policy::BatchPolicy* policy, ObservationPipeline* pipeline, int n_step, double gamma,
+                             policy::BatchPolicy* warmup)
     : actor_(actor),
       vec_(env, actor.num_envs(), actor.seed()),
       policy_(policy),
       pipeline_(pipeline),
+      warmup_(warmup),
       k_(actor.num_envs()),
       rng_state_(env::MixSeed(actor.seed(), 0x5eedull)),
       n_step_(n_step),
@@ -37,9 +39,10 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
   }
   layout_ = {pipeline_->state_dim(), env::kActDim};
   const int sd = layout_.obs_dim;
-  obs_.resize(k_ * env::kObsDim);
-  next_obs_.resize(k_ * env::kObsDim);
-  final_obs_.resize(k_ * env::kObsDim);
+  const int od = vec_.obs_dim();
+  obs_.resize(k_ * od);
+  next_obs_.resize(k_ * od);
+  final_obs_.resize(k_ * od);
   state_.resize(k_ * sd);
   next_state_.resize(k_ * sd);
   actions_.resize(k_ * env::kActDim);
@@ -54,7 +57,7 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
   vec_.Reset(obs_.data());
   for (int i = 0; i < k_; ++i) {
     pipeline_->Reset(i);
-    pipeline_->Process(i, obs_.data() + i * env::kObsDim, state_.data() + i * sd);
+    pipeline_->Process(i, obs_.data() + i * od, state_.data() + i * sd);
   }
 }
 
@@ -67,18 +70,27 @@ double RolloutWorker::Gaussian() {
 
 void RolloutWorker::Tick() {
   const int sd = layout_.obs_dim;
-  if (env_steps_ < actor_.warmup_steps()) {
+  const bool warming_up = env_steps_ < actor_.warmup_steps();
+  if (warming_up && warmup_ == nullptr) {
     for (float& a : actions_) a = static_cast<float>(2.0 * Uniform01(&rng_state_) - 1.0);
   } else {
-    policy_->Act(state_.data(), k_, actions_.data());
+    if (warming_up) {
+      warmup_->Act(obs_.data(), k_, actions_.data());
+    } else {
+      policy_->Act(state_.data(), k_, actions_.data());
+    }
     const double sigma = actor_.exploration_noise();
     if (sigma > 0) {
       for (float& a : actions_) a = static_cast<float>(std::clamp(a + sigma * Gaussian(), -1.0, 1.0));
     }
   }
+  if (actor_.threat_curriculum_steps() > 0) {
+    vec_.set_threat_presence(std::min(1.0, static_cast<double>(env_steps_) / actor_.threat_curriculum_steps()));
+  }
   vec_.Step(actions_.data(), next_obs_.data(), final_obs_.data(), results_.data(), finished_.data());
   env_steps_ += k_;
 
+  const int od = vec_.obs_dim();
   const int r_at = sd + env::kActDim;  // reward, cost follow s a
   if (static_cast<size_t>(pending_ + k_ * n_step_) * record_stride() > records_.size()) {
     records_.resize(static_cast<size_t>(pending_ + k_ * n_step_) * record_stride());  // only if the service fell behind
@@ -94,13 +106,13 @@ void RolloutWorker::Tick() {
     ++count_[i];
     // s' of a finished episode is its final observation, not the reset one.
     float* next = next_state_.data() + i * sd;
-    pipeline_->Process(i, (done ? final_obs_ : next_obs_).data() + i * env::kObsDim, next);
+    pipeline_->Process(i, (done ? final_obs_ : next_obs_).data() + i * od, next);
     if (done) {
       while (count_[i] > 0) EmitOldest(i, next, r.terminated, r.truncated);
       episodes_out_.push_back(finished_[i]);
       ++episodes_;
       pipeline_->Reset(i);
-      pipeline_->Process(i, next_obs_.data() + i * env::kObsDim, state_.data() + i * sd);
+      pipeline_->Process(i, next_obs_.data() + i * od, state_.data() + i * sd);
     } else {
       if (count_[i] == n_step_) EmitOldest(i, next, false, false);
       std::memcpy(state_.data() + i * sd, next, sd * sizeof(float));

@@ -1,7 +1,8 @@
 // RolloutWorker: the transport-free core of an actor.
 //
 // Data path of one Tick:
-//   K states -> one batched policy call (or uniform random during warm-up)
+//   K states -> one batched policy call (during warm-up: the warm-up policy
+//   on the raw observations, or uniform random actions)
 //   -> + Gaussian exploration noise, clip -> VecEnv::Step (auto-reset)
 //   -> each copy's step enters its n-step window (n = agent.n_step)
 //   -> a full window, or every entry of an ended episode's window, becomes a
@@ -9,6 +10,10 @@
 //      terminated, truncated) appended to the outgoing buffer
 //   -> finished episodes' metrics queued.
 // With n = 1 a record is the plain one-step transition.
+// Curriculum (actor.threat_curriculum_steps = X > 0): an episode that starts
+// after this worker's first s env steps has each configured threat with
+// probability min(1, s / X), so the policy first learns to reach the goal
+// and then to evade more and more threats.
 // Pending transitions are kept record by record in a preallocated buffer and
 // handed out as struct-of-arrays batches in the wire layout of
 // common/dds/layout.h; no allocation per transition.
@@ -34,8 +39,11 @@ class RolloutWorker {
   // `policy` and `pipeline` are borrowed and must outlive the worker;
   // policy->obs_dim() must equal pipeline->state_dim().
   // `n_step` >= 1 and `gamma` (agent.n_step, agent.gamma) shape the records.
+  // `warmup` (borrowed, may be null = uniform random actions) acts during
+  // the first actor.warmup_steps env steps, on the raw observations.
   RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor, policy::BatchPolicy* policy,
-                ObservationPipeline* pipeline, int n_step = 1, double gamma = 0.99);
+                ObservationPipeline* pipeline, int n_step = 1, double gamma = 0.99,
+                policy::BatchPolicy* warmup = nullptr);
 
   // One step of every copy. Costs one policy call and K env steps.
   void Tick();
@@ -65,9 +73,10 @@ class RolloutWorker {
   env::VecEnv vec_;
   policy::BatchPolicy* policy_;
   ObservationPipeline* pipeline_;
+  policy::BatchPolicy* warmup_;
   dds::TransitionLayout layout_;
   int k_;
-  std::vector<float> obs_, next_obs_, final_obs_;  // [K, kObsDim]
+  std::vector<float> obs_, next_obs_, final_obs_;  // [K, env::ObservationDim]
   std::vector<float> state_, next_state_;          // [K, state_dim]
   std::vector<float> actions_;                     // [K, kActDim]
   std::vector<env::StepResult> results_;

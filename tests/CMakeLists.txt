@@ -5,7 +5,7 @@ dtd3_library(dtd3_test_harness SOURCES cluster_harness.cc DEPS dtd3_config dtd3_
 target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
 
-dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 180 SERIAL)
+dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env TIMEOUT 180 SERIAL)
 dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 SERIAL)
 add_dependencies(cluster_test dtd3)
 add_dependencies(learning_test dtd3)

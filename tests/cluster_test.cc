@@ -11,6 +11,7 @@
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/env/types.h"
+#include "common/env/uav_env.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "tests/cluster_harness.h"
 
@@ -132,7 +133,7 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
                                                                               dds::Channel::kStream, 64);
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, "weights", dds::Channel::kLatest);
   ASSERT_TRUE(tx.WaitForMatch(1, 10s));
-  const dds::TransitionLayout layout{env::kObsDim, env::kActDim};
+  const dds::TransitionLayout layout{env::ObservationDim(run.config.env()), env::kActDim};
   auto batch = [&](uint64_t seq) {
     wire::TransitionBatch b;
     b.layout_hash(layout.Hash());

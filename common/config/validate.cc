@@ -165,6 +165,8 @@ void ValidateActor(const ActorConfig& a, const std::string& p) {
           "must be in [1, 4096]");
   Require(a.torch_threads() >= 1, p + ".torch_threads", a.torch_threads(), "must be >= 1");
   NonNegative(p + ".max_env_steps_per_s", a.max_env_steps_per_s());
+  Require(a.threat_curriculum_steps() >= 0, p + ".threat_curriculum_steps", a.threat_curriculum_steps(),
+          "must be >= 0");
 }
 
 void ValidateLearner(const LearnerConfig& l, const std::string& p) {
@@ -216,6 +218,9 @@ void ValidateMpc(const MpcConfig& m, const std::string& p) {
   NonNegative(p + ".threat_pad_growth_mps", m.threat_pad_growth_mps());
   NonNegative(p + ".static_radius_m", m.static_radius_m());
   Positive(p + ".track_accel_std_mps2", m.track_accel_std_mps2());
+  NonNegative(p + ".threat_pad_sigmas", m.threat_pad_sigmas());
+  NonNegative(p + ".wall_margin_m", m.wall_margin_m());
+  Probability(p + ".hunting_model_threshold", m.hunting_model_threshold());
 }
 
 // Cross-message rules.

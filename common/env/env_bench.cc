@@ -45,7 +45,7 @@ void RunEnvBench(std::ostream& out, double seconds_per_case) {
 
   {
     UavEnv env(config);
-    float obs[kObsDim];
+    float obs[kMaxObsDim];
     float action[kActDim];
     uint64_t episode = 0;
     env.Reset(episode, obs);
@@ -62,7 +62,7 @@ void RunEnvBench(std::ostream& out, double seconds_per_case) {
   {
     constexpr int kEnvs = 16;
     VecEnv vec(config, kEnvs, 1);
-    std::vector<float> obs(kEnvs * kObsDim), final_obs(kEnvs * kObsDim);
+    std::vector<float> obs(kEnvs * vec.obs_dim()), final_obs(kEnvs * vec.obs_dim());
     std::vector<float> actions(kEnvs * kActDim);
     std::vector<StepResult> results(kEnvs);
     std::vector<EpisodeMetrics> metrics(kEnvs);

@@ -14,6 +14,7 @@ inline config::EnvConfig ArenaConfig(int static_obstacles, int dynamic_obstacles
   c.set_static_obstacles(static_obstacles);
   c.set_dynamic_obstacles(dynamic_obstacles);
   c.mutable_sensor()->set_noise(config::SensorConfig::OFF);
+  c.set_observation(config::EnvConfig::PAPER);  // the tests spell out the paper's 29 values
   c.mutable_threat()->set_mean_dwell_s(1e12);
   return c;
 }

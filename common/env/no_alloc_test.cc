@@ -32,7 +32,7 @@ namespace {
 TEST(NoAllocTest, UavEnvStepAndResetDoNotAllocate) {
   const config::EnvConfig config;
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   Rng rng(3);
   const long before = g_allocations.load();
@@ -50,7 +50,7 @@ TEST(NoAllocTest, VecEnvStepDoesNotAllocate) {
   const config::EnvConfig config;
   constexpr int k = 8;
   VecEnv vec(config, k, 2);
-  std::vector<float> obs(k * kObsDim), final_obs(k * kObsDim), actions(k * kActDim, 0.5f);
+  std::vector<float> obs(k * vec.obs_dim()), final_obs(k * vec.obs_dim()), actions(k * kActDim, 0.5f);
   std::vector<StepResult> results(k);
   std::vector<EpisodeMetrics> metrics(k);
   vec.Reset(obs.data());

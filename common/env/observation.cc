@@ -1,5 +1,6 @@
 // BuildObservation and ObservationHistory (declared in uav_env.h).
 #include <algorithm>
+#include <cmath>
 
 #include "common/env/geometry.h"
 #include "common/env/uav_env.h"
@@ -38,6 +39,10 @@ int NearestK(int n, PosFn pos, Vec2 origin, int* idx) {
 
 }  // namespace
 
+int ObservationDim(const config::EnvConfig& config) {
+  return config.observation() == config::EnvConfig::WITH_HEADING_AND_RADII ? kObsDimWithHeadingAndRadii : kObsDim;
+}
+
 void ObservationHistory::Reset(int num_tracks) {
   last_pos.assign(num_tracks, Vec2{});
   prev_pos.assign(num_tracks, Vec2{});
@@ -65,6 +70,7 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
   obs[kObsGoalDir + 0] = static_cast<float>(to_goal.x * inv_goal_dist);
   obs[kObsGoalDir + 1] = static_cast<float>(to_goal.y * inv_goal_dist);
 
+  const bool extended = config.observation() == config::EnvConfig::WITH_HEADING_AND_RADII;
   int idx[std::max(kStaticSlots, kDynamicSlots)];
   const int n_static = NearestK<kStaticSlots>(
       static_cast<int>(frame.static_pos.size()), [&](int i) { return frame.static_pos[i]; }, p, idx);
@@ -77,6 +83,13 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
     } else {
       slot[0] = slot[1] = sentinel;
     }
+    if (extended) {
+      obs[kObsStaticRadius + k] = k < n_static ? static_cast<float>(frame.static_radius_m[idx[k]] * inv_arena) : 0.0f;
+    }
+  }
+  if (extended) {
+    obs[kObsHeading + 0] = static_cast<float>(std::cos(frame.uav_heading_rad));
+    obs[kObsHeading + 1] = static_cast<float>(std::sin(frame.uav_heading_rad));
   }
 
   if (history != nullptr) {

@@ -14,7 +14,7 @@ using testing::PlaceUav;
 
 TEST(ObservationTest, LayoutNormalisationOrderingAndSentinels) {
   UavEnv env(ArenaConfig(1, 2));
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   env.mutable_static_obstacles()[0] = {{35.0, 40.0}, 4.0};
   env.mutable_threats()[0] = MakeThreat(0, {30.0, 60.0}, Intent::kPursuit);  // 20 m
@@ -34,11 +34,56 @@ TEST(ObservationTest, LayoutNormalisationOrderingAndSentinels) {
   for (int i = 0; i < kObsDim; ++i) EXPECT_NEAR(obs[i], expected[i], 1e-6) << "index " << i;
 }
 
+// WITH_HEADING_AND_RADII: the paper's 29 values unchanged, then the heading
+// (visible even at rest, where the velocity is (0, 0)) and the static radii.
+TEST(ObservationTest, HeadingAndRadiiVariantAppendsToThePaperLayout) {
+  config::EnvConfig paper_cfg = ArenaConfig(2, 1);
+  config::EnvConfig ext_cfg = paper_cfg;
+  ext_cfg.set_observation(config::EnvConfig::WITH_HEADING_AND_RADII);
+  ASSERT_EQ(ObservationDim(paper_cfg), kObsDim);
+  ASSERT_EQ(ObservationDim(ext_cfg), kObsDimWithHeadingAndRadii);
+  UavEnv paper(paper_cfg), ext(ext_cfg);
+  float a[kObsDim], b[kObsDimWithHeadingAndRadii];
+  paper.Reset(5, a);
+  ext.Reset(5, b);
+  for (UavEnv* e : {&paper, &ext}) {
+    e->mutable_static_obstacles()[0] = {{30.0, 48.0}, 4.0};  // 8 m from the UAV: nearest
+    e->mutable_static_obstacles()[1] = {{30.0, 20.0}, 7.5};  // 20 m
+    e->mutable_threats()[0] = MakeThreat(0, {60.0, 60.0}, Intent::kPursuit);
+  }
+  PlaceUav(&paper, {30.0, 40.0}, 0.0, 2.0, {70.0, 40.0}, a);
+  PlaceUav(&ext, {30.0, 40.0}, 0.0, 2.0, {70.0, 40.0}, b);
+  for (int i = 0; i < kObsDim; ++i) EXPECT_EQ(a[i], b[i]) << "index " << i;
+  EXPECT_EQ(b[kObsUavVel], 0.0f);  // at rest the paper's layout hides the heading...
+  EXPECT_NEAR(b[kObsHeading + 0], std::cos(2.0), 1e-6);  // ...this one shows it
+  EXPECT_NEAR(b[kObsHeading + 1], std::sin(2.0), 1e-6);
+  EXPECT_NEAR(b[kObsStaticRadius + 0], 0.04f, 1e-6);  // nearest first, / arena
+  EXPECT_NEAR(b[kObsStaticRadius + 1], 0.075f, 1e-6);
+  EXPECT_EQ(b[kObsStaticRadius + 2], 0.0f);  // empty slot
+}
+
+// The curriculum hook: presence 0 places no threat, 1 places them all and
+// leaves the episode bit-identical to one without the hook.
+TEST(ObservationTest, ThreatPresenceControlsHowManyThreatsAnEpisodeHas) {
+  const config::EnvConfig cfg = ArenaConfig(1, 3);
+  UavEnv plain(cfg), none(cfg), all(cfg);
+  float a[kMaxObsDim], b[kMaxObsDim], c[kMaxObsDim];
+  none.set_threat_presence(0.0);
+  all.set_threat_presence(1.0);
+  plain.Reset(9, a);
+  none.Reset(9, b);
+  all.Reset(9, c);
+  EXPECT_EQ(none.threats().size(), 0u);
+  EXPECT_EQ(b[kObsDynamic], cfg.sentinel());
+  ASSERT_EQ(all.threats().size(), 3u);
+  for (int i = 0; i < kObsDim; ++i) EXPECT_EQ(a[i], c[i]) << i;
+}
+
 TEST(ObservationTest, NoThreatsGiveSentinelSlotsAndZeroVelocity) {
   config::EnvConfig config = ArenaConfig(0, 0);
   config.set_sentinel(3.5);
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(2, obs);
   for (int i = kObsStatic; i < kObsNearestVelAcc; ++i) EXPECT_EQ(obs[i], 3.5f) << i;
   for (int i = kObsNearestVelAcc; i < kObsDim; ++i) EXPECT_EQ(obs[i], 0.0f) << i;
@@ -50,7 +95,7 @@ TEST(ObservationTest, KeepsTheFiveNearestOfMoreTracks) {
   frame.uav_pos = {50.0, 50.0};
   const double dists[] = {30.0, 5.0, 25.0, 12.0, 40.0, 7.0, 18.0};
   for (int i = 0; i < 7; ++i) frame.tracks.push_back({i, {50.0 + dists[i], 50.0}, false});
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   BuildObservation(config, {90.0, 90.0}, frame, nullptr, obs);
   const double nearest[] = {5.0, 7.0, 12.0, 18.0, 25.0};
   for (int k = 0; k < kDynamicSlots; ++k) {
@@ -67,7 +112,7 @@ TEST(ObservationTest, NearestTrackVelocityAndAccelerationByFiniteDifferences) {
   SensorFrame frame;
   frame.uav_pos = {50.0, 50.0};
   frame.tracks = {{0, {60.0, 50.0}, false}, {1, {10.0, 10.0}, false}};
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   BuildObservation(config, {90.0, 90.0}, frame, &history, obs);
   for (int i = kObsNearestVelAcc; i < kObsDim; ++i) EXPECT_EQ(obs[i], 0.0f);
 
@@ -95,7 +140,7 @@ TEST(ObservationTest, NearestTrackVelocityAndAccelerationByFiniteDifferences) {
 TEST(ObservationTest, UsesTheSensorFrameNotGroundTruth) {
   const config::EnvConfig config;  // noise on
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(11, obs);
   const SensorFrame& f = env.sensor();
   EXPECT_FLOAT_EQ(obs[kObsUavPos], static_cast<float>(f.uav_pos.x / 100.0));
@@ -103,7 +148,7 @@ TEST(ObservationTest, UsesTheSensorFrameNotGroundTruth) {
   // Rebuilding from the same frame gives the same observation.
   ObservationHistory history;
   history.Reset(5);
-  float again[kObsDim];
+  float again[kMaxObsDim];
   BuildObservation(config, env.goal(), f, &history, again);
   for (int i = 0; i < kObsNearestVelAcc; ++i) EXPECT_EQ(obs[i], again[i]) << i;
 }

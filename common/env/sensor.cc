@@ -48,6 +48,9 @@ bool NextStorm(const SensorParams& params, bool storm, Rng* rng) {
 void SampleSensorFrame(const SensorParams& params, const UavState& uav, const std::vector<StaticObstacle>& statics,
                        const std::vector<Threat>& threats, Rng* rng, SensorFrame* frame) {
   frame->static_pos.resize(statics.size());
+  frame->static_radius_m.resize(statics.size());
+  for (size_t i = 0; i < statics.size(); ++i) frame->static_radius_m[i] = statics[i].radius_m;
+  frame->uav_heading_rad = uav.heading_rad;
   frame->tracks.resize(threats.size());
   const Vec2 vel{uav.speed_mps * std::cos(uav.heading_rad), uav.speed_mps * std::sin(uav.heading_rad)};
   if (!params.noise_on) {

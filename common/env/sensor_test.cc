@@ -197,7 +197,7 @@ TEST(SensorTest, EnvironmentReportsNoisyTracks) {
   config.mutable_sensor()->set_outlier_prob(0.0);
   config.mutable_threat()->set_mean_dwell_s(1e12);
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   Moments m;
   const float hover[2] = {-1, 0};
   for (uint64_t seed = 0; seed < 50; ++seed) {

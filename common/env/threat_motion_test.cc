@@ -41,7 +41,7 @@ void ExpectWithinLimits(const config::EnvConfig& c, const Threat& t) {
 TEST(ThreatMotionTest, PursuitClosesOnAHoveringUav) {
   const config::EnvConfig c = OneThreatConfig();
   UavEnv env(c);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   env.mutable_threats()[0] = MakeThreat(0, {40.0, 35.0}, Intent::kPursuit);
   PlaceUav(&env, {20.0, 20.0}, 0.0, 0.0, {90.0, 90.0}, obs);
@@ -68,7 +68,7 @@ struct CrossingRun {
 };
 CrossingRun RunCrossing(const config::EnvConfig& c, Intent intent) {
   UavEnv env(c);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   env.mutable_threats()[0] = MakeThreat(0, {50.0, 30.0}, intent);
   PlaceUav(&env, {20.0, 50.0}, 3.0, 0.0, {95.0, 95.0}, obs);
@@ -109,7 +109,7 @@ TEST(ThreatMotionTest, AmbushLoitersAtTheGoalThenDashes) {
   const config::EnvConfig c = OneThreatConfig();
   const double loiter = c.threat().ambush_loiter_radius_m();
   UavEnv env(c);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   const Vec2 goal{80.0, 80.0};
   Threat t = MakeThreat(0, {83.0, 80.0}, Intent::kAmbush);
@@ -153,7 +153,7 @@ TEST(ThreatMotionTest, AmbushLoitersAtTheGoalThenDashes) {
 TEST(ThreatMotionTest, AmbushTravelsToTheGoalFirst) {
   const config::EnvConfig c = OneThreatConfig();
   UavEnv env(c);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   const Vec2 goal{80.0, 80.0};
   Threat t = MakeThreat(0, {20.0, 80.0}, Intent::kAmbush);
@@ -167,7 +167,7 @@ TEST(ThreatMotionTest, AmbushTravelsToTheGoalFirst) {
 TEST(ThreatMotionTest, PatrolTurnsSuddenlyAndKeepsMoving) {
   const config::EnvConfig c = OneThreatConfig();
   UavEnv env(c);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   Threat t = MakeThreat(0, {50.0, 50.0}, Intent::kPatrol);
   t.waypoint = {80.0, 50.0};
@@ -198,7 +198,7 @@ TEST(ThreatMotionTest, PatrolTurnsSuddenlyAndKeepsMoving) {
 TEST(ThreatMotionTest, ErraticJinks) {
   const config::EnvConfig c = OneThreatConfig();
   UavEnv env(c);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   env.mutable_threats()[0] = MakeThreat(0, {50.0, 50.0}, Intent::kErratic);
   PlaceUav(&env, kCorner, 0.0, 0.0, {90.0, 90.0}, obs);
@@ -225,7 +225,7 @@ struct SwitchStats {
 };
 SwitchStats CountSwitches(const config::EnvConfig& c, int steps) {
   UavEnv env(c);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(3, obs);
   PlaceUav(&env, kCorner, 0.0, 0.0, {90.0, 90.0}, obs);
   SwitchStats s;
@@ -268,7 +268,7 @@ TEST(ThreatMotionTest, InitialIntentFollowsTheWeights) {
   config::EnvConfig c = ArenaConfig(0, 5);
   for (double w : {1.0, 3.0, 0.0, 0.0, 1.0}) c.mutable_threat()->add_intent_weights(w);
   UavEnv env(c);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   int counts[kNumIntents] = {};
   const int resets = 2000;
   for (int seed = 0; seed < resets; ++seed) {

@@ -25,6 +25,11 @@ inline constexpr int kObsGoalDir = 7;         // 2, unit vector
 inline constexpr int kObsStatic = 9;          // 3 x 2, relative, / arena
 inline constexpr int kObsDynamic = 15;        // 5 x 2, relative, / arena
 inline constexpr int kObsNearestVelAcc = 25;  // vx, vy / v_max; ax, ay / u_max
+// env.observation WITH_HEADING_AND_RADII appends, after the paper's 29:
+inline constexpr int kObsHeading = 29;       // 2, cos and sin of the UAV's heading
+inline constexpr int kObsStaticRadius = 31;  // 3, / arena, in static-slot order (0 = empty)
+inline constexpr int kObsDimWithHeadingAndRadii = 34;
+inline constexpr int kMaxObsDim = kObsDimWithHeadingAndRadii;
 
 struct Vec2 {
   double x = 0.0;
@@ -92,7 +97,9 @@ struct TrackReport {
 struct SensorFrame {
   Vec2 uav_pos;
   Vec2 uav_vel;
+  double uav_heading_rad = 0.0;     // the UAV's own heading (exact)
   std::vector<Vec2> static_pos;     // one per static obstacle, noisy
+  std::vector<double> static_radius_m;  // one per static obstacle, exact (map knowledge)
   std::vector<TrackReport> tracks;  // one per threat, noisy
   bool storm = false;               // current noise regime (ground truth)
 };

@@ -27,7 +27,8 @@ double SanitizeAction(float a) {
 UavEnv::UavEnv(const config::EnvConfig& config)
     : config_(config),
       threat_params_(ThreatParams::FromConfig(config)),
-      sensor_params_(SensorParams::FromConfig(config)) {
+      sensor_params_(SensorParams::FromConfig(config)),
+      obs_dim_(ObservationDim(config)) {
   p_.arena_m = config.arena_size_m();
   p_.dt_s = config.dt_s();
   p_.v_min = config.v_min_mps();
@@ -94,7 +95,13 @@ void UavEnv::PlaceWorld() {
   const double rt = threat_params_.radius_m;
   const double spawn_min = config_.threat().spawn_min_distance_m();
   const ThreatContext ctx = MakeThreatContext();
-  threats_.resize(config_.dynamic_obstacles());
+  int num_threats = config_.dynamic_obstacles();
+  if (threat_presence_ < 1.0) {  // training curriculum: no draws (and identical episodes) at 1
+    int present = 0;
+    for (int i = 0; i < num_threats; ++i) present += rng_.Uniform() < threat_presence_;
+    num_threats = present;
+  }
+  threats_.resize(num_threats);
   for (size_t i = 0; i < threats_.size(); ++i) {
     Threat t;
     t.track_id = static_cast<int>(i);

@@ -75,7 +75,11 @@ struct ObservationHistory {
   void Reset(int num_tracks);
 };
 
-// Writes kObsDim floats to `obs` (layout: kObs* offsets in types.h), all from
+// Values per observation for `config.observation()`: kObsDim (29, the
+// paper's) or kObsDimWithHeadingAndRadii (34).
+int ObservationDim(const config::EnvConfig& config);
+
+// Writes ObservationDim(config) floats to `obs` (layout: kObs* offsets in types.h), all from
 // `frame`, none from ground truth. Each call records the frame's reports in
 // `history` (one call per sensor frame); `history` may be null, then the
 // nearest track's velocity and acceleration are 0. Velocity is the first
@@ -90,7 +94,7 @@ class UavEnv {
   // `config` must have passed config::Validate; it is copied.
   explicit UavEnv(const config::EnvConfig& config);
 
-  // Starts a new episode from `seed`; writes kObsDim floats to `obs`.
+  // Starts a new episode from `seed`; writes obs_dim() floats to `obs`.
   void Reset(uint64_t seed, float* obs);
 
   // Advances one step. `action` holds kActDim values (see the header comment
@@ -107,7 +111,13 @@ class UavEnv {
   const EpisodeMetrics& metrics() const { return metrics_; }
   const config::EnvConfig& config() const { return config_; }
   int step_count() const { return steps_; }
+  int obs_dim() const { return obs_dim_; }
   bool done() const { return done_; }
+
+  // Training curriculum: from the next Reset on, each configured threat is
+  // placed with probability `p` in [0, 1] (1, the default, places all of
+  // them and draws nothing extra, so evaluation episodes are unchanged).
+  void set_threat_presence(double p) { threat_presence_ = p; }
 
   // Test hooks: place the world by hand after Reset, then call
   // RefreshObservation to take a fresh sensor frame of the current state
@@ -148,6 +158,8 @@ class UavEnv {
   EpisodeMetrics metrics_;
   double prev_goal_dist_m_ = 0.0;
   int steps_ = 0;
+  int obs_dim_ = kObsDim;
+  double threat_presence_ = 1.0;
   bool done_ = true;
 };
 

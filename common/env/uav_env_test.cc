@@ -28,7 +28,7 @@ double ExpectedWrap(double a) {
 TEST(UavEnvDynamicsTest, FollowsEquationOneStepByStep) {
   const config::EnvConfig config = ArenaConfig(0, 0);
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   PlaceUav(&env, {50.0, 50.0}, 1.0, 0.3, kFarGoal, obs);
 
@@ -68,7 +68,7 @@ TEST(UavEnvDynamicsTest, ClipsOutOfRangeActionsAndTreatsNanAsZero) {
   const config::EnvConfig config = ArenaConfig(0, 0);
   auto run = [&](float a0, float a1) {
     UavEnv env(config);
-    float obs[kObsDim];
+    float obs[kMaxObsDim];
     env.Reset(3, obs);
     PlaceUav(&env, {50.0, 50.0}, 1.0, 0.0, kFarGoal, obs);
     const float action[2] = {a0, a1};
@@ -97,7 +97,7 @@ TEST(UavEnvDynamicsTest, ClipsOutOfRangeActionsAndTreatsNanAsZero) {
 TEST(UavEnvResetTest, LayoutHonoursTheSpawnRules) {
   const config::EnvConfig config;  // s3d5 defaults
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   const double arena = config.arena_size_m(), margin = config.spawn_margin_m();
   for (uint64_t seed = 0; seed < 300; ++seed) {
     env.Reset(seed, obs);
@@ -143,7 +143,7 @@ TEST(UavEnvResetTest, LayoutHonoursTheSpawnRules) {
 
 TEST(UavEnvTerminationTest, ReachingTheGoalTerminates) {
   UavEnv env(ArenaConfig(0, 0));
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   // One step of 1 m leaves exactly goal_radius (2.5 m): <= counts.
   PlaceUav(&env, {50.0, 50.0}, 2.0, 0.0, {53.5, 50.0}, obs);
@@ -160,7 +160,7 @@ TEST(UavEnvTerminationTest, ReachingTheGoalTerminates) {
 
 TEST(UavEnvTerminationTest, HittingAStaticObstacleTerminates) {
   UavEnv env(ArenaConfig(0, 0));
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   env.mutable_static_obstacles().push_back({{55.0, 50.0}, 4.0});
   PlaceUav(&env, {50.0, 50.0}, 2.0, 0.0, kFarGoal, obs);  // gap 0.5 before
@@ -175,7 +175,7 @@ TEST(UavEnvTerminationTest, HittingAStaticObstacleTerminates) {
 
 TEST(UavEnvTerminationTest, NearMissIsNotACollision) {
   UavEnv env(ArenaConfig(0, 0));
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   env.mutable_static_obstacles().push_back({{55.0, 50.0}, 4.0});
   PlaceUav(&env, {50.0, 50.0}, 1.0, 0.0, kFarGoal, obs);
@@ -188,7 +188,7 @@ TEST(UavEnvTerminationTest, NearMissIsNotACollision) {
 
 TEST(UavEnvTerminationTest, HittingAThreatTerminates) {
   UavEnv env(ArenaConfig(0, 1));
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   env.mutable_threats()[0] = MakeThreat(0, {52.5, 50.0}, Intent::kPursuit);
   PlaceUav(&env, {50.0, 50.0}, 1.0, 0.0, kFarGoal, obs);
@@ -201,7 +201,7 @@ TEST(UavEnvTerminationTest, HittingAThreatTerminates) {
 
 TEST(UavEnvTerminationTest, LeavingTheArenaTerminates) {
   UavEnv env(ArenaConfig(0, 0));
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   PlaceUav(&env, {0.4, 50.0}, 1.0, kPi, kFarGoal, obs);
   const float a[2] = {0, 0};
@@ -214,7 +214,7 @@ TEST(UavEnvTerminationTest, LeavingTheArenaTerminates) {
 
 TEST(UavEnvTerminationTest, PrecedenceIsCollisionThenOutOfBoundsThenGoal) {
   const float a[2] = {0, 0};
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   {
     UavEnv env(ArenaConfig(0, 0));
     env.Reset(1, obs);
@@ -234,7 +234,7 @@ TEST(UavEnvTerminationTest, TruncatesAtMaxSteps) {
   config::EnvConfig config = ArenaConfig(0, 0);
   config.set_max_steps(5);
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   PlaceUav(&env, {50.0, 50.0}, 0.0, 0.0, kFarGoal, obs);
   const float a[2] = {0, 0};
@@ -256,7 +256,7 @@ TEST(UavEnvDeathTest, StepAfterTheEndIsACheckFailure) {
   config::EnvConfig config = ArenaConfig(0, 0);
   config.set_max_steps(1);
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(1, obs);
   const float a[2] = {0, 0};
   env.Step(a, obs);
@@ -264,7 +264,7 @@ TEST(UavEnvDeathTest, StepAfterTheEndIsACheckFailure) {
 }
 
 TEST(UavEnvRewardTest, EdgeBandAndRiskPenalties) {
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   const float a[2] = {0, 0};
   {
     UavEnv env(ArenaConfig(0, 0));
@@ -301,7 +301,7 @@ TEST(UavEnvMetricsTest, HandScriptedEpisode) {
   config::EnvConfig config = ArenaConfig(0, 0);
   config.mutable_sensor()->set_noise(config::SensorConfig::ON);  // must not matter
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(9, obs);
   PlaceUav(&env, {20.0, 50.0}, 3.0, 0.0, {50.0, 50.0}, obs);
   const float a[2] = {1, 0};
@@ -328,7 +328,7 @@ TEST(UavEnvMetricsTest, CostAndMinGapAlongAnObstacle) {
   config::EnvConfig config = ArenaConfig(0, 0);
   config.mutable_reward()->set_risk_penalty(0.0);
   UavEnv env(config);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   env.Reset(9, obs);
   env.mutable_static_obstacles().push_back({{35.0, 56.0}, 4.0});
   PlaceUav(&env, {20.0, 50.0}, 3.0, 0.0, {50.0, 50.0}, obs);
@@ -347,7 +347,7 @@ TEST(UavEnvMetricsTest, CostAndMinGapAlongAnObstacle) {
 std::vector<float> RunEpisode(const config::EnvConfig& config, uint64_t seed) {
   UavEnv env(config);
   Rng actions(777);
-  float obs[kObsDim];
+  float obs[kMaxObsDim];
   std::vector<float> trace;
   env.Reset(seed, obs);
   trace.insert(trace.end(), obs, obs + kObsDim);
@@ -379,7 +379,7 @@ TEST(UavEnvDeterminismTest, SameSeedSameEpisodeBitForBit) {
 TEST(UavEnvDeterminismTest, ResetForgetsThePreviousEpisode) {
   const config::EnvConfig config;
   UavEnv env(config);
-  float first[kObsDim], again[kObsDim], obs[kObsDim];
+  float first[kMaxObsDim], again[kMaxObsDim], obs[kMaxObsDim];
   env.Reset(5, first);
   const float a[2] = {1, 0.5f};
   for (int i = 0; i < 20 && !env.done(); ++i) env.Step(a, obs);

@@ -23,17 +23,18 @@ VecEnv::VecEnv(const config::EnvConfig& config, int num_envs, uint64_t seed)
 void VecEnv::Reset(float* obs) {
   for (int i = 0; i < size(); ++i) {
     episode_index_[i] = 0;
-    envs_[i].Reset(MixSeed(seed_, i, 0), obs + i * kObsDim);
+    envs_[i].Reset(MixSeed(seed_, i, 0), obs + i * obs_dim());
   }
 }
 
 void VecEnv::Step(const float* actions, float* obs, float* final_obs, StepResult* results,
                   EpisodeMetrics* finished_metrics) {
   for (int i = 0; i < size(); ++i) {
-    float* row = obs + i * kObsDim;
+    const int d = obs_dim();
+    float* row = obs + i * d;
     results[i] = envs_[i].Step(actions + i * kActDim, row);
     if (!envs_[i].done()) continue;
-    if (final_obs != nullptr) std::copy(row, row + kObsDim, final_obs + i * kObsDim);
+    if (final_obs != nullptr) std::copy(row, row + d, final_obs + i * d);
     if (finished_metrics != nullptr) finished_metrics[i] = envs_[i].metrics();
     envs_[i].Reset(MixSeed(seed_, i, ++episode_index_[i]), row);
   }

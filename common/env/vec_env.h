@@ -1,7 +1,8 @@
 // VecEnv: K UavEnv copies stepped together, with auto-reset, so a policy can
 // run one batched forward pass per tick over all copies.
 //
-// Layout: observations are [K, kObsDim] row-major, actions [K, kActDim].
+// Layout: observations are [K, obs_dim()] row-major (obs_dim() =
+// ObservationDim(config), 29 for the paper's layout), actions [K, kActDim].
 // When copy i ends, its result carries terminated/truncated and its final
 // metrics are returned through `finished_metrics`; the observation written
 // for i is already the first one of its next episode, and the final
@@ -28,7 +29,8 @@ class VecEnv {
   VecEnv(const config::EnvConfig& config, int num_envs, uint64_t seed);
 
   int size() const { return static_cast<int>(envs_.size()); }
-  // Resets every copy to its episode 0; writes [K, kObsDim].
+  int obs_dim() const { return envs_[0].obs_dim(); }
+  // Resets every copy to its episode 0; writes [K, obs_dim()].
   void Reset(float* obs);
   // Steps every copy. `results` has K entries. For finished copies,
   // `final_obs` row i holds the last observation of the ended episode and
@@ -36,6 +38,10 @@ class VecEnv {
   // and `finished_metrics` may be null when the caller does not need them.
   void Step(const float* actions, float* obs, float* final_obs, StepResult* results, EpisodeMetrics* finished_metrics);
   const UavEnv& env(int i) const { return envs_[i]; }
+  // UavEnv::set_threat_presence on every copy (takes effect at each copy's next reset).
+  void set_threat_presence(double p) {
+    for (UavEnv& e : envs_) e.set_threat_presence(p);
+  }
   // Episodes started so far by copy i, minus one (the current episode index).
   uint64_t episode_index(int i) const { return episode_index_[i]; }
 

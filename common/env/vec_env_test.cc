@@ -40,7 +40,8 @@ Trace RunVec(const config::EnvConfig& config, uint64_t seed, int ticks) {
 }
 
 TEST(VecEnvTest, ReproducibleFromItsSeed) {
-  const config::EnvConfig config;
+  config::EnvConfig config;
+  config.set_observation(config::EnvConfig::PAPER);  // rows of kObsDim
   const Trace a = RunVec(config, 10, 600), b = RunVec(config, 10, 600), c = RunVec(config, 11, 600);
   EXPECT_GT(a.finished, kEnvs);  // auto-reset happened
   ASSERT_EQ(a.obs.size(), b.obs.size());
@@ -54,7 +55,8 @@ TEST(VecEnvTest, ReproducibleFromItsSeed) {
 // MixSeed(seed, i, episode) and given the same actions; on an episode end the
 // final observation and metrics are handed back and the next episode starts.
 TEST(VecEnvTest, CopiesMatchALoneEnvAndAutoReset) {
-  const config::EnvConfig config;
+  config::EnvConfig config;
+  config.set_observation(config::EnvConfig::PAPER);  // rows of kObsDim
   const uint64_t seed = 99;
   VecEnv vec(config, kEnvs, seed);
   std::vector<float> obs(kEnvs * kObsDim), final_obs(kEnvs * kObsDim), actions(kEnvs * kActDim);

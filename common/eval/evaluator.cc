@@ -29,10 +29,11 @@ void StartTrace(const env::UavEnv& e, uint64_t seed, int episode, EpisodeTrace* 
 }  // namespace
 
 EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* policy, const EvalOptions& options) {
-  if (policy->obs_dim() != env::kObsDim || policy->act_dim() != env::kActDim) {
+  const int obs_dim = env::ObservationDim(env_config);
+  if (policy->obs_dim() != obs_dim || policy->act_dim() != env::kActDim) {
     throw std::invalid_argument("policy " + policy->name() + " has obs_dim " + std::to_string(policy->obs_dim()) +
                                 ", act_dim " + std::to_string(policy->act_dim()) + "; the environment needs " +
-                                std::to_string(env::kObsDim) + ", " + std::to_string(env::kActDim));
+                                std::to_string(obs_dim) + ", " + std::to_string(env::kActDim));
   }
   EvalResult result;
   result.episodes.resize(options.episodes);
@@ -40,7 +41,7 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
   const int k = std::max(1, std::min(options.num_envs, options.episodes));
   std::vector<env::UavEnv> envs(k, env::UavEnv(env_config));
   std::vector<int> episode_of(k, -1);  // episode played by copy i, -1 = idle
-  std::vector<float> obs(k * env::kObsDim), batch_obs(k * env::kObsDim), actions(k * env::kActDim);
+  std::vector<float> obs(k * obs_dim), batch_obs(k * obs_dim), actions(k * env::kActDim);
   std::vector<int> live;
   int next_episode = 0;
   auto start = [&](int i) {
@@ -51,7 +52,7 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
     const int e = next_episode++;
     episode_of[i] = e;
     const uint64_t seed = env::MixSeed(options.seed, static_cast<uint64_t>(e));
-    envs[i].Reset(seed, obs.data() + i * env::kObsDim);
+    envs[i].Reset(seed, obs.data() + i * obs_dim);
     if (e < static_cast<int>(result.traces.size())) StartTrace(envs[i], seed, e, &result.traces[e]);
   };
   for (int i = 0; i < k; ++i) start(i);
@@ -63,12 +64,12 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
     if (live.empty()) break;
     // Gather the live copies into one contiguous batch: one policy call.
     for (size_t j = 0; j < live.size(); ++j) {
-      std::copy_n(obs.data() + live[j] * env::kObsDim, env::kObsDim, batch_obs.data() + j * env::kObsDim);
+      std::copy_n(obs.data() + live[j] * obs_dim, obs_dim, batch_obs.data() + j * obs_dim);
     }
     policy->Act(batch_obs.data(), static_cast<int>(live.size()), actions.data());
     for (size_t j = 0; j < live.size(); ++j) {
       const int i = live[j];
-      const env::StepResult r = envs[i].Step(actions.data() + j * env::kActDim, obs.data() + i * env::kObsDim);
+      const env::StepResult r = envs[i].Step(actions.data() + j * env::kActDim, obs.data() + i * obs_dim);
       const int e = episode_of[i];
       if (e < static_cast<int>(result.traces.size())) RecordStep(envs[i], &result.traces[e]);
       if (r.terminated || r.truncated) {

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/env/types.h"
+#include "common/env/uav_env.h"
 
 namespace dtd3::planners {
 namespace {
@@ -18,13 +19,15 @@ double WrapAngle(double a) {
 
 }  // namespace
 
-ApfPlanner::ApfPlanner(const config::EnvConfig& env, ApfParams params) : env_(env), params_(params) {}
+ApfPlanner::ApfPlanner(const config::EnvConfig& env, ApfParams params)
+    : env_(env), params_(params), obs_dim_(env::ObservationDim(env)) {}
 
-int ApfPlanner::obs_dim() const { return env::kObsDim; }
+int ApfPlanner::obs_dim() const { return obs_dim_; }
 int ApfPlanner::act_dim() const { return env::kActDim; }
 
 void ApfPlanner::Act(const float* obs, int n, float* actions) {
-  for (int i = 0; i < n; ++i) ActOne(obs + i * env::kObsDim, actions + i * env::kActDim);
+  // Reads only the paper's first 29 values of each row.
+  for (int i = 0; i < n; ++i) ActOne(obs + i * obs_dim_, actions + i * env::kActDim);
 }
 
 void ApfPlanner::ActOne(const float* obs, float* action) const {

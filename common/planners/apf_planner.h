@@ -34,6 +34,7 @@ class ApfPlanner : public policy::BatchPolicy {
   void ActOne(const float* obs, float* action) const;
   config::EnvConfig env_;
   ApfParams params_;
+  int obs_dim_;  // env::ObservationDim(env)
 };
 
 }  // namespace dtd3::planners
