@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/nn/policy.h"
 #include "idl/config.pb.h"
 #include "learner/td3_agent.h"
 #include "learner/test_util.h"
@@ -93,6 +94,47 @@ TEST(CheckpointTest, EvaluationLoaderReturnsTheActor) {
   EXPECT_EQ(m.kind, "TD3");
   EXPECT_EQ(m.updates, 1);
   EXPECT_TRUE(fs::exists(dir + "/agent_config.textproto"));
+}
+
+// Observation statistics travel with the policy: after training on states
+// far from N(0, 1), a checkpoint round trip restores them (the loaded agent
+// acts and updates exactly like the saved one), and the policy that
+// `dtd3 eval` loads from the checkpoint and the one an actor builds from the
+// broadcast weights both normalise exactly as the learner does.
+TEST(CheckpointTest, ObservationStatisticsSurviveARoundTripAndReachActorAndEval) {
+  const std::string dir = TestDir() + "/ckpt";
+  config::AgentConfig c = SmallConfig(32, /*seed=*/1);
+  c.set_obs_norm(true);
+  OwnedBatch b = RandomBatch(32, 6, 2, 1), probe = RandomBatch(16, 6, 2, 2);
+  for (OwnedBatch* x : {&b, &probe}) {
+    for (size_t i = 0; i < x->obs.size(); ++i) x->obs[i] = 40.0f + 8.0f * x->obs[i] * (1 + i % 6);
+    for (size_t i = 0; i < x->next_obs.size(); ++i) x->next_obs[i] = 40.0f + 8.0f * x->next_obs[i] * (1 + i % 6);
+  }
+  Td3Agent saved(c, 6, 2);
+  for (int i = 0; i < 5; ++i) saved.Update(b.view());
+  std::vector<float> flat;
+  saved.ActorParameters(&flat);
+  ASSERT_NEAR(flat[0], 40.0f, 8.0f);  // the statistics lead the flat vector: mean ~40, not 0
+  saved.Save(dir);
+
+  Td3Agent loaded(SmallConfig(32, /*seed=*/99), 6, 2);
+  loaded.Load(dir);
+  EXPECT_TRUE(Take(loaded, probe) == Take(saved, probe));
+  saved.Update(b.view());
+  loaded.Update(b.view());
+  EXPECT_TRUE(Take(loaded, probe) == Take(saved, probe));  // the statistics go on from the same state
+
+  Td3Agent reference(c, 6, 2);
+  for (int i = 0; i < 5; ++i) reference.Update(b.view());
+  std::vector<float> learner_actions(probe.act.size()), eval_actions(probe.act.size()),
+      actor_actions(probe.act.size());
+  reference.Act(probe.obs.data(), probe.size, learner_actions.data());
+  LoadPolicyFromCheckpoint(dir)->Forward(probe.obs.data(), probe.size, eval_actions.data());
+  nn::PolicyNetwork actor(6, 2, 32);
+  actor.LoadFlatParameters(flat);
+  actor.Forward(probe.obs.data(), probe.size, actor_actions.data());
+  EXPECT_EQ(eval_actions, learner_actions);
+  EXPECT_EQ(actor_actions, learner_actions);
 }
 
 TEST(CheckpointTest, SaveReplacesAnOlderCheckpointAndLeavesNoTemporaries) {

@@ -1,19 +1,22 @@
 // Learning happens through the distributed path: TD3 trained by separate
-// actor, replay and learner processes over DDS on an easy arena (no threats,
-// no obstacles, noise off) reaches the goal in at least 80% of evaluation
-// episodes, judged by the same `dtd3 eval` as every other policy.
+// actor, replay and learner processes over DDS, judged by the same
+// `dtd3 eval` as every other policy, on fixed evaluation seeds.
 //
-// Asynchronous training is not reproducible (which actor's data the learner
-// sees when depends on timing), and TD3 occasionally collapses within the
-// budget (measured: 1 run in about 7 went to 0% while the others reached
-// 72-100%). So a second, independently seeded run is allowed; the test
-// fails only if both miss the mark. Every attempt's result is printed.
+// - easy arena (no threats, no obstacles, noise off): at least 80% success
+//   after 40,000 updates, in one attempt (no retry).
+// - s1d1 (one static obstacle, one hunting threat, sensor noise on), with
+//   every learning default of idl/config.proto and a 3-minute budget: at
+//   least 50% success. An untrained policy scores 0 here; the potential-
+//   field planner 76.5% (runs of 8 minutes and more reach it: README).
+// Every attempt's report is printed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "common/util/json_fields.h"
 #include "tests/cluster_harness.h"
@@ -21,35 +24,36 @@
 namespace dtd3::testing {
 namespace {
 
-// Trains with `seed`, evaluates the checkpoint; the success rate or -1.
-double TrainAndEvaluate(int seed) {
-  TestRun run("learn" + std::to_string(seed));
-  const std::string config =
-      run.WriteConfig("easy", {"run.budget_updates=40000", "run.status_period_s=10",
-                               "agent.seed=" + std::to_string(seed), "actor.seed=" + std::to_string(1000 * seed)});
+// Trains on `preset` with `seed` and the extra settings, evaluates the
+// checkpoint on `episodes` fixed-seed episodes; the success rate or -1.
+double TrainAndEvaluate(const std::string& preset, int seed, const std::vector<std::string>& settings, int episodes) {
+  TestRun run("learn_" + preset + std::to_string(seed));
+  std::vector<std::string> all = {"run.status_period_s=10", "agent.seed=" + std::to_string(seed),
+                                  "actor.seed=" + std::to_string(1000 * seed)};
+  all.insert(all.end(), settings.begin(), settings.end());
+  const std::string config = run.WriteConfig(preset, all);
   const int launch = RunCommand({DtdBin(), "launch", "--actors", "2", "--config", config}, 480);
   EXPECT_EQ(launch, 0) << "see " << run.dir << "/logs";
   if (launch != 0) return -1;
   const std::string report = run.dir + "/eval.json";
-  const int eval =
-      RunCommand({DtdBin(), "eval", "--config", SourceDir() + "/deploy/configs/easy.textproto", "--checkpoint",
-                  run.dir + "/checkpoint", "--episodes", "100", "--seed", "11", "--report", report},
-                 120);
+  const int eval = RunCommand({DtdBin(), "eval", "--config", SourceDir() + "/deploy/configs/" + preset + ".textproto",
+                               "--checkpoint", run.dir + "/checkpoint", "--episodes", std::to_string(episodes),
+                               "--seed", "11", "--report", report},
+                              120);
   EXPECT_EQ(eval, 0);
   std::stringstream text;
   text << std::ifstream(report).rdbuf();
   const double success = util::JsonNumber(text.str(), "success_rate", -1);
-  std::printf("attempt with seed %d: success_rate %.3f\n%s\n", seed, success, text.str().c_str());
+  std::printf("%s, seed %d: success_rate %.3f\n%s\n", preset.c_str(), seed, success, text.str().c_str());
   return success;
 }
 
 TEST(LearningTest, Td3ReachesTheGoalThroughTheDistributedPath) {
-  double best = -1;
-  for (int seed : {1, 2}) {
-    best = std::max(best, TrainAndEvaluate(seed));
-    if (best >= 0.8) break;
-  }
-  EXPECT_GE(best, 0.8);
+  EXPECT_GE(TrainAndEvaluate("easy", 1, {}, 100), 0.8);
+}
+
+TEST(LearningTest, Td3LearnsToFlyPastAHuntingThreatOnS1d1) {
+  EXPECT_GE(TrainAndEvaluate("s1d1", 1, {"run.budget_updates=0", "run.budget_seconds=180"}, 100), 0.5);
 }
 
 }  // namespace
