@@ -10,6 +10,7 @@
 #include "common/eval/evaluator.h"
 #include "common/nn/policy.h"
 #include "common/planners/apf_planner.h"
+#include "common/planners/mpc_planner.h"
 #include "common/policy/network_policy.h"
 #include "common/render/episode_renderer.h"
 #include "learner/checkpoint.h"
@@ -19,7 +20,7 @@ namespace {
 
 struct EvalArgs {
   ConfigOptions config;
-  std::string policy;  // default: apf, or "checkpoint" with --checkpoint
+  std::string policy;  // apf, mpc, mpc-oracle, checkpoint; default apf, or checkpoint with --checkpoint
   std::string checkpoint;
   int episodes = 0;   // 0 = eval.episodes of the configuration
   int64_t seed = -1;  // -1 = eval.seed of the configuration
@@ -48,9 +49,15 @@ int RunEval(const EvalArgs& args) {
   std::unique_ptr<policy::BatchPolicy> policy;
   std::unique_ptr<nn::PolicyNetwork> network;
   const std::string kind = args.policy.empty() ? (args.checkpoint.empty() ? "apf" : "checkpoint") : args.policy;
+  if (kind != "checkpoint" && !args.checkpoint.empty()) {
+    throw BadInput{"--checkpoint goes with --policy checkpoint, not " + kind};
+  }
   if (kind == "apf") {
-    if (!args.checkpoint.empty()) throw BadInput{"--checkpoint goes with --policy checkpoint, not apf"};
     policy = std::make_unique<planners::ApfPlanner>(cfg.env());
+  } else if (kind == "mpc" || kind == "mpc-oracle") {
+    policy = std::make_unique<planners::MpcPlanner>(
+        cfg.env(), cfg.mpc(),
+        kind == "mpc" ? planners::MpcPlanner::Mode::kObservation : planners::MpcPlanner::Mode::kOracle);
   } else if (kind == "checkpoint") {
     if (args.checkpoint.empty()) throw BadInput{"--policy checkpoint needs --checkpoint DIR"};
     std::string kind_name;
@@ -64,7 +71,7 @@ int RunEval(const EvalArgs& args) {
     // Named after the agent that trained it (TD3, ITD3, ...), for the results table.
     policy = std::make_unique<policy::NetworkPolicy>(network.get(), kind_name);
   } else {
-    throw BadInput{"--policy (" + kind + ") must be one of: apf, checkpoint"};
+    throw BadInput{"--policy (" + kind + ") must be one of: apf, mpc, mpc-oracle, checkpoint"};
   }
 
   eval::EvalOptions options;
@@ -80,8 +87,11 @@ int RunEval(const EvalArgs& args) {
   report.set_policy(policy->name());
   report.set_seed(options.seed);
   report.set_checkpoint(args.checkpoint);
+  report.set_decision_ms(result.decision_ms);
 
   std::printf("%s", eval::ReportToMarkdown(report).c_str());
+  std::printf("decision: %.3f ms per decision (%s, mean wall clock per copy per tick over %lld decisions)\n",
+              result.decision_ms, policy->name().c_str(), static_cast<long long>(result.decisions));
   if (!args.report_path.empty()) {
     WriteFileAtomically(args.report_path, eval::ReportToJson(report));
     std::printf("report: %s\n", args.report_path.c_str());
@@ -110,7 +120,9 @@ Command AddEvalCommand(CLI::App* parent) {
   CLI::App* app = parent->add_subcommand("eval", "fixed-seed evaluation of a policy (Table I metrics)");
   args->config.AddTo(app);
   app->add_option("--policy", args->policy,
-                  "policy to evaluate: apf (classical potential field, the default) or checkpoint");
+                  "policy to evaluate: apf (classical potential field, the default), mpc (sampling model-predictive "
+                  "control on the observation, settings mpc.*), mpc-oracle (the same fed with the simulator's ground "
+                  "truth: an upper bound, not deployable) or checkpoint (with --checkpoint)");
   app->add_option("--checkpoint", args->checkpoint, "learned policy: a checkpoint directory written by the learner");
   app->add_option("--episodes", args->episodes, "episodes (default: eval.episodes)");
   app->add_option("--seed", args->seed, "base seed; episode e uses MixSeed(seed, e) (default: eval.seed)");

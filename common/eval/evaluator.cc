@@ -2,6 +2,7 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <chrono>
 #include <cstdio>
 #include <stdexcept>
 
@@ -26,6 +27,20 @@ void StartTrace(const env::UavEnv& e, uint64_t seed, int episode, EpisodeTrace* 
   RecordStep(e, trace);
 }
 
+// Attaches the copies' ground truth to the policy for its lifetime.
+class GroundTruthAttachment {
+ public:
+  GroundTruthAttachment(policy::BatchPolicy* policy, const std::vector<env::UavEnv>& envs) : policy_(policy) {
+    policy_->AttachGroundTruth(envs.data(), static_cast<int>(envs.size()));
+  }
+  ~GroundTruthAttachment() { policy_->AttachGroundTruth(nullptr, 0); }
+  GroundTruthAttachment(const GroundTruthAttachment&) = delete;
+  GroundTruthAttachment& operator=(const GroundTruthAttachment&) = delete;
+
+ private:
+  policy::BatchPolicy* policy_;
+};
+
 }  // namespace
 
 EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* policy, const EvalOptions& options) {
@@ -43,7 +58,9 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
   std::vector<int> episode_of(k, -1);  // episode played by copy i, -1 = idle
   std::vector<float> obs(k * obs_dim), batch_obs(k * obs_dim), actions(k * env::kActDim);
   std::vector<int> live;
+  const GroundTruthAttachment attachment(policy, envs);
   int next_episode = 0;
+  std::chrono::steady_clock::duration policy_time{0};
   auto start = [&](int i) {
     if (next_episode >= options.episodes) {
       episode_of[i] = -1;
@@ -53,6 +70,7 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
     episode_of[i] = e;
     const uint64_t seed = env::MixSeed(options.seed, static_cast<uint64_t>(e));
     envs[i].Reset(seed, obs.data() + i * obs_dim);
+    policy->BeginEpisode(i);
     if (e < static_cast<int>(result.traces.size())) StartTrace(envs[i], seed, e, &result.traces[e]);
   };
   for (int i = 0; i < k; ++i) start(i);
@@ -66,7 +84,10 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
     for (size_t j = 0; j < live.size(); ++j) {
       std::copy_n(obs.data() + live[j] * obs_dim, obs_dim, batch_obs.data() + j * obs_dim);
     }
-    policy->Act(batch_obs.data(), static_cast<int>(live.size()), actions.data());
+    const auto t0 = std::chrono::steady_clock::now();
+    policy->ActCopies(batch_obs.data(), live.data(), static_cast<int>(live.size()), actions.data());
+    policy_time += std::chrono::steady_clock::now() - t0;
+    result.decisions += static_cast<int64_t>(live.size());
     for (size_t j = 0; j < live.size(); ++j) {
       const int i = live[j];
       const env::StepResult r = envs[i].Step(actions.data() + j * env::kActDim, obs.data() + i * obs_dim);
@@ -78,6 +99,10 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
         start(i);
       }
     }
+  }
+  if (result.decisions > 0) {
+    result.decision_ms =
+        std::chrono::duration<double, std::milli>(policy_time).count() / static_cast<double>(result.decisions);
   }
   return result;
 }

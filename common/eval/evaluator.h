@@ -3,7 +3,11 @@
 //
 // Episode e is always played from seed MixSeed(options.seed, e), whatever
 // num_envs is, so reports are comparable between policies and runs. The
-// policy is called once per tick for all live copies (batched).
+// policy is called once per tick for all live copies (batched, through
+// ActCopies with the copies' ids); BeginEpisode(copy) follows every reset;
+// AttachGroundTruth gets the copies before the first episode and is detached
+// (nullptr, 0) before Evaluate returns. The wall-clock time of the policy
+// calls is measured (steady clock) and reported per decision.
 #ifndef DTD3_COMMON_EVAL_EVALUATOR_H_
 #define DTD3_COMMON_EVAL_EVALUATOR_H_
 
@@ -28,6 +32,8 @@ struct EvalOptions {
 struct EvalResult {
   std::vector<env::EpisodeMetrics> episodes;  // indexed by episode
   std::vector<EpisodeTrace> traces;           // first trace_episodes episodes
+  int64_t decisions = 0;                      // rows the policy answered (copies x ticks)
+  double decision_ms = 0.0;                   // mean wall-clock ms of the policy per decision
 };
 
 // Throws std::invalid_argument if the policy's dimensions do not fit.

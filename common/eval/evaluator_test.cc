@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "common/config/config.h"
+#include "common/env/uav_env.h"
 #include "common/planners/apf_planner.h"
 
 namespace dtd3::eval {
@@ -106,6 +109,60 @@ TEST(EvaluatorTest, TracesFollowTheEpisode) {
     for (size_t i = 1; i < t.uav.size(); ++i) length += env::Norm(t.uav[i] - t.uav[i - 1]);
     EXPECT_NEAR(length, t.metrics.trajectory_m, 1e-6);
   }
+}
+
+// A stateless policy that records how the evaluator drives it.
+class RecordingPolicy : public policy::BatchPolicy {
+ public:
+  explicit RecordingPolicy(int obs_dim) : obs_dim_(obs_dim) {}
+  std::string name() const override { return "recording"; }
+  int obs_dim() const override { return obs_dim_; }
+  int act_dim() const override { return env::kActDim; }
+  void Act(const float*, int n, float* actions) override {
+    std::fill(actions, actions + n * env::kActDim, 0.5f);
+    act_rows += n;
+  }
+  void ActCopies(const float* obs, const int* copies, int n, float* actions) override {
+    for (int i = 0; i < n; ++i) {
+      EXPECT_GE(copies[i], 0);
+      EXPECT_LT(copies[i], num_truth);
+      // Each row is the observation of the copy it is labelled with.
+      if (copies[i] >= 0 && copies[i] < num_truth) {
+        EXPECT_FLOAT_EQ(obs[i * obs_dim_ + env::kObsGoalPos] * 100.0f, static_cast<float>(truth[copies[i]].goal().x));
+      }
+    }
+    BatchPolicy::ActCopies(obs, copies, n, actions);
+  }
+  void BeginEpisode(int copy) override { ++episodes_begun, last_copy_begun = copy; }
+  void AttachGroundTruth(const env::UavEnv* copies, int num_copies) override {
+    truth = copies;
+    num_truth = num_copies;
+    ++attachments;
+  }
+  int64_t act_rows = 0;
+  int episodes_begun = 0, last_copy_begun = -1, attachments = 0, num_truth = 0;
+  const env::UavEnv* truth = nullptr;
+
+ private:
+  int obs_dim_;
+};
+
+TEST(EvaluatorTest, DrivesStatefulPoliciesPerCopy) {
+  const config::Config c = config::LoadConfig("", {"env.dynamic_obstacles=2"});
+  RecordingPolicy policy(env::ObservationDim(c.env()));
+  EvalOptions options;
+  options.episodes = 7;
+  options.num_envs = 3;
+  const EvalResult r = Evaluate(c.env(), &policy, options);
+  EXPECT_EQ(policy.episodes_begun, 7);
+  EXPECT_EQ(policy.attachments, 2);  // attached, then detached
+  EXPECT_EQ(policy.truth, nullptr);
+  EXPECT_EQ(policy.num_truth, 0);
+  int64_t steps = 0;
+  for (const auto& m : r.episodes) steps += m.steps;
+  EXPECT_EQ(policy.act_rows, steps);
+  EXPECT_EQ(r.decisions, steps);
+  EXPECT_GT(r.decision_ms, 0.0);
 }
 
 }  // namespace

@@ -1,11 +1,27 @@
 // BatchPolicy: maps a batch of observations to a batch of actions in
 // [-1, 1]^act_dim with one call (one batched forward per tick, never one
 // call per environment copy). Used by `dtd3 eval` and by actors.
+//
+// Stateful policies (planners that filter what they observe over time) need
+// to know which environment copy each row is and when a copy starts a new
+// episode. A caller stepping copies 0..k-1 calls BeginEpisode(copy) after the
+// copy resets, then ActCopies with the copies' ids; plain Act means row i is
+// copy i. Stateless policies override Act only: the defaults forward to it
+// and ignore the rest, so they behave exactly as before.
+//
+// Oracle policies (upper bounds for a results table, never deployable) may
+// also read the simulator's ground truth through AttachGroundTruth; every
+// other policy must ignore it (the default does).
+//
 // Implementations are not required to be thread-safe.
 #ifndef DTD3_COMMON_POLICY_BATCH_POLICY_H_
 #define DTD3_COMMON_POLICY_BATCH_POLICY_H_
 
 #include <string>
+
+namespace dtd3::env {
+class UavEnv;
+}  // namespace dtd3::env
 
 namespace dtd3::policy {
 
@@ -15,8 +31,21 @@ class BatchPolicy {
   virtual std::string name() const = 0;
   virtual int obs_dim() const = 0;
   virtual int act_dim() const = 0;
-  // obs: [n, obs_dim] row-major; actions: [n, act_dim].
+  // obs: [n, obs_dim] row-major; actions: [n, act_dim]; row i is copy i.
   virtual void Act(const float* obs, int n, float* actions) = 0;
+
+  // As Act, but row i is environment copy copies[i] (distinct ids >= 0, any
+  // subset of the copies, in any order).
+  virtual void ActCopies(const float* obs, const int* /*copies*/, int n, float* actions) { Act(obs, n, actions); }
+
+  // Copy `copy` has just been reset: its next row is the first observation
+  // of a new episode.
+  virtual void BeginEpisode(int /*copy*/) {}
+
+  // Ground truth of the caller's copies: copies[i] is copy i, valid (and
+  // reflecting the state the next rows were observed in) until the next
+  // call; (nullptr, 0) detaches. Only oracle policies may read it.
+  virtual void AttachGroundTruth(const env::UavEnv* /*copies*/, int /*num_copies*/) {}
 };
 
 }  // namespace dtd3::policy
