@@ -5,8 +5,8 @@
 // - easy arena (no threats, no obstacles, noise off): at least 80% success
 //   after 40,000 updates, in one attempt (no retry).
 // - s1d1 (one static obstacle, one hunting threat, sensor noise on), with
-//   every learning default of idl/config.proto and a 3-minute budget: at
-//   least 50% success. An untrained policy scores 0 here; the potential-
+//   every learning default of idl/config.proto and 50,000 updates (about
+//   3 minutes on two cores): at least 50% success. An untrained policy scores 0 here; the potential-
 //   field planner 76.5% (runs of 8 minutes and more reach it: README).
 // Every attempt's report is printed.
 #include <gtest/gtest.h>
@@ -53,7 +53,7 @@ TEST(LearningTest, Td3ReachesTheGoalThroughTheDistributedPath) {
 }
 
 TEST(LearningTest, Td3LearnsToFlyPastAHuntingThreatOnS1d1) {
-  EXPECT_GE(TrainAndEvaluate("s1d1", 1, {"run.budget_updates=0", "run.budget_seconds=180"}, 100), 0.5);
+  EXPECT_GE(TrainAndEvaluate("s1d1", 1, {"run.budget_updates=50000"}, 100), 0.5);
 }
 
 }  // namespace
