@@ -5,8 +5,9 @@
 #   1. train TD3 as a distributed service (1 replay + 1 learner + 2 actor
 #      processes over Fast DDS) on the easy arena, into runs/td3_easy;
 #   2. evaluate the trained policy with the fixed-seed evaluator;
-#   3. evaluate the classical potential-field planner on the five paper
-#      scenarios (reports and pictures under runs/apf/<scenario>).
+#   3. evaluate the classical planners on the five paper scenarios: the
+#      potential field and the sampling MPC (reports and pictures under
+#      runs/apf/<scenario> and runs/mpc/<scenario>).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install_deps.sh
@@ -22,8 +23,10 @@ rm -rf runs/td3_easy
 "$DTD3" eval --config deploy/configs/easy.textproto --checkpoint runs/td3_easy/checkpoint \
   --episodes 200 --seed 1 --report runs/td3_easy/eval.json --render runs/td3_easy/pictures --render-episodes 10
 
-for s in s1d1 s3d2 s3d3 s3d4 s3d5; do
-  mkdir -p "runs/apf/$s"
-  "$DTD3" eval --config "deploy/configs/$s.textproto" --policy apf --episodes 200 --seed 1 \
-    --report "runs/apf/$s/report.json" --render "runs/apf/$s/pictures" --render-episodes 10
+for p in apf mpc; do
+  for s in s1d1 s3d2 s3d3 s3d4 s3d5; do
+    mkdir -p "runs/$p/$s"
+    "$DTD3" eval --config "deploy/configs/$s.textproto" --policy $p --episodes 200 --seed 1 \
+      --report "runs/$p/$s/report.json" --render "runs/$p/$s/pictures" --render-episodes 10
+  done
 done
