@@ -126,8 +126,7 @@ TEST(CheckpointTest, ObservationStatisticsSurviveARoundTripAndReachActorAndEval)
 
   Td3Agent reference(c, 6, 2);
   for (int i = 0; i < 5; ++i) reference.Update(b.view());
-  std::vector<float> learner_actions(probe.act.size()), eval_actions(probe.act.size()),
-      actor_actions(probe.act.size());
+  std::vector<float> learner_actions(probe.act.size()), eval_actions(probe.act.size()), actor_actions(probe.act.size());
   reference.Act(probe.obs.data(), probe.size, learner_actions.data());
   LoadPolicyFromCheckpoint(dir)->Forward(probe.obs.data(), probe.size, eval_actions.data());
   nn::PolicyNetwork actor(6, 2, 32);

@@ -273,10 +273,9 @@ struct Td3Agent::Impl {
       put("critic_optimizer", *critic_optimizer);
       archive.write("updates", c10::IValue(updates));
       const std::vector<double> norm_state = normalizer.State();
-      archive.write("obs_norm_state",
-                    torch::from_blob(const_cast<double*>(norm_state.data()), {static_cast<int64_t>(norm_state.size())},
-                                     torch::kFloat64)
-                        .clone());
+      archive.write("obs_norm_state", torch::from_blob(const_cast<double*>(norm_state.data()),
+                                                       {static_cast<int64_t>(norm_state.size())}, torch::kFloat64)
+                                          .clone());
       archive.write("rng_state", generator.get_state());
       archive.save_to(tmp + "/state.pt");
     } catch (const c10::Error& e) {
@@ -335,8 +334,8 @@ struct Td3Agent::Impl {
       torch::Tensor norm_state;
       archive.read("obs_norm_state", norm_state);
       norm_state = norm_state.to(torch::kFloat64).contiguous();
-      normalizer.SetState(std::vector<double>(norm_state.data_ptr<double>(),
-                                              norm_state.data_ptr<double>() + norm_state.numel()));
+      normalizer.SetState(
+          std::vector<double>(norm_state.data_ptr<double>(), norm_state.data_ptr<double>() + norm_state.numel()));
     } catch (const c10::Error& e) {
       throw std::runtime_error("checkpoint " + resolved + ": cannot load state.pt: " + e.what_without_backtrace());
     }
@@ -403,7 +402,8 @@ std::vector<float> Td3Agent::ComputeTargets(const Batch& batch) {
   const int64_t n = batch.size;
   impl_->EnsureScratch(n);
   impl_->NormalizeBatch(batch, /*update_statistics=*/false);
-  const torch::Tensor y = impl_->Targets(impl_->next_obs_n, WrapVector(batch.reward, n), WrapVector(batch.terminated, n));
+  const torch::Tensor y =
+      impl_->Targets(impl_->next_obs_n, WrapVector(batch.reward, n), WrapVector(batch.terminated, n));
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + n);
 }
 

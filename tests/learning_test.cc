@@ -36,10 +36,10 @@ double TrainAndEvaluate(const std::string& preset, int seed, const std::vector<s
   EXPECT_EQ(launch, 0) << "see " << run.dir << "/logs";
   if (launch != 0) return -1;
   const std::string report = run.dir + "/eval.json";
-  const int eval = RunCommand({DtdBin(), "eval", "--config", SourceDir() + "/deploy/configs/" + preset + ".textproto",
-                               "--checkpoint", run.dir + "/checkpoint", "--episodes", std::to_string(episodes),
-                               "--seed", "11", "--report", report},
-                              120);
+  const int eval = RunCommand(
+      {DtdBin(), "eval", "--config", SourceDir() + "/deploy/configs/" + preset + ".textproto", "--checkpoint",
+       run.dir + "/checkpoint", "--episodes", std::to_string(episodes), "--seed", "11", "--report", report},
+      120);
   EXPECT_EQ(eval, 0);
   std::stringstream text;
   text << std::ifstream(report).rdbuf();
@@ -48,9 +48,7 @@ double TrainAndEvaluate(const std::string& preset, int seed, const std::vector<s
   return success;
 }
 
-TEST(LearningTest, Td3ReachesTheGoalThroughTheDistributedPath) {
-  EXPECT_GE(TrainAndEvaluate("easy", 1, {}, 100), 0.8);
-}
+TEST(LearningTest, Td3ReachesTheGoalThroughTheDistributedPath) { EXPECT_GE(TrainAndEvaluate("easy", 1, {}, 100), 0.8); }
 
 TEST(LearningTest, Td3LearnsToFlyPastAHuntingThreatOnS1d1) {
   EXPECT_GE(TrainAndEvaluate("s1d1", 1, {"run.budget_updates=50000"}, 100), 0.5);

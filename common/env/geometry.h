@@ -3,6 +3,7 @@
 #ifndef DTD3_COMMON_ENV_GEOMETRY_H_
 #define DTD3_COMMON_ENV_GEOMETRY_H_
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/env/types.h"
@@ -36,6 +37,32 @@ inline double WrapAngle(double a) {
   a = std::remainder(a, 2.0 * kPi);  // [-pi, pi]
   if (a <= -kPi) a += 2.0 * kPi;
   return a;
+}
+
+// Interception time of a pursuer of speed `s` at relative position `r` (UAV
+// minus threat) against a UAV moving at `v`; `cap` if there is none.
+inline double InterceptTime(Vec2 r, Vec2 v, double s, double cap) {
+  const double a = Dot(v, v) - s * s;
+  const double b = 2.0 * Dot(r, v);
+  const double c = Dot(r, r);
+  double t = cap;
+  if (std::fabs(a) < 1e-12) {
+    if (b < 0.0) t = -c / b;
+  } else {
+    const double disc = b * b - 4.0 * a * c;
+    if (disc >= 0.0) {
+      const double sq = std::sqrt(disc);
+      const double t1 = (-b - sq) / (2.0 * a);
+      const double t2 = (-b + sq) / (2.0 * a);
+      const double lo = std::min(t1, t2), hi = std::max(t1, t2);
+      if (lo > 0.0) {
+        t = lo;
+      } else if (hi > 0.0) {
+        t = hi;
+      }
+    }
+  }
+  return std::min(t, cap);
 }
 
 }  // namespace dtd3::env

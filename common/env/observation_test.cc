@@ -54,7 +54,7 @@ TEST(ObservationTest, HeadingAndRadiiVariantAppendsToThePaperLayout) {
   PlaceUav(&paper, {30.0, 40.0}, 0.0, 2.0, {70.0, 40.0}, a);
   PlaceUav(&ext, {30.0, 40.0}, 0.0, 2.0, {70.0, 40.0}, b);
   for (int i = 0; i < kObsDim; ++i) EXPECT_EQ(a[i], b[i]) << "index " << i;
-  EXPECT_EQ(b[kObsUavVel], 0.0f);  // at rest the paper's layout hides the heading...
+  EXPECT_EQ(b[kObsUavVel], 0.0f);                        // at rest the paper's layout hides the heading...
   EXPECT_NEAR(b[kObsHeading + 0], std::cos(2.0), 1e-6);  // ...this one shows it
   EXPECT_NEAR(b[kObsHeading + 1], std::sin(2.0), 1e-6);
   EXPECT_NEAR(b[kObsStaticRadius + 0], 0.04f, 1e-6);  // nearest first, / arena

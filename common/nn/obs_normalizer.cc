@@ -66,8 +66,8 @@ std::vector<double> ObsNormalizer::State() const {
 void ObsNormalizer::SetState(const std::vector<double>& state) {
   const size_t d = mean_.size();
   if (state.size() != 1 + 2 * d) {
-    throw std::invalid_argument("observation statistics have " + std::to_string(state.size()) +
-                                " values, expected " + std::to_string(1 + 2 * d));
+    throw std::invalid_argument("observation statistics have " + std::to_string(state.size()) + " values, expected " +
+                                std::to_string(1 + 2 * d));
   }
   count_ = state[0];
   std::copy(state.begin() + 1, state.begin() + 1 + d, mean_.begin());

@@ -80,7 +80,9 @@ void LoadFlatParameters(MlpImpl& mlp, const float* flat, size_t n) {
   }
 }
 
-size_t PolicyParameterCount(const MlpImpl& actor) { return 2 * static_cast<size_t>(actor.in_dim()) + CountParameters(actor); }
+size_t PolicyParameterCount(const MlpImpl& actor) {
+  return 2 * static_cast<size_t>(actor.in_dim()) + CountParameters(actor);
+}
 
 void FlattenPolicy(const std::vector<float>& obs_mean, const std::vector<float>& obs_inv_std, const MlpImpl& actor,
                    std::vector<float>* out) {
@@ -93,8 +95,8 @@ void FlattenPolicy(const std::vector<float>& obs_mean, const std::vector<float>&
 }
 
 uint64_t PolicyLayoutHash(const MlpImpl& actor) {
-  std::string layout = "policy:obsnorm;obs=" + std::to_string(actor.in_dim()) + ";act=" + std::to_string(actor.out_dim()) +
-                       ";hidden=" + std::to_string(actor.hidden()) + ";";
+  std::string layout = "policy:obsnorm;obs=" + std::to_string(actor.in_dim()) +
+                       ";act=" + std::to_string(actor.out_dim()) + ";hidden=" + std::to_string(actor.hidden()) + ";";
   for (const auto& item : actor.named_parameters()) {
     layout += item.key() + ":";
     for (int64_t d = 0; d < item.value().dim(); ++d) {

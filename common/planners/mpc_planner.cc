@@ -6,6 +6,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "common/env/geometry.h"
 #include "common/env/uav_env.h"
 
 namespace dtd3::planners {
@@ -27,35 +28,6 @@ constexpr double kGoalOffsetsRad[] = {0.0, 0.5, -0.5, 1.0, -1.0, 1.6, -1.6, 2.3,
 constexpr double kFleeOffsetsRad[] = {0.0, 0.7, -0.7};
 constexpr float kConstAccel[] = {1.0f, 0.0f, -1.0f};
 constexpr float kConstTurn[] = {0.0f, 0.5f, -0.5f, 1.0f, -1.0f};
-
-double Wrap(double a) {
-  while (a > kPi) a -= 2 * kPi;
-  while (a <= -kPi) a += 2 * kPi;
-  return a;
-}
-
-double InterceptTime(double rx, double ry, double vx, double vy, double s, double cap) {
-  const double a = vx * vx + vy * vy - s * s;
-  const double b = 2.0 * (rx * vx + ry * vy);
-  const double c = rx * rx + ry * ry;
-  double t = cap;
-  if (std::fabs(a) < 1e-12) {
-    if (b < 0.0) t = -c / b;
-  } else {
-    const double disc = b * b - 4.0 * a * c;
-    if (disc >= 0.0) {
-      const double sq = std::sqrt(disc);
-      const double t1 = (-b - sq) / (2.0 * a), t2 = (-b + sq) / (2.0 * a);
-      const double lo = std::min(t1, t2), hi = std::max(t1, t2);
-      if (lo > 0.0) {
-        t = lo;
-      } else if (hi > 0.0) {
-        t = hi;
-      }
-    }
-  }
-  return std::min(t, cap);
-}
 
 bool IsSentinel(const float* rel) { return std::fabs(rel[0]) > 1.0f || std::fabs(rel[1]) > 1.0f; }
 
@@ -185,7 +157,7 @@ void MpcPlanner::Observe(const float* obs, CopyState* s, World* w) {
     s->ev_s += weight * std::sin(theta);
   }
   const double psi0 = std::atan2(s->prior_s + s->ev_s, s->prior_c + s->ev_c);
-  s->heading_rad = Wrap(psi0 + s->turned_rad);
+  s->heading_rad = env::WrapAngle(psi0 + s->turned_rad);
   if (extended_) s->heading_rad = std::atan2(obs[env::kObsHeading + 1], obs[env::kObsHeading]);
 
   env::Vec2 reports[env::kDynamicSlots];
@@ -301,7 +273,7 @@ void MpcPlanner::HeadingCandidate(const World& w, double offset_rad, bool flee, 
   double x = w.x, y = w.y, v = w.v, psi = w.psi;
   for (int t = 0; t < horizon_; ++t) {
     const double bearing = flee ? std::atan2(y - fy, x - fx) : std::atan2(w.gy - y, w.gx - x);
-    const double err = Wrap(bearing + offset_rad - psi);
+    const double err = env::WrapAngle(bearing + offset_rad - psi);
     const double aw = std::clamp(err / (w_max_ * dt_), -1.0, 1.0);
     const double au = 1.0;
     seq[2 * t] = static_cast<float>(au);
@@ -350,7 +322,7 @@ double MpcPlanner::Rollout(const World& w, const float* seq) const {
       if (w.tmodel[i] != kConstantVelocity) {
         double ax = x, ay = y;
         if (w.tmodel[i] == kIntercept) {
-          const double lead = InterceptTime(x - tx[i], y - ty[i], v * c, v * sn, s_max, threat_lead_s_);
+          const double lead = env::InterceptTime({x - tx[i], y - ty[i]}, {v * c, v * sn}, s_max, threat_lead_s_);
           ax += lead * v * c;
           ay += lead * v * sn;
         }
@@ -416,7 +388,7 @@ double MpcPlanner::Rollout(const World& w, const float* seq) const {
     }
   }
   const double gdx = w.gx - x, gdy = w.gy - y;
-  const double heading_error = std::fabs(Wrap(std::atan2(gdy, gdx) - psi));
+  const double heading_error = std::fabs(env::WrapAngle(std::atan2(gdy, gdx) - psi));
   return cost + w_goal * std::sqrt(gdx * gdx + gdy * gdy) + mpc_.heading_weight() * heading_error;
 }
 

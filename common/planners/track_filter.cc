@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "common/env/geometry.h"
+
 namespace dtd3::planners {
 namespace {
 
@@ -17,44 +19,6 @@ double LogAdd(double a, double b) {
   if (a < b) std::swap(a, b);
   if (b == -kInf) return a;
   return a + std::log1p(std::exp(b - a));
-}
-
-env::Vec2 ClampLength(env::Vec2 a, double max_len) {
-  const double len = env::Norm(a);
-  return len <= max_len ? a : (max_len / len) * a;
-}
-
-// Vector of length `len` from `from` towards `to`; zero if they coincide.
-env::Vec2 Towards(env::Vec2 from, env::Vec2 to, double len) {
-  const env::Vec2 d = to - from;
-  const double n = env::Norm(d);
-  return n > 0.0 ? (len / n) * d : env::Vec2{};
-}
-
-// Interception time of a pursuer of speed `s` at relative position `r` (UAV
-// minus threat) against a UAV moving at `v`, capped at `cap` (as the threats
-// compute it).
-double InterceptTime(env::Vec2 r, env::Vec2 v, double s, double cap) {
-  const double a = v.x * v.x + v.y * v.y - s * s;
-  const double b = 2.0 * (r.x * v.x + r.y * v.y);
-  const double c = r.x * r.x + r.y * r.y;
-  double t = cap;
-  if (std::fabs(a) < 1e-12) {
-    if (b < 0.0) t = -c / b;
-  } else {
-    const double disc = b * b - 4.0 * a * c;
-    if (disc >= 0.0) {
-      const double sq = std::sqrt(disc);
-      const double t1 = (-b - sq) / (2.0 * a), t2 = (-b + sq) / (2.0 * a);
-      const double lo = std::min(t1, t2), hi = std::max(t1, t2);
-      if (lo > 0.0) {
-        t = lo;
-      } else if (hi > 0.0) {
-        t = hi;
-      }
-    }
-  }
-  return std::min(t, cap);
 }
 
 // Log density of a 2-D isotropic Gaussian of per-axis variance `var` at a
@@ -124,12 +88,13 @@ void TrackFilter::Predict(const TrackContext& context) {
     vel[kConstantVelocity] = t.vel;
     if (context.valid) {
       const env::Vec2 aim_pursuit = context.uav_pos;
-      const double lead = InterceptTime(context.uav_pos - t.pos, context.uav_vel, s, p_.max_lead_s);
+      const double lead = env::InterceptTime(context.uav_pos - t.pos, context.uav_vel, s, p_.max_lead_s);
       const env::Vec2 aim_intercept = context.uav_pos + lead * context.uav_vel;
       const env::Vec2 aims[2] = {aim_pursuit, aim_intercept};
       for (int k = 0; k < 2; ++k) {
-        const env::Vec2 acc = ClampLength((1.0 / dt) * (Towards(t.pos, aims[k], s) - t.vel), p_.max_accel_mps2);
-        vel[kPursuit + k] = ClampLength(t.vel + dt * acc, s);
+        const env::Vec2 acc =
+            env::ClampLength((1.0 / dt) * (env::Towards(t.pos, aims[k], s) - t.vel), p_.max_accel_mps2);
+        vel[kPursuit + k] = env::ClampLength(t.vel + dt * acc, s);
       }
     } else {
       vel[kPursuit] = vel[kIntercept] = t.vel;
