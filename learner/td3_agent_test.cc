@@ -131,6 +131,21 @@ TEST(Td3AgentTest, TerminatedTargetIsTheReward) {
   for (int i = 0; i < 16; ++i) EXPECT_EQ(y[i], b.reward[i]) << i;
 }
 
+// n-step targets: the same networks and target noise give
+// y_n - r = gamma^(n-1) (y_1 - r): the bootstrap is discounted by gamma^n.
+TEST(Td3AgentTest, NStepTargetsBootstrapWithGammaToTheN) {
+  config::AgentConfig one = SmallConfig(32, /*seed=*/4);
+  config::AgentConfig three = one;
+  three.set_n_step(3);
+  Td3Agent a(one, 5, 2), b(three, 5, 2);
+  const OwnedBatch batch = RandomBatch(16, 5, 2, 8);
+  const std::vector<float> y1 = a.ComputeTargets(batch.view()), y3 = b.ComputeTargets(batch.view());
+  const double g2 = one.gamma() * one.gamma();
+  for (int i = 0; i < batch.size; ++i) {
+    EXPECT_NEAR(y3[i] - batch.reward[i], g2 * (y1[i] - batch.reward[i]), 1e-5) << i;
+  }
+}
+
 TEST(Td3AgentTest, TargetIsClippedDoubleQOfTheTargetPolicy) {
   config::AgentConfig c = SmallConfig();
   c.set_target_noise(0.0);

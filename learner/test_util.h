@@ -19,6 +19,7 @@ inline config::AgentConfig SmallConfig(int hidden = 32, uint64_t seed = 1) {
   c.set_seed(seed);
   // Exact-value tests compare raw-state arithmetic; normalisation has its own tests.
   c.set_obs_norm(false);
+  c.set_n_step(1);  // one-step targets: y = r + gamma (1 - d) min Q'
   return c;
 }
 
