@@ -8,7 +8,7 @@
 //
 // Each track is a Kalman filter (isotropic: one 2x2 position-velocity
 // covariance shared by both axes, white-acceleration process noise) whose
-// prediction mixes three motion models of the threats (DESIGN.md section 4),
+// prediction mixes three motion models of the threats,
 // as a simple interacting-multiple-model filter: constant velocity (PATROL,
 // ERRATIC, a loitering AMBUSH), PURSUIT (steer at max speed towards the UAV)
 // and INTERCEPT (towards the UAV's position predicted at the interception
