@@ -1,7 +1,8 @@
 // Learner micro-benchmarks: TD3 update rate and PolicyNetwork forward rate,
 // on random data with the default AgentConfig (256-256 MLPs, act_dim 2).
-// Compare with /work/shared/anchors/td3_update_pytorch.py run on the same
-// machine with the same --batch/--obs/--threads.
+// (including the input normalisation the defaults switch on). Compare with
+// a PyTorch eager implementation of the same update run on the same machine
+// with the same batch size, state size and thread count.
 #ifndef DTD3_LEARNER_LEARNER_BENCH_H_
 #define DTD3_LEARNER_LEARNER_BENCH_H_
 
