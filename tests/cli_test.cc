@@ -15,24 +15,6 @@
 namespace dtd3::testing {
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-Result RunDtd3(const std::string& args) {
-  Result r;
-  const std::string cmd = DtdBin() + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
-
 std::string Preset(const std::string& name) { return SourceDir() + "/deploy/configs/" + name + ".textproto"; }
 
 struct BadInputCase {

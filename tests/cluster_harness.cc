@@ -105,6 +105,19 @@ double LastNumberAfter(const std::string& path, const std::string& prefix) {
   return value;
 }
 
+Result RunDtd3(const std::string& args) {
+  Result r;
+  const std::string cmd = DtdBin() + " " + args + " 2>&1";
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (pipe == nullptr) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
+  const int status = pclose(pipe);
+  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
 int RunCommand(const std::vector<std::string>& argv, double timeout_s) {
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));

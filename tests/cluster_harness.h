@@ -66,6 +66,13 @@ double LastNumberAfter(const std::string& path, const std::string& prefix);
 // Runs a command, returns its exit status (bounded by `timeout_s`).
 int RunCommand(const std::vector<std::string>& argv, double timeout_s);
 
+// Runs `dtd3 <args>` through the shell and collects what it prints.
+struct Result {
+  int status = -1;
+  std::string output;  // stdout and stderr
+};
+Result RunDtd3(const std::string& args);
+
 }  // namespace dtd3::testing
 
 #endif  // DTD3_TESTS_CLUSTER_HARNESS_H_

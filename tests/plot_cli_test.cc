@@ -12,29 +12,12 @@
 #include <string>
 
 #include "common/plot/png_test_util.h"
+#include "tests/cluster_harness.h"
 
 namespace dtd3::testing {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Result {
-  int status = -1;
-  std::string output;  // stdout and stderr
-};
-
-Result RunDtd3(const std::string& args) {
-  Result r;
-  const std::string cmd = std::string(DTD3_BIN) + " " + args + " 2>&1";
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
 // A fresh directory, removed at the end.
 struct TempDir {
