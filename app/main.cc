@@ -1,4 +1,4 @@
-// dtd3: one executable, one subcommand per role (DESIGN.md section 8).
+// dtd3: one executable, one subcommand per role.
 #include <cstdio>
 #include <exception>
 #include <stdexcept>

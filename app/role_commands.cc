@@ -1,4 +1,4 @@
-// dtd3 replay | learner | actor: one role per process (DESIGN.md section 8).
+// dtd3 replay | learner | actor: one role per process.
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>

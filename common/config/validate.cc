@@ -1,4 +1,4 @@
-// One validation function per configuration message (CONVENTIONS.md 5).
+// One validation function per configuration message.
 // Each rule throws ConfigError("path (value) must ...").
 #include <cmath>
 #include <sstream>

@@ -1,6 +1,6 @@
 // DdsContext: one Fast DDS participant per process with one publisher and
 // one subscriber, topics named "<run_namespace>/<topic>" so runs sharing a
-// domain never mix (DESIGN.md section 7, docs/QOS.md).
+// domain never mix (docs/QOS.md).
 //
 // Transport selection (TransportConfig):
 //   * profiles_file (or FASTRTPS_DEFAULT_PROFILES_FILE) set: the participant

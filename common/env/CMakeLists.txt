@@ -1,4 +1,4 @@
-# The adversarial 2-D UAV simulator (DESIGN.md section 4).
+# The adversarial 2-D UAV simulator.
 dtd3_library(dtd3_env
   SOURCES
     env_bench.cc

@@ -1,4 +1,4 @@
-// The sensor model of DESIGN.md section 4: what the UAV perceives each step.
+// The sensor model: what the UAV perceives each step.
 //
 // Dynamic obstacles: a report per threat (stable track id) with Gaussian
 // position noise whose std follows a two-state Markov regime (calm_std_m /

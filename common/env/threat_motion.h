@@ -1,5 +1,5 @@
-// Motion of the dynamic obstacles ("threats") under their hidden intents
-// (DESIGN.md section 4). Used by UavEnv; separate so that the behaviours can
+// Motion of the dynamic obstacles ("threats") under their hidden intents.
+// Used by UavEnv; separate so that the behaviours can
 // be read, and tested, one intent at a time.
 //
 // Every intent is a desired velocity v_des (ERRATIC: a held random

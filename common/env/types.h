@@ -10,7 +10,7 @@
 
 namespace dtd3::env {
 
-// The paper's observation: 29 values (DESIGN.md section 4).
+// The paper's observation: 29 values.
 inline constexpr int kObsDim = 29;
 inline constexpr int kActDim = 2;
 inline constexpr int kStaticSlots = 3;
@@ -112,7 +112,7 @@ struct StepResult {
   Outcome outcome = Outcome::kRunning;
 };
 
-// Per-episode metrics, DESIGN.md section 4 definitions.
+// Per-episode metrics, defined once here for every report.
 struct EpisodeMetrics {
   Outcome outcome = Outcome::kRunning;
   int steps = 0;

@@ -1,4 +1,4 @@
-// UavEnv: the adversarial 2-D UAV arena of DESIGN.md section 4, with
+// UavEnv: the adversarial 2-D UAV arena (README, docs/ARCHITECTURE.md), with
 // Gymnasium semantics (Reset / Step, terminated vs truncated).
 //
 // Data path of one Step:
