@@ -10,12 +10,14 @@
 #include <string>
 #include <thread>
 
+#include "actor/insert_credit_gate.h"
 #include "actor/observation_pipeline.h"
 #include "actor/rollout_worker.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/status_publisher.h"
 #include "common/nn/policy.h"
 #include "common/planners/apf_planner.h"
+#include "common/planners/mpc_planner.h"
 #include "common/policy/network_policy.h"
 #include "common/policy/state_dim.h"
 #include "common/util/clock.h"
@@ -38,16 +40,16 @@ class Service {
         network_(policy::PolicyStateDim(config), env::kActDim, config.agent().hidden(),
                  config.actor().seed() + static_cast<uint64_t>(actor_id)),
         policy_(&network_, "actor"),
-        apf_(config.env()),
+        warmup_(MakeWarmupPolicy(config)),
         worker_(config.env(), WorkerConfig(config, actor_id), &policy_, &pipeline_, config.agent().n_step(),
-                config.agent().gamma(),
-                config.actor().warmup_policy() == config::ActorConfig::APF ? &apf_ : nullptr),
+                config.agent().gamma(), warmup_.get()),
         layout_(worker_.layout()),
         dds_(config.transport(), "actor-" + std::to_string(actor_id)),
         transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
         episodes_(&dds_, "episodes", dds::Channel::kStream, 256),
         status_(&dds_, "actor", actor_id),
-        weights_(&dds_, "weights", dds::Channel::kLatest) {}
+        weights_(&dds_, "weights", dds::Channel::kLatest),
+        credits_(&dds_, "insert_credits", dds::Channel::kLatest) {}
 
   int Run(int64_t max_env_steps) {
     spdlog::info(
@@ -63,18 +65,34 @@ class Service {
     const auto tick_period = std::chrono::duration<double>(max_rate > 0 ? worker_.num_envs() / max_rate : 0.0);
     auto next_tick = Clock::now();
     while (!util::StopRequested() && (max_env_steps <= 0 || worker_.env_steps() < max_env_steps)) {
-      if (max_rate > 0) {
-        // Pace without drift: ticks at fixed times, never catching up in bursts.
-        next_tick = std::max(next_tick + std::chrono::duration_cast<Clock::duration>(tick_period),
-                             Clock::now() - std::chrono::duration_cast<Clock::duration>(tick_period));
-        std::this_thread::sleep_until(next_tick);
+      PollCredits();
+      if (!gate_.MayStep(Clock::now())) {
+        // The replay server's rate limiter has no room for more: wait for
+        // the learner to sample (the next credit), still taking weights.
+        // What is produced goes out first, so the learner can sample it
+        // (holding it back could stall both sides).
+        if (worker_.pending() > 0) SendBatch(worker_.pending());
+        SendEpisodes();
+        const auto wait_start = Clock::now();
+        std::this_thread::sleep_for(1ms);
+        credit_wait_s_ += std::chrono::duration<double>(Clock::now() - wait_start).count();
+        PollWeights();
+        next_tick = Clock::now();  // pacing restarts after a wait, no burst
+      } else {
+        if (max_rate > 0) {
+          // Pace without drift: ticks at fixed times, never catching up in bursts.
+          next_tick = std::max(next_tick + std::chrono::duration_cast<Clock::duration>(tick_period),
+                               Clock::now() - std::chrono::duration_cast<Clock::duration>(tick_period));
+          std::this_thread::sleep_until(next_tick);
+        }
+        PollWeights();  // between ticks only
+        worker_.Tick();
+        gate_.OnProduced(worker_.num_envs());
+        while (worker_.pending() >= config_.actor().batch_transitions()) {
+          SendBatch(config_.actor().batch_transitions());
+        }
+        SendEpisodes();
       }
-      PollWeights();  // between ticks only
-      worker_.Tick();
-      while (worker_.pending() >= config_.actor().batch_transitions()) {
-        SendBatch(config_.actor().batch_transitions());
-      }
-      SendEpisodes();
       if (Clock::now() >= next_status) {
         next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);  // no burst after a stall
         const double dt = std::chrono::duration<double>(Clock::now() - last_time).count();
@@ -97,10 +115,31 @@ class Service {
   }
 
  private:
+  static std::unique_ptr<policy::BatchPolicy> MakeWarmupPolicy(const config::Config& config) {
+    switch (config.actor().warmup_policy()) {
+      case config::ActorConfig::APF:
+        return std::make_unique<planners::ApfPlanner>(config.env());
+      case config::ActorConfig::MPC:
+        return std::make_unique<planners::MpcPlanner>(config.env(), config.mpc());
+      case config::ActorConfig::UNIFORM:
+        break;
+    }
+    return nullptr;
+  }
+
   static config::ActorConfig WorkerConfig(const config::Config& config, int actor_id) {
     config::ActorConfig a = config.actor();
     a.set_seed(env::MixSeed(a.seed(), static_cast<uint64_t>(actor_id)));
     return a;
+  }
+
+  void PollCredits(std::chrono::milliseconds timeout = 0ms) {
+    credits_.Take(
+        [&](wire::InsertCredit& c) {
+          if (c.layout_hash() != dds::kInsertCreditVersion) return;  // a foreign or newer format: ignore
+          gate_.OnCredit(c.headroom(), c.senders(), worker_.pending(), Clock::now());
+        },
+        timeout);
   }
 
   void PollWeights() {
@@ -155,6 +194,11 @@ class Service {
     while (!util::StopRequested()) {
       if (transitions_.WaitForMatch(1, 100ms)) {
         spdlog::info("actor {}: replay server found", actor_id_);
+        // Its first insert credit follows at once: wait for it (bounded), so
+        // the actor does not overfill the rate limiter before it knows the
+        // headroom.
+        const auto until = Clock::now() + 2s;
+        while (!gate_.has_credit() && Clock::now() < until && !util::StopRequested()) PollCredits(100ms);
         return true;
       }
     }
@@ -209,18 +253,18 @@ class Service {
                   "{\"env_steps\":%lld,\"env_steps_per_s\":%.1f,\"episodes\":%lld,\"transitions_sent\":%lld,"
                   "\"transitions_unsent\":%lld,\"episodes_unsent\":%lld,\"policy_version\":%llu,"
                   "\"learner_step\":%llu,\"weights_latency_ms\":%.3f,\"weights_applied\":%llu,"
-                  "\"weights_rejected\":%llu,\"write_retries\":%llu,\"first_weights_ms\":%.1f}",
+                  "\"weights_rejected\":%llu,\"write_retries\":%llu,\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
                   static_cast<long long>(worker_.env_steps()), steps_per_s, static_cast<long long>(worker_.episodes()),
                   static_cast<long long>(sent_transitions_), static_cast<long long>(unsent_transitions_),
                   static_cast<long long>(unsent_episodes_), static_cast<unsigned long long>(version_),
                   static_cast<unsigned long long>(learner_step_), weights_latency_ms_,
                   static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
-                  static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_);
+                  static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
     spdlog::info(
         "actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
-        "weights rejected {}",
+        "weights rejected {} waited for insert credit {:.1f} s",
         actor_id_, steps_per_s, worker_.env_steps(), worker_.episodes(), sent_transitions_, version_, learner_step_,
-        rejected_weights_);
+        rejected_weights_, credit_wait_s_);
     status_.Publish(json);
   }
 
@@ -230,7 +274,7 @@ class Service {
   nn::PolicyNetwork network_;
   policy::NetworkPolicy policy_;
   IdentityPipeline pipeline_{env::ObservationDim(config_.env())};
-  planners::ApfPlanner apf_;  // the warm-up policy when actor.warmup_policy is APF
+  std::unique_ptr<policy::BatchPolicy> warmup_;  // null: uniform random warm-up actions
   RolloutWorker worker_;
   const dds::TransitionLayout layout_;
   dds::DdsContext dds_;
@@ -238,6 +282,9 @@ class Service {
   dds::TypedWriter<wire::EpisodeReport, wire::EpisodeReportPubSubType> episodes_;
   dds::StatusPublisher status_;
   dds::TypedReader<wire::Weights, wire::WeightsPubSubType> weights_;
+  dds::TypedReader<wire::InsertCredit, wire::InsertCreditPubSubType> credits_;
+  InsertCreditGate gate_;
+  double credit_wait_s_ = 0.0;  // time spent waiting for insert credit
   wire::TransitionBatch msg_;  // reused: no allocation per batch in steady state
   util::RateLimitedLog weights_log_;
   uint64_t seq_no_ = 0;

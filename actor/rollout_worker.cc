@@ -58,6 +58,7 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
   for (int i = 0; i < k_; ++i) {
     pipeline_->Reset(i);
     pipeline_->Process(i, obs_.data() + i * od, state_.data() + i * sd);
+    if (warmup_ != nullptr) warmup_->BeginEpisode(i);
   }
 }
 
@@ -113,6 +114,7 @@ void RolloutWorker::Tick() {
       ++episodes_;
       pipeline_->Reset(i);
       pipeline_->Process(i, next_obs_.data() + i * od, state_.data() + i * sd);
+      if (warmup_ != nullptr) warmup_->BeginEpisode(i);  // stateful planners restart their tracks
     } else {
       if (count_[i] == n_step_) EmitOldest(i, next, false, false);
       std::memcpy(state_.data() + i * sd, next, sd * sizeof(float));

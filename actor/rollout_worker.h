@@ -40,7 +40,8 @@ class RolloutWorker {
   // policy->obs_dim() must equal pipeline->state_dim().
   // `n_step` >= 1 and `gamma` (agent.n_step, agent.gamma) shape the records.
   // `warmup` (borrowed, may be null = uniform random actions) acts during
-  // the first actor.warmup_steps env steps, on the raw observations.
+  // the first actor.warmup_steps env steps, on the raw observations; it is
+  // told BeginEpisode(copy) whenever a copy starts an episode.
   RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor, policy::BatchPolicy* policy,
                 ObservationPipeline* pipeline, int n_step = 1, double gamma = 0.99,
                 policy::BatchPolicy* warmup = nullptr);

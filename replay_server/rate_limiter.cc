@@ -1,6 +1,7 @@
 #include "replay_server/rate_limiter.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <string>
 
@@ -126,6 +127,16 @@ void RateLimiter::Cancel(const Lock& lock) {
 bool RateLimiter::cancelled(const Lock& lock) const {
   CheckLock(lock);
   return cancelled_;
+}
+
+int64_t RateLimiter::InsertHeadroom(const Lock& lock) const {
+  CheckLock(lock);
+  if (params_.samples_per_insert <= 0.0) return kUnlimited;
+  const int64_t fill = params_.min_size_to_sample - (inserts_ - deletes_);  // filling up is free
+  const double room = (params_.max_diff + static_cast<double>(samples_)) / params_.samples_per_insert -
+                      static_cast<double>(inserts_);  // diff after n more inserts <= max_diff
+  const int64_t ratio = room >= 0 ? static_cast<int64_t>(std::floor(room)) : 0;
+  return std::max<int64_t>({0, fill, ratio});
 }
 
 double RateLimiter::Diff(const Lock& lock) const {

@@ -71,6 +71,13 @@ class RateLimiter {
   void Cancel(const Lock& lock);
   bool cancelled(const Lock& lock) const;
 
+  // How many items CanInsert admits right now: the largest n with
+  // CanInsert(n) (0 if none; kUnlimited when samples_per_insert is 0). Actors
+  // follow it through the replay server's insert credits, so the limiter
+  // paces them without ever blocking an insert.
+  static constexpr int64_t kUnlimited = INT64_MAX;
+  int64_t InsertHeadroom(const Lock& lock) const;
+
   // diff = inserts * samples_per_insert - samples (for status reports).
   double Diff(const Lock& lock) const;
   int64_t size(const Lock& lock) const;

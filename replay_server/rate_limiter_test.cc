@@ -77,6 +77,22 @@ TEST(RateLimiterTest, SamplesStayWithinTheErrorBufferOfTheRatio) {
   EXPECT_EQ(limiter.Diff(lock), 15.0);
 }
 
+TEST(RateLimiterTest, InsertHeadroomIsTheLargestBatchCanInsertAdmits) {
+  std::mutex mu;
+  RateLimiter limiter(&mu, Ratio(2.0, 10, 5.0));  // max_diff 25
+  Lock lock(mu);
+  EXPECT_EQ(limiter.InsertHeadroom(lock), 12);  // 12 * 2 = 24 <= 25, and 12 > the free fill of 10
+  limiter.RecordInserts(lock, 12);              // diff 24
+  EXPECT_EQ(limiter.InsertHeadroom(lock), 0);
+  EXPECT_FALSE(limiter.CanInsert(lock, 1));
+  limiter.RecordSamples(lock, 7);  // diff 17: room for 4 more (25)
+  EXPECT_EQ(limiter.InsertHeadroom(lock), 4);
+  EXPECT_TRUE(limiter.CanInsert(lock, 4));
+  EXPECT_FALSE(limiter.CanInsert(lock, 5));
+  RateLimiter unlimited(&mu, Ratio(0.0, 10, 5.0));
+  EXPECT_EQ(unlimited.InsertHeadroom(lock), RateLimiter::kUnlimited);
+}
+
 TEST(RateLimiterTest, AwaitCanSampleTimesOutWhenAheadThenSucceedsAfterInserts) {
   std::mutex mu;
   RateLimiter limiter(&mu, Ratio(1.0, 2, 1.0));  // min_diff 1, max_diff 3

@@ -45,6 +45,7 @@ class Service {
         requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
         priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
         batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
+        credits_(&dds_, "insert_credits", dds::Channel::kLatest),
         status_(&dds_, "replay", 0) {}
 
   int Run() {
@@ -59,6 +60,7 @@ class Service {
     auto last_time = Clock::now();
     while (!util::StopRequested()) {
       std::this_thread::sleep_for(20ms);
+      PublishCredit();
       if (Clock::now() < next_status) continue;
       next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);  // no burst after a stall
       const TableStats now = table_.Stats();
@@ -77,6 +79,17 @@ class Service {
   }
 
  private:
+  // The rate limiter's insert headroom for the actors (wire.idl InsertCredit).
+  void PublishCredit() {
+    const TableStats s = table_.Stats();
+    credit_.layout_hash(dds::kInsertCreditVersion);
+    credit_.seq_no(credit_.seq_no() + 1);
+    credit_.inserts(static_cast<uint64_t>(s.inserts));
+    credit_.headroom(static_cast<uint64_t>(s.insert_headroom));
+    credit_.senders(static_cast<uint32_t>(senders_.load(std::memory_order_relaxed)));
+    if (!credits_.Write(credit_, 100ms)) spdlog::warn("replay: could not publish an insert credit");
+  }
+
   void CountReject(Reject reason, const std::string& detail) {
     rejects_[reason].fetch_add(1, std::memory_order_relaxed);
     uint64_t suppressed = 0;
@@ -292,6 +305,8 @@ class Service {
   dds::TypedReader<wire::SampleRequest, wire::SampleRequestPubSubType> requests_;
   dds::TypedReader<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities_;
   dds::TypedWriter<wire::SampleBatch, wire::SampleBatchPubSubType> batches_;
+  dds::TypedWriter<wire::InsertCredit, wire::InsertCreditPubSubType> credits_;
+  wire::InsertCredit credit_;  // main thread only
   dds::StatusPublisher status_;
   SequenceTracker sequences_;  // ingest thread only
   std::atomic<uint64_t> senders_{0};

@@ -273,6 +273,7 @@ TableStats Table::Stats() const {
   s.beta = Beta(lock);
   s.max_priority = selector_->MaxPriority();
   s.rate_limiter_diff = limiter_.Diff(lock);
+  s.insert_headroom = limiter_.InsertHeadroom(lock);
   s.next_key = next_key_;
   s.closed = closed_;
   return s;

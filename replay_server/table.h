@@ -108,6 +108,7 @@ struct TableStats {
   double beta = 0.0;                      // for the next sample
   double max_priority = 0.0;              // what a new item would get
   double rate_limiter_diff = 0.0;         // inserts * samples_per_insert - samples
+  int64_t insert_headroom = 0;            // RateLimiter::InsertHeadroom (kUnlimited if no ratio)
   Key next_key = 0;
   bool closed = false;
 };

@@ -74,6 +74,35 @@ TEST_F(ClusterTest, LaunchTrainsFromTwoActorsWithoutLossAndStopsOnSigint) {
   EXPECT_TRUE(std::filesystem::exists(run.dir + "/checkpoint/manifest.txt"));
 }
 
+// Unpaced actors would out-run the learner many times over; the replay
+// server's insert credits hold them to samples_per_insert.
+TEST_F(ClusterTest, InsertCreditsHoldUnpacedActorsToTheSampleRatio) {
+  TestRun run("credits");
+  std::vector<std::string> overrides = kFast;
+  constexpr double kSpi = 32;  // batch 64: two env steps per update
+  overrides.insert(overrides.end(), {"actor.max_env_steps_per_s=0", "replay.samples_per_insert=32",
+                                     "replay.samples_per_insert_error_buffer=2000"});
+  const std::string config = run.WriteConfig("s1d1", overrides);
+  StatusWatcher status(run.config.transport());
+  sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "2", "--config", config});
+  // Measure after the fill-up phase (min_size_to_sample is free to insert).
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= 300; }, 90s))
+      << status.Latest("learner", 0) << "\nreplay: " << status.Latest("replay", 0);
+  const double samples0 = status.Number("replay", 0, "samples");
+  const double inserts0 = status.Number("replay", 0, "inserts");
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "samples") >= samples0 + 64 * 1500; }, 90s))
+      << status.Latest("replay", 0);
+  const std::string replay = status.Latest("replay", 0);
+  const double ratio = (status.Number("replay", 0, "samples") - samples0) /
+                       std::max(1.0, status.Number("replay", 0, "inserts") - inserts0);
+  // The error buffer allows +-2000 samples over ~100k; status snapshots add a
+  // little. Without credits the ratio here is below 1.
+  EXPECT_NEAR(ratio, kSpi, 0.15 * kSpi) << replay;
+  EXPECT_GT(status.Number("actor", 0, "credit_wait_s") + status.Number("actor", 1, "credit_wait_s"), 0.0)
+      << status.Latest("actor", 0);
+  EXPECT_EQ(status.Number("replay", 0, "rejected"), 0) << replay;
+}
+
 TEST_F(ClusterTest, LateActorGetsTheCurrentWeightsWithinASecond) {
   TestRun run("late");
   const std::string config = run.WriteConfig("s1d1", kFast);

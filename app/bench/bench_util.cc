@@ -111,6 +111,7 @@ config::Config CaseConfig(const config::Config& base, int domain, const std::str
   c.mutable_run()->set_budget_updates(0);
   c.mutable_run()->set_budget_seconds(0);
   c.mutable_actor()->set_max_env_steps_per_s(0);  // benchmarks measure unpaced actors
+  c.mutable_replay()->set_samples_per_insert(0);   // and no insert credits: the system's capacity
   return c;
 }
 

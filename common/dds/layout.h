@@ -44,6 +44,7 @@ struct TransitionLayout {
 // Version tag of the EpisodeReport fields; a receiver ignores (and counts)
 // reports of another version.
 inline constexpr uint64_t kEpisodeReportVersion = 0x6474643365700001ull;  // "dtd3ep" v1
+inline constexpr uint64_t kInsertCreditVersion = 0x6474643363720001ull;   // "dtd3cr" v1
 
 }  // namespace dtd3::dds
 
