@@ -40,6 +40,13 @@ TEST(ConfigTest, DefaultsAreValidAndMatchDesign) {
   EXPECT_DOUBLE_EQ(c.env().sensor().outlier_prob(), 0.03);
   EXPECT_DOUBLE_EQ(c.env().cost().cost_limit(), 10.0);
   EXPECT_EQ(c.agent().batch_size(), 64);
+  // Perception is off until the pipeline uses it; the paper's gate and window.
+  EXPECT_FALSE(c.perception().pag_kf());
+  EXPECT_FALSE(c.perception().atrem());
+  EXPECT_EQ(c.perception().filter().window(), 10);
+  EXPECT_DOUBLE_EQ(c.perception().filter().gate_eta(), 9.21);
+  EXPECT_EQ(c.perception().fusion().horizon_steps(), 4);
+  EXPECT_EQ(c.perception().fusion().alpha_mode(), FusionConfig::CONFIDENCE);
 }
 
 TEST(ConfigTest, OverridesApplyInOrder) {
@@ -91,25 +98,40 @@ TEST_P(BadValueTest, RejectedWithFieldPathValueAndRule) {
 
 INSTANTIATE_TEST_SUITE_P(
     Rules, BadValueTest,
-    ::testing::Values(BadValueCase{"env.dt_s=0", "env.dt_s (0) must be > 0"},
-                      BadValueCase{"env.dt_s=-1", "env.dt_s (-1) must be > 0"},
-                      BadValueCase{"env.uav_radius_m=-0.5", "env.uav_radius_m (-0.5) must be > 0"},
-                      BadValueCase{"env.threat.radius_m=-1", "env.threat.radius_m (-1) must be > 0"},
-                      BadValueCase{"env.dynamic_obstacles=6", "env.dynamic_obstacles (6) must be in [0, 5]"},
-                      BadValueCase{"env.static_obstacles=4", "env.static_obstacles (4) must be in [0, 3]"},
-                      BadValueCase{"env.sensor.outlier_prob=1.5", "env.sensor.outlier_prob (1.5) must be in [0, 1]"},
-                      BadValueCase{"env.v_max_mps=0", "env.v_max_mps (0) must be > env.v_min_mps"},
-                      BadValueCase{"env.static_radius_max_m=1", "env.static_radius_max_m (1) must be >="},
-                      BadValueCase{"env.threat.intent_weights=1,2", "env.threat.intent_weights (2) must have 5"},
-                      BadValueCase{"env.dt_s=nan", "env.dt_s (nan) must be > 0"},
-                      BadValueCase{"agent.gamma=1", "agent.gamma (1) must be in [0, 1)"},
-                      BadValueCase{"eval.episodes=0", "eval.episodes (0) must be > 0"},
-                      BadValueCase{"mpc.samples=0", "mpc.samples (0) must be > 0"},
-                      BadValueCase{"replay.min_size_to_sample=0", "replay.min_size_to_sample (0) must be >= 1"},
-                      BadValueCase{"transport.run_namespace=a/b", "transport.run_namespace (\"a/b\")"},
-                      BadValueCase{"eval.seed=-3", "eval.seed (-3) must be >= 0"},
-                      BadValueCase{"agent.kind=ITD3",
-                                   "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
+    ::testing::Values(
+        BadValueCase{"env.dt_s=0", "env.dt_s (0) must be > 0"},
+        BadValueCase{"env.dt_s=-1", "env.dt_s (-1) must be > 0"},
+        BadValueCase{"env.uav_radius_m=-0.5", "env.uav_radius_m (-0.5) must be > 0"},
+        BadValueCase{"env.threat.radius_m=-1", "env.threat.radius_m (-1) must be > 0"},
+        BadValueCase{"env.dynamic_obstacles=6", "env.dynamic_obstacles (6) must be in [0, 5]"},
+        BadValueCase{"env.static_obstacles=4", "env.static_obstacles (4) must be in [0, 3]"},
+        BadValueCase{"env.sensor.outlier_prob=1.5", "env.sensor.outlier_prob (1.5) must be in [0, 1]"},
+        BadValueCase{"env.v_max_mps=0", "env.v_max_mps (0) must be > env.v_min_mps"},
+        BadValueCase{"env.static_radius_max_m=1", "env.static_radius_max_m (1) must be >="},
+        BadValueCase{"env.threat.intent_weights=1,2", "env.threat.intent_weights (2) must have 5"},
+        BadValueCase{"env.dt_s=nan", "env.dt_s (nan) must be > 0"},
+        BadValueCase{"agent.gamma=1", "agent.gamma (1) must be in [0, 1)"},
+        BadValueCase{"eval.episodes=0", "eval.episodes (0) must be > 0"},
+        BadValueCase{"mpc.samples=0", "mpc.samples (0) must be > 0"},
+        BadValueCase{"replay.min_size_to_sample=0", "replay.min_size_to_sample (0) must be >= 1"},
+        BadValueCase{"transport.run_namespace=a/b", "transport.run_namespace (\"a/b\")"},
+        BadValueCase{"eval.seed=-3", "eval.seed (-3) must be >= 0"},
+        BadValueCase{"perception.filter.window=1", "perception.filter.window (1) must be in [2, 64]"},
+        BadValueCase{"perception.filter.jerk_psd_m2ps5=0", "perception.filter.jerk_psd_m2ps5 (0) must be > 0"},
+        BadValueCase{"perception.filter.gate_eta=-1", "perception.filter.gate_eta (-1) must be > 0"},
+        BadValueCase{"perception.filter.r_floor_m2=nan", "perception.filter.r_floor_m2 (nan) must be > 0"},
+        BadValueCase{"perception.filter.initial_r_m2=0.001",
+                     "perception.filter.initial_r_m2 (0.001) must be >= perception.filter.r_floor_m2"},
+        BadValueCase{"perception.filter.initial_vel_var_m2ps2=0",
+                     "perception.filter.initial_vel_var_m2ps2 (0) must be > 0"},
+        BadValueCase{"perception.fusion.horizon_steps=0", "perception.fusion.horizon_steps (0) must be in [1, 32]"},
+        BadValueCase{"perception.fusion.sigma_b_m=0", "perception.fusion.sigma_b_m (0) must be > 0"},
+        BadValueCase{"perception.fusion.min_confidence=0", "perception.fusion.min_confidence (0) must be in (0, 1]"},
+        BadValueCase{"perception.fusion.alpha_constant=1.5",
+                     "perception.fusion.alpha_constant (1.5) must be in [0, 1]"},
+        BadValueCase{"perception.fusion.confidence_sigma_ref_m=-2",
+                     "perception.fusion.confidence_sigma_ref_m (-2) must be > 0"},
+        BadValueCase{"agent.kind=ITD3", "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
 
 TEST(ConfigTest, PresetsLoadAndDifferInObstacleCounts) {
   const std::string root = DTD3_SOURCE_DIR;

@@ -223,6 +223,29 @@ void ValidateMpc(const MpcConfig& m, const std::string& p) {
   Probability(p + ".hunting_model_threshold", m.hunting_model_threshold());
 }
 
+void ValidatePerception(const PerceptionConfig& c, const std::string& p) {
+  const PagKfConfig& f = c.filter();
+  const std::string fp = p + ".filter";
+  Positive(fp + ".jerk_psd_m2ps5", f.jerk_psd_m2ps5());
+  Require(f.window() >= 2 && f.window() <= 64, fp + ".window", f.window(), "must be in [2, 64]");
+  Positive(fp + ".r_floor_m2", f.r_floor_m2());
+  Positive(fp + ".gate_eta", f.gate_eta());
+  Require(std::isfinite(f.initial_r_m2()) && f.initial_r_m2() >= f.r_floor_m2(), fp + ".initial_r_m2", f.initial_r_m2(),
+          "must be >= " + fp + ".r_floor_m2 (" + Str(f.r_floor_m2()) + ")");
+  Positive(fp + ".initial_pos_var_m2", f.initial_pos_var_m2());
+  Positive(fp + ".initial_vel_var_m2ps2", f.initial_vel_var_m2ps2());
+  Positive(fp + ".initial_acc_var_m2ps4", f.initial_acc_var_m2ps4());
+  const FusionConfig& u = c.fusion();
+  const std::string up = p + ".fusion";
+  Require(u.horizon_steps() >= 1 && u.horizon_steps() <= 32, up + ".horizon_steps", u.horizon_steps(),
+          "must be in [1, 32]");
+  Positive(up + ".sigma_b_m", u.sigma_b_m());
+  Require(std::isfinite(u.min_confidence()) && u.min_confidence() > 0 && u.min_confidence() <= 1,
+          up + ".min_confidence", u.min_confidence(), "must be in (0, 1]");
+  Probability(up + ".alpha_constant", u.alpha_constant());
+  Positive(up + ".confidence_sigma_ref_m", u.confidence_sigma_ref_m());
+}
+
 // Cross-message rules.
 void ValidateAgentAndReplay(const Config& c) {
   const auto kind = c.agent().kind();
@@ -245,6 +268,7 @@ void Validate(const Config& c) {
   ValidateTransport(c.transport(), "transport");
   ValidateRun(c.run(), "run");
   ValidateMpc(c.mpc(), "mpc");
+  ValidatePerception(c.perception(), "perception");
   ValidateAgentAndReplay(c);
 }
 

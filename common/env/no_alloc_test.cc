@@ -2,29 +2,12 @@
 // operator new of this test binary.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 #include "common/env/rng.h"
 #include "common/env/uav_env.h"
 #include "common/env/vec_env.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// The replacements pair malloc with free; GCC cannot see that and warns.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "common/util/alloc_counter_test_util.h"
 
 namespace dtd3::env {
 namespace {
@@ -35,14 +18,14 @@ TEST(NoAllocTest, UavEnvStepAndResetDoNotAllocate) {
   float obs[kMaxObsDim];
   env.Reset(1, obs);
   Rng rng(3);
-  const long before = g_allocations.load();
+  const long before = dtd3::testing::Allocations();
   uint64_t episode = 1;
   for (int i = 0; i < 20000; ++i) {
     const float a[2] = {static_cast<float>(rng.Uniform(-1, 1)), static_cast<float>(rng.Uniform(-1, 1))};
     env.Step(a, obs);
     if (env.done()) env.Reset(++episode, obs);
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(dtd3::testing::Allocations() - before, 0);
   EXPECT_GT(episode, 5u);
 }
 
@@ -54,11 +37,11 @@ TEST(NoAllocTest, VecEnvStepDoesNotAllocate) {
   std::vector<StepResult> results(k);
   std::vector<EpisodeMetrics> metrics(k);
   vec.Reset(obs.data());
-  const long before = g_allocations.load();
+  const long before = dtd3::testing::Allocations();
   for (int i = 0; i < 2000; ++i) {
     vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), metrics.data());
   }
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(dtd3::testing::Allocations() - before, 0);
 }
 
 }  // namespace

@@ -2,30 +2,13 @@
 // been seen, by counting every global operator new of this test binary.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
 #include <string>
 #include <vector>
 
 #include "common/config/config.h"
 #include "common/env/uav_env.h"
 #include "common/planners/mpc_planner.h"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// The replacements pair malloc with free; GCC cannot see that and warns.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+#include "common/util/alloc_counter_test_util.h"
 
 namespace dtd3::planners {
 namespace {
@@ -61,9 +44,9 @@ void ExpectNoAllocation(MpcPlanner::Mode mode, const std::string& layout) {
     }
   };
   tick();  // warm-up: every copy seen
-  const long before = g_allocations.load();
+  const long before = dtd3::testing::Allocations();
   for (int t = 0; t < 300; ++t) tick();
-  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_EQ(dtd3::testing::Allocations() - before, 0);
   EXPECT_GT(episode, static_cast<uint64_t>(k));  // resets happened on the way
 }
 
