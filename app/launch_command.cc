@@ -87,20 +87,20 @@ int RunLaunch(const LaunchArgs& args) {
   auto next_line = start + period;
   std::string reason = "signal";
   bool failed = false;
+  // One status message of any process into metrics.jsonl and the counters.
+  auto record = [&](wire::Status& s) {
+    const bool known_role = s.role() == "actor" || s.role() == "learner" || s.role() == "replay";
+    const std::string& j = s.json();
+    if (!known_role || j.size() < 2 || j.front() != '{' || j.back() != '}' || j.find('\n') != std::string::npos) {
+      return;  // not one of ours
+    }
+    metrics << "{\"time_ns\":" << s.time_ns() << ",\"role\":\"" << s.role() << "\",\"id\":" << s.id()
+            << ",\"status\":" << j << "}\n";
+    if (s.role() == "actor") actor_steps[s.id()] = util::JsonNumber(s.json(), "env_steps");
+    if (s.role() == "learner") updates = util::JsonNumber(s.json(), "updates");
+  };
   while (true) {
-    status.Take(
-        [&](wire::Status& s) {
-          const bool known_role = s.role() == "actor" || s.role() == "learner" || s.role() == "replay";
-          const std::string& j = s.json();
-          if (!known_role || j.size() < 2 || j.front() != '{' || j.back() != '}' || j.find('\n') != std::string::npos) {
-            return;  // not one of ours
-          }
-          metrics << "{\"time_ns\":" << s.time_ns() << ",\"role\":\"" << s.role() << "\",\"id\":" << s.id()
-                  << ",\"status\":" << j << "}\n";
-          if (s.role() == "actor") actor_steps[s.id()] = util::JsonNumber(s.json(), "env_steps");
-          if (s.role() == "learner") updates = util::JsonNumber(s.json(), "updates");
-        },
-        50ms);
+    status.Take(record, 50ms);
     for (int i : sup.Poll()) {
       const ChildProcess& c = sup.children()[i];
       spdlog::warn("launch: {} exited with status {}", c.name, c.exit_code);
@@ -143,6 +143,10 @@ int RunLaunch(const LaunchArgs& args) {
     spdlog::info("launch: {} exit status {}", c.name, c.exit_code);
   }
   if (!clean) spdlog::error("launch: some processes had to be killed");
+  // The final statuses the processes published while stopping (the
+  // learner's last counters, the actors' final totals) belong to the run.
+  while (status.Take(record, 200ms) > 0) {
+  }
   // Training curves; a failure here is only a warning.
   metrics.close();
   try {

@@ -5,6 +5,8 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <string>
 #include <limits>
 
 #include "app/supervisor.h"
@@ -12,6 +14,7 @@
 #include "common/dds/layout.h"
 #include "common/env/types.h"
 #include "common/env/uav_env.h"
+#include "common/util/json_fields.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "tests/cluster_harness.h"
 
@@ -72,6 +75,13 @@ TEST_F(ClusterTest, LaunchTrainsFromTwoActorsWithoutLossAndStopsOnSigint) {
   ASSERT_GT(sent1, 0);
   EXPECT_EQ(stored, sent0 + sent1);
   EXPECT_TRUE(std::filesystem::exists(run.dir + "/checkpoint/manifest.txt"));
+  // The run's metrics end with the replay server's final status.
+  std::ifstream metrics(run.dir + "/metrics.jsonl");
+  std::string line, last_replay;
+  while (std::getline(metrics, line)) {
+    if (line.find("\"role\":\"replay\"") != std::string::npos) last_replay = line;
+  }
+  EXPECT_EQ(util::JsonNumber(last_replay, "inserts", -1), stored) << last_replay;
 }
 
 // Unpaced actors would out-run the learner many times over; the replay
