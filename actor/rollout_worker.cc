@@ -37,7 +37,7 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
                                 std::to_string(policy_->act_dim()) + ") do not match the pipeline (" +
                                 std::to_string(pipeline_->state_dim()) + ", " + std::to_string(env::kActDim) + ")");
   }
-  layout_ = {pipeline_->state_dim(), env::kActDim};
+  layout_ = {pipeline_->state_dim(), env::kActDim, n_step_, gamma_};
   const int sd = layout_.obs_dim;
   const int od = vec_.obs_dim();
   obs_.resize(k_ * od);

@@ -166,6 +166,11 @@ TEST(RolloutWorkerTest, NStepRecordsSumDiscountedRewardsUpToTheEpisodeEnd) {
     EXPECT_EQ(flags[l.terminated(n) + j], ends && results[steps - 1].terminated ? 1 : 0) << j;
     EXPECT_EQ(flags[l.truncated(n) + j], ends && results[steps - 1].truncated ? 1 : 0) << j;
   }
+  // The records' n and gamma are part of the layout hash: a learner with
+  // another n-step setting rejects them.
+  EXPECT_EQ(l.n_step, n_step);
+  EXPECT_NE(l.Hash(), (dds::TransitionLayout{l.obs_dim, l.act_dim, 1, gamma}.Hash()));
+  EXPECT_NE(l.Hash(), (dds::TransitionLayout{l.obs_dim, l.act_dim, n_step, 0.99}.Hash()));
 }
 
 // Curriculum: the first episodes have no threats, later ones all of them.

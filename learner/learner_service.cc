@@ -76,7 +76,7 @@ class Service {
   Service(const config::Config& config, int learner_id)
       : config_(config),
         learner_id_(learner_id),
-        layout_{policy::PolicyStateDim(config), env::kActDim},
+        layout_{policy::PolicyStateDim(config), env::kActDim, config.agent().n_step(), config.agent().gamma()},
         agent_(MakeAgent(config.agent(), layout_.obs_dim, layout_.act_dim)),
         checkpoint_dir_((std::filesystem::path(config.run().run_dir()) / "checkpoint").string()),
         dds_(config.transport(), "learner-" + std::to_string(learner_id)),

@@ -34,7 +34,7 @@ class Service {
  public:
   Service(const config::Config& config, int obs_dim)
       : config_(config),
-        layout_{obs_dim, 2},
+        layout_{obs_dim, 2, config.agent().n_step(), config.agent().gamma()},
         // Keys start at wall-clock nanoseconds so a restarted server never
         // reissues a key a learner may still hold (its updates count stale).
         table_(config.replay(), TransitionShape{obs_dim, 2}, TableOptions{false, util::WallNanos()}),

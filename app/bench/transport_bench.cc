@@ -69,7 +69,8 @@ int RunWriter(const ChildArgs& a) {
   const config::Config cfg = config::LoadConfig(a.at("config"), {});
   const uint32_t id = static_cast<uint32_t>(std::stoul(a.at("id")));
   const uint64_t start_ns = std::stoull(a.at("start_ns")), end_ns = std::stoull(a.at("end_ns"));
-  const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim};
+  const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().n_step(),
+                                     cfg.agent().gamma()};
   dds::DdsContext ctx(cfg.transport(), "bench-writer-" + std::to_string(id));
   dds::TypedWriter<Batch, BatchType> writer(&ctx, "transitions", dds::Channel::kStream, kDepth);
   Batch msg = MakeBatch(layout, cfg.actor().batch_transitions(), id, WallNanos() ^ (uint64_t(getpid()) << 40));

@@ -5,12 +5,19 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <cstring>
 
 namespace dtd3::dds {
 
 struct TransitionLayout {
   int obs_dim = 0;
   int act_dim = 0;
+  // What the reward and cost fields hold: the discounted sums over n_step
+  // env steps (agent.n_step, agent.gamma). Part of the hash, so an actor
+  // configured with another n or gamma than the learner is rejected at the
+  // replay server instead of training the learner on wrong returns.
+  int n_step = 1;
+  double gamma = 0.99;
 
   // Floats per transition in `data`, and octets in `flags`.
   int floats_per_item() const { return 2 * obs_dim + act_dim + 2; }
@@ -25,12 +32,16 @@ struct TransitionLayout {
   size_t terminated(size_t) const { return 0; }
   size_t truncated(size_t count) const { return count; }
 
-  // FNV-1a over a tag, the layout version and the dimensions: a receiver
-  // rejects a batch whose hash differs from its own.
+  // FNV-1a over a tag, the layout version, the dimensions and the return's
+  // n and gamma (its bits): a receiver rejects a batch whose hash differs
+  // from its own.
   uint64_t Hash() const {
     uint64_t h = 1469598103934665603ull;
-    const uint64_t parts[] = {0x647464337472616eull /* "dtd3tran" */, 2 /* layout version: SoA */,
-                              static_cast<uint64_t>(obs_dim), static_cast<uint64_t>(act_dim)};
+    uint64_t gamma_bits = 0;
+    std::memcpy(&gamma_bits, &gamma, sizeof gamma_bits);
+    const uint64_t parts[] = {0x647464337472616eull /* "dtd3tran" */, 3 /* layout version: SoA, n-step */,
+                              static_cast<uint64_t>(obs_dim), static_cast<uint64_t>(act_dim),
+                              static_cast<uint64_t>(n_step), gamma_bits};
     for (uint64_t p : parts) {
       for (int i = 0; i < 8; ++i) {
         h ^= (p >> (8 * i)) & 0xff;
