@@ -1,25 +1,46 @@
 #include "learner/agent.h"
 
+#include <cstring>
 #include <stdexcept>
+#include <string>
 
 #include "idl/config.pb.h"
+#include "learner/dynamic_td3_agent.h"
 #include "learner/td3_agent.h"
 
 namespace dtd3::learner {
+
+void MetricList::Add(const char* name, double value) {
+  if (size_ == kCapacity) {
+    throw std::length_error("MetricList: more than " + std::to_string(kCapacity) + " metrics (adding '" +
+                            std::string(name ? name : "(null)") + "')");
+  }
+  items_[static_cast<size_t>(size_++)] = Metric{name, value};
+}
+
+const double* MetricList::Find(const char* name) const {
+  for (const Metric& m : *this) {
+    if (std::strcmp(m.name, name) == 0) return &m.value;
+  }
+  return nullptr;
+}
 
 std::unique_ptr<Agent> MakeAgent(const config::AgentConfig& config, int obs_dim, int act_dim) {
   switch (config.kind()) {
     case config::AgentConfig::TD3:
     case config::AgentConfig::ITD3:  // prioritized replay lives in the replay server
       return std::make_unique<Td3Agent>(config, obs_dim, act_dim);
+    case config::AgentConfig::DYNAMIC_TD3:
+      // safe_decision off: the ablation rows without the constrained layer.
+      if (!config.safe_decision()) return std::make_unique<Td3Agent>(config, obs_dim, act_dim);
+      return std::make_unique<DynamicTd3Agent>(config, obs_dim, act_dim);
     case config::AgentConfig::DDPG:
     case config::AgentConfig::SAC:
     case config::AgentConfig::TD3_EE:
-    case config::AgentConfig::DYNAMIC_TD3:
       break;
   }
   throw std::invalid_argument("agent.kind (" + config::AgentConfig::Kind_Name(config.kind()) +
-                              ") is not implemented yet; available: TD3, ITD3");
+                              ") is not implemented yet; available: TD3, ITD3, DYNAMIC_TD3");
 }
 
 }  // namespace dtd3::learner

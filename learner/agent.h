@@ -3,11 +3,14 @@
 //
 // Data path: replay server -> Batch (plain float arrays, no copy) ->
 // Agent::Update -> UpdateStats (losses, per-item |TD error| for priority
-// updates) ; Agent::ActorParameters -> weight broadcast -> actors'
-// nn::PolicyNetwork::LoadFlatParameters.
+// updates, named metrics for the status line) ; Agent::ActorParameters ->
+// weight broadcast -> actors' nn::PolicyNetwork::LoadFlatParameters ;
+// actors' finished episodes -> learner service -> Agent::OnEpisode (what a
+// constrained agent's Lagrange multiplier learns from).
 //
 // Torch-free on purpose: this header is included by the learner service and
 // the CLI; LibTorch lives in the agents' .cc files.
+// What each agent computes: docs/AGENTS.md.
 //
 // Threading: an Agent is not thread-safe. One thread (the learner loop)
 // calls Update, ActorParameters, Save and Load; callers that share it
@@ -15,6 +18,7 @@
 #ifndef DTD3_LEARNER_AGENT_H_
 #define DTD3_LEARNER_AGENT_H_
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -46,6 +50,42 @@ struct Batch {
   const float* is_weights = nullptr;
 };
 
+// One finished episode as an actor measured it (raw, unscaled units).
+struct EpisodeReport {
+  double cost = 0;       // undiscounted sum of the CMDP cost
+  double ret = 0;        // undiscounted sum of the reward
+  bool success = false;  // reached the goal
+  int64_t length = 0;    // steps
+};
+
+// One named number an agent reports with an update (lambda, a second
+// critic's loss, a temperature): the learner service forwards every one to
+// its status line, status message and metrics.jsonl without knowing the
+// names. `name` must point to storage that outlives the stats (a string
+// literal) and be a JSON-safe identifier ([a-z0-9_]).
+struct Metric {
+  const char* name = nullptr;
+  double value = 0;
+};
+
+// A fixed-capacity list of metrics: no heap allocation per update.
+class MetricList {
+ public:
+  static constexpr int kCapacity = 16;
+  // Throws std::length_error when full (an agent reporting more than
+  // kCapacity metrics is a programming error caught by its first test).
+  void Add(const char* name, double value);
+  int size() const { return size_; }
+  const Metric* begin() const { return items_.data(); }
+  const Metric* end() const { return items_.data() + size_; }
+  // The value of `name`, or nullptr when absent. O(size).
+  const double* Find(const char* name) const;
+
+ private:
+  std::array<Metric, kCapacity> items_{};
+  int size_ = 0;
+};
+
 struct UpdateStats {
   // Critic loss: sum over critics of mean_i(w_i * (Q(s_i, a_i) - y_i)^2).
   float critic_loss = 0.0f;
@@ -59,6 +99,8 @@ struct UpdateStats {
   // twin critics it is the mean of |y - Q1| and |y - Q2| (so neither critic's
   // error is ignored); for a single critic it is |y - Q|.
   std::vector<float> td_errors;
+  // Agent-specific numbers beyond the four above (empty for TD3).
+  MetricList metrics;
 };
 
 class Agent {
@@ -67,7 +109,15 @@ class Agent {
 
   // One gradient step on `batch`. Throws std::invalid_argument if the batch
   // dimensions do not match the agent or a required array is null.
+  // The batch's rewards are raw: the agent applies agent.reward_scale
+  // itself (costs are never scaled).
   virtual UpdateStats Update(const Batch& batch) = 0;
+
+  // A finished episode an actor reported, in arrival order. Agents that do
+  // not learn from episodes ignore it. Part of the agent's state for Save/
+  // Load where it matters (a constrained agent's multiplier). Throws
+  // std::invalid_argument for a negative or non-finite cost.
+  virtual void OnEpisode(const EpisodeReport& episode) { (void)episode; }
 
   // Deterministic policy (no exploration noise) for evaluation:
   // obs [batch, obs_dim] -> actions [batch, act_dim] in [-1, 1].
@@ -97,7 +147,8 @@ class Agent {
 };
 
 // Builds the agent for config.kind(): TD3 and ITD3 (TD3 trained from
-// prioritized replay; the replay side differs, the agent is the same).
+// prioritized replay; the replay side differs, the agent is the same), and
+// DYNAMIC_TD3 (the constrained agent; with safe_decision off, plain TD3).
 // Throws std::invalid_argument naming the kind for kinds not implemented yet
 // and for invalid dimensions or hyperparameters.
 std::unique_ptr<Agent> MakeAgent(const config::AgentConfig& config, int obs_dim, int act_dim);

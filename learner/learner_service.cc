@@ -121,11 +121,18 @@ class Service {
           20ms, config_.learner().requests_in_flight());
       episodes_reader_.Take(
           [&](wire::EpisodeReport& e) {
-            if (e.layout_hash() == dds::kEpisodeReportVersion) {
-              episodes_.Add(e);
-            } else {
+            if (e.layout_hash() != dds::kEpisodeReportVersion || !std::isfinite(e.episode_cost()) ||
+                e.episode_cost() < 0 || !std::isfinite(e.episode_return())) {
               ++rejected_episodes_;
+              return;
             }
+            episodes_.Add(e);
+            EpisodeReport report;
+            report.cost = e.episode_cost();
+            report.ret = e.episode_return();
+            report.success = e.outcome() == static_cast<int32_t>(env::Outcome::kGoal);
+            report.length = e.steps();
+            agent_->OnEpisode(report);
           },
           0ms);
       const auto now = Clock::now();
@@ -218,14 +225,7 @@ class Service {
     batch.act_dim = layout_.act_dim;
     batch.obs = d + layout_.obs(n);
     batch.act = d + layout_.act(n);
-    const float* reward = d + layout_.reward(n);
-    if (config_.agent().reward_scale() != 1.0) {
-      scaled_reward_.resize(n);
-      const float scale = static_cast<float>(config_.agent().reward_scale());
-      for (size_t i = 0; i < n; ++i) scaled_reward_[i] = reward[i] * scale;
-      reward = scaled_reward_.data();
-    }
-    batch.reward = reward;
+    batch.reward = d + layout_.reward(n);  // raw: the agent applies agent.reward_scale
     batch.cost = d + layout_.cost(n);
     batch.next_obs = d + layout_.next_obs(n);
     batch.terminated = terminated_.data();
@@ -236,6 +236,7 @@ class Service {
     critic_loss_ = stats.critic_loss;
     if (stats.actor_updated) actor_loss_ = stats.actor_loss;
     mean_q_ = stats.mean_q;
+    RememberMetrics(stats.metrics);
     if (config_.replay().sampler() == config::ReplayConfig::PRIORITIZED) {
       priority_msg_.layout_hash(layout_.Hash());
       priority_msg_.learner_id(static_cast<uint32_t>(learner_id_));
@@ -279,6 +280,20 @@ class Service {
     }
   }
 
+  // The latest value of every metric the agent has reported, in first-seen
+  // order. Allocates only when a new name appears.
+  void RememberMetrics(const MetricList& metrics) {
+    for (const Metric& m : metrics) {
+      auto it = agent_metrics_.begin();
+      while (it != agent_metrics_.end() && it->first != m.name) ++it;
+      if (it == agent_metrics_.end()) {
+        agent_metrics_.emplace_back(m.name, m.value);
+      } else {
+        it->second = m.value;
+      }
+    }
+  }
+
   void Report(double updates_per_s, double busy) {
     char json[1536];
     std::snprintf(
@@ -299,16 +314,26 @@ class Service {
         episodes_.MeanSteps(), static_cast<unsigned long long>(rejected_batches_),
         static_cast<unsigned long long>(rejected_episodes_), static_cast<unsigned long long>(expired_requests_),
         static_cast<unsigned long long>(unsent_priority_updates_));
+    // The agent's own metrics go after the fixed fields, as
+    // ,"name":value in the JSON and " name value" on the status line.
+    std::string status_json(json);
+    std::string agent_line;
+    for (const auto& [name, value] : agent_metrics_) {
+      char number[64];
+      std::snprintf(number, sizeof number, "%.5g", value);
+      status_json.insert(status_json.size() - 1, ",\"" + name + "\":" + number);
+      agent_line += " " + name + " " + number;
+    }
     spdlog::info(
         "learner: updates/s {:.1f} busy {:.2f} updates {} weights v{} critic loss {:.4g} actor loss {:.4g} "
         "episodes {} return {:.1f} cost {:.2f} success {:.2f} collision {:.2f} out {:.2f} timeout {:.2f} "
-        "speed {:.2f} m/s mean Q {:.3g}",
+        "speed {:.2f} m/s mean Q {:.3g}{}",
         updates_per_s, busy, agent_->updates(), version_, critic_loss_, actor_loss_, episodes_.total(),
         episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
         episodes_.Rate(env::Outcome::kGoal), episodes_.Rate(env::Outcome::kCollision),
         episodes_.Rate(env::Outcome::kOutOfBounds), episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(),
-        mean_q_);
-    status_.Publish(json);
+        mean_q_, agent_line);
+    status_.Publish(status_json);
   }
 
   const config::Config config_;
@@ -333,7 +358,7 @@ class Service {
   std::deque<std::string> kept_;  // numbered checkpoint copies, oldest first
   uint64_t next_request_id_ = 1;
   std::vector<float> terminated_;
-  std::vector<float> scaled_reward_;
+  std::vector<std::pair<std::string, double>> agent_metrics_;  // name, latest value
   wire::Weights weights_msg_;
   wire::PriorityUpdate priority_msg_;
   util::RateLimitedLog reject_log_;

@@ -4,9 +4,14 @@
 //   <ns>/sample_batches  (replay -> here)   keys, IS weights, transitions
 //   <ns>/priorities      (here -> replay)   keys, |TD error| (prioritized replay)
 //   <ns>/weights         (here -> actors)   every learner.publish_every_updates
-//   <ns>/episodes        (actors -> here)   running episode statistics
-//   <ns>/status          (here -> monitor)  updates/s, busy fraction, losses
+//   <ns>/episodes        (actors -> here)   running episode statistics, and
+//                                           Agent::OnEpisode (a constrained agent's multiplier)
+//   <ns>/status          (here -> monitor)  updates/s, busy fraction, losses, and
+//                                           every named metric the agent reports
 //
+// An episode report with a negative or non-finite cost or return is
+// rejected and counted. Rewards are passed to the agent raw (it applies
+// agent.reward_scale).
 // A batch with the wrong layout hash, dimensions, size, or an unknown
 // request id is rejected and counted. Requests unanswered for 30 s are
 // re-issued (the replay server restarted). A checkpoint is written

@@ -4,14 +4,17 @@
 //   s, s' normalised by the agent's ObsNormalizer (agent.obs_norm; its
 //         statistics are updated from every trained-on batch's s first)
 //   a'  = clip(pi'(s') + clip(N(0, target_noise), -c, c), -1, 1)
-//   y   = r + gamma^n * (1 - terminated) * min(Q1'(s', a'), Q2'(s', a'))
-//         (n = agent.n_step; r is then the actor's n-step reward sum)
+//   y   = k r + gamma^n * (1 - terminated) * min(Q1'(s', a'), Q2'(s', a'))
+//         (n = agent.n_step; r is then the actor's n-step reward sum;
+//         k = agent.reward_scale)
 //   L_Q = mean_i w_i (Q1(s_i, a_i) - y_i)^2 + mean_i w_i (Q2(s_i, a_i) - y_i)^2
 //   every policy_delay-th update (the 1st, then every policy_delay):
 //     L_pi = -mean_i Q1(s_i, pi(s_i))   (not IS-weighted, as in PER-TD3)
 //     theta' <- (1 - tau) theta' + tau theta   for actor and both critics
 //   Adam(actor_lr) for the actor, one Adam(critic_lr) over both critics.
 //
+// The networks, optimisers, normalisation and checkpoint are shared with
+// the other TD3-family agents (learner/td3_core.h).
 // Networks are nn::Mlp (obs -> h -> h -> out); the actor is the same
 // module as nn::PolicyNetwork, and ActorParameters() is the normaliser's
 // statistics followed by the actor's parameters, so it loads into

@@ -146,6 +146,22 @@ TEST(Td3AgentTest, NStepTargetsBootstrapWithGammaToTheN) {
   }
 }
 
+// The agent, not the service, applies agent.reward_scale (to rewards only).
+TEST(Td3AgentTest, RewardScaleMultipliesTheRewardInTheTarget) {
+  config::AgentConfig c = SmallConfig();
+  c.set_reward_scale(0.25);
+  Td3Agent scaled(c, 5, 2), raw(SmallConfig(), 5, 2);  // same seed: same networks and noise
+  OwnedBatch b = RandomBatch(16, 5, 2, 12);
+  for (int i = 0; i < 16; i += 2) b.terminated[i] = 1.0f;
+  const std::vector<float> ys = scaled.ComputeTargets(b.view()), yr = raw.ComputeTargets(b.view());
+  for (int i = 0; i < 16; ++i) {
+    EXPECT_NEAR(ys[i] - 0.25f * b.reward[i], yr[i] - b.reward[i], 1e-6) << i;
+    if (b.terminated[i] != 0) {
+      EXPECT_FLOAT_EQ(ys[i], 0.25f * b.reward[i]) << i;
+    }
+  }
+}
+
 TEST(Td3AgentTest, TargetIsClippedDoubleQOfTheTargetPolicy) {
   config::AgentConfig c = SmallConfig();
   c.set_target_noise(0.0);
@@ -342,8 +358,7 @@ TEST(MakeAgentTest, BuildsTd3ForTd3AndItd3) {
 
 TEST(MakeAgentTest, NamesKindsThatAreNotImplemented) {
   config::AgentConfig c = SmallConfig();
-  for (auto kind : {config::AgentConfig::DDPG, config::AgentConfig::SAC, config::AgentConfig::TD3_EE,
-                    config::AgentConfig::DYNAMIC_TD3}) {
+  for (auto kind : {config::AgentConfig::DDPG, config::AgentConfig::SAC, config::AgentConfig::TD3_EE}) {
     c.set_kind(kind);
     try {
       MakeAgent(c, 5, 2);

@@ -19,7 +19,8 @@ inline config::AgentConfig SmallConfig(int hidden = 32, uint64_t seed = 1) {
   c.set_seed(seed);
   // Exact-value tests compare raw-state arithmetic; normalisation has its own tests.
   c.set_obs_norm(false);
-  c.set_n_step(1);  // one-step targets: y = r + gamma (1 - d) min Q'
+  c.set_n_step(1);          // one-step targets: y = r + gamma (1 - d) min Q'
+  c.set_reward_scale(1.0);  // raw rewards; the scale has its own test
   return c;
 }
 

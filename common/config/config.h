@@ -35,6 +35,8 @@ Config LoadConfig(const std::string& path, const std::vector<std::string>& overr
 // Throws ConfigError naming the first invalid field ("env.dt_s (0) must be > 0").
 void Validate(const Config& config);
 void ValidateEnv(const EnvConfig& env, const std::string& prefix = "env");
+// Also called by learner::LagrangeMultiplier, so the rules have one home.
+void ValidateLagrange(const LagrangeConfig& lagrange, const std::string& prefix = "agent.lagrange");
 
 // The resolved configuration as text format (written into run directories).
 std::string ToText(const Config& config);

@@ -38,7 +38,7 @@ TEST(ConfigTest, DefaultsAreValidAndMatchDesign) {
   EXPECT_DOUBLE_EQ(c.env().dt_s(), 0.5);
   EXPECT_EQ(c.env().max_steps(), 500);
   EXPECT_DOUBLE_EQ(c.env().sensor().outlier_prob(), 0.03);
-  EXPECT_DOUBLE_EQ(c.env().cost().cost_limit(), 10.0);
+  EXPECT_DOUBLE_EQ(c.agent().lagrange().cost_limit(), 10.0);
   EXPECT_EQ(c.agent().batch_size(), 64);
   // Perception is off until the pipeline uses it; the paper's gate and window.
   EXPECT_FALSE(c.perception().pag_kf());
@@ -131,6 +131,13 @@ INSTANTIATE_TEST_SUITE_P(
                      "perception.fusion.alpha_constant (1.5) must be in [0, 1]"},
         BadValueCase{"perception.fusion.confidence_sigma_ref_m=-2",
                      "perception.fusion.confidence_sigma_ref_m (-2) must be > 0"},
+        BadValueCase{"agent.lagrange.ema_decay=1", "agent.lagrange.ema_decay (1) must be in [0, 1)"},
+        BadValueCase{"agent.lagrange.window_episodes=0", "agent.lagrange.window_episodes (0) must be in [1, 100000]"},
+        BadValueCase{"agent.lagrange.lambda_init=20",
+                     "agent.lagrange.lambda_init (20) must be in [0, agent.lagrange.lambda_max (10)]"},
+        BadValueCase{"agent.lagrange.cost_limit=-1", "agent.lagrange.cost_limit (-1) must be >= 0"},
+        BadValueCase{"agent.lagrange.kd=-0.5", "agent.lagrange.kd (-0.5) must be >= 0"},
+        BadValueCase{"agent.lagrange.d_delay=0", "agent.lagrange.d_delay (0) must be in [1, 100000]"},
         BadValueCase{"agent.kind=ITD3", "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
 
 TEST(ConfigTest, PresetsLoadAndDifferInObstacleCounts) {

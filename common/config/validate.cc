@@ -111,7 +111,6 @@ void ValidateEnv(const EnvConfig& e, const std::string& p) {
   ValidateSensor(e.sensor(), p + ".sensor");
   ValidateReward(e.reward(), p + ".reward");
   NonNegative(p + ".cost.safety_margin_m", e.cost().safety_margin_m());
-  NonNegative(p + ".cost.cost_limit", e.cost().cost_limit());
 }
 
 namespace {
@@ -143,6 +142,26 @@ void ValidateReplay(const ReplayConfig& r, const std::string& p) {
   }
 }
 
+}  // namespace
+
+void ValidateLagrange(const LagrangeConfig& l, const std::string& p) {
+  NonNegative(p + ".lr", l.lr());
+  Positive(p + ".lambda_max", l.lambda_max());
+  Require(std::isfinite(l.lambda_init()) && l.lambda_init() >= 0 && l.lambda_init() <= l.lambda_max(),
+          p + ".lambda_init", l.lambda_init(), "must be in [0, " + p + ".lambda_max (" + Str(l.lambda_max()) + ")]");
+  NonNegative(p + ".cost_limit", l.cost_limit());
+  Require(l.window_episodes() >= 1 && l.window_episodes() <= 100000, p + ".window_episodes", l.window_episodes(),
+          "must be in [1, 100000]");
+  NonNegative(p + ".kp", l.kp());
+  NonNegative(p + ".ki", l.ki());
+  NonNegative(p + ".kd", l.kd());
+  Require(std::isfinite(l.ema_decay()) && l.ema_decay() >= 0 && l.ema_decay() < 1, p + ".ema_decay", l.ema_decay(),
+          "must be in [0, 1)");
+  Require(l.d_delay() >= 1 && l.d_delay() <= 100000, p + ".d_delay", l.d_delay(), "must be in [1, 100000]");
+}
+
+namespace {
+
 void ValidateAgent(const AgentConfig& a, const std::string& p) {
   Require(a.hidden() > 0 && a.hidden() <= 8192, p + ".hidden", a.hidden(), "must be in [1, 8192]");
   Positive(p + ".actor_lr", a.actor_lr());
@@ -155,6 +174,7 @@ void ValidateAgent(const AgentConfig& a, const std::string& p) {
   Require(a.policy_delay() >= 1, p + ".policy_delay", a.policy_delay(), "must be >= 1");
   Positive(p + ".reward_scale", a.reward_scale());
   Require(a.n_step() >= 1 && a.n_step() <= 20, p + ".n_step", a.n_step(), "must be in [1, 20]");
+  ValidateLagrange(a.lagrange(), p + ".lagrange");
 }
 
 void ValidateActor(const ActorConfig& a, const std::string& p) {

@@ -1,0 +1,328 @@
+#include "learner/td3_core.h"
+
+#include <google/protobuf/text_format.h>
+
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <string>
+
+#include "learner/checkpoint.h"
+
+namespace dtd3::learner::internal {
+namespace {
+
+using nn::Mlp;
+using nn::WrapRows;
+
+void AppendParameters(const Mlp& mlp, std::vector<torch::Tensor>* out) {
+  for (const auto& p : mlp->parameters()) out->push_back(p);
+}
+
+std::vector<size_t> Sizes(const std::vector<torch::Tensor>& params) {
+  std::vector<size_t> sizes;
+  for (const auto& p : params) sizes.push_back(static_cast<size_t>(p.numel()));
+  return sizes;
+}
+
+torch::Tensor ToTensor(const std::vector<float>& v) {
+  return WrapVector(v.data(), static_cast<int64_t>(v.size())).clone();
+}
+
+void FromTensor(torch::serialize::InputArchive& archive, const char* key, std::vector<float>* v) {
+  torch::Tensor t;
+  archive.read(key, t);
+  TORCH_CHECK(t.numel() == static_cast<int64_t>(v->size()) && t.scalar_type() == torch::kFloat32, "optimizer ", key,
+              " has ", t.numel(), " values, expected ", v->size());
+  t = t.contiguous();
+  std::memcpy(v->data(), t.data_ptr<float>(), v->size() * sizeof(float));
+}
+
+[[noreturn]] void Mismatch(const std::string& dir, const std::string& field, const std::string& saved,
+                           const std::string& agent) {
+  throw std::runtime_error("checkpoint " + dir + ": " + field + " (" + saved + ") does not match the agent (" + agent +
+                           ")");
+}
+
+// The constructor's argument checks, run before any member is built. The
+// full rule set for AgentConfig lives in common/config/validate.cc; these
+// would otherwise be undefined behaviour here.
+const config::AgentConfig& Checked(const config::AgentConfig& c, int obs_dim, int act_dim, const char* name) {
+  if (obs_dim < 1 || act_dim < 1) {
+    throw std::invalid_argument(std::string(name) + ": obs_dim (" + std::to_string(obs_dim) + ") and act_dim (" +
+                                std::to_string(act_dim) + ") must be >= 1");
+  }
+  if (c.hidden() < 1) throw std::invalid_argument("agent.hidden (" + std::to_string(c.hidden()) + ") must be >= 1");
+  if (c.policy_delay() < 1) {
+    throw std::invalid_argument("agent.policy_delay (" + std::to_string(c.policy_delay()) + ") must be >= 1");
+  }
+  return c;
+}
+
+}  // namespace
+
+ParameterAdam::ParameterAdam(std::vector<torch::Tensor> params, double lr)
+    : params_(std::move(params)), adam_(lr, Sizes(params_)) {}
+
+void ParameterAdam::ZeroGrad() {
+  for (auto& p : params_) p.mutable_grad() = torch::Tensor();
+}
+
+void ParameterAdam::Step() {
+  std::vector<float*> data;
+  std::vector<const float*> grads;
+  std::vector<torch::Tensor> keep_alive;
+  data.reserve(params_.size());
+  grads.reserve(params_.size());
+  keep_alive.reserve(params_.size());
+  for (auto& p : params_) {
+    TORCH_CHECK(p.grad().defined(), "ParameterAdam: a parameter has no gradient");
+    TORCH_CHECK(p.is_contiguous(), "ParameterAdam: parameter is not contiguous");
+    keep_alive.push_back(p.grad().contiguous());
+    data.push_back(p.data_ptr<float>());
+    grads.push_back(keep_alive.back().data_ptr<float>());
+  }
+  adam_.Step(data, grads);
+  // The writes above bypass ATen; bump versions so autograd would notice
+  // a stale saved tensor, as it does after torch's in-place optimizers.
+  for (auto& p : params_) p.unsafeGetTensorImpl()->bump_version();
+}
+
+void ParameterAdam::save(torch::serialize::OutputArchive& archive) const {
+  archive.write("steps", c10::IValue(adam_.steps()));
+  archive.write("exp_avg", ToTensor(adam_.exp_avg()));
+  archive.write("exp_avg_sq", ToTensor(adam_.exp_avg_sq()));
+}
+
+void ParameterAdam::load(torch::serialize::InputArchive& archive) {
+  c10::IValue steps;
+  archive.read("steps", steps);
+  FromTensor(archive, "exp_avg", &adam_.exp_avg());
+  FromTensor(archive, "exp_avg_sq", &adam_.exp_avg_sq());
+  adam_.set_steps(steps.toInt());
+}
+
+std::string CheckpointKind(const config::AgentConfig& config) {
+  if (config.kind() == config::AgentConfig::DYNAMIC_TD3 && !config.safe_decision()) return "TD3";
+  return config::AgentConfig::Kind_Name(config.kind());
+}
+
+Td3Core::Td3Core(const config::AgentConfig& cfg, int obs, int act, int outputs, const char* agent_name)
+    : config(Checked(cfg, obs, act, agent_name)),
+      obs_dim(obs),
+      act_dim(act),
+      critic_outputs(outputs),
+      name(agent_name),
+      generator(at::make_generator<at::CPUGeneratorImpl>(cfg.seed())),
+      actor(obs, cfg.hidden(), act),
+      critic1(obs + act, cfg.hidden(), outputs),
+      critic2(obs + act, cfg.hidden(), outputs),
+      actor_target(obs, cfg.hidden(), act),
+      critic1_target(obs + act, cfg.hidden(), outputs),
+      critic2_target(obs + act, cfg.hidden(), outputs),
+      normalizer(obs),
+      gamma_n(std::pow(cfg.gamma(), cfg.n_step())) {
+  Mlp online[] = {actor, critic1, critic2};
+  Mlp targets[] = {actor_target, critic1_target, critic2_target};
+  for (int i = 0; i < 3; ++i) {
+    nn::ResetParameters(*online[i], generator);
+    nn::CopyParameters(*online[i], *targets[i]);
+    AppendParameters(online[i], &online_params);
+    AppendParameters(targets[i], &target_params);
+  }
+  for (auto& p : target_params) p.requires_grad_(false);
+  AppendParameters(critic1, &critic1_params);
+  std::vector<torch::Tensor> critic_params = critic1_params;
+  AppendParameters(critic2, &critic_params);
+  actor_optimizer = std::make_unique<ParameterAdam>(actor->parameters(), cfg.actor_lr());
+  critic_optimizer = std::make_unique<ParameterAdam>(critic_params, cfg.critic_lr());
+}
+
+void Td3Core::CheckBatch(const Batch& b, bool needs_cost) const {
+  auto fail = [this](const std::string& what) { throw std::invalid_argument(name + " batch: " + what); };
+  if (b.size < 1) fail("size (" + std::to_string(b.size) + ") must be >= 1");
+  if (b.obs_dim != obs_dim) {
+    fail("obs_dim (" + std::to_string(b.obs_dim) + ") must equal the agent's (" + std::to_string(obs_dim) + ")");
+  }
+  if (b.act_dim != act_dim) {
+    fail("act_dim (" + std::to_string(b.act_dim) + ") must equal the agent's (" + std::to_string(act_dim) + ")");
+  }
+  if (!b.obs || !b.act || !b.reward || !b.next_obs || !b.terminated) {
+    fail("obs, act, reward, next_obs and terminated must be non-null");
+  }
+  if (needs_cost && !b.cost) fail("cost must be non-null (the agent has a cost critic)");
+}
+
+void Td3Core::PrepareBatch(const Batch& b, bool update_statistics) {
+  const int64_t batch = b.size;
+  if (!noise.defined() || noise.size(0) != batch) {
+    noise = torch::empty({batch, act_dim});
+    sa = torch::empty({batch, obs_dim + act_dim});
+    next_sa = torch::empty({batch, obs_dim + act_dim});
+    obs_n = torch::empty({batch, obs_dim});
+    next_obs_n = torch::empty({batch, obs_dim});
+    scaled_reward = torch::empty({batch});
+  }
+  if (update_statistics && config.obs_norm()) normalizer.Update(b.obs, b.size);
+  normalizer.Apply(b.obs, b.size, obs_n.data_ptr<float>());
+  normalizer.Apply(b.next_obs, b.size, next_obs_n.data_ptr<float>());
+}
+
+torch::Tensor Td3Core::ScaledReward(const Batch& b) {
+  const torch::Tensor raw = WrapVector(b.reward, b.size);
+  if (config.reward_scale() == 1.0) return raw;
+  return torch::mul_out(scaled_reward, raw, static_cast<float>(config.reward_scale()));
+}
+
+const torch::Tensor& Td3Core::TargetInputs() {
+  torch::NoGradGuard no_grad;
+  const double clip = config.target_noise_clip();
+  noise.normal_(0.0, config.target_noise(), generator).clamp_(-clip, clip);
+  torch::Tensor next_act = torch::tanh(actor_target->forward(next_obs_n)).add_(noise).clamp_(-1.0, 1.0);
+  torch::cat_out(next_sa, {next_obs_n, next_act}, 1);
+  return next_sa;
+}
+
+const torch::Tensor& Td3Core::OnlineInputs(const Batch& b) {
+  torch::cat_out(sa, {obs_n, WrapRows(b.act, b.size, act_dim)}, 1);
+  return sa;
+}
+
+void Td3Core::UpdateTargets() {
+  torch::NoGradGuard no_grad;
+  const double tau = config.tau();
+  at::_foreach_mul_(target_params, 1.0 - tau);
+  at::_foreach_add_(target_params, online_params, tau);
+}
+
+void Td3Core::Act(const float* obs, int n, float* actions) {
+  if (n < 0) throw std::invalid_argument(name + " Act: batch (" + std::to_string(n) + ") must be >= 0");
+  if (n == 0) return;
+  std::vector<float> normalised(static_cast<size_t>(n) * obs_dim);
+  normalizer.Apply(obs, n, normalised.data());
+  c10::InferenceMode inference;
+  torch::Tensor out = torch::from_blob(actions, {n, act_dim}, torch::kFloat32);
+  torch::tanh_out(out, actor->forward(WrapRows(normalised.data(), n, obs_dim)));
+}
+
+void Td3Core::CriticValues(const float* obs, const float* act, int n, float* q1, float* q2) {
+  if (n < 0) throw std::invalid_argument(name + " QValues: n (" + std::to_string(n) + ") must be >= 0");
+  if (n == 0) return;
+  std::vector<float> normalised(static_cast<size_t>(n) * obs_dim);
+  normalizer.Apply(obs, n, normalised.data());
+  c10::InferenceMode inference;
+  const torch::Tensor input = torch::cat({WrapRows(normalised.data(), n, obs_dim), WrapRows(act, n, act_dim)}, 1);
+  torch::from_blob(q1, {n, critic_outputs}, torch::kFloat32).copy_(critic1->forward(input));
+  torch::from_blob(q2, {n, critic_outputs}, torch::kFloat32).copy_(critic2->forward(input));
+}
+
+void Td3Core::ActorParameters(std::vector<float>* out) {
+  nn::FlattenPolicy(normalizer.mean(), normalizer.inv_std(), *actor, out);
+}
+
+uint64_t Td3Core::PolicyLayoutHash() { return nn::PolicyLayoutHash(*actor); }
+
+void Td3Core::SetNetworkParameters(const std::string& network, const std::vector<float>& flat) {
+  std::pair<const char*, Mlp> networks[] = {{"actor", actor},
+                                            {"critic1", critic1},
+                                            {"critic2", critic2},
+                                            {"actor_target", actor_target},
+                                            {"critic1_target", critic1_target},
+                                            {"critic2_target", critic2_target}};
+  for (auto& [key, mlp] : networks) {
+    if (network == key) return nn::LoadFlatParameters(*mlp, flat.data(), flat.size());
+  }
+  throw std::invalid_argument(name + " SetNetworkParameters: unknown network '" + network + "'");
+}
+
+void Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {
+  const std::string tmp = BeginCheckpoint(dir);
+  try {
+    torch::serialize::OutputArchive archive;
+    auto put = [&archive](const char* key, const auto& saveable) {
+      torch::serialize::OutputArchive nested;
+      saveable.save(nested);
+      archive.write(key, nested);
+    };
+    put("actor", *actor);
+    put("critic1", *critic1);
+    put("critic2", *critic2);
+    put("actor_target", *actor_target);
+    put("critic1_target", *critic1_target);
+    put("critic2_target", *critic2_target);
+    put("actor_optimizer", *actor_optimizer);
+    put("critic_optimizer", *critic_optimizer);
+    archive.write("updates", c10::IValue(updates));
+    const std::vector<double> norm_state = normalizer.State();
+    archive.write("obs_norm_state", torch::from_blob(const_cast<double*>(norm_state.data()),
+                                                     {static_cast<int64_t>(norm_state.size())}, torch::kFloat64)
+                                        .clone());
+    archive.write("rng_state", generator.get_state());
+    if (save_extra) save_extra(archive);
+    archive.save_to(tmp + "/state.pt");
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
+  }
+  std::vector<float> flat;
+  ActorParameters(&flat);
+  WritePolicyFile(tmp, flat);
+  std::string config_text;
+  google::protobuf::TextFormat::PrintToString(config, &config_text);
+  WriteTextFile(tmp + "/agent_config.textproto", config_text);
+  CheckpointManifest manifest;
+  manifest.kind = CheckpointKind(config);
+  manifest.obs_dim = obs_dim;
+  manifest.act_dim = act_dim;
+  manifest.hidden = config.hidden();
+  manifest.policy_layout_hash = PolicyLayoutHash();
+  manifest.policy_floats = flat.size();
+  manifest.updates = updates;
+  WriteManifest(tmp, manifest);  // last: a manifest means the files are complete
+  CommitCheckpoint(dir);
+}
+
+void Td3Core::Load(const std::string& dir, const LoadHook& load_extra) {
+  const std::string resolved = ResolveCheckpointDir(dir);
+  const CheckpointManifest m = ReadManifest(resolved);
+  const std::string kind = CheckpointKind(config);
+  if (m.kind != kind) Mismatch(resolved, "kind", m.kind, kind);
+  if (m.obs_dim != obs_dim) Mismatch(resolved, "obs_dim", std::to_string(m.obs_dim), std::to_string(obs_dim));
+  if (m.act_dim != act_dim) Mismatch(resolved, "act_dim", std::to_string(m.act_dim), std::to_string(act_dim));
+  if (m.hidden != config.hidden()) {
+    Mismatch(resolved, "hidden", std::to_string(m.hidden), std::to_string(config.hidden()));
+  }
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(resolved + "/state.pt");
+    auto get = [&archive](const char* key, auto& loadable) {
+      torch::serialize::InputArchive nested;
+      archive.read(key, nested);
+      loadable.load(nested);
+    };
+    get("actor", *actor);
+    get("critic1", *critic1);
+    get("critic2", *critic2);
+    get("actor_target", *actor_target);
+    get("critic1_target", *critic1_target);
+    get("critic2_target", *critic2_target);
+    get("actor_optimizer", *actor_optimizer);
+    get("critic_optimizer", *critic_optimizer);
+    c10::IValue saved_updates;
+    archive.read("updates", saved_updates);
+    torch::Tensor rng_state;
+    archive.read("rng_state", rng_state);
+    generator.set_state(rng_state);
+    updates = saved_updates.toInt();
+    torch::Tensor norm_state;
+    archive.read("obs_norm_state", norm_state);
+    norm_state = norm_state.to(torch::kFloat64).contiguous();
+    normalizer.SetState(
+        std::vector<double>(norm_state.data_ptr<double>(), norm_state.data_ptr<double>() + norm_state.numel()));
+    if (load_extra) load_extra(archive);
+  } catch (const c10::Error& e) {
+    throw std::runtime_error("checkpoint " + resolved + ": cannot load state.pt: " + e.what_without_backtrace());
+  }
+  noise = torch::Tensor();  // scratch is rebuilt on the next update
+}
+
+}  // namespace dtd3::learner::internal

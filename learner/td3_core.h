@@ -1,0 +1,157 @@
+// Private to learner/: what the TD3-family agents (td3_agent, dynamic_td3_agent)
+// share, so each agent's file holds only its targets, losses and stats.
+// Includes <torch/torch.h>; never include it from a header outside learner/'s
+// agent .cc files.
+//
+// Td3Core owns: the actor pi (obs -> act, tanh applied by the users), twin
+// critics Q1, Q2 (obs + act -> `critic_outputs` values: 1 for TD3, a task
+// and a cost head for Dynamic-TD3), their target copies, one FusedAdam for
+// the actor and one over both critics, the observation normaliser, the
+// private generator (initialisation and target noise), the update count,
+// and the per-batch scratch tensors (reallocated only when the batch size
+// changes). It writes and reads the checkpoint directory; an agent adds its
+// own archive entries through the Save/Load hooks.
+//
+// Not thread-safe (see agent.h). The read-only calls (Act, CriticValues,
+// ActorParameters, Save) are not const because torch modules' forward is
+// not; they change nothing.
+#ifndef DTD3_LEARNER_TD3_CORE_H_
+#define DTD3_LEARNER_TD3_CORE_H_
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <torch/torch.h>
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/nn/mlp.h"
+#include "common/nn/obs_normalizer.h"
+#include "idl/config.pb.h"
+#include "learner/agent.h"
+#include "learner/fused_adam.h"
+
+namespace dtd3::learner::internal {
+
+// Wraps caller memory as a [n] float tensor without copying (read only).
+inline torch::Tensor WrapVector(const float* data, int64_t n) {
+  return torch::from_blob(const_cast<float*>(data), {n}, torch::kFloat32);
+}
+
+// Turns off weight gradients of a network for a scope (the actor step
+// differentiates through critic1 w.r.t. its input only; computing critic1's
+// weight gradients there would be wasted work that is zeroed anyway).
+class FrozenParameters {
+ public:
+  explicit FrozenParameters(const std::vector<torch::Tensor>& params) : params_(params) {
+    for (const auto& p : params_) p.requires_grad_(false);
+  }
+  ~FrozenParameters() {
+    for (const auto& p : params_) p.requires_grad_(true);
+  }
+  FrozenParameters(const FrozenParameters&) = delete;
+  FrozenParameters& operator=(const FrozenParameters&) = delete;
+
+ private:
+  const std::vector<torch::Tensor>& params_;
+};
+
+// FusedAdam over a list of parameter tensors, with torch-style zero_grad
+// (set_to_none: the next backward then hands its gradient over without a
+// fill and an add) and checkpointing.
+class ParameterAdam {
+ public:
+  ParameterAdam(std::vector<torch::Tensor> params, double lr);
+  void ZeroGrad();
+  void Step();
+  void save(torch::serialize::OutputArchive& archive) const;
+  void load(torch::serialize::InputArchive& archive);
+
+ private:
+  std::vector<torch::Tensor> params_;
+  FusedAdam adam_;
+};
+
+// The kind written into (and expected in) a checkpoint's manifest: the
+// config's kind, except "TD3" for DYNAMIC_TD3 with safe_decision off (that
+// run is plain TD3, and its checkpoint loads as one).
+std::string CheckpointKind(const config::AgentConfig& config);
+
+struct Td3Core {
+  // `name` prefixes error messages ("TD3", "Dynamic-TD3"). Throws
+  // std::invalid_argument for dims < 1, hidden < 1 or policy_delay < 1.
+  Td3Core(const config::AgentConfig& config, int obs_dim, int act_dim, int critic_outputs, const char* name);
+
+  // Throws std::invalid_argument naming the field for a batch that does not
+  // fit (dims, size < 1, a null required array; cost is required iff
+  // `needs_cost`).
+  void CheckBatch(const Batch& b, bool needs_cost) const;
+
+  // Sizes the scratch for b.size, folds b.obs into the normaliser's
+  // statistics (if `update_statistics` and agent.obs_norm), and writes the
+  // normalised s and s' into obs_n / next_obs_n.
+  void PrepareBatch(const Batch& b, bool update_statistics);
+  // r * agent.reward_scale as a [B] tensor (b's memory itself when the scale is 1).
+  torch::Tensor ScaledReward(const Batch& b);
+  // Fills next_sa = [s', a~] with a~ = clip(pi'(s') + clip(N(0, target_noise),
+  // -c, c), -1, 1), the noise drawn from the generator. No autograd.
+  const torch::Tensor& TargetInputs();
+  // Fills sa = [s, a] (normalised s, the batch's actions).
+  const torch::Tensor& OnlineInputs(const Batch& b);
+
+  // True if this update also steps the actor and the targets.
+  bool ActorDue() const { return updates % config.policy_delay() == 0; }
+  // One actor step minimising objective(Q1(s, pi(s))) (Q1's outputs
+  // [B, critic_outputs] -> scalar loss), Q1's weights frozen. Returns the loss.
+  template <typename Objective>
+  float StepActor(const Objective& objective) {
+    FrozenParameters frozen(critic1_params);
+    const torch::Tensor pi = torch::tanh(actor->forward(obs_n));
+    const torch::Tensor loss = objective(critic1->forward(torch::cat({obs_n, pi}, 1)));
+    actor_optimizer->ZeroGrad();
+    loss.backward();
+    actor_optimizer->Step();
+    return loss.item<float>();
+  }
+  // theta' <- (1 - tau) theta' + tau theta for the actor and both critics.
+  void UpdateTargets();
+
+  // Deterministic policy on raw observations [n, obs_dim] -> [n, act_dim].
+  void Act(const float* obs, int n, float* actions);
+  // Online critics on raw observations: q1, q2 each [n, critic_outputs].
+  void CriticValues(const float* obs, const float* act, int n, float* q1, float* q2);
+  void ActorParameters(std::vector<float>* out);
+  uint64_t PolicyLayoutHash();
+
+  // Diagnostics for tests: overwrites one network's parameters ("actor",
+  // "critic1", "critic2", "actor_target", "critic1_target",
+  // "critic2_target") with a flat vector in nn::FlattenParameters order.
+  // Throws std::invalid_argument for an unknown name or a wrong size.
+  void SetNetworkParameters(const std::string& network, const std::vector<float>& flat);
+
+  using SaveHook = std::function<void(torch::serialize::OutputArchive&)>;
+  using LoadHook = std::function<void(torch::serialize::InputArchive&)>;
+  // The checkpoint of checkpoint.h; `save_extra` / `load_extra` add and read
+  // the agent's own entries in state.pt. Errors as in agent.h.
+  void Save(const std::string& dir, const SaveHook& save_extra);
+  void Load(const std::string& dir, const LoadHook& load_extra);
+
+  const config::AgentConfig config;
+  const int obs_dim, act_dim, critic_outputs;
+  const std::string name;
+  at::Generator generator;
+  nn::Mlp actor, critic1, critic2, actor_target, critic1_target, critic2_target;
+  std::vector<torch::Tensor> online_params, target_params;  // matching order, for Polyak
+  std::vector<torch::Tensor> critic1_params;
+  std::unique_ptr<ParameterAdam> actor_optimizer, critic_optimizer;
+  nn::ObsNormalizer normalizer;
+  const double gamma_n;  // gamma^n_step: the bootstrap discount of an n-step transition
+  int64_t updates = 0;
+  // Scratch, [B, ...].
+  torch::Tensor noise, sa, next_sa, obs_n, next_obs_n, scaled_reward;
+};
+
+}  // namespace dtd3::learner::internal
+
+#endif  // DTD3_LEARNER_TD3_CORE_H_
