@@ -11,11 +11,11 @@
 #include <thread>
 
 #include "actor/insert_credit_gate.h"
-#include "actor/observation_pipeline.h"
 #include "actor/rollout_worker.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/status_publisher.h"
 #include "common/nn/policy.h"
+#include "common/perception/perception_pipeline.h"
 #include "common/planners/apf_planner.h"
 #include "common/planners/mpc_planner.h"
 #include "common/policy/network_policy.h"
@@ -40,8 +40,9 @@ class Service {
         network_(policy::PolicyStateDim(config), env::kActDim, config.agent().hidden(),
                  config.actor().seed() + static_cast<uint64_t>(actor_id)),
         policy_(&network_, "actor"),
+        pipeline_(perception::MakeObservationPipeline(config, config.actor().num_envs())),
         warmup_(MakeWarmupPolicy(config)),
-        worker_(config.env(), WorkerConfig(config, actor_id), &policy_, &pipeline_, config.agent().n_step(),
+        worker_(config.env(), WorkerConfig(config, actor_id), &policy_, pipeline_.get(), config.agent().n_step(),
                 config.agent().gamma(), warmup_.get()),
         layout_(worker_.layout()),
         dds_(config.transport(), "actor-" + std::to_string(actor_id)),
@@ -53,10 +54,10 @@ class Service {
 
   int Run(int64_t max_env_steps) {
     spdlog::info(
-        "actor {}: {} env copies, state dim {}, batches of {} transitions, domain {} namespace '{}' "
-        "profile {}",
-        actor_id_, worker_.num_envs(), layout_.obs_dim, config_.actor().batch_transitions(),
-        config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+        "actor {}: {} env copies, state dim {} (perception pag_kf {} atrem {}), batches of {} transitions, domain {} "
+        "namespace '{}' profile {}",
+        actor_id_, worker_.num_envs(), layout_.obs_dim, config_.perception().pag_kf(), config_.perception().atrem(),
+        config_.actor().batch_transitions(), config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     auto next_status = Clock::now() + period;
     auto last_time = Clock::now();
@@ -198,7 +199,11 @@ class Service {
         // the actor does not overfill the rate limiter before it knows the
         // headroom.
         const auto until = Clock::now() + 2s;
-        while (!gate_.has_credit() && Clock::now() < until && !util::StopRequested()) PollCredits(100ms);
+        // Weights keep arriving meanwhile (a late actor must not wait for them).
+        while (!gate_.has_credit() && Clock::now() < until && !util::StopRequested()) {
+          PollCredits(10ms);
+          PollWeights();
+        }
         return true;
       }
     }
@@ -273,7 +278,9 @@ class Service {
   const uint64_t incarnation_;
   nn::PolicyNetwork network_;
   policy::NetworkPolicy policy_;
-  IdentityPipeline pipeline_{env::ObservationDim(config_.env())};
+  // The perception front end (identity with both switches off); the warm-up
+  // planner bypasses it and acts on the raw observations.
+  std::unique_ptr<perception::ObservationPipeline> pipeline_;
   std::unique_ptr<policy::BatchPolicy> warmup_;  // null: uniform random warm-up actions
   RolloutWorker worker_;
   const dds::TransitionLayout layout_;
@@ -285,7 +292,7 @@ class Service {
   dds::TypedReader<wire::InsertCredit, wire::InsertCreditPubSubType> credits_;
   InsertCreditGate gate_;
   double credit_wait_s_ = 0.0;  // time spent waiting for insert credit
-  wire::TransitionBatch msg_;  // reused: no allocation per batch in steady state
+  wire::TransitionBatch msg_;   // reused: no allocation per batch in steady state
   util::RateLimitedLog weights_log_;
   uint64_t seq_no_ = 0;
   uint64_t episode_seq_ = 0;

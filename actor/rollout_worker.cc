@@ -20,8 +20,8 @@ double Uniform01(uint64_t* state) { return (SplitMix(state) >> 11) * 0x1.0p-53; 
 }  // namespace
 
 RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor,
-                             policy::BatchPolicy* policy, ObservationPipeline* pipeline, int n_step, double gamma,
-                             policy::BatchPolicy* warmup)
+                             policy::BatchPolicy* policy, perception::ObservationPipeline* pipeline, int n_step,
+                             double gamma, policy::BatchPolicy* warmup)
     : actor_(actor),
       vec_(env, actor.num_envs(), actor.seed()),
       policy_(policy),
@@ -37,9 +37,26 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
                                 std::to_string(policy_->act_dim()) + ") do not match the pipeline (" +
                                 std::to_string(pipeline_->state_dim()) + ", " + std::to_string(env::kActDim) + ")");
   }
+  if (pipeline_->obs_dim() != vec_.obs_dim()) {
+    throw std::invalid_argument("pipeline obs_dim (" + std::to_string(pipeline_->obs_dim()) +
+                                ") does not match the environment's observation (" + std::to_string(vec_.obs_dim()) +
+                                ")");
+  }
   layout_ = {pipeline_->state_dim(), env::kActDim, n_step_, gamma_};
   const int sd = layout_.obs_dim;
   const int od = vec_.obs_dim();
+  final_frames_.resize(k_);
+  row_copies_.resize(k_);
+  for (int i = 0; i < k_; ++i) row_copies_[i] = i;
+  restart_copies_.resize(k_);
+  restart_row_.resize(k_);
+  row_frames_.resize(k_);
+  restart_frames_.resize(k_);
+  no_starts_.assign(k_, 0);
+  all_starts_.assign(k_, 1);
+  row_obs_.resize(k_ * od);
+  restart_obs_.resize(k_ * od);
+  restart_states_.resize(k_ * sd);
   obs_.resize(k_ * od);
   next_obs_.resize(k_ * od);
   final_obs_.resize(k_ * od);
@@ -56,10 +73,11 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
   count_.assign(k_, 0);
   vec_.Reset(obs_.data());
   for (int i = 0; i < k_; ++i) {
-    pipeline_->Reset(i);
-    pipeline_->Process(i, obs_.data() + i * od, state_.data() + i * sd);
+    row_frames_[i] = &vec_.env(i).sensor();
+    final_frames_[i] = vec_.env(i).sensor();  // sizes the vectors once
     if (warmup_ != nullptr) warmup_->BeginEpisode(i);
   }
+  pipeline_->Process({k_, row_copies_.data(), obs_.data(), row_frames_.data(), all_starts_.data()}, state_.data());
 }
 
 double RolloutWorker::Gaussian() {
@@ -88,10 +106,35 @@ void RolloutWorker::Tick() {
   if (actor_.threat_curriculum_steps() > 0) {
     vec_.set_threat_presence(std::min(1.0, static_cast<double>(env_steps_) / actor_.threat_curriculum_steps()));
   }
-  vec_.Step(actions_.data(), next_obs_.data(), final_obs_.data(), results_.data(), finished_.data());
+  vec_.Step(actions_.data(), next_obs_.data(), final_obs_.data(), results_.data(), finished_.data(),
+            final_frames_.data());
   env_steps_ += k_;
 
   const int od = vec_.obs_dim();
+  // s' of every copy: one pipeline call. For a finished episode it is built
+  // from the final observation and frame, not the reset ones.
+  int restarts = 0;
+  std::memcpy(row_obs_.data(), next_obs_.data(), static_cast<size_t>(k_) * od * sizeof(float));
+  for (int i = 0; i < k_; ++i) {
+    const bool done = results_[i].terminated || results_[i].truncated;
+    row_frames_[i] = done ? &final_frames_[i] : &vec_.env(i).sensor();
+    if (!done) continue;
+    std::memcpy(row_obs_.data() + i * od, final_obs_.data() + i * od, od * sizeof(float));
+    restart_row_[i] = restarts;
+    restart_copies_[restarts] = i;
+    restart_frames_[restarts] = &vec_.env(i).sensor();
+    std::memcpy(restart_obs_.data() + restarts * od, next_obs_.data() + i * od, od * sizeof(float));
+    ++restarts;
+  }
+  pipeline_->Process({k_, row_copies_.data(), row_obs_.data(), row_frames_.data(), no_starts_.data()},
+                     next_state_.data());
+  // The first states of the new episodes: one more call, for those copies only.
+  if (restarts > 0) {
+    pipeline_->Process(
+        {restarts, restart_copies_.data(), restart_obs_.data(), restart_frames_.data(), all_starts_.data()},
+        restart_states_.data());
+  }
+
   const int r_at = sd + env::kActDim;  // reward, cost follow s a
   if (static_cast<size_t>(pending_ + k_ * n_step_) * record_stride() > records_.size()) {
     records_.resize(static_cast<size_t>(pending_ + k_ * n_step_) * record_stride());  // only if the service fell behind
@@ -105,15 +148,12 @@ void RolloutWorker::Tick() {
     slot[r_at] = r.reward;
     slot[r_at + 1] = r.cost;
     ++count_[i];
-    // s' of a finished episode is its final observation, not the reset one.
-    float* next = next_state_.data() + i * sd;
-    pipeline_->Process(i, (done ? final_obs_ : next_obs_).data() + i * od, next);
+    const float* next = next_state_.data() + i * sd;
     if (done) {
       while (count_[i] > 0) EmitOldest(i, next, r.terminated, r.truncated);
       episodes_out_.push_back(finished_[i]);
       ++episodes_;
-      pipeline_->Reset(i);
-      pipeline_->Process(i, next_obs_.data() + i * od, state_.data() + i * sd);
+      std::memcpy(state_.data() + i * sd, restart_states_.data() + restart_row_[i] * sd, sd * sizeof(float));
       if (warmup_ != nullptr) warmup_->BeginEpisode(i);  // stateful planners restart their tracks
     } else {
       if (count_[i] == n_step_) EmitOldest(i, next, false, false);

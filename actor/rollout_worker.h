@@ -4,6 +4,12 @@
 //   K states -> one batched policy call (during warm-up: the warm-up policy
 //   on the raw observations, or uniform random actions)
 //   -> + Gaussian exploration noise, clip -> VecEnv::Step (auto-reset)
+//   -> one pipeline call for all K copies: each copy's next observation and
+//      sensor frame (for an ended episode: its final observation and final
+//      frame), giving the K next states s'
+//   -> if episodes ended: one more pipeline call for just those copies, with
+//      the first observation and frame of their new episodes flagged as
+//      episode starts, giving their new current states
 //   -> each copy's step enters its n-step window (n = agent.n_step)
 //   -> a full window, or every entry of an ended episode's window, becomes a
 //      transition record (s_t, a_t, sum_k g^k r_t+k, sum_k g^k c_t+k, s_t+m,
@@ -26,9 +32,9 @@
 #include <memory>
 #include <vector>
 
-#include "actor/observation_pipeline.h"
 #include "common/dds/layout.h"
 #include "common/env/vec_env.h"
+#include "common/perception/observation_pipeline.h"
 #include "common/policy/batch_policy.h"
 #include "idl/config.pb.h"
 
@@ -37,13 +43,14 @@ namespace dtd3::actor {
 class RolloutWorker {
  public:
   // `policy` and `pipeline` are borrowed and must outlive the worker;
-  // policy->obs_dim() must equal pipeline->state_dim().
+  // pipeline->obs_dim() must equal env::ObservationDim(env) and
+  // policy->obs_dim() pipeline->state_dim(). The pipeline sees copies 0..K-1.
   // `n_step` >= 1 and `gamma` (agent.n_step, agent.gamma) shape the records.
   // `warmup` (borrowed, may be null = uniform random actions) acts during
   // the first actor.warmup_steps env steps, on the raw observations; it is
   // told BeginEpisode(copy) whenever a copy starts an episode.
   RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor, policy::BatchPolicy* policy,
-                ObservationPipeline* pipeline, int n_step = 1, double gamma = 0.99,
+                perception::ObservationPipeline* pipeline, int n_step = 1, double gamma = 0.99,
                 policy::BatchPolicy* warmup = nullptr);
 
   // One step of every copy. Costs one policy call and K env steps.
@@ -73,13 +80,20 @@ class RolloutWorker {
   config::ActorConfig actor_;
   env::VecEnv vec_;
   policy::BatchPolicy* policy_;
-  ObservationPipeline* pipeline_;
+  perception::ObservationPipeline* pipeline_;
   policy::BatchPolicy* warmup_;
   dds::TransitionLayout layout_;
   int k_;
   std::vector<float> obs_, next_obs_, final_obs_;  // [K, env::ObservationDim]
   std::vector<float> state_, next_state_;          // [K, state_dim]
-  std::vector<float> actions_;                     // [K, kActDim]
+  std::vector<env::SensorFrame> final_frames_;     // [K], rows of ended episodes
+  // Pipeline rows (preallocated for K): all copies, then the restarted ones.
+  std::vector<int> row_copies_, restart_copies_, restart_row_;
+  std::vector<const env::SensorFrame*> row_frames_, restart_frames_;
+  std::vector<uint8_t> no_starts_, all_starts_;
+  std::vector<float> row_obs_, restart_obs_;  // [K, ObservationDim]
+  std::vector<float> restart_states_;         // [K, state_dim]
+  std::vector<float> actions_;                // [K, kActDim]
   std::vector<env::StepResult> results_;
   std::vector<env::EpisodeMetrics> finished_;
   std::vector<env::EpisodeMetrics> episodes_out_;

@@ -6,9 +6,12 @@
 #include <cmath>
 
 #include "common/env/uav_env.h"
+#include "common/perception/perception_pipeline.h"
 
 namespace dtd3::actor {
 namespace {
+
+using perception::IdentityPipeline;
 
 // Records every call so the tests can check batching.
 class CountingPolicy : public policy::BatchPolicy {
@@ -204,6 +207,134 @@ TEST(RolloutWorkerTest, ThreatCurriculumAddsThreatsAsTheWorkerGoesOn) {
   }
   EXPECT_GT(threatless, 0);
   EXPECT_GT(full, 0);
+}
+
+// Records every pipeline call, to check the call pattern of the worker.
+class RecordingPipeline : public perception::ObservationPipeline {
+ public:
+  struct Call {
+    std::vector<int> copies;
+    std::vector<uint8_t> starts;
+    std::vector<float> uav_x_obs, uav_x_frame;  // obs field vs the frame it came from
+  };
+  int obs_dim() const override { return env::kObsDim; }
+  int state_dim() const override { return env::kObsDim; }
+  void Process(const perception::PipelineRows& rows, float* states) override {
+    Call c;
+    for (int j = 0; j < rows.n; ++j) {
+      c.copies.push_back(rows.copies[j]);
+      c.starts.push_back(rows.episode_start[j]);
+      c.uav_x_obs.push_back(rows.obs[j * env::kObsDim + env::kObsUavPos]);
+      c.uav_x_frame.push_back(static_cast<float>(rows.frames[j]->uav_pos.x / 100.0));  // default arena 100 m
+    }
+    std::copy_n(rows.obs, rows.n * env::kObsDim, states);
+    calls.push_back(c);
+  }
+  std::vector<Call> calls;
+};
+
+// One call for all K copies per tick (ended episodes with their final
+// observation and frame), then one for the restarted copies flagged as
+// episode starts; the constructor's call starts every copy.
+TEST(RolloutWorkerTest, CallsThePipelineOncePerTickForAllCopiesThenForTheRestartedOnes) {
+  CountingPolicy policy;
+  RecordingPipeline pipeline;
+  const int k = 3;
+  RolloutWorker worker(ShortEpisodes(), Actor(k, 0), &policy, &pipeline);
+  ASSERT_EQ(pipeline.calls.size(), 1u);
+  EXPECT_EQ(pipeline.calls[0].copies, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(pipeline.calls[0].starts, (std::vector<uint8_t>{1, 1, 1}));
+  int restart_calls = 0;
+  for (int t = 0; t < 20; ++t) {
+    const size_t before = pipeline.calls.size();
+    const int64_t episodes = worker.episodes();
+    worker.Tick();
+    const int ended = static_cast<int>(worker.episodes() - episodes);
+    ASSERT_EQ(pipeline.calls.size(), before + (ended > 0 ? 2 : 1)) << t;
+    const RecordingPipeline::Call& all = pipeline.calls[before];
+    EXPECT_EQ(all.copies, (std::vector<int>{0, 1, 2}));
+    EXPECT_EQ(all.starts, (std::vector<uint8_t>(k, 0)));
+    if (ended > 0) {
+      ++restart_calls;
+      const RecordingPipeline::Call& restart = pipeline.calls[before + 1];
+      EXPECT_EQ(static_cast<int>(restart.copies.size()), ended);
+      EXPECT_EQ(restart.starts, (std::vector<uint8_t>(ended, 1)));
+    }
+    // Every row's observation was built from the frame handed with it.
+    for (size_t c = before; c < pipeline.calls.size(); ++c) {
+      for (size_t j = 0; j < pipeline.calls[c].copies.size(); ++j) {
+        EXPECT_FLOAT_EQ(pipeline.calls[c].uav_x_obs[j], pipeline.calls[c].uav_x_frame[j]) << t;
+      }
+    }
+  }
+  EXPECT_GE(restart_calls, 2);  // 7-step episodes over 20 ticks
+}
+
+// With the perception front end the worker's records carry the pipeline's
+// states: the same copy stepped by hand through a PerceptionPipeline of its
+// own (final frame at an episode end, then the reset frame as a start)
+// gives the same s and s'.
+TEST(RolloutWorkerTest, RecordsCarryThePerceptionPipelinesStates) {
+  config::Config cfg;
+  *cfg.mutable_env() = ShortEpisodes();
+  cfg.mutable_perception()->set_pag_kf(true);
+  const int sd = policy::PolicyStateDim(cfg);
+  ASSERT_EQ(sd, env::kObsDim + policy::kFusedExtraDim);
+  class FixedPolicy : public policy::BatchPolicy {
+   public:
+    explicit FixedPolicy(int dim) : dim_(dim) {}
+    std::string name() const override { return "fixed"; }
+    int obs_dim() const override { return dim_; }
+    int act_dim() const override { return env::kActDim; }
+    void Act(const float*, int n, float* actions) override {
+      for (int i = 0; i < n; ++i) actions[2 * i] = 1.0f, actions[2 * i + 1] = 0.2f;
+    }
+
+   private:
+    int dim_;
+  } policy(sd);
+  perception::PerceptionPipeline pipeline(cfg);
+  RolloutWorker worker(cfg.env(), Actor(1, 0), &policy, &pipeline);
+  EXPECT_EQ(worker.layout().obs_dim, sd);
+
+  env::VecEnv reference(cfg.env(), 1, Actor(1, 0).seed());
+  perception::PerceptionPipeline mine(cfg);
+  std::vector<float> obs(env::kObsDim), final_obs(env::kObsDim), s(sd), next(sd);
+  std::vector<env::SensorFrame> final_frame(1);
+  const int copy = 0;
+  const uint8_t start = 1, go_on = 0;
+  reference.Reset(obs.data());
+  const env::SensorFrame* frame = &reference.env(0).sensor();
+  mine.Process({1, &copy, obs.data(), &frame, &start}, s.data());
+  const int ticks = 16;  // two 7-step episodes and a bit
+  for (int t = 0; t < ticks; ++t) worker.Tick();
+  std::vector<float> data;
+  std::vector<uint8_t> flags;
+  const int n = worker.TakeBatch(ticks, &data, &flags);
+  ASSERT_EQ(n, ticks);
+  const dds::TransitionLayout l = worker.layout();
+  const float action[2] = {1.0f, 0.2f};
+  int episodes = 0;
+  for (int j = 0; j < n; ++j) {
+    env::StepResult r;
+    env::EpisodeMetrics m;
+    reference.Step(action, obs.data(), final_obs.data(), &r, &m, final_frame.data());
+    const bool done = r.terminated || r.truncated;
+    frame = done ? &final_frame[0] : &reference.env(0).sensor();
+    mine.Process({1, &copy, (done ? final_obs : obs).data(), &frame, &go_on}, next.data());
+    for (int d = 0; d < sd; ++d) {
+      ASSERT_EQ(data[l.obs(n) + j * sd + d], s[d]) << "transition " << j << " field " << d;
+      ASSERT_EQ(data[l.next_obs(n) + j * sd + d], next[d]) << "transition " << j << " field " << d;
+    }
+    if (done) {
+      ++episodes;
+      frame = &reference.env(0).sensor();
+      mine.Process({1, &copy, obs.data(), &frame, &start}, s.data());
+    } else {
+      s = next;
+    }
+  }
+  EXPECT_GE(episodes, 2);
 }
 
 }  // namespace

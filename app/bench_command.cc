@@ -36,7 +36,9 @@ Command AddBenchCommand(CLI::App* parent) {
       app->add_subcommand("transport", "synthetic actors -> replay server: stored transitions/s vs raw DDS");
   CLI::App* weights = app->add_subcommand("weights", "weights publish-to-applied latency, 1 and 4 subscribers");
   CLI::App* e2e = app->add_subcommand("e2e", "local clusters with 1, 2, 4 actors: env steps/s, updates/s");
-  for (CLI::App* sub : {transport, weights, e2e}) {
+  CLI::App* perception = app->add_subcommand(
+      "perception", "per env step on s3d5, K = 1, 16, 64: simulator, PAG-KF pipeline, whole actor tick");
+  for (CLI::App* sub : {transport, weights, e2e, perception}) {
     args->config.AddTo(sub);
     sub->add_option("--seconds", args->seconds, "seconds per case")->check(CLI::PositiveNumber)->capture_default_str();
   }
@@ -45,6 +47,9 @@ Command AddBenchCommand(CLI::App* parent) {
               return dtd3::bench::RunTransportBench(args->config.Load(), std::cout, args->seconds);
             if (weights->parsed()) return dtd3::bench::RunWeightsBench(args->config.Load(), std::cout, args->seconds);
             if (e2e->parsed()) return dtd3::bench::RunE2eBench(args->config.Load(), std::cout, args->seconds);
+            if (perception->parsed()) {
+              return dtd3::bench::RunPerceptionBench(args->config.Load(), std::cout, args->seconds);
+            }
             if (env->parsed()) dtd3::env::RunEnvBench(std::cout, args->seconds);
             if (replay->parsed()) dtd3::replay::RunReplayBench(std::cout);
             if (learner->parsed()) {

@@ -9,9 +9,12 @@
 #include "common/env/types.h"
 #include "common/eval/evaluator.h"
 #include "common/nn/policy.h"
+#include "common/perception/perception_pipeline.h"
 #include "common/planners/apf_planner.h"
 #include "common/planners/mpc_planner.h"
 #include "common/policy/network_policy.h"
+#include "common/policy/pipeline_policy.h"
+#include "common/policy/state_dim.h"
 #include "common/render/episode_renderer.h"
 #include "learner/checkpoint.h"
 
@@ -46,8 +49,9 @@ int RunEval(const EvalArgs& args) {
   if (args.episodes > 0) cfg.mutable_eval()->set_episodes(args.episodes);
   if (args.seed >= 0) cfg.mutable_eval()->set_seed(static_cast<uint64_t>(args.seed));
 
-  std::unique_ptr<policy::BatchPolicy> policy;
   std::unique_ptr<nn::PolicyNetwork> network;
+  std::unique_ptr<policy::BatchPolicy> network_policy;  // behind the perception pipeline, if any
+  std::unique_ptr<policy::BatchPolicy> policy;
   const std::string kind = args.policy.empty() ? (args.checkpoint.empty() ? "apf" : "checkpoint") : args.policy;
   if (kind != "checkpoint" && !args.checkpoint.empty()) {
     throw BadInput{"--checkpoint goes with --policy checkpoint, not " + kind};
@@ -67,9 +71,25 @@ int RunEval(const EvalArgs& args) {
     } catch (const std::exception& e) {
       throw BadInput{"--checkpoint " + args.checkpoint + ": " + e.what()};
     }
+    const policy::PolicyStateLayout layout = policy::PolicyStateLayoutFor(cfg);
+    if (network->obs_dim() != layout.size()) {
+      throw BadInput{"--checkpoint " + args.checkpoint + ": its policy takes " + std::to_string(network->obs_dim()) +
+                     " inputs, but the policy state of this configuration has " + std::to_string(layout.size()) +
+                     " (env.observation " + config::EnvConfig::ObservationLayout_Name(cfg.env().observation()) +
+                     ", perception.pag_kf " + (cfg.perception().pag_kf() ? "true" : "false") + ", perception.atrem " +
+                     (cfg.perception().atrem() ? "true" : "false") +
+                     "); evaluate with the configuration the run was trained with"};
+    }
     nn::SetTorchThreads(1);
     // Named after the agent that trained it (TD3, ITD3, ...), for the results table.
-    policy = std::make_unique<policy::NetworkPolicy>(network.get(), kind_name);
+    network_policy = std::make_unique<policy::NetworkPolicy>(network.get(), kind_name);
+    if (layout.raw()) {
+      policy = std::move(network_policy);
+    } else {
+      // The same front end the actors ran: the policy sees filtered states.
+      policy = std::make_unique<policy::PipelinePolicy>(perception::MakeObservationPipeline(cfg, cfg.eval().num_envs()),
+                                                        network_policy.get());
+    }
   } else {
     throw BadInput{"--policy (" + kind + ") must be one of: apf, mpc, mpc-oracle, checkpoint"};
   }

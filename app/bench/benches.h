@@ -13,6 +13,10 @@
 //                      `seconds_per_case` is the measured window after the
 //                      learner starts updating (15 is a good value).
 //
+// RunPerceptionBench (single process, no DDS; app/bench/perception_bench.cc)
+// times the simulator, the perception pipeline and a whole actor tick per
+// env step for K = 1, 16, 64 copies on s3d5.
+//
 // Each case runs on its own DDS domain and namespace, with children that are
 // fresh processes of this executable: a Run*Bench function started with the
 // DTD3_BENCH_CHILD environment variable (app/bench/bench_util.h) runs a
@@ -32,6 +36,7 @@ namespace dtd3::bench {
 int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 int RunWeightsBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 int RunE2eBench(const config::Config& base, std::ostream& out, double seconds_per_case);
+int RunPerceptionBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 
 }  // namespace dtd3::bench
 

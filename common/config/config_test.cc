@@ -47,6 +47,10 @@ TEST(ConfigTest, DefaultsAreValidAndMatchDesign) {
   EXPECT_DOUBLE_EQ(c.perception().filter().gate_eta(), 9.21);
   EXPECT_EQ(c.perception().fusion().horizon_steps(), 4);
   EXPECT_EQ(c.perception().fusion().alpha_mode(), FusionConfig::CONFIDENCE);
+  EXPECT_EQ(c.perception().predictor().history_steps(), 10);
+  EXPECT_EQ(c.perception().predictor().embed_width(), 32);
+  EXPECT_EQ(c.perception().predictor().lstm_hidden(), 32);
+  EXPECT_EQ(c.perception().predictor().attention_heads(), 4);
 }
 
 TEST(ConfigTest, OverridesApplyInOrder) {
@@ -138,6 +142,19 @@ INSTANTIATE_TEST_SUITE_P(
         BadValueCase{"agent.lagrange.cost_limit=-1", "agent.lagrange.cost_limit (-1) must be >= 0"},
         BadValueCase{"agent.lagrange.kd=-0.5", "agent.lagrange.kd (-0.5) must be >= 0"},
         BadValueCase{"agent.lagrange.d_delay=0", "agent.lagrange.d_delay (0) must be in [1, 100000]"},
+        BadValueCase{"perception.predictor.history_steps=1",
+                     "perception.predictor.history_steps (1) must be in [2, 64]"},
+        BadValueCase{"perception.predictor.embed_width=0", "perception.predictor.embed_width (0) must be in [1, 1024]"},
+        BadValueCase{"perception.predictor.lstm_hidden=-3",
+                     "perception.predictor.lstm_hidden (-3) must be in [1, 1024]"},
+        BadValueCase{"perception.predictor.attention_heads=5",
+                     "perception.predictor.attention_heads (5) must be >= 1 and divide 2 * "
+                     "perception.predictor.lstm_hidden (64)"},
+        BadValueCase{"perception.predictor.attention_heads=0",
+                     "perception.predictor.attention_heads (0) must be >= 1"},
+        BadValueCase{"perception.predictor.learning_rate=0", "perception.predictor.learning_rate (0) must be > 0"},
+        BadValueCase{"perception.predictor.batch_size=0", "perception.predictor.batch_size (0) must be >= 1"},
+        BadValueCase{"perception.atrem=true", "perception.atrem (true) is not available yet"},
         BadValueCase{"agent.kind=ITD3", "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
 
 TEST(ConfigTest, PresetsLoadAndDifferInObstacleCounts) {

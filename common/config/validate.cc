@@ -244,6 +244,11 @@ void ValidateMpc(const MpcConfig& m, const std::string& p) {
 }
 
 void ValidatePerception(const PerceptionConfig& c, const std::string& p) {
+  // The pipeline has the seam for it (common/perception/perception_pipeline.h),
+  // but no predictor exists yet: refuse rather than silently extrapolate.
+  Require(!c.atrem(), p + ".atrem", "true",
+          "is not available yet: the ATREM predictor is not built; set it to false (pag_kf alone gives the "
+          "filter's own extrapolation as the future positions)");
   const PagKfConfig& f = c.filter();
   const std::string fp = p + ".filter";
   Positive(fp + ".jerk_psd_m2ps5", f.jerk_psd_m2ps5());
@@ -264,6 +269,16 @@ void ValidatePerception(const PerceptionConfig& c, const std::string& p) {
           up + ".min_confidence", u.min_confidence(), "must be in (0, 1]");
   Probability(up + ".alpha_constant", u.alpha_constant());
   Positive(up + ".confidence_sigma_ref_m", u.confidence_sigma_ref_m());
+  const AtremConfig& a = c.predictor();
+  const std::string ap = p + ".predictor";
+  Require(a.history_steps() >= 2 && a.history_steps() <= 64, ap + ".history_steps", a.history_steps(),
+          "must be in [2, 64]");
+  Require(a.embed_width() >= 1 && a.embed_width() <= 1024, ap + ".embed_width", a.embed_width(), "must be in [1, 1024]");
+  Require(a.lstm_hidden() >= 1 && a.lstm_hidden() <= 1024, ap + ".lstm_hidden", a.lstm_hidden(), "must be in [1, 1024]");
+  Require(a.attention_heads() >= 1 && (2 * a.lstm_hidden()) % a.attention_heads() == 0, ap + ".attention_heads",
+          a.attention_heads(), "must be >= 1 and divide 2 * " + ap + ".lstm_hidden (" + Str(2 * a.lstm_hidden()) + ")");
+  Positive(ap + ".learning_rate", a.learning_rate());
+  Require(a.batch_size() >= 1, ap + ".batch_size", a.batch_size(), "must be >= 1");
 }
 
 // Cross-message rules.

@@ -37,10 +37,16 @@ TEST(NoAllocTest, VecEnvStepDoesNotAllocate) {
   std::vector<StepResult> results(k);
   std::vector<EpisodeMetrics> metrics(k);
   vec.Reset(obs.data());
+  // Final frames sized once (the obstacle counts are fixed without a curriculum).
+  std::vector<SensorFrame> final_frames(k);
+  for (int i = 0; i < k; ++i) final_frames[i] = vec.env(i).sensor();
   const long before = dtd3::testing::Allocations();
+  int ends = 0;
   for (int i = 0; i < 2000; ++i) {
-    vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), metrics.data());
+    vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), metrics.data(), final_frames.data());
+    for (const StepResult& r : results) ends += r.terminated || r.truncated;
   }
+  EXPECT_GT(ends, k);  // final frames were copied
   EXPECT_EQ(dtd3::testing::Allocations() - before, 0);
 }
 

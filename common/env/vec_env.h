@@ -7,7 +7,8 @@
 // metrics are returned through `finished_metrics`; the observation written
 // for i is already the first one of its next episode, and the final
 // observation of the finished episode is written to `final_obs` (row i) for
-// bootstrapping.
+// bootstrapping; its final sensor frame (the one that observation was built
+// from) goes to `final_frames[i]` when the caller asks for it.
 //
 // Seeds: episode e (0, 1, ...) of copy i is UavEnv::Reset(MixSeed(seed, i, e)),
 // so the whole vector is reproducible from one seed and any copy's episode
@@ -34,9 +35,16 @@ class VecEnv {
   void Reset(float* obs);
   // Steps every copy. `results` has K entries. For finished copies,
   // `final_obs` row i holds the last observation of the ended episode and
-  // `finished_metrics[i]` its metrics (other rows untouched). `final_obs`
-  // and `finished_metrics` may be null when the caller does not need them.
-  void Step(const float* actions, float* obs, float* final_obs, StepResult* results, EpisodeMetrics* finished_metrics);
+  // `finished_metrics[i]` its metrics, and `final_frames[i]` (K entries)
+  // the sensor frame of that final observation (other rows untouched).
+  // `final_obs`, `finished_metrics` and `final_frames` may be null when the
+  // caller does not need them. A final frame is copied into the caller's
+  // SensorFrame, whose vectors keep their capacity: no allocation once each
+  // entry has held a frame with the most obstacles.
+  // After Step, env(i).sensor() is the frame of row i of `obs` (for a
+  // finished copy: the first frame of its next episode).
+  void Step(const float* actions, float* obs, float* final_obs, StepResult* results, EpisodeMetrics* finished_metrics,
+            SensorFrame* final_frames = nullptr);
   const UavEnv& env(int i) const { return envs_[i]; }
   // UavEnv::set_threat_presence on every copy (takes effect at each copy's next reset).
   void set_threat_presence(double p) {

@@ -62,6 +62,7 @@ TEST(VecEnvTest, CopiesMatchALoneEnvAndAutoReset) {
   std::vector<float> obs(kEnvs * kObsDim), final_obs(kEnvs * kObsDim), actions(kEnvs * kActDim);
   std::vector<StepResult> results(kEnvs);
   std::vector<EpisodeMetrics> metrics(kEnvs);
+  std::vector<SensorFrame> final_frames(kEnvs);
   vec.Reset(obs.data());
 
   const int copy = 2;
@@ -75,7 +76,7 @@ TEST(VecEnvTest, CopiesMatchALoneEnvAndAutoReset) {
   int ends = 0;
   for (int k = 0; k < 2000 && ends < 3; ++k) {
     for (float& a : actions) a = static_cast<float>(rng.Uniform(-0.2, 1.0));
-    vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), metrics.data());
+    vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), metrics.data(), final_frames.data());
     const StepResult r = lone.Step(&actions[copy * kActDim], lone_obs);
     EXPECT_EQ(r.reward, results[copy].reward);
     EXPECT_EQ(r.outcome, results[copy].outcome);
@@ -85,9 +86,20 @@ TEST(VecEnvTest, CopiesMatchALoneEnvAndAutoReset) {
       EXPECT_EQ(metrics[copy].steps, lone.metrics().steps);
       EXPECT_EQ(metrics[copy].episode_return, lone.metrics().episode_return);
       EXPECT_EQ(vec.episode_index(copy), episode + 1);
+      // The final frame is the one the final observation was built from.
+      const SensorFrame& f = final_frames[copy];
+      ASSERT_EQ(f.tracks.size(), lone.sensor().tracks.size());
+      for (size_t j = 0; j < f.tracks.size(); ++j) {
+        EXPECT_EQ(f.tracks[j].track_id, lone.sensor().tracks[j].track_id);
+        EXPECT_EQ(f.tracks[j].pos.x, lone.sensor().tracks[j].pos.x);
+        EXPECT_EQ(f.tracks[j].pos.y, lone.sensor().tracks[j].pos.y);
+      }
+      EXPECT_EQ(f.uav_pos.x, lone.sensor().uav_pos.x);
+      EXPECT_EQ(f.static_pos.size(), lone.sensor().static_pos.size());
       lone.Reset(MixSeed(seed, copy, ++episode), lone_obs);
     }
     ASSERT_EQ(std::memcmp(lone_obs, &obs[copy * kObsDim], sizeof(lone_obs)), 0) << k;
+    EXPECT_EQ(vec.env(copy).sensor().uav_pos.x, lone.sensor().uav_pos.x);  // the frame of the row
     EXPECT_FALSE(vec.env(copy).done());
   }
   EXPECT_EQ(ends, 3);

@@ -58,6 +58,7 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
   std::vector<int> episode_of(k, -1);  // episode played by copy i, -1 = idle
   std::vector<float> obs(k * obs_dim), batch_obs(k * obs_dim), actions(k * env::kActDim);
   std::vector<int> live;
+  std::vector<const env::SensorFrame*> frames(k);
   const GroundTruthAttachment attachment(policy, envs);
   int next_episode = 0;
   std::chrono::steady_clock::duration policy_time{0};
@@ -83,8 +84,10 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
     // Gather the live copies into one contiguous batch: one policy call.
     for (size_t j = 0; j < live.size(); ++j) {
       std::copy_n(obs.data() + live[j] * obs_dim, obs_dim, batch_obs.data() + j * obs_dim);
+      frames[j] = &envs[live[j]].sensor();
     }
     const auto t0 = std::chrono::steady_clock::now();
+    policy->ObserveSensorFrames(frames.data(), static_cast<int>(live.size()));
     policy->ActCopies(batch_obs.data(), live.data(), static_cast<int>(live.size()), actions.data());
     policy_time += std::chrono::steady_clock::now() - t0;
     result.decisions += static_cast<int64_t>(live.size());

@@ -4,7 +4,8 @@
 // Episode e is always played from seed MixSeed(options.seed, e), whatever
 // num_envs is, so reports are comparable between policies and runs. The
 // policy is called once per tick for all live copies (batched, through
-// ActCopies with the copies' ids); BeginEpisode(copy) follows every reset;
+// ActCopies with the copies' ids), preceded by ObserveSensorFrames with the
+// sensor frames of those rows; BeginEpisode(copy) follows every reset;
 // AttachGroundTruth gets the copies before the first episode and is detached
 // (nullptr, 0) before Evaluate returns. The wall-clock time of the policy
 // calls is measured (steady clock) and reported per decision.

@@ -6,7 +6,10 @@
 
 #include "common/config/config.h"
 #include "common/env/uav_env.h"
+#include "common/perception/perception_pipeline.h"
 #include "common/planners/apf_planner.h"
+#include "common/policy/pipeline_policy.h"
+#include "common/policy/state_dim.h"
 
 namespace dtd3::eval {
 namespace {
@@ -163,6 +166,83 @@ TEST(EvaluatorTest, DrivesStatefulPoliciesPerCopy) {
   EXPECT_EQ(policy.act_rows, steps);
   EXPECT_EQ(r.decisions, steps);
   EXPECT_GT(r.decision_ms, 0.0);
+}
+
+// Wraps a pipeline and checks what the evaluator feeds it through a
+// PipelinePolicy: a copy's first row after each reset is an episode start,
+// later rows are not, and each row's observation comes from its frame.
+class CheckingPipeline : public perception::ObservationPipeline {
+ public:
+  CheckingPipeline(std::unique_ptr<perception::ObservationPipeline> inner, double arena_m)
+      : inner_(std::move(inner)), arena_m_(arena_m) {}
+  int obs_dim() const override { return inner_->obs_dim(); }
+  int state_dim() const override { return inner_->state_dim(); }
+  void Process(const perception::PipelineRows& rows, float* states) override {
+    for (int j = 0; j < rows.n; ++j) {
+      starts += rows.episode_start[j];
+      EXPECT_NEAR(rows.obs[j * obs_dim() + env::kObsUavPos] * arena_m_, rows.frames[j]->uav_pos.x, 1e-3);
+    }
+    ++calls;
+    inner_->Process(rows, states);
+  }
+  int starts = 0, calls = 0;
+
+ private:
+  std::unique_ptr<perception::ObservationPipeline> inner_;
+  double arena_m_;
+};
+
+// Steers at the goal from the state's goal direction; records the state rows.
+class StateRecordingPolicy : public policy::BatchPolicy {
+ public:
+  explicit StateRecordingPolicy(int dim) : dim_(dim) {}
+  std::string name() const override { return "inner"; }
+  int obs_dim() const override { return dim_; }
+  int act_dim() const override { return env::kActDim; }
+  void Act(const float* states, int n, float* actions) override {
+    for (int i = 0; i < n; ++i) {
+      rows.emplace_back(states + i * dim_, states + (i + 1) * dim_);
+      actions[2 * i] = 0.5f;
+      actions[2 * i + 1] = 0.0f;
+    }
+  }
+  std::vector<std::vector<float>> rows;
+
+ private:
+  int dim_;
+};
+
+// A policy trained with the perception front end is evaluated on the
+// pipeline's states: one pipeline call per tick, the episode starts passed
+// on, and the states carry the filtered fields and the future block.
+TEST(EvaluatorTest, FeedsAPipelinePolicyTheSensorFramesAndEpisodeStarts) {
+  const config::Config c =
+      config::LoadConfig("", {"env.dynamic_obstacles=2", "env.max_steps=30", "perception.pag_kf=true"});
+  const int d = env::ObservationDim(c.env()), sd = policy::PolicyStateDim(c);
+  ASSERT_EQ(sd, d + policy::kFusedExtraDim);
+  StateRecordingPolicy inner(sd);
+  auto checking = std::make_unique<CheckingPipeline>(perception::MakeObservationPipeline(c), c.env().arena_size_m());
+  CheckingPipeline* pipeline = checking.get();
+  policy::PipelinePolicy policy(std::move(checking), &inner);
+  EXPECT_EQ(policy.obs_dim(), d);
+  EvalOptions options;
+  options.episodes = 5;
+  options.num_envs = 2;
+  const EvalResult r = Evaluate(c.env(), &policy, options);
+  EXPECT_EQ(pipeline->starts, 5);
+  int64_t steps = 0;
+  for (const auto& m : r.episodes) steps += m.steps;
+  EXPECT_EQ(static_cast<int64_t>(inner.rows.size()), steps);
+  EXPECT_LT(pipeline->calls, static_cast<int>(inner.rows.size()));  // batched: one call per tick, not per row
+  int with_future = 0;
+  for (const auto& row : inner.rows) {
+    ASSERT_EQ(static_cast<int>(row.size()), sd);
+    with_future += row[d + 10] > 0.0f && row[d + 11] > 0.0f && row[d + 12] == 0.0f;  // 2 threats, 3 empty slots
+  }
+  EXPECT_EQ(with_future, static_cast<int>(inner.rows.size()));
+  // A mismatched inner policy is refused.
+  StateRecordingPolicy wrong(d);
+  EXPECT_THROW(policy::PipelinePolicy(perception::MakeObservationPipeline(c), &wrong), std::invalid_argument);
 }
 
 }  // namespace

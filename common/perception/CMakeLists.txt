@@ -1,16 +1,33 @@
 # The perception front end's transport-free core (docs/PERCEPTION.md).
 dtd3_library(dtd3_perception
   SOURCES
+    atrem_data.cc
+    atrem_input.cc
     fusion.cc
     pag_kf.cc
+    perception_pipeline.cc
     track_bank.cc
   DEPS dtd3_env dtd3_proto Eigen3::Eigen)
+
+# ATREM, the LibTorch trajectory predictor and its trainer. A separate
+# target so that code that only filters does not link LibTorch; torch is
+# PRIVATE (atrem.h and atrem_trainer.h are torch-free).
+dtd3_library(dtd3_atrem SOURCES atrem.cc DEPS dtd3_perception)
+target_link_libraries(dtd3_atrem PRIVATE ${TORCH_LIBRARIES})
 
 dtd3_test(perception_test
   SOURCES
     fusion_test.cc
     pag_kf_test.cc
+    perception_pipeline_test.cc
     track_bank_test.cc
   DEPS dtd3_perception dtd3_config)
 # Counts every operator new of its binary, so it has one of its own.
 dtd3_test(perception_no_alloc_test SOURCES perception_no_alloc_test.cc DEPS dtd3_perception dtd3_config)
+
+# Trains ATREM in-process for a bounded number of steps (~20 s on one core).
+dtd3_test(atrem_test SOURCES atrem_test.cc DEPS dtd3_atrem dtd3_nn dtd3_config TIMEOUT 300)
+# Forward time per call for N = 5, 80, 320 tracks (JSON lines).
+add_executable(atrem_bench atrem_bench.cc)
+target_compile_options(atrem_bench PRIVATE ${DTD3_WARNINGS})
+target_link_libraries(atrem_bench PRIVATE dtd3_atrem dtd3_nn)

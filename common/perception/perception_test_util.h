@@ -30,6 +30,7 @@ struct RecordedStep {
 };
 
 struct RecordedEpisode {
+  env::Vec2 goal;
   std::vector<env::StaticObstacle> statics;
   std::vector<RecordedStep> steps;  // steps[0] is the frame of Reset
 };
@@ -48,6 +49,7 @@ inline std::vector<RecordedEpisode> RecordEpisodes(const config::EnvConfig& conf
   for (int e = 0; e < episodes; ++e) {
     env.Reset(first_seed + e, obs.data());
     RecordedEpisode& ep = out[e];
+    ep.goal = env.goal();
     ep.statics = env.static_obstacles();
     auto record = [&] { ep.steps.push_back({env.uav(), env.threats(), env.sensor()}); };
     record();

@@ -9,6 +9,11 @@
 // copy i. Stateless policies override Act only: the defaults forward to it
 // and ignore the rest, so they behave exactly as before.
 //
+// Policies that run a perception front end (PipelinePolicy) also need the
+// sensor frames the rows were built from: a caller that has them calls
+// ObserveSensorFrames before each act call. These are the sensor's noisy
+// reports, what a deployed UAV has, not ground truth.
+//
 // Oracle policies (upper bounds for a results table, never deployable) may
 // also read the simulator's ground truth through AttachGroundTruth; every
 // other policy must ignore it (the default does).
@@ -21,6 +26,7 @@
 
 namespace dtd3::env {
 class UavEnv;
+struct SensorFrame;
 }  // namespace dtd3::env
 
 namespace dtd3::policy {
@@ -41,6 +47,10 @@ class BatchPolicy {
   // Copy `copy` has just been reset: its next row is the first observation
   // of a new episode.
   virtual void BeginEpisode(int /*copy*/) {}
+
+  // frames[i] is the sensor frame row i of the next Act / ActCopies call was
+  // built from; valid until that call returns. Default: ignored.
+  virtual void ObserveSensorFrames(const env::SensorFrame* const* /*frames*/, int /*n*/) {}
 
   // Ground truth of the caller's copies: copies[i] is copy i, valid (and
   // reflecting the state the next rows were observed in) until the next

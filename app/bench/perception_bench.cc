@@ -1,0 +1,156 @@
+// dtd3 bench perception: per env step on s3d5 (5 threats) for K = 1, 16, 64
+// copies, in one process on one core:
+//   sim_us        VecEnv::Step alone (with final observations and frames);
+//   filter_us     PerceptionPipeline::Process (pag_kf on, atrem off), the
+//                 rows fed as the rollout worker feeds them;
+//   tick_us       a whole RolloutWorker::Tick with that pipeline and the
+//                 learned policy network at agent.hidden (simulator +
+//                 perception + one batched forward + records);
+//   tick_raw_us   the same tick with both switches off (the reference,
+//                 measured in the same run), and the ratio tick / tick_raw.
+// One JSON line per (K, metric). ATREM is not built yet, so it has no line.
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ostream>
+#include <vector>
+
+#include "actor/rollout_worker.h"
+#include "app/bench/benches.h"
+#include "common/env/vec_env.h"
+#include "common/nn/policy.h"
+#include "common/perception/perception_pipeline.h"
+#include "common/policy/network_policy.h"
+#include "common/policy/state_dim.h"
+
+namespace dtd3::bench {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void Line(std::ostream& out, int k, const char* metric, double value, const char* unit) {
+  char buf[192];
+  std::snprintf(buf, sizeof buf,
+                "{\"bench\": \"perception\", \"metric\": \"%s\", \"k\": %d, \"value\": %.4g, \"unit\": \"%s\"}", metric,
+                k, value, unit);
+  out << buf << '\n';
+  out.flush();
+}
+
+// Microseconds per env step of the filter alone: the simulator runs, only
+// the pipeline calls are timed.
+double FilterMicros(const config::Config& cfg, int k, double seconds) {
+  env::VecEnv vec(cfg.env(), k, 7);
+  perception::PerceptionPipeline pipeline(cfg, k);
+  const int od = vec.obs_dim(), sd = pipeline.state_dim();
+  std::vector<float> obs(k * od), final_obs(k * od), rows_obs(k * od), restart_obs(k * od);
+  std::vector<float> states(k * sd), restart_states(k * sd), actions(k * env::kActDim, 0.7f);
+  std::vector<env::StepResult> results(k);
+  std::vector<env::SensorFrame> final_frames(k);
+  std::vector<const env::SensorFrame*> frames(k), restart_frames(k);
+  std::vector<int> copies(k), restart_copies(k);
+  std::vector<uint8_t> zeros(k, 0), ones(k, 1);
+  for (int i = 0; i < k; ++i) copies[i] = i;
+  vec.Reset(obs.data());
+  for (int i = 0; i < k; ++i) frames[i] = &vec.env(i).sensor();
+  pipeline.Process({k, copies.data(), obs.data(), frames.data(), ones.data()}, states.data());
+  Clock::duration filter{0};
+  long long steps = 0;
+  const Clock::time_point start = Clock::now();
+  for (int tick = 0; std::chrono::duration<double>(Clock::now() - start).count() < seconds; ++tick) {
+    for (int i = 0; i < k; ++i) actions[2 * i + 1] = (tick / 20 + i) % 2 ? 0.4f : -0.4f;
+    vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), nullptr, final_frames.data());
+    int restarts = 0;
+    for (int i = 0; i < k; ++i) {
+      const bool done = results[i].terminated || results[i].truncated;
+      std::copy_n((done ? final_obs : obs).data() + i * od, od, rows_obs.data() + i * od);
+      frames[i] = done ? &final_frames[i] : &vec.env(i).sensor();
+      if (!done) continue;
+      restart_copies[restarts] = i;
+      restart_frames[restarts] = &vec.env(i).sensor();
+      std::copy_n(obs.data() + i * od, od, restart_obs.data() + restarts * od);
+      ++restarts;
+    }
+    const Clock::time_point t0 = Clock::now();
+    pipeline.Process({k, copies.data(), rows_obs.data(), frames.data(), zeros.data()}, states.data());
+    if (restarts > 0) {
+      pipeline.Process({restarts, restart_copies.data(), restart_obs.data(), restart_frames.data(), ones.data()},
+                       restart_states.data());
+    }
+    filter += Clock::now() - t0;
+    steps += k;
+  }
+  return std::chrono::duration<double, std::micro>(filter).count() / static_cast<double>(steps);
+}
+
+double SimMicros(const config::Config& cfg, int k, double seconds) {
+  env::VecEnv vec(cfg.env(), k, 7);
+  const int od = vec.obs_dim();
+  std::vector<float> obs(k * od), final_obs(k * od), actions(k * env::kActDim, 0.7f);
+  std::vector<env::StepResult> results(k);
+  std::vector<env::SensorFrame> final_frames(k);
+  vec.Reset(obs.data());
+  long long steps = 0;
+  const Clock::time_point start = Clock::now();
+  double elapsed = 0;
+  for (int tick = 0; elapsed < seconds; ++tick) {
+    for (int i = 0; i < k; ++i) actions[2 * i + 1] = (tick / 20 + i) % 2 ? 0.4f : -0.4f;
+    vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), nullptr, final_frames.data());
+    steps += k;
+    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  }
+  return elapsed * 1e6 / static_cast<double>(steps);
+}
+
+// A whole actor tick: simulator + pipeline + policy forward + records.
+double TickMicros(const config::Config& cfg, int k, double seconds) {
+  nn::PolicyNetwork network(policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().hidden(), 3);
+  policy::NetworkPolicy policy(&network, "bench");
+  const auto pipeline = perception::MakeObservationPipeline(cfg, k);
+  config::ActorConfig actor = cfg.actor();
+  actor.set_num_envs(k);
+  actor.set_warmup_steps(0);
+  actor.set_threat_curriculum_steps(0);
+  actor::RolloutWorker worker(cfg.env(), actor, &policy, pipeline.get(), cfg.agent().n_step(), cfg.agent().gamma());
+  std::vector<float> data;
+  std::vector<uint8_t> flags;
+  for (int t = 0; t < 50; ++t) worker.Tick();  // warm-up
+  worker.TakeBatch(worker.pending(), &data, &flags);
+  const int64_t first = worker.env_steps();
+  const Clock::time_point start = Clock::now();
+  double elapsed = 0;
+  while (elapsed < seconds) {
+    worker.Tick();
+    if (worker.pending() >= 1024) worker.TakeBatch(worker.pending(), &data, &flags);
+    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+  }
+  return elapsed * 1e6 / static_cast<double>(worker.env_steps() - first);
+}
+
+}  // namespace
+
+int RunPerceptionBench(const config::Config& base, std::ostream& out, double seconds_per_case) {
+  nn::SetTorchThreads(1);
+  config::Config cfg = base;
+  cfg.mutable_env()->set_static_obstacles(3);
+  cfg.mutable_env()->set_dynamic_obstacles(5);
+  cfg.mutable_perception()->set_pag_kf(true);
+  cfg.mutable_perception()->set_atrem(false);
+  config::Config raw = cfg;
+  raw.mutable_perception()->set_pag_kf(false);
+  for (const int k : {1, 16, 64}) {
+    const double sim = SimMicros(cfg, k, seconds_per_case);
+    const double filter = FilterMicros(cfg, k, seconds_per_case);
+    const double tick = TickMicros(cfg, k, seconds_per_case);
+    const double tick_raw = TickMicros(raw, k, seconds_per_case);
+    Line(out, k, "sim_us", sim, "us/env step");
+    Line(out, k, "filter_us", filter, "us/env step");
+    Line(out, k, "tick_us", tick, "us/env step");
+    Line(out, k, "tick_env_steps_per_s", 1e6 / tick, "env steps/s");
+    Line(out, k, "tick_raw_us", tick_raw, "us/env step");
+    Line(out, k, "tick_over_raw", tick / tick_raw, "ratio");
+  }
+  return 0;
+}
+
+}  // namespace dtd3::bench
