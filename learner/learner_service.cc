@@ -1,5 +1,6 @@
 #include "learner/learner_service.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -231,6 +232,13 @@ class Service {
     batch.terminated = terminated_.data();
     batch.is_weights =
         config_.replay().sampler() == config::ReplayConfig::PRIORITIZED ? b.is_weights().data() : nullptr;
+    if (batch.is_weights != nullptr) {
+      // What the agent is given (status: min_is_weight): 1 everywhere means
+      // the replay's priorities never reached the loss.
+      float lowest = 1.0f;
+      for (size_t i = 0; i < n; ++i) lowest = std::min(lowest, batch.is_weights[i]);
+      min_is_weight_ = lowest;
+    }
     const UpdateStats stats = agent_->Update(batch);
     samples_consumed_ += n;
     critic_loss_ = stats.critic_loss;
@@ -304,7 +312,7 @@ class Service {
         "\"collision_rate\":%.3f,\"out_of_bounds_rate\":%.3f,\"timeout_rate\":%.3f,\"mean_speed_mps\":%.3f,"
         "\"mean_episode_steps\":%.1f,"
         "\"rejected_batches\":%llu,\"rejected_episodes\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%"
-        "llu}",
+        "llu,\"min_is_weight\":%.5g}",
         static_cast<long long>(agent_->updates()), updates_per_s, busy,
         static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(version_), critic_loss_,
         actor_loss_, mean_q_, static_cast<unsigned long long>(episodes_.total()),
@@ -313,7 +321,7 @@ class Service {
         episodes_.Rate(env::Outcome::kOutOfBounds), episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(),
         episodes_.MeanSteps(), static_cast<unsigned long long>(rejected_batches_),
         static_cast<unsigned long long>(rejected_episodes_), static_cast<unsigned long long>(expired_requests_),
-        static_cast<unsigned long long>(unsent_priority_updates_));
+        static_cast<unsigned long long>(unsent_priority_updates_), min_is_weight_);
     // The agent's own metrics go after the fixed fields, as
     // ,"name":value in the JSON and " name value" on the status line.
     std::string status_json(json);
@@ -358,6 +366,7 @@ class Service {
   std::deque<std::string> kept_;  // numbered checkpoint copies, oldest first
   uint64_t next_request_id_ = 1;
   std::vector<float> terminated_;
+  float min_is_weight_ = 1.0f;  // of the last prioritized batch trained on
   std::vector<std::pair<std::string, double>> agent_metrics_;  // name, latest value
   wire::Weights weights_msg_;
   wire::PriorityUpdate priority_msg_;

@@ -113,6 +113,34 @@ TEST_F(ClusterTest, InsertCreditsHoldUnpacedActorsToTheSampleRatio) {
   EXPECT_EQ(status.Number("replay", 0, "rejected"), 0) << replay;
 }
 
+// The constrained agent through the whole service: prioritized replay, IS
+// weights in the loss, the multiplier driven by the actors' episode costs.
+TEST_F(ClusterTest, DynamicTd3TrainsThroughLaunchWithPrioritizedReplay) {
+  TestRun run("dtd3");
+  std::vector<std::string> overrides = kFast;
+  // s1d1 episodes cost a few units each; a limit of 0.5 keeps J_c above it,
+  // and fast gains make lambda move within a few dozen episodes.
+  overrides.insert(overrides.end(), {"agent.kind=DYNAMIC_TD3", "replay.sampler=PRIORITIZED",
+                                     "agent.lagrange.cost_limit=0.5", "agent.lagrange.kp=0.05",
+                                     "agent.lagrange.ki=0.02", "agent.lagrange.window_episodes=5"});
+  const std::string config = run.WriteConfig("s1d1", overrides);
+  StatusWatcher status(run.config.transport());
+  sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "2", "--config", config});
+  const bool trained = StatusWatcher::WaitFor(
+      [&] { return status.Number("learner", 0, "updates") >= 500 && status.Number("learner", 0, "lambda") > 0.05; },
+      90s);
+  const std::string learner = status.Latest("learner", 0);
+  ASSERT_TRUE(trained) << learner;
+  EXPECT_GT(status.Number("learner", 0, "lagrange_cost"), 0.5) << learner;  // why lambda rose
+  EXPECT_EQ(status.Number("learner", 0, "cost_limit"), 0.5) << learner;
+  EXPECT_GT(status.Number("learner", 0, "critic_loss_cost"), 0.0) << learner;
+  // Priorities came back and shaped the sampling: the IS weights that
+  // reached the agent are not all 1.
+  EXPECT_LT(status.Number("learner", 0, "min_is_weight", 1.0), 0.999) << learner;
+  EXPECT_EQ(status.Number("learner", 0, "rejected_batches"), 0) << learner;
+  EXPECT_EQ(status.Number("replay", 0, "rejected"), 0) << status.Latest("replay", 0);
+}
+
 TEST_F(ClusterTest, LateActorGetsTheCurrentWeightsWithinASecond) {
   TestRun run("late");
   const std::string config = run.WriteConfig("s1d1", kFast);
