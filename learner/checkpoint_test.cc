@@ -16,20 +16,12 @@
 namespace dtd3::learner {
 namespace {
 
+using testing::ScopedTestDir;
+
 namespace fs = std::filesystem;
 using testing::OwnedBatch;
 using testing::RandomBatch;
 using testing::SmallConfig;
-
-// A fresh directory per test (tests may run in parallel under ctest).
-std::string TestDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const fs::path dir =
-      fs::path(::testing::TempDir()) / (std::string("dtd3_ckpt_") + info->name() + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir.string();
-}
 
 struct Snapshot {
   std::vector<float> actor, actions, q1, q2;
@@ -50,7 +42,8 @@ Snapshot Take(const Td3Agent& agent, const OwnedBatch& probe) {
 }
 
 TEST(CheckpointTest, RoundTripRestoresNetworksAndTheNextUpdates) {
-  const std::string dir = TestDir() + "/ckpt";
+  const ScopedTestDir scratch("dtd3_ckpt_");
+  const std::string dir = scratch.path() + "/ckpt";
   const OwnedBatch b = RandomBatch(32, 6, 2, 1), probe = RandomBatch(16, 6, 2, 2);
   Td3Agent saved(SmallConfig(32, /*seed=*/1), 6, 2);
   for (int i = 0; i < 5; ++i) saved.Update(b.view());  // Adam moments, odd count
@@ -77,7 +70,8 @@ TEST(CheckpointTest, RoundTripRestoresNetworksAndTheNextUpdates) {
 }
 
 TEST(CheckpointTest, EvaluationLoaderReturnsTheActor) {
-  const std::string dir = TestDir() + "/ckpt";
+  const ScopedTestDir scratch("dtd3_ckpt_");
+  const std::string dir = scratch.path() + "/ckpt";
   const OwnedBatch b = RandomBatch(32, 6, 2, 3), probe = RandomBatch(16, 6, 2, 4);
   Td3Agent agent(SmallConfig(24), 6, 2);
   agent.Update(b.view());
@@ -102,7 +96,8 @@ TEST(CheckpointTest, EvaluationLoaderReturnsTheActor) {
 // `dtd3 eval` loads from the checkpoint and the one an actor builds from the
 // broadcast weights both normalise exactly as the learner does.
 TEST(CheckpointTest, ObservationStatisticsSurviveARoundTripAndReachActorAndEval) {
-  const std::string dir = TestDir() + "/ckpt";
+  const ScopedTestDir scratch("dtd3_ckpt_");
+  const std::string dir = scratch.path() + "/ckpt";
   config::AgentConfig c = SmallConfig(32, /*seed=*/1);
   c.set_obs_norm(true);
   OwnedBatch b = RandomBatch(32, 6, 2, 1), probe = RandomBatch(16, 6, 2, 2);
@@ -137,7 +132,8 @@ TEST(CheckpointTest, ObservationStatisticsSurviveARoundTripAndReachActorAndEval)
 }
 
 TEST(CheckpointTest, SaveReplacesAnOlderCheckpointAndLeavesNoTemporaries) {
-  const std::string dir = TestDir() + "/ckpt";
+  const ScopedTestDir scratch("dtd3_ckpt_");
+  const std::string dir = scratch.path() + "/ckpt";
   const OwnedBatch b = RandomBatch(32, 6, 2, 5);
   Td3Agent agent(SmallConfig(), 6, 2);
   agent.Save(dir);
@@ -152,7 +148,8 @@ TEST(CheckpointTest, SaveReplacesAnOlderCheckpointAndLeavesNoTemporaries) {
 }
 
 TEST(CheckpointTest, ReadersFallBackToTheOldCheckpointAfterACrashBetweenRenames) {
-  const std::string dir = TestDir() + "/ckpt";
+  const ScopedTestDir scratch("dtd3_ckpt_");
+  const std::string dir = scratch.path() + "/ckpt";
   Td3Agent agent(SmallConfig(), 6, 2);
   agent.Save(dir);
   fs::rename(dir, dir + ".old");  // as if the process died mid-commit
@@ -166,7 +163,8 @@ TEST(CheckpointTest, ReadersFallBackToTheOldCheckpointAfterACrashBetweenRenames)
 }
 
 TEST(CheckpointTest, RejectsMismatchesAndMissingCheckpoints) {
-  const std::string dir = TestDir() + "/ckpt";
+  const ScopedTestDir scratch("dtd3_ckpt_");
+  const std::string dir = scratch.path() + "/ckpt";
   Td3Agent(SmallConfig(32), 6, 2).Save(dir);
   Td3Agent wider(SmallConfig(64), 6, 2);
   try {

@@ -23,6 +23,8 @@
 namespace dtd3::learner {
 namespace {
 
+using testing::ScopedTestDir;
+
 using testing::OwnedBatch;
 using testing::RandomBatch;
 using testing::SmallConfig;
@@ -412,17 +414,9 @@ TEST(DynamicTd3AgentTest, KeepsTheEpisodeCostNearTheLimitWhereTd3DoesNot) {
 
 // ---------------------------------------------------------------- checkpoint
 
-std::string TestDir() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  const std::filesystem::path dir = std::filesystem::path(::testing::TempDir()) /
-                                    (std::string("dtd3_dyn_") + info->name() + "_" + std::to_string(::getpid()));
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
-  return dir.string();
-}
-
 TEST(DynamicTd3AgentTest, CheckpointResumesBitIdenticallyIncludingLambda) {
-  const std::string dir = TestDir() + "/ckpt";
+  const ScopedTestDir scratch("dtd3_dyn_");
+  const std::string dir = scratch.path() + "/ckpt";
   config::AgentConfig c = DynamicConfig(32, 1);
   c.set_obs_norm(true);
   c.mutable_lagrange()->set_cost_limit(3.0);
@@ -492,7 +486,8 @@ TEST(MakeAgentTest, BuildsDynamicTd3AndPlainTd3WithoutTheSafeDecision) {
   c.set_safe_decision(false);
   std::unique_ptr<Agent> plain = MakeAgent(c, 5, 2);
   EXPECT_NE(dynamic_cast<Td3Agent*>(plain.get()), nullptr);
-  const std::string dir = TestDir() + "/ckpt";
+  const ScopedTestDir scratch("dtd3_dyn_");
+  const std::string dir = scratch.path() + "/ckpt";
   plain->Save(dir);
   EXPECT_EQ(ReadManifest(dir).kind, "TD3");  // it is TD3, and resumes as TD3
   EXPECT_NO_THROW(MakeAgent(SmallConfig(), 5, 2)->Load(dir));

@@ -2,7 +2,12 @@
 #ifndef DTD3_LEARNER_TEST_UTIL_H_
 #define DTD3_LEARNER_TEST_UTIL_H_
 
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "idl/config.pb.h"
@@ -68,6 +73,29 @@ inline OwnedBatch RandomBatch(int size, int obs_dim, int act_dim, uint32_t seed)
   b.is_weights.assign(size, 1.0f);
   return b;
 }
+
+// A fresh directory for the running test (tests may run in parallel under
+// ctest), removed when the test passes and kept for diagnosis when it fails.
+class ScopedTestDir {
+ public:
+  explicit ScopedTestDir(const std::string& prefix = "dtd3_learner_") {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    path_ = (std::filesystem::path(::testing::TempDir()) / (prefix + info->name() + "_" + std::to_string(::getpid())))
+                .string();
+    std::filesystem::remove_all(path_);
+    std::filesystem::create_directories(path_);
+  }
+  ~ScopedTestDir() {
+    std::error_code ignored;
+    if (!::testing::Test::HasFailure()) std::filesystem::remove_all(path_, ignored);
+  }
+  ScopedTestDir(const ScopedTestDir&) = delete;
+  ScopedTestDir& operator=(const ScopedTestDir&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
 
 }  // namespace dtd3::learner::testing
 
