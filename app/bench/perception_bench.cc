@@ -20,6 +20,7 @@
 #include "common/env/vec_env.h"
 #include "common/nn/policy.h"
 #include "common/perception/perception_pipeline.h"
+#include "common/perception/vec_env_pipeline_driver.h"
 #include "common/policy/network_policy.h"
 #include "common/policy/state_dim.h"
 
@@ -42,41 +43,17 @@ void Line(std::ostream& out, int k, const char* metric, double value, const char
 double FilterMicros(const config::Config& cfg, int k, double seconds) {
   env::VecEnv vec(cfg.env(), k, 7);
   perception::PerceptionPipeline pipeline(cfg, k);
-  const int od = vec.obs_dim(), sd = pipeline.state_dim();
-  std::vector<float> obs(k * od), final_obs(k * od), rows_obs(k * od), restart_obs(k * od);
-  std::vector<float> states(k * sd), restart_states(k * sd), actions(k * env::kActDim, 0.7f);
-  std::vector<env::StepResult> results(k);
-  std::vector<env::SensorFrame> final_frames(k);
-  std::vector<const env::SensorFrame*> frames(k), restart_frames(k);
-  std::vector<int> copies(k), restart_copies(k);
-  std::vector<uint8_t> zeros(k, 0), ones(k, 1);
-  for (int i = 0; i < k; ++i) copies[i] = i;
-  vec.Reset(obs.data());
-  for (int i = 0; i < k; ++i) frames[i] = &vec.env(i).sensor();
-  pipeline.Process({k, copies.data(), obs.data(), frames.data(), ones.data()}, states.data());
+  perception::VecEnvPipelineDriver driver(&vec, &pipeline);
+  std::vector<float> actions(k * env::kActDim, 0.7f);
+  driver.Reset();
   Clock::duration filter{0};
   long long steps = 0;
   const Clock::time_point start = Clock::now();
   for (int tick = 0; std::chrono::duration<double>(Clock::now() - start).count() < seconds; ++tick) {
     for (int i = 0; i < k; ++i) actions[2 * i + 1] = (tick / 20 + i) % 2 ? 0.4f : -0.4f;
-    vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), nullptr, final_frames.data());
-    int restarts = 0;
-    for (int i = 0; i < k; ++i) {
-      const bool done = results[i].terminated || results[i].truncated;
-      std::copy_n((done ? final_obs : obs).data() + i * od, od, rows_obs.data() + i * od);
-      frames[i] = done ? &final_frames[i] : &vec.env(i).sensor();
-      if (!done) continue;
-      restart_copies[restarts] = i;
-      restart_frames[restarts] = &vec.env(i).sensor();
-      std::copy_n(obs.data() + i * od, od, restart_obs.data() + restarts * od);
-      ++restarts;
-    }
+    driver.Step(actions.data());
     const Clock::time_point t0 = Clock::now();
-    pipeline.Process({k, copies.data(), rows_obs.data(), frames.data(), zeros.data()}, states.data());
-    if (restarts > 0) {
-      pipeline.Process({restarts, restart_copies.data(), restart_obs.data(), restart_frames.data(), ones.data()},
-                       restart_states.data());
-    }
+    driver.Process();
     filter += Clock::now() - t0;
     steps += k;
   }

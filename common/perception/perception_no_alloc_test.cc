@@ -9,6 +9,7 @@
 #include "common/perception/perception_pipeline.h"
 #include "common/perception/perception_test_util.h"
 #include "common/perception/track_bank.h"
+#include "common/perception/vec_env_pipeline_driver.h"
 #include "common/util/alloc_counter_test_util.h"
 
 namespace dtd3::perception {
@@ -55,44 +56,19 @@ TEST(PerceptionNoAllocTest, PipelineProcessDoesNotAllocateAfterWarmUp) {
   constexpr int k = 8;
   env::VecEnv vec(c.env(), k, 5);
   PerceptionPipeline pipeline(c, k);
-  const int od = vec.obs_dim(), sd = pipeline.state_dim();
-  std::vector<float> obs(k * od), final_obs(k * od), rows_obs(k * od), restart_obs(k * od);
-  std::vector<float> states(k * sd), restart_states(k * sd);
+  const int sd = pipeline.state_dim();
+  VecEnvPipelineDriver driver(&vec, &pipeline);
   std::vector<float> actions(k * env::kActDim, 0.6f);
-  std::vector<env::StepResult> results(k);
-  std::vector<env::SensorFrame> final_frames(k);
-  std::vector<const env::SensorFrame*> frames(k), restart_frames(k);
-  std::vector<int> copies(k), restart_copies(k);
-  std::vector<uint8_t> zeros(k, 0), ones(k, 1);
-  for (int i = 0; i < k; ++i) copies[i] = i;
-  vec.Reset(obs.data());
-  for (int i = 0; i < k; ++i) frames[i] = &vec.env(i).sensor();
-  pipeline.Process({k, copies.data(), obs.data(), frames.data(), ones.data()}, states.data());
+  driver.Reset();
   long before = 0;
   int restarts_total = 0;
   double sink = 0.0;
   for (int step = 0; step < 3000; ++step) {
     if (step == 200) before = dtd3::testing::Allocations();  // after warm-up
     for (int i = 0; i < k; ++i) actions[2 * i + 1] = static_cast<float>(std::sin(0.1 * step + i));
-    vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), nullptr, final_frames.data());
-    int restarts = 0;
-    for (int i = 0; i < k; ++i) {
-      const bool done = results[i].terminated || results[i].truncated;
-      std::copy_n((done ? final_obs : obs).data() + i * od, od, rows_obs.data() + i * od);
-      frames[i] = done ? &final_frames[i] : &vec.env(i).sensor();
-      if (!done) continue;
-      restart_copies[restarts] = i;
-      restart_frames[restarts] = &vec.env(i).sensor();
-      std::copy_n(obs.data() + i * od, od, restart_obs.data() + restarts * od);
-      ++restarts;
-    }
-    pipeline.Process({k, copies.data(), rows_obs.data(), frames.data(), zeros.data()}, states.data());
-    if (restarts > 0) {
-      pipeline.Process({restarts, restart_copies.data(), restart_obs.data(), restart_frames.data(), ones.data()},
-                       restart_states.data());
-    }
-    restarts_total += restarts;
-    sink += states[sd - 1];
+    driver.Step(actions.data());
+    restarts_total += driver.Process();
+    sink += driver.states()[sd - 1];
   }
   EXPECT_EQ(dtd3::testing::Allocations() - before, 0);
   EXPECT_GT(restarts_total, k);  // episodes ended and restarted
