@@ -5,6 +5,7 @@
 #include <string>
 
 #include "idl/config.pb.h"
+#include "learner/ddpg_agent.h"
 #include "learner/dynamic_td3_agent.h"
 #include "learner/td3_agent.h"
 
@@ -28,19 +29,20 @@ const double* MetricList::Find(const char* name) const {
 std::unique_ptr<Agent> MakeAgent(const config::AgentConfig& config, int obs_dim, int act_dim) {
   switch (config.kind()) {
     case config::AgentConfig::TD3:
-    case config::AgentConfig::ITD3:  // prioritized replay lives in the replay server
+    case config::AgentConfig::ITD3:    // prioritized replay lives in the replay server
+    case config::AgentConfig::TD3_EE:  // TD3 + the entropy bonus in its targets
       return std::make_unique<Td3Agent>(config, obs_dim, act_dim);
+    case config::AgentConfig::DDPG:
+      return std::make_unique<DdpgAgent>(config, obs_dim, act_dim);
     case config::AgentConfig::DYNAMIC_TD3:
       // safe_decision off: the ablation rows without the constrained layer.
       if (!config.safe_decision()) return std::make_unique<Td3Agent>(config, obs_dim, act_dim);
       return std::make_unique<DynamicTd3Agent>(config, obs_dim, act_dim);
-    case config::AgentConfig::DDPG:
     case config::AgentConfig::SAC:
-    case config::AgentConfig::TD3_EE:
       break;
   }
   throw std::invalid_argument("agent.kind (" + config::AgentConfig::Kind_Name(config.kind()) +
-                              ") is not implemented yet; available: TD3, ITD3, DYNAMIC_TD3");
+                              ") is not implemented yet; available: TD3, ITD3, TD3_EE, DDPG, DYNAMIC_TD3");
 }
 
 }  // namespace dtd3::learner

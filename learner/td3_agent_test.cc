@@ -11,12 +11,15 @@
 #include "common/nn/policy.h"
 #include "idl/config.pb.h"
 #include "learner/agent.h"
+#include "learner/point_mass_test_util.h"
 #include "learner/test_util.h"
 
 namespace dtd3::learner {
 namespace {
 
+using testing::EvaluateFinalDistance;
 using testing::OwnedBatch;
+using testing::TrainOnPointMass;
 using testing::RandomBatch;
 using testing::SmallConfig;
 
@@ -29,46 +32,6 @@ std::vector<float> Actions(const Agent& agent, const std::vector<float>& obs) {
 
 // ---------------------------------------------------------------- learning
 
-// A 2-D point mass: p' = clip(p + 0.25 a, -2, 2), reward -|p'|, 12 steps per
-// episode ending by time limit (terminated stays 0, so every step is
-// bootstrapped). Optimal: head for the origin at full speed, then hover.
-struct PointMass {
-  static constexpr int kSteps = 12;
-  float x = 0, y = 0;
-  int t = 0;
-  void Reset(std::mt19937& rng) {
-    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-    x = u(rng);
-    y = u(rng);
-    t = 0;
-  }
-  float Step(const float* a) {
-    x = std::clamp(x + 0.25f * a[0], -2.0f, 2.0f);
-    y = std::clamp(y + 0.25f * a[1], -2.0f, 2.0f);
-    ++t;
-    return -std::hypot(x, y);
-  }
-  bool truncated() const { return t >= kSteps; }
-};
-
-// Mean distance to the origin after a full episode of the deterministic policy.
-float EvaluateFinalDistance(const Agent& agent) {
-  std::mt19937 rng(12345);
-  float total = 0;
-  const int episodes = 50;
-  for (int e = 0; e < episodes; ++e) {
-    PointMass env;
-    env.Reset(rng);
-    while (!env.truncated()) {
-      float obs[2] = {env.x, env.y}, a[2];
-      agent.Act(obs, 1, a);
-      env.Step(a);
-    }
-    total += std::hypot(env.x, env.y);
-  }
-  return total / episodes;
-}
-
 TEST(Td3AgentTest, LearnsToReachTheOriginOfAPointMass) {
   config::AgentConfig c = SmallConfig(/*hidden=*/64, /*seed=*/3);
   c.set_actor_lr(1e-3);  // faster than the paper's 1e-4 so the test is short
@@ -77,42 +40,8 @@ TEST(Td3AgentTest, LearnsToReachTheOriginOfAPointMass) {
   Td3Agent agent(c, 2, 2);
   const float initial_distance = EvaluateFinalDistance(agent);
 
-  std::mt19937 rng(7);
-  std::normal_distribution<float> explore(0.0f, 0.3f);
-  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
-  struct Transition {
-    float s[2], a[2], r, s2[2];
-  };
-  std::vector<Transition> replay;
-  PointMass env;
-  env.Reset(rng);
-  const int kWarmup = 500, kSteps = 5000, kBatch = 64;
-  OwnedBatch batch = RandomBatch(kBatch, 2, 2, 0);
-  for (int step = 0; step < kSteps; ++step) {
-    Transition tr{{env.x, env.y}, {0, 0}, 0, {0, 0}};
-    if (step < kWarmup) {
-      tr.a[0] = uniform(rng);
-      tr.a[1] = uniform(rng);
-    } else {
-      agent.Act(tr.s, 1, tr.a);
-      for (float& a : tr.a) a = std::clamp(a + explore(rng), -1.0f, 1.0f);
-    }
-    tr.r = env.Step(tr.a);
-    tr.s2[0] = env.x;
-    tr.s2[1] = env.y;
-    replay.push_back(tr);
-    if (env.truncated()) env.Reset(rng);
-    if (step < kWarmup) continue;
-    std::uniform_int_distribution<size_t> pick(0, replay.size() - 1);
-    for (int i = 0; i < kBatch; ++i) {
-      const Transition& t = replay[pick(rng)];
-      std::copy(t.s, t.s + 2, &batch.obs[2 * i]);
-      std::copy(t.a, t.a + 2, &batch.act[2 * i]);
-      std::copy(t.s2, t.s2 + 2, &batch.next_obs[2 * i]);
-      batch.reward[i] = t.r;
-    }
-    agent.Update(batch.view());
-  }
+  const int kWarmup = 500, kSteps = 5000;
+  TrainOnPointMass(&agent, kSteps, kWarmup, /*noise=*/0.3f, /*seed=*/7);
   const float final_distance = EvaluateFinalDistance(agent);
   // Random starts are ~0.77 from the origin on average; an untrained policy
   // drifts; the trained one should hover close to the goal.
@@ -349,16 +278,18 @@ TEST(Td3AgentTest, PolicyLayoutHashDiffersForDifferentHiddenSizes) {
 
 // ---------------------------------------------------------------- factory
 
-TEST(MakeAgentTest, BuildsTd3ForTd3AndItd3) {
+TEST(MakeAgentTest, BuildsTd3ForTd3Itd3AndTd3Ee) {
   config::AgentConfig c = SmallConfig();
   EXPECT_NE(dynamic_cast<Td3Agent*>(MakeAgent(c, 5, 2).get()), nullptr);
   c.set_kind(config::AgentConfig::ITD3);
+  EXPECT_NE(dynamic_cast<Td3Agent*>(MakeAgent(c, 5, 2).get()), nullptr);
+  c.set_kind(config::AgentConfig::TD3_EE);
   EXPECT_NE(dynamic_cast<Td3Agent*>(MakeAgent(c, 5, 2).get()), nullptr);
 }
 
 TEST(MakeAgentTest, NamesKindsThatAreNotImplemented) {
   config::AgentConfig c = SmallConfig();
-  for (auto kind : {config::AgentConfig::DDPG, config::AgentConfig::SAC, config::AgentConfig::TD3_EE}) {
+  for (auto kind : {config::AgentConfig::SAC}) {
     c.set_kind(kind);
     try {
       MakeAgent(c, 5, 2);

@@ -47,7 +47,11 @@ void FromTensor(torch::serialize::InputArchive& archive, const char* key, std::v
 // The constructor's argument checks, run before any member is built. The
 // full rule set for AgentConfig lives in common/config/validate.cc; these
 // would otherwise be undefined behaviour here.
-const config::AgentConfig& Checked(const config::AgentConfig& c, int obs_dim, int act_dim, const char* name) {
+const config::AgentConfig& Checked(const config::AgentConfig& c, int obs_dim, int act_dim, const char* name,
+                                   int critics) {
+  if (critics != 1 && critics != 2) {
+    throw std::invalid_argument(std::string(name) + ": critics (" + std::to_string(critics) + ") must be 1 or 2");
+  }
   if (obs_dim < 1 || act_dim < 1) {
     throw std::invalid_argument(std::string(name) + ": obs_dim (" + std::to_string(obs_dim) + ") and act_dim (" +
                                 std::to_string(act_dim) + ") must be >= 1");
@@ -107,24 +111,26 @@ std::string CheckpointKind(const config::AgentConfig& config) {
   return config::AgentConfig::Kind_Name(config.kind());
 }
 
-Td3Core::Td3Core(const config::AgentConfig& cfg, int obs, int act, int outputs, const char* agent_name)
-    : config(Checked(cfg, obs, act, agent_name)),
+Td3Core::Td3Core(const config::AgentConfig& cfg, int obs, int act, int outputs, const char* agent_name,
+                 int num_critics)
+    : config(Checked(cfg, obs, act, agent_name, num_critics)),
       obs_dim(obs),
       act_dim(act),
       critic_outputs(outputs),
+      critics(num_critics),
       name(agent_name),
       generator(at::make_generator<at::CPUGeneratorImpl>(cfg.seed())),
       actor(obs, cfg.hidden(), act),
       critic1(obs + act, cfg.hidden(), outputs),
-      critic2(obs + act, cfg.hidden(), outputs),
+      critic2(num_critics == 2 ? Mlp(obs + act, cfg.hidden(), outputs) : Mlp(nullptr)),
       actor_target(obs, cfg.hidden(), act),
       critic1_target(obs + act, cfg.hidden(), outputs),
-      critic2_target(obs + act, cfg.hidden(), outputs),
+      critic2_target(num_critics == 2 ? Mlp(obs + act, cfg.hidden(), outputs) : Mlp(nullptr)),
       normalizer(obs),
       gamma_n(std::pow(cfg.gamma(), cfg.n_step())) {
   Mlp online[] = {actor, critic1, critic2};
   Mlp targets[] = {actor_target, critic1_target, critic2_target};
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < 1 + critics; ++i) {
     nn::ResetParameters(*online[i], generator);
     nn::CopyParameters(*online[i], *targets[i]);
     AppendParameters(online[i], &online_params);
@@ -133,7 +139,7 @@ Td3Core::Td3Core(const config::AgentConfig& cfg, int obs, int act, int outputs, 
   for (auto& p : target_params) p.requires_grad_(false);
   AppendParameters(critic1, &critic1_params);
   std::vector<torch::Tensor> critic_params = critic1_params;
-  AppendParameters(critic2, &critic_params);
+  if (critics == 2) AppendParameters(critic2, &critic_params);
   actor_optimizer = std::make_unique<ParameterAdam>(actor->parameters(), cfg.actor_lr());
   critic_optimizer = std::make_unique<ParameterAdam>(critic_params, cfg.critic_lr());
 }
@@ -174,11 +180,14 @@ torch::Tensor Td3Core::ScaledReward(const Batch& b) {
   return torch::mul_out(scaled_reward, raw, static_cast<float>(config.reward_scale()));
 }
 
-const torch::Tensor& Td3Core::TargetInputs() {
+const torch::Tensor& Td3Core::TargetInputs(bool smoothed) {
   torch::NoGradGuard no_grad;
-  const double clip = config.target_noise_clip();
-  noise.normal_(0.0, config.target_noise(), generator).clamp_(-clip, clip);
-  torch::Tensor next_act = torch::tanh(actor_target->forward(next_obs_n)).add_(noise).clamp_(-1.0, 1.0);
+  torch::Tensor next_act = torch::tanh(actor_target->forward(next_obs_n));
+  if (smoothed) {
+    const double clip = config.target_noise_clip();
+    noise.normal_(0.0, config.target_noise(), generator).clamp_(-clip, clip);
+    next_act.add_(noise).clamp_(-1.0, 1.0);
+  }
   torch::cat_out(next_sa, {next_obs_n, next_act}, 1);
   return next_sa;
 }
@@ -213,7 +222,8 @@ void Td3Core::CriticValues(const float* obs, const float* act, int n, float* q1,
   c10::InferenceMode inference;
   const torch::Tensor input = torch::cat({WrapRows(normalised.data(), n, obs_dim), WrapRows(act, n, act_dim)}, 1);
   torch::from_blob(q1, {n, critic_outputs}, torch::kFloat32).copy_(critic1->forward(input));
-  torch::from_blob(q2, {n, critic_outputs}, torch::kFloat32).copy_(critic2->forward(input));
+  torch::from_blob(q2, {n, critic_outputs}, torch::kFloat32).copy_(critics == 2 ? critic2->forward(input)
+                                                                                : torch::from_blob(q1, {n, critic_outputs}));
 }
 
 void Td3Core::ActorParameters(std::vector<float>* out) {
@@ -230,7 +240,7 @@ void Td3Core::SetNetworkParameters(const std::string& network, const std::vector
                                             {"critic1_target", critic1_target},
                                             {"critic2_target", critic2_target}};
   for (auto& [key, mlp] : networks) {
-    if (network == key) return nn::LoadFlatParameters(*mlp, flat.data(), flat.size());
+    if (network == key && !mlp.is_empty()) return nn::LoadFlatParameters(*mlp, flat.data(), flat.size());
   }
   throw std::invalid_argument(name + " SetNetworkParameters: unknown network '" + network + "'");
 }
@@ -246,10 +256,12 @@ void Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {
     };
     put("actor", *actor);
     put("critic1", *critic1);
-    put("critic2", *critic2);
     put("actor_target", *actor_target);
     put("critic1_target", *critic1_target);
-    put("critic2_target", *critic2_target);
+    if (critics == 2) {
+      put("critic2", *critic2);
+      put("critic2_target", *critic2_target);
+    }
     put("actor_optimizer", *actor_optimizer);
     put("critic_optimizer", *critic_optimizer);
     archive.write("updates", c10::IValue(updates));
@@ -301,10 +313,12 @@ void Td3Core::Load(const std::string& dir, const LoadHook& load_extra) {
     };
     get("actor", *actor);
     get("critic1", *critic1);
-    get("critic2", *critic2);
     get("actor_target", *actor_target);
     get("critic1_target", *critic1_target);
-    get("critic2_target", *critic2_target);
+    if (critics == 2) {
+      get("critic2", *critic2);
+      get("critic2_target", *critic2_target);
+    }
     get("actor_optimizer", *actor_optimizer);
     get("critic_optimizer", *critic_optimizer);
     c10::IValue saved_updates;

@@ -1,11 +1,13 @@
-// Private to learner/: what the TD3-family agents (td3_agent, dynamic_td3_agent)
-// share, so each agent's file holds only its targets, losses and stats.
+// Private to learner/: what the TD3-family agents (td3_agent, td3_ee through
+// td3_agent, dynamic_td3_agent, ddpg_agent) share, so each agent's file holds
+// only its targets, losses and stats.
 // Includes <torch/torch.h>; never include it from a header outside learner/'s
 // agent .cc files.
 //
 // Td3Core owns: the actor pi (obs -> act, tanh applied by the users), twin
 // critics Q1, Q2 (obs + act -> `critic_outputs` values: 1 for TD3, a task
-// and a cost head for Dynamic-TD3), their target copies, one FusedAdam for
+// and a cost head for Dynamic-TD3) or, for DDPG, the single critic Q1
+// (critic2 and critic2_target are then null), their target copies, one FusedAdam for
 // the actor and one over both critics, the observation normaliser, the
 // private generator (initialisation and target noise), the update count,
 // and the per-batch scratch tensors (reallocated only when the batch size
@@ -79,9 +81,11 @@ class ParameterAdam {
 std::string CheckpointKind(const config::AgentConfig& config);
 
 struct Td3Core {
-  // `name` prefixes error messages ("TD3", "Dynamic-TD3"). Throws
-  // std::invalid_argument for dims < 1, hidden < 1 or policy_delay < 1.
-  Td3Core(const config::AgentConfig& config, int obs_dim, int act_dim, int critic_outputs, const char* name);
+  // `name` prefixes error messages ("TD3", "Dynamic-TD3"). `critics` is 2
+  // (twin critics) or 1 (DDPG). Throws std::invalid_argument for dims < 1,
+  // hidden < 1, policy_delay < 1 or critics not in {1, 2}.
+  Td3Core(const config::AgentConfig& config, int obs_dim, int act_dim, int critic_outputs, const char* name,
+          int critics = 2);
 
   // Throws std::invalid_argument naming the field for a batch that does not
   // fit (dims, size < 1, a null required array; cost is required iff
@@ -95,8 +99,9 @@ struct Td3Core {
   // r * agent.reward_scale as a [B] tensor (b's memory itself when the scale is 1).
   torch::Tensor ScaledReward(const Batch& b);
   // Fills next_sa = [s', a~] with a~ = clip(pi'(s') + clip(N(0, target_noise),
-  // -c, c), -1, 1), the noise drawn from the generator. No autograd.
-  const torch::Tensor& TargetInputs();
+  // -c, c), -1, 1), the noise drawn from the generator; with `smoothed` false
+  // (DDPG) a~ = pi'(s') and no noise is drawn. No autograd.
+  const torch::Tensor& TargetInputs(bool smoothed = true);
   // Fills sa = [s, a] (normalised s, the batch's actions).
   const torch::Tensor& OnlineInputs(const Batch& b);
 
@@ -114,12 +119,13 @@ struct Td3Core {
     actor_optimizer->Step();
     return loss.item<float>();
   }
-  // theta' <- (1 - tau) theta' + tau theta for the actor and both critics.
+  // theta' <- (1 - tau) theta' + tau theta for the actor and the critics.
   void UpdateTargets();
 
   // Deterministic policy on raw observations [n, obs_dim] -> [n, act_dim].
   void Act(const float* obs, int n, float* actions);
-  // Online critics on raw observations: q1, q2 each [n, critic_outputs].
+  // Online critics on raw observations: q1, q2 each [n, critic_outputs]
+  // (with a single critic q2 receives Q1's values).
   void CriticValues(const float* obs, const float* act, int n, float* q1, float* q2);
   void ActorParameters(std::vector<float>* out);
   uint64_t PolicyLayoutHash();
@@ -138,7 +144,7 @@ struct Td3Core {
   void Load(const std::string& dir, const LoadHook& load_extra);
 
   const config::AgentConfig config;
-  const int obs_dim, act_dim, critic_outputs;
+  const int obs_dim, act_dim, critic_outputs, critics;
   const std::string name;
   at::Generator generator;
   nn::Mlp actor, critic1, critic2, actor_target, critic1_target, critic2_target;

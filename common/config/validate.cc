@@ -175,6 +175,14 @@ void ValidateAgent(const AgentConfig& a, const std::string& p) {
   Positive(p + ".reward_scale", a.reward_scale());
   Require(a.n_step() >= 1 && a.n_step() <= 20, p + ".n_step", a.n_step(), "must be in [1, 20]");
   ValidateLagrange(a.lagrange(), p + ".lagrange");
+  const auto& ee = a.entropy_explorer();
+  const std::string ep = p + ".entropy_explorer";
+  NonNegative(ep + ".beta0", ee.beta0());
+  Require(std::isfinite(ee.decay()) && ee.decay() >= 0 && ee.decay() < 1, ep + ".decay", ee.decay(),
+          "must be in [0, 1)");
+  Require(ee.k() >= 1 && ee.k() < a.batch_size(), ep + ".k", ee.k(),
+          "must be in [1, agent.batch_size (" + Str(a.batch_size()) + "))");
+  Require(ee.embed_dim() >= 1 && ee.embed_dim() <= 4096, ep + ".embed_dim", ee.embed_dim(), "must be in [1, 4096]");
 }
 
 void ValidateActor(const ActorConfig& a, const std::string& p) {
