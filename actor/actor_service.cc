@@ -15,10 +15,11 @@
 #include "common/dds/endpoints.h"
 #include "common/dds/status_publisher.h"
 #include "common/nn/policy.h"
-#include "common/perception/perception_pipeline.h"
+#include "common/perception/front_end.h"
 #include "common/planners/apf_planner.h"
 #include "common/planners/mpc_planner.h"
 #include "common/policy/network_policy.h"
+#include "common/policy/policy_head.h"
 #include "common/policy/state_dim.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
@@ -38,9 +39,9 @@ class Service {
         actor_id_(actor_id),
         incarnation_(util::WallNanos() ^ (static_cast<uint64_t>(getpid()) << 48)),
         network_(policy::PolicyStateDim(config), env::kActDim, config.agent().hidden(),
-                 config.actor().seed() + static_cast<uint64_t>(actor_id)),
+                 config.actor().seed() + static_cast<uint64_t>(actor_id), policy::PolicyHeadFor(config.agent())),
         policy_(&network_, "actor"),
-        pipeline_(perception::MakeObservationPipeline(config, config.actor().num_envs())),
+        pipeline_(perception::MakePerceptionFrontEnd(config, config.actor().num_envs())),
         warmup_(MakeWarmupPolicy(config)),
         worker_(config.env(), WorkerConfig(config, actor_id), &policy_, pipeline_.get(), config.agent().n_step(),
                 config.agent().gamma(), warmup_.get()),
@@ -54,10 +55,11 @@ class Service {
 
   int Run(int64_t max_env_steps) {
     spdlog::info(
-        "actor {}: {} env copies, state dim {} (perception pag_kf {} atrem {}), batches of {} transitions, domain {} "
-        "namespace '{}' profile {}",
+        "actor {}: {} env copies, state dim {} (perception pag_kf {} atrem {}), {} policy head, batches of {} "
+        "transitions, domain {} namespace '{}' profile {}",
         actor_id_, worker_.num_envs(), layout_.obs_dim, config_.perception().pag_kf(), config_.perception().atrem(),
-        config_.actor().batch_transitions(), config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+        nn::PolicyHeadName(network_.head()), config_.actor().batch_transitions(), config_.transport().domain_id(),
+        dds_.run_namespace(), dds_.profile());
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     auto next_status = Clock::now() + period;
     auto last_time = Clock::now();

@@ -28,6 +28,7 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
       pipeline_(pipeline),
       warmup_(warmup),
       k_(actor.num_envs()),
+      policy_samples_(policy->samples_exploration()),
       rng_state_(env::MixSeed(actor.seed(), 0x5eedull)),
       n_step_(n_step),
       gamma_(gamma) {
@@ -63,6 +64,7 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
   state_.resize(k_ * sd);
   next_state_.resize(k_ * sd);
   actions_.resize(k_ * env::kActDim);
+  if (policy_samples_) normals_.resize(k_ * env::kActDim);
   results_.resize(k_);
   finished_.resize(k_);
   // Room for two outgoing batches plus one tick, so TakeRecords never has to
@@ -95,10 +97,13 @@ void RolloutWorker::Tick() {
   } else {
     if (warming_up) {
       warmup_->Act(obs_.data(), k_, actions_.data());
+    } else if (policy_samples_) {
+      for (float& e : normals_) e = static_cast<float>(Gaussian());
+      policy_->Sample(state_.data(), k_, normals_.data(), actions_.data());
     } else {
       policy_->Act(state_.data(), k_, actions_.data());
     }
-    const double sigma = actor_.exploration_noise();
+    const double sigma = (!warming_up && policy_samples_) ? 0.0 : actor_.exploration_noise();
     if (sigma > 0) {
       for (float& a : actions_) a = static_cast<float>(std::clamp(a + sigma * Gaussian(), -1.0, 1.0));
     }

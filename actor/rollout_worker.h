@@ -4,6 +4,10 @@
 //   K states -> one batched policy call (during warm-up: the warm-up policy
 //   on the raw observations, or uniform random actions)
 //   -> + Gaussian exploration noise, clip -> VecEnv::Step (auto-reset)
+//      (a policy that samples its own exploration, samples_exploration(),
+//      is called through Sample with K x act_dim standard normal draws from
+//      the worker's generator instead, and gets no exploration noise; the
+//      warm-up policy still does)
 //   -> one pipeline call for all K copies: each copy's next observation and
 //      sensor frame (for an ended episode: its final observation and final
 //      frame), giving the K next states s'
@@ -94,6 +98,8 @@ class RolloutWorker {
   std::vector<float> row_obs_, restart_obs_;  // [K, ObservationDim]
   std::vector<float> restart_states_;         // [K, state_dim]
   std::vector<float> actions_;                // [K, kActDim]
+  const bool policy_samples_;                 // policy_->samples_exploration()
+  std::vector<float> normals_;                // [K, kActDim] if policy_samples_, else empty
   std::vector<env::StepResult> results_;
   std::vector<env::EpisodeMetrics> finished_;
   std::vector<env::EpisodeMetrics> episodes_out_;

@@ -4,9 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "common/env/uav_env.h"
+#include "common/nn/policy.h"
 #include "common/perception/perception_pipeline.h"
+#include "common/policy/network_policy.h"
 
 namespace dtd3::actor {
 namespace {
@@ -335,6 +338,104 @@ TEST(RolloutWorkerTest, RecordsCarryThePerceptionPipelinesStates) {
     }
   }
   EXPECT_GE(episodes, 2);
+}
+
+// ------------------------------------------- exploration by sampling
+
+// A Gaussian-head policy network whose action distribution is the same
+// tanh(N(mean, std^2)) everywhere (every weight 0, fc3.bias = [mean, log std]).
+nn::PolicyNetwork ConstantGaussian(float mean, float std) {
+  nn::PolicyNetwork net(env::kObsDim, env::kActDim, 8, 0, nn::PolicyHead::kGaussian);
+  std::vector<float> flat(net.num_parameters(), 0.0f);
+  for (int i = 0; i < env::kObsDim; ++i) flat[env::kObsDim + i] = 1.0f;
+  const size_t bias = flat.size() - 2 * env::kActDim;
+  for (int j = 0; j < env::kActDim; ++j) {
+    flat[bias + j] = mean;
+    flat[bias + env::kActDim + j] = std::log(std);
+  }
+  net.LoadFlatParameters(flat);
+  return net;
+}
+
+struct Spread {
+  double mean = 0, std = 0;  // of atanh(a) over every action component
+  double min = 1, max = -1;  // of a
+};
+
+Spread ActionSpread(RolloutWorker& worker, int ticks) {
+  for (int t = 0; t < ticks; ++t) worker.Tick();
+  std::vector<float> data;
+  std::vector<uint8_t> flags;
+  const int n = worker.TakeBatch(worker.pending(), &data, &flags);
+  const dds::TransitionLayout l = worker.layout();
+  Spread s;
+  double sum = 0, sq = 0;
+  const int m = n * env::kActDim;
+  for (int j = 0; j < m; ++j) {
+    const double a = data[l.act(n) + j];
+    s.min = std::min(s.min, a);
+    s.max = std::max(s.max, a);
+    const double u = std::atanh(std::clamp(a, -0.999999, 0.999999));
+    sum += u;
+    sq += u * u;
+  }
+  s.mean = sum / m;
+  s.std = std::sqrt(std::max(0.0, sq / m - s.mean * s.mean));
+  return s;
+}
+
+// A SAC actor explores by sampling its own tanh-Gaussian: with
+// exploration_noise 0 its actions still spread, with the policy's std; a
+// deterministic policy with noise 0 does not spread at all.
+TEST(RolloutWorkerTest, ASamplingPolicyExploresWithItsOwnStdAndNoActorNoise) {
+  nn::PolicyNetwork gaussian = ConstantGaussian(0.1f, 0.3f);
+  policy::NetworkPolicy sampling(&gaussian, "sac");
+  ASSERT_TRUE(sampling.samples_exploration());
+  IdentityPipeline pipeline;
+  config::ActorConfig a = Actor(8, 0);
+  a.set_batch_transitions(256);
+  RolloutWorker worker(ShortEpisodes(), a, &sampling, &pipeline);
+  const Spread s = ActionSpread(worker, 250);  // 4000 actions
+  EXPECT_NEAR(s.mean, 0.1, 0.03);
+  EXPECT_NEAR(s.std, 0.3, 0.02);
+
+  // Actor noise is not added on top of the policy's own sampling.
+  a.set_exploration_noise(0.5);
+  RolloutWorker noisy(ShortEpisodes(), a, &sampling, &pipeline);
+  EXPECT_NEAR(ActionSpread(noisy, 250).std, 0.3, 0.02);
+
+  // The same network without sampling (the deterministic action tanh(0.1)), noise 0: no spread.
+  nn::PolicyNetwork det(env::kObsDim, env::kActDim, 8, 0);
+  std::vector<float> flat(det.num_parameters(), 0.0f);
+  flat[flat.size() - 1] = flat[flat.size() - 2] = 0.1f;
+  det.LoadFlatParameters(flat);
+  policy::NetworkPolicy deterministic(&det, "td3");
+  ASSERT_FALSE(deterministic.samples_exploration());
+  RolloutWorker still(ShortEpisodes(), Actor(8, 0), &deterministic, &pipeline);
+  const Spread d = ActionSpread(still, 50);
+  EXPECT_FLOAT_EQ(static_cast<float>(d.min), std::tanh(0.1f));
+  EXPECT_FLOAT_EQ(static_cast<float>(d.max), std::tanh(0.1f));
+}
+
+// The draws come from the worker's generator (actor.seed): reproducible,
+// and different for a different seed.
+TEST(RolloutWorkerTest, SampledExplorationIsReproducibleFromTheActorSeed) {
+  nn::PolicyNetwork gaussian = ConstantGaussian(0.0f, 0.5f);
+  policy::NetworkPolicy sampling(&gaussian, "sac");
+  IdentityPipeline pipeline;
+  auto actions = [&](uint64_t seed) {
+    config::ActorConfig a = Actor(4, 0);
+    a.set_seed(seed);
+    RolloutWorker worker(ShortEpisodes(), a, &sampling, &pipeline);
+    for (int t = 0; t < 5; ++t) worker.Tick();
+    std::vector<float> data;
+    std::vector<uint8_t> flags;
+    const int n = worker.TakeBatch(20, &data, &flags);
+    const dds::TransitionLayout l = worker.layout();
+    return std::vector<float>(data.begin() + l.act(n), data.begin() + l.act(n) + n * env::kActDim);
+  };
+  EXPECT_EQ(actions(3), actions(3));
+  EXPECT_NE(actions(3), actions(4));
 }
 
 }  // namespace

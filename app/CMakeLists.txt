@@ -4,8 +4,17 @@ dtd3_library(dtd3_supervisor SOURCES supervisor.cc)
 
 # The `dtd3` executable: subcommands over the component libraries.
 add_executable(dtd3 main.cc eval_command.cc bench_command.cc role_commands.cc launch_command.cc monitor_command.cc
-  plot_command.cc bench/bench_util.cc bench/transport_bench.cc bench/weights_bench.cc bench/e2e_bench.cc bench/perception_bench.cc)
+  plot_command.cc pretrain_atrem_command.cc bench/bench_util.cc bench/transport_bench.cc bench/weights_bench.cc bench/e2e_bench.cc bench/perception_bench.cc
+  bench/learner_bench.cc)
 target_compile_options(dtd3 PRIVATE ${DTD3_WARNINGS})
 target_include_directories(dtd3 PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(dtd3 PRIVATE dtd3_config dtd3_env dtd3_eval dtd3_perception dtd3_planners dtd3_render dtd3_util
+target_link_libraries(dtd3 PRIVATE dtd3_config dtd3_env dtd3_eval dtd3_perception dtd3_atrem dtd3_planners dtd3_render dtd3_util
   dtd3_replay_service dtd3_learner_service dtd3_actor_service dtd3_learner dtd3_dds dtd3_supervisor dtd3_nn dtd3_plot)
+
+# `dtd3 bench learner` runs the eager-PyTorch reference of the TD3 update
+# with /usr/bin/python3; it looks for the script next to the executable
+# (build tree) or in <prefix>/share/dtd3 (installed tree).
+configure_file(${PROJECT_SOURCE_DIR}/learner/bench/td3_update_reference.py
+  ${CMAKE_CURRENT_BINARY_DIR}/td3_update_reference.py COPYONLY)
+install(TARGETS dtd3 RUNTIME DESTINATION bin)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/learner/bench/td3_update_reference.py DESTINATION share/dtd3)

@@ -1,11 +1,14 @@
 // dtd3 bench <case>: benchmarks as JSON lines (never timed tests).
+#include <cstdlib>
 #include <iostream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "app/bench/benches.h"
+#include "app/bench/learner_bench.h"
 #include "app/command.h"
 #include "common/env/env_bench.h"
-#include "common/nn/policy.h"
-#include "learner/learner_bench.h"
 #include "replay_server/replay_bench.h"
 
 namespace dtd3::app {
@@ -14,10 +17,57 @@ namespace {
 struct BenchArgs {
   ConfigOptions config;
   double seconds = 2.0;
-  int obs_dim = 44;
-  int batch = 64;
-  int threads = 1;
+  double learner_seconds = 1.0;
+  // `bench learner` lists, comma-separated (validated by RunLearnerBench).
+  std::string kinds = "td3,dynamic_td3,sac,ddpg";
+  std::string obs = "29,44";
+  std::string batches = "64,256";
+  bench::LearnerBenchOptions learner;
 };
+
+std::vector<std::string> SplitList(const std::string& text) {
+  std::vector<std::string> items;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) items.push_back(item);
+  }
+  return items;
+}
+
+std::vector<int> IntList(const std::string& flag, const std::string& text) {
+  std::vector<int> values;
+  for (const std::string& item : SplitList(text)) {
+    char* end = nullptr;
+    const long v = std::strtol(item.c_str(), &end, 10);
+    if (end == item.c_str() || *end != '\0' || v < -(1L << 30) || v > (1L << 30)) {
+      throw BadInput{flag + " (" + text + ") must be a comma-separated list of integers"};
+    }
+    values.push_back(static_cast<int>(v));
+  }
+  return values;
+}
+
+void AddLearnerOptions(CLI::App* learner, BenchArgs* args) {
+  bench::LearnerBenchOptions& o = args->learner;
+  learner->add_option("--kinds", args->kinds, "agents, comma-separated: td3, itd3, dynamic_td3, ddpg, sac, td3_ee")
+      ->capture_default_str();
+  learner->add_option("--obs", args->obs, "state sizes, comma-separated")->capture_default_str();
+  learner->add_option("--batch", args->batches, "batch sizes, comma-separated")->capture_default_str();
+  learner->add_option("--threads", o.threads, "torch threads (both sides), in [1, 64]")->capture_default_str();
+  learner->add_option("--updates", o.updates, "timed updates per run (both sides)")->capture_default_str();
+  learner->add_option("--warmup", o.warmup, "untimed updates before each run (both sides)")->capture_default_str();
+  learner->add_option("--repetitions", o.repetitions, "paired repetitions (C++, then the reference) per size")
+      ->capture_default_str();
+  learner->add_flag("--is-weights,!--no-is-weights", o.is_weights,
+                    "prioritized importance weights in every batch (default on)");
+  learner->add_option("--seconds", args->learner_seconds, "seconds per sgemm and per policy-forward case")
+      ->capture_default_str();
+  learner->add_option("--reference-script", o.reference_script,
+                      "the PyTorch reference (default: td3_update_reference.py next to this executable, else "
+                      "<exe dir>/../share/dtd3/; a missing one means no reference and no ratio)");
+  learner->add_option("--python", o.python, "interpreter for the reference (with torch)")->capture_default_str();
+}
 
 }  // namespace
 
@@ -28,10 +78,11 @@ Command AddBenchCommand(CLI::App* parent) {
   CLI::App* env = app->add_subcommand("env", "raw simulator steps/s on s3d5 (1 env and K = 16)");
   env->add_option("--seconds", args->seconds, "seconds per case")->check(CLI::PositiveNumber)->capture_default_str();
   CLI::App* replay = app->add_subcommand("replay", "replay table insert/sample rates against memcpy of the same bytes");
-  CLI::App* learner = app->add_subcommand("learner", "TD3 updates/s and batched policy forwards/s");
-  learner->add_option("--obs", args->obs_dim, "state size")->check(CLI::Range(1, 4096))->capture_default_str();
-  learner->add_option("--batch", args->batch, "batch size")->check(CLI::Range(1, 65536))->capture_default_str();
-  learner->add_option("--threads", args->threads, "torch threads")->check(CLI::Range(1, 64))->capture_default_str();
+  CLI::App* learner = app->add_subcommand(
+      "learner",
+      "agent updates/s with the eager-PyTorch reference of the TD3 update run alongside, sgemm GFLOP/s, paired "
+      "ratios, batched policy forwards/s (docs/BENCHMARKS.md)");
+  AddLearnerOptions(learner, args.get());
   CLI::App* transport =
       app->add_subcommand("transport", "synthetic actors -> replay server: stored transitions/s vs raw DDS");
   CLI::App* weights = app->add_subcommand("weights", "weights publish-to-applied latency, 1 and 4 subscribers");
@@ -53,8 +104,16 @@ Command AddBenchCommand(CLI::App* parent) {
             if (env->parsed()) dtd3::env::RunEnvBench(std::cout, args->seconds);
             if (replay->parsed()) dtd3::replay::RunReplayBench(std::cout);
             if (learner->parsed()) {
-              nn::SetTorchThreads(args->threads);
-              dtd3::learner::RunLearnerBench(std::cout, args->obs_dim, args->batch, args->threads);
+              bench::LearnerBenchOptions o = args->learner;
+              o.kinds = SplitList(args->kinds);
+              o.obs = IntList("--obs", args->obs);
+              o.batches = IntList("--batch", args->batches);
+              o.seconds = args->learner_seconds;
+              try {
+                return bench::RunLearnerBench(o, std::cout);
+              } catch (const std::invalid_argument& e) {
+                throw BadInput{e.what()};
+              }
             }
             return kExitOk;
           }};

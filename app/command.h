@@ -44,6 +44,7 @@ Command AddActorCommand(CLI::App* parent);
 Command AddLaunchCommand(CLI::App* parent);
 Command AddMonitorCommand(CLI::App* parent);
 Command AddPlotCommand(CLI::App* parent);
+Command AddPretrainAtremCommand(CLI::App* parent);
 
 }  // namespace dtd3::app
 

@@ -9,7 +9,7 @@
 #include "common/env/types.h"
 #include "common/eval/evaluator.h"
 #include "common/nn/policy.h"
-#include "common/perception/perception_pipeline.h"
+#include "common/perception/front_end.h"
 #include "common/planners/apf_planner.h"
 #include "common/planners/mpc_planner.h"
 #include "common/policy/network_policy.h"
@@ -87,8 +87,13 @@ int RunEval(const EvalArgs& args) {
       policy = std::move(network_policy);
     } else {
       // The same front end the actors ran: the policy sees filtered states.
-      policy = std::make_unique<policy::PipelinePolicy>(perception::MakeObservationPipeline(cfg, cfg.eval().num_envs()),
-                                                        network_policy.get());
+      std::unique_ptr<perception::ObservationPipeline> front_end;
+      try {
+        front_end = perception::MakePerceptionFrontEnd(cfg, cfg.eval().num_envs());
+      } catch (const std::runtime_error& e) {  // perception.atrem_init does not fit
+        throw BadInput{e.what()};
+      }
+      policy = std::make_unique<policy::PipelinePolicy>(std::move(front_end), network_policy.get());
     }
   } else {
     throw BadInput{"--policy (" + kind + ") must be one of: apf, mpc, mpc-oracle, checkpoint"};

@@ -2,7 +2,23 @@
 # Installs every Debian 12 package dtd3 needs to build, test and run.
 # Idempotent; run as root (or with sudo). Nothing is downloaded from
 # anywhere but Debian's archive.
+#
+#   deploy/install_deps.sh          build, test and run (what CI installs)
+#   deploy/install_deps.sh --bench  also python3-torch, for the eager-PyTorch
+#                                   reference that `dtd3 bench learner` runs
+#                                   (DTD3_INSTALL_BENCH=1 does the same).
+#                                   Without it the bench says the reference
+#                                   was not run and prints no ratio.
 set -euo pipefail
+
+BENCH=${DTD3_INSTALL_BENCH:-0}
+for arg in "$@"; do
+  case "$arg" in
+    --bench) BENCH=1 ;;
+    -h|--help) sed -n '2,11p' "$0"; exit 0 ;;
+    *) echo "install_deps: unknown argument '$arg' (see --help)" >&2; exit 2 ;;
+  esac
+done
 
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git
@@ -16,6 +32,9 @@ PACKAGES=(
   libcairo2-dev                         # episode pictures (PNG)
   openssl                               # DDS Security certificates
 )
+if [ "$BENCH" = 1 ]; then
+  PACKAGES+=(python3-torch)             # optional: PyTorch reference of `dtd3 bench learner`
+fi
 
 if [ "$(id -u)" -ne 0 ]; then
   SUDO=sudo

@@ -4,7 +4,7 @@
 # .cc files (td3_core.h, via common/nn/mlp.h).
 dtd3_library(dtd3_learner
   SOURCES agent.cc td3_core.cc td3_agent.cc ddpg_agent.cc entropy_bonus.cc dynamic_td3_agent.cc lagrange.cc checkpoint.cc fused_adam.cc
-          learner_bench.cc
+          learner_bench.cc sac_agent.cc
   DEPS dtd3_nn dtd3_proto dtd3_config)
 target_link_libraries(dtd3_learner PRIVATE ${TORCH_LIBRARIES})
 # The Adam loop is the one hot loop we own: let the compiler vectorise it.
@@ -14,6 +14,7 @@ dtd3_test(learner_test
   SOURCES td3_agent_test.cc ddpg_agent_test.cc td3_ee_agent_test.cc dynamic_td3_agent_test.cc checkpoint_test.cc
   DEPS dtd3_learner dtd3_proto)
 dtd3_test(entropy_bonus_test SOURCES entropy_bonus_test.cc DEPS dtd3_learner)
+dtd3_test(sac_agent_test SOURCES sac_agent_test.cc DEPS dtd3_learner dtd3_proto)
 dtd3_test(lagrange_test SOURCES lagrange_test.cc DEPS dtd3_learner dtd3_proto)
 # Compares FusedAdam with torch::optim::Adam, so it needs torch itself.
 dtd3_test(fused_adam_test

@@ -7,6 +7,7 @@
 #include "idl/config.pb.h"
 #include "learner/ddpg_agent.h"
 #include "learner/dynamic_td3_agent.h"
+#include "learner/sac_agent.h"
 #include "learner/td3_agent.h"
 
 namespace dtd3::learner {
@@ -39,10 +40,10 @@ std::unique_ptr<Agent> MakeAgent(const config::AgentConfig& config, int obs_dim,
       if (!config.safe_decision()) return std::make_unique<Td3Agent>(config, obs_dim, act_dim);
       return std::make_unique<DynamicTd3Agent>(config, obs_dim, act_dim);
     case config::AgentConfig::SAC:
-      break;
+      return std::make_unique<SacAgent>(config, obs_dim, act_dim);
   }
-  throw std::invalid_argument("agent.kind (" + config::AgentConfig::Kind_Name(config.kind()) +
-                              ") is not implemented yet; available: TD3, ITD3, TD3_EE, DDPG, DYNAMIC_TD3");
+  throw std::invalid_argument("agent.kind (" + std::to_string(static_cast<int>(config.kind())) +
+                              ") is not a known kind; available: TD3, ITD3, TD3_EE, DDPG, SAC, DYNAMIC_TD3");
 }
 
 }  // namespace dtd3::learner

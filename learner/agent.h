@@ -126,7 +126,8 @@ class Agent {
   // The current actor as the flat float32 vector nn::PolicyNetwork loads
   // (same order, same values, bit for bit). Resizes *out.
   virtual void ActorParameters(std::vector<float>* out) const = 0;
-  // Equals nn::PolicyNetwork(obs_dim, act_dim, hidden).LayoutHash().
+  // Equals nn::PolicyNetwork(obs_dim, act_dim, hidden, seed, head).LayoutHash()
+  // for the agent's head (policy::PolicyHeadFor(config)).
   virtual uint64_t PolicyLayoutHash() const = 0;
 
   // Writes a complete checkpoint (networks, targets, optimizers, RNG state,
@@ -148,7 +149,9 @@ class Agent {
 
 // Builds the agent for config.kind(): TD3 and ITD3 (TD3 trained from
 // prioritized replay; the replay side differs, the agent is the same), and
-// DYNAMIC_TD3 (the constrained agent; with safe_decision off, plain TD3).
+// DYNAMIC_TD3 (the constrained agent; with safe_decision off, plain TD3),
+// and SAC (whose actors sample from a tanh-Gaussian: PolicyLayoutHash is
+// that of the Gaussian-head nn::PolicyNetwork).
 // Throws std::invalid_argument naming the kind for kinds not implemented yet
 // and for invalid dimensions or hyperparameters.
 std::unique_ptr<Agent> MakeAgent(const config::AgentConfig& config, int obs_dim, int act_dim);

@@ -80,6 +80,7 @@ void WriteManifest(const std::string& checkpoint_dir, const CheckpointManifest& 
        << "obs_dim " << m.obs_dim << "\n"
        << "act_dim " << m.act_dim << "\n"
        << "hidden " << m.hidden << "\n"
+       << "policy_head " << nn::PolicyHeadName(m.policy_head) << "\n"
        << "policy_layout_hash " << m.policy_layout_hash << "\n"
        << "policy_floats " << m.policy_floats << "\n"
        << "updates " << m.updates << "\n";
@@ -107,11 +108,13 @@ CheckpointManifest ReadManifest(const std::string& checkpoint_dir) {
     m.obs_dim = std::stoi(get("obs_dim"));
     m.act_dim = std::stoi(get("act_dim"));
     m.hidden = std::stoi(get("hidden"));
+    const auto head = values.find("policy_head");  // absent before the Gaussian head: deterministic
+    if (head != values.end()) m.policy_head = nn::ParsePolicyHead(head->second.c_str());
     m.policy_layout_hash = std::stoull(get("policy_layout_hash"));
     m.policy_floats = std::stoull(get("policy_floats"));
     m.updates = std::stoll(get("updates"));
-  } catch (const std::logic_error& e) {  // stoi & co.: invalid_argument / out_of_range
-    Fail(path + ": malformed number (" + e.what() + ")");
+  } catch (const std::logic_error& e) {  // stoi & co., ParsePolicyHead: invalid_argument / out_of_range
+    Fail(path + ": malformed value (" + e.what() + ")");
   }
   return m;
 }
@@ -129,7 +132,7 @@ std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& d
   const CheckpointManifest m = ReadManifest(resolved);
   std::unique_ptr<nn::PolicyNetwork> policy;
   try {
-    policy = std::make_unique<nn::PolicyNetwork>(m.obs_dim, m.act_dim, m.hidden);
+    policy = std::make_unique<nn::PolicyNetwork>(m.obs_dim, m.act_dim, m.hidden, /*seed=*/0, m.policy_head);
   } catch (const std::invalid_argument& e) {
     Fail(resolved + ": bad dimensions in manifest (" + e.what() + ")");
   }

@@ -3,7 +3,10 @@
 //
 // A checkpoint is a directory:
 //   manifest.txt           "key value" lines: format, kind, obs_dim, act_dim,
-//                          hidden, policy_layout_hash, policy_floats, updates
+//                          hidden, policy_head, policy_layout_hash,
+//                          policy_floats, updates (policy_head is
+//                          optional: a manifest without it, from a build
+//                          before the Gaussian head, is deterministic)
 //   agent_config.textproto the AgentConfig the agent was built with
 //   state.pt               agent-specific torch archive (networks, targets,
 //                          optimizers, RNG state)
@@ -33,6 +36,8 @@ struct CheckpointManifest {
   int obs_dim = 0;
   int act_dim = 0;
   int hidden = 0;
+  // The actor's head: deterministic (TD3 family, DDPG) or gaussian (SAC).
+  nn::PolicyHead policy_head = nn::PolicyHead::kDeterministic;
   uint64_t policy_layout_hash = 0;
   uint64_t policy_floats = 0;
   int64_t updates = 0;
@@ -53,10 +58,11 @@ CheckpointManifest ReadManifest(const std::string& checkpoint_dir);
 void WriteTextFile(const std::string& path, const std::string& text);
 void WritePolicyFile(const std::string& checkpoint_dir, const std::vector<float>& flat);
 
-// Evaluation loader: a PolicyNetwork with the checkpoint's dims and actor
-// weights (from manifest.txt + policy.f32; no optimizer state, no torch
-// archive). Throws std::runtime_error if the checkpoint is missing, its
-// policy file has the wrong size, or its layout hash does not match.
+// Evaluation loader: a PolicyNetwork with the checkpoint's dims, head and
+// actor weights (from manifest.txt + policy.f32; no optimizer state, no
+// torch archive). Its Forward is the deterministic policy for either head.
+// Throws std::runtime_error if the checkpoint is missing, its policy file
+// has the wrong size, or its layout hash does not match.
 std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& dir);
 
 }  // namespace dtd3::learner

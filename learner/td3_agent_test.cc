@@ -287,16 +287,12 @@ TEST(MakeAgentTest, BuildsTd3ForTd3Itd3AndTd3Ee) {
   EXPECT_NE(dynamic_cast<Td3Agent*>(MakeAgent(c, 5, 2).get()), nullptr);
 }
 
-TEST(MakeAgentTest, NamesKindsThatAreNotImplemented) {
+TEST(MakeAgentTest, BuildsEveryKindAndRejectsBadDimensionsAndUnknownKinds) {
   config::AgentConfig c = SmallConfig();
-  for (auto kind : {config::AgentConfig::SAC}) {
-    c.set_kind(kind);
-    try {
-      MakeAgent(c, 5, 2);
-      ADD_FAILURE() << "no exception for " << config::AgentConfig::Kind_Name(kind);
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find(config::AgentConfig::Kind_Name(kind)), std::string::npos) << e.what();
-    }
+  for (int k = config::AgentConfig::Kind_MIN; k <= config::AgentConfig::Kind_MAX; ++k) {
+    if (!config::AgentConfig::Kind_IsValid(k)) continue;
+    c.set_kind(static_cast<config::AgentConfig::Kind>(k));
+    EXPECT_NE(MakeAgent(c, 5, 2), nullptr) << config::AgentConfig::Kind_Name(c.kind());
   }
   c.set_kind(config::AgentConfig::TD3);
   EXPECT_THROW(MakeAgent(c, 0, 2), std::invalid_argument);

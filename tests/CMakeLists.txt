@@ -13,3 +13,6 @@ dtd3_test(cli_test SOURCES cli_test.cc DEPS dtd3_test_harness)
 add_dependencies(cli_test dtd3)
 dtd3_test(plot_cli_test SOURCES plot_cli_test.cc DEPS dtd3_plot dtd3_test_harness)
 add_dependencies(plot_cli_test dtd3)
+# `dtd3 bench learner` on tiny sizes (runs the PyTorch reference when python3 has torch).
+dtd3_test(learner_bench_cli_test SOURCES learner_bench_cli_test.cc DEPS dtd3_test_harness TIMEOUT 120)
+add_dependencies(learner_bench_cli_test dtd3)

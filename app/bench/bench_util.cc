@@ -61,7 +61,21 @@ JsonLine::JsonLine(const std::string& bench, const std::string& metric, double v
 }
 
 JsonLine& JsonLine::Str(const std::string& key, const std::string& value) {
-  text_ += (text_.empty() ? "" : ", ") + ("\"" + key + "\": \"" + value + "\"");
+  std::string escaped;  // values may be error messages: escape what JSON requires
+  for (const char ch : value) {
+    const auto c = static_cast<unsigned char>(ch);
+    if (c == '"' || c == '\\') {
+      escaped += '\\';
+      escaped += ch;
+    } else if (c < 0x20) {
+      char buf[8];
+      std::snprintf(buf, sizeof buf, "\\u%04x", c);
+      escaped += buf;
+    } else {
+      escaped += ch;
+    }
+  }
+  text_ += (text_.empty() ? "" : ", ") + ("\"" + key + "\": \"" + escaped + "\"");
   return *this;
 }
 

@@ -49,7 +49,7 @@ double Percentile(std::vector<double> v, double p);
 class JsonLine {
  public:
   JsonLine(const std::string& bench, const std::string& metric, double value, const std::string& unit);
-  JsonLine& Str(const std::string& key, const std::string& value);
+  JsonLine& Str(const std::string& key, const std::string& value);  // JSON-escaped
   JsonLine& Num(const std::string& key, double value);
   JsonLine& Int(const std::string& key, int64_t value);
   JsonLine& Bool(const std::string& key, bool value);

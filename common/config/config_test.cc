@@ -160,7 +160,7 @@ INSTANTIATE_TEST_SUITE_P(
                      "perception.predictor.attention_heads (0) must be >= 1"},
         BadValueCase{"perception.predictor.learning_rate=0", "perception.predictor.learning_rate (0) must be > 0"},
         BadValueCase{"perception.predictor.batch_size=0", "perception.predictor.batch_size (0) must be >= 1"},
-        BadValueCase{"perception.atrem=true", "perception.atrem (true) is not available yet"},
+        BadValueCase{"perception.atrem=true", "perception.atrem (true) needs perception.atrem_init"},
         BadValueCase{"agent.kind=ITD3", "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
 
 TEST(ConfigTest, PresetsLoadAndDifferInObstacleCounts) {

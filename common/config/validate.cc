@@ -252,11 +252,12 @@ void ValidateMpc(const MpcConfig& m, const std::string& p) {
 }
 
 void ValidatePerception(const PerceptionConfig& c, const std::string& p) {
-  // The pipeline has the seam for it (common/perception/perception_pipeline.h),
-  // but no predictor exists yet: refuse rather than silently extrapolate.
-  Require(!c.atrem(), p + ".atrem", "true",
-          "is not available yet: the ATREM predictor is not built; set it to false (pag_kf alone gives the "
-          "filter's own extrapolation as the future positions)");
+  // Without online training an untrained ATREM would predict noise: refuse
+  // rather than run it (whether the directory holds a fitting model is
+  // checked when it is loaded, common/perception/atrem_model.h).
+  Require(!c.atrem() || !c.atrem_init().empty(), p + ".atrem", "true",
+          "needs " + p + ".atrem_init: a model directory written by `dtd3 pretrain-atrem` (ATREM is not trained "
+          "online yet)");
   const PagKfConfig& f = c.filter();
   const std::string fp = p + ".filter";
   Positive(fp + ".jerk_psd_m2ps5", f.jerk_psd_m2ps5());

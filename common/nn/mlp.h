@@ -16,6 +16,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/nn/policy.h"
+
 namespace dtd3::nn {
 
 class MlpImpl : public torch::nn::Module {
@@ -63,8 +65,19 @@ void FlattenPolicy(const std::vector<float>& obs_mean, const std::vector<float>&
 
 // FNV-1a 64 over "policy:obsnorm;obs=<in>;act=<out>;hidden=<h>;" followed by
 // "<name>:<d0>x<d1>;" for every parameter, so weights from a differently
-// shaped (or differently ordered) network are rejected.
-uint64_t PolicyLayoutHash(const MlpImpl& actor);
+// shaped (or differently ordered) network are rejected. For the Gaussian
+// head (actor out = 2 act) the prefix is
+// "policy:obsnorm;head=gaussian;obs=<in>;act=<out / 2>;hidden=<h>;", so a
+// deterministic policy with 2 act outputs never matches it.
+uint64_t PolicyLayoutHash(const MlpImpl& actor, PolicyHead head = PolicyHead::kDeterministic);
+
+// The Gaussian head's two halves of y = actor(x) [B, 2 act]: mean [B, act]
+// and log_std [B, act] clamped to [kGaussianLogStdMin, kGaussianLogStdMax]
+// (a new tensor; differentiable inside the bounds).
+inline torch::Tensor GaussianMean(const torch::Tensor& y) { return y.narrow(1, 0, y.size(1) / 2); }
+inline torch::Tensor GaussianLogStd(const torch::Tensor& y) {
+  return y.narrow(1, y.size(1) / 2, y.size(1) / 2).clamp(kGaussianLogStdMin, kGaussianLogStdMax);
+}
 
 // Wraps caller memory as a [rows, cols] float tensor without copying. The
 // tensor must only be read (from_blob needs a non-const pointer).

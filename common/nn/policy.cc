@@ -94,9 +94,14 @@ void FlattenPolicy(const std::vector<float>& obs_mean, const std::vector<float>&
   FlattenParameters(actor, out->data() + 2 * d);
 }
 
-uint64_t PolicyLayoutHash(const MlpImpl& actor) {
-  std::string layout = "policy:obsnorm;obs=" + std::to_string(actor.in_dim()) +
-                       ";act=" + std::to_string(actor.out_dim()) + ";hidden=" + std::to_string(actor.hidden()) + ";";
+uint64_t PolicyLayoutHash(const MlpImpl& actor, PolicyHead head) {
+  const bool gaussian = head == PolicyHead::kGaussian;
+  TORCH_CHECK(!gaussian || actor.out_dim() % 2 == 0, "PolicyLayoutHash: a Gaussian head needs an even out_dim, not ",
+              actor.out_dim());
+  std::string layout = std::string("policy:obsnorm;") + (gaussian ? "head=gaussian;" : "") +
+                       "obs=" + std::to_string(actor.in_dim()) +
+                       ";act=" + std::to_string(gaussian ? actor.out_dim() / 2 : actor.out_dim()) +
+                       ";hidden=" + std::to_string(actor.hidden()) + ";";
   for (const auto& item : actor.named_parameters()) {
     layout += item.key() + ":";
     for (int64_t d = 0; d < item.value().dim(); ++d) {
@@ -114,19 +119,52 @@ uint64_t PolicyLayoutHash(const MlpImpl& actor) {
 
 // ------------------------------------------------------------- policy.h
 
+const char* PolicyHeadName(PolicyHead head) { return head == PolicyHead::kGaussian ? "gaussian" : "deterministic"; }
+
+PolicyHead ParsePolicyHead(const char* name) {
+  const std::string s = name ? name : "";
+  if (s == "deterministic") return PolicyHead::kDeterministic;
+  if (s == "gaussian") return PolicyHead::kGaussian;
+  throw std::invalid_argument("policy head (" + s + ") must be deterministic or gaussian");
+}
+
+namespace {
+
+int HeadOutputs(int act_dim, PolicyHead head) {
+  if (act_dim < 1) throw std::invalid_argument("PolicyNetwork act_dim (" + std::to_string(act_dim) + ") must be >= 1");
+  if (head != PolicyHead::kDeterministic && head != PolicyHead::kGaussian) {
+    throw std::invalid_argument("PolicyNetwork head (" + std::to_string(static_cast<int>(head)) + ") is unknown");
+  }
+  return head == PolicyHead::kGaussian ? 2 * act_dim : act_dim;
+}
+
+}  // namespace
+
 struct PolicyNetwork::Impl {
-  Impl(int obs_dim, int act_dim, int hidden, uint64_t seed)
-      : mlp(obs_dim, hidden, act_dim), obs_mean(torch::zeros({1, obs_dim})), obs_inv_std(torch::ones({1, obs_dim})) {
+  Impl(int obs_dim, int act_dim_, int hidden, uint64_t seed, PolicyHead head_)
+      : mlp(obs_dim, hidden, HeadOutputs(act_dim_, head_)),
+        act_dim(act_dim_),
+        head(head_),
+        obs_mean(torch::zeros({1, obs_dim})),
+        obs_inv_std(torch::ones({1, obs_dim})) {
     at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(seed);
     ResetParameters(*mlp, generator);
     mlp->eval();
   }
+  // The network's raw output y [batch, out] on normalised observations.
+  torch::Tensor Output(const float* obs, int batch) {
+    const torch::Tensor x =
+        (WrapRows(obs, batch, mlp->in_dim()) - obs_mean).mul_(obs_inv_std).clamp_(-kObsNormClip, kObsNormClip);
+    return mlp->forward(x);
+  }
   Mlp mlp;
+  int act_dim;
+  PolicyHead head;
   torch::Tensor obs_mean, obs_inv_std;  // [1, obs_dim]
 };
 
-PolicyNetwork::PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed)
-    : impl_(std::make_unique<Impl>(obs_dim, act_dim, hidden, seed)) {}
+PolicyNetwork::PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed, PolicyHead head)
+    : impl_(std::make_unique<Impl>(obs_dim, act_dim, hidden, seed, head)) {}
 PolicyNetwork::~PolicyNetwork() = default;
 PolicyNetwork::PolicyNetwork(PolicyNetwork&&) noexcept = default;
 PolicyNetwork& PolicyNetwork::operator=(PolicyNetwork&&) noexcept = default;
@@ -136,11 +174,25 @@ void PolicyNetwork::Forward(const float* obs, int batch, float* actions_out) con
     throw std::invalid_argument("PolicyNetwork::Forward batch (" + std::to_string(batch) + ") must be >= 0");
   if (batch == 0) return;
   c10::InferenceMode inference;
-  torch::Tensor out = torch::from_blob(actions_out, {batch, impl_->mlp->out_dim()}, torch::kFloat32);
-  const torch::Tensor x = (WrapRows(obs, batch, impl_->mlp->in_dim()) - impl_->obs_mean)
-                              .mul_(impl_->obs_inv_std)
-                              .clamp_(-kObsNormClip, kObsNormClip);
-  torch::tanh_out(out, impl_->mlp->forward(x));
+  torch::Tensor out = torch::from_blob(actions_out, {batch, impl_->act_dim}, torch::kFloat32);
+  const torch::Tensor y = impl_->Output(obs, batch);
+  torch::tanh_out(out, impl_->head == PolicyHead::kGaussian ? GaussianMean(y) : y);
+}
+
+void PolicyNetwork::Sample(const float* obs, int batch, const float* standard_normals, float* actions_out) const {
+  if (impl_->head != PolicyHead::kGaussian) {
+    throw std::logic_error("PolicyNetwork::Sample needs the Gaussian head; this policy is deterministic");
+  }
+  if (batch < 0) {
+    throw std::invalid_argument("PolicyNetwork::Sample batch (" + std::to_string(batch) + ") must be >= 0");
+  }
+  if (batch == 0) return;
+  c10::InferenceMode inference;
+  torch::Tensor out = torch::from_blob(actions_out, {batch, impl_->act_dim}, torch::kFloat32);
+  const torch::Tensor y = impl_->Output(obs, batch);
+  const torch::Tensor eps = WrapRows(standard_normals, batch, impl_->act_dim);
+  // mean + std * eps, as the learner computes it (so eps = 0 gives tanh(mean) bit for bit).
+  torch::tanh_out(out, GaussianMean(y) + GaussianLogStd(y).exp_().mul_(eps));
 }
 
 std::vector<float> PolicyNetwork::FlatParameters() const {
@@ -164,9 +216,10 @@ void PolicyNetwork::LoadFlatParameters(const float* flat, size_t n) {
 }
 
 size_t PolicyNetwork::num_parameters() const { return PolicyParameterCount(*impl_->mlp); }
-uint64_t PolicyNetwork::LayoutHash() const { return PolicyLayoutHash(*impl_->mlp); }
+uint64_t PolicyNetwork::LayoutHash() const { return PolicyLayoutHash(*impl_->mlp, impl_->head); }
 int PolicyNetwork::obs_dim() const { return impl_->mlp->in_dim(); }
-int PolicyNetwork::act_dim() const { return impl_->mlp->out_dim(); }
+int PolicyNetwork::act_dim() const { return impl_->act_dim; }
+PolicyHead PolicyNetwork::head() const { return impl_->head; }
 int PolicyNetwork::hidden() const { return impl_->mlp->hidden(); }
 
 void SetTorchThreads(int n) {

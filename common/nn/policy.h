@@ -1,8 +1,17 @@
-// PolicyNetwork: the deterministic actor as the actor processes run it, with
-// a torch-free interface (LibTorch stays inside policy.cc).
+// PolicyNetwork: the actor as the actor processes run it, with a torch-free
+// interface (LibTorch stays inside policy.cc).
 //
 //   clip((obs - mean) / std) - Linear(obs, h) - ReLU - Linear(h, h) - ReLU
-//   - Linear(h, act) - tanh
+//   - Linear(h, out) - head
+//
+// Two heads (PolicyHead):
+//   kDeterministic (TD3, DDPG, ...): out = act, action = tanh(y).
+//   kGaussian (SAC): out = 2 act, y = [mean, log_std]; log_std is clamped to
+//     [kGaussianLogStdMin, kGaussianLogStdMax]; the policy is the
+//     tanh-squashed Gaussian a = tanh(mean + exp(log_std) eps), eps ~ N(0, I).
+//     Forward is its deterministic (evaluation) action tanh(mean); Sample
+//     draws from it with normals the caller supplies (reproducible with the
+//     caller's own generator).
 //
 // The input normalisation (nn::ObsNormalizer, common/nn/obs_normalizer.h) is
 // part of the network: its statistics are the first 2 x obs_dim floats of the
@@ -11,12 +20,13 @@
 // Actors call Forward once per tick for all their environment copies, and
 // LoadFlatParameters whenever the learner broadcasts new weights. The flat
 // vector holds every parameter as float32 in a fixed order (obs_mean [obs],
-// obs_inv_std [obs], fc1.weight [h, obs], fc1.bias, fc2.weight [h, h], fc2.bias, fc3.weight [act, h],
+// obs_inv_std [obs], fc1.weight [h, obs], fc1.bias, fc2.weight [h, h], fc2.bias, fc3.weight [out, h],
 // fc3.bias; row-major); learner agents produce exactly this layout
-// (Agent::ActorParameters), and LayoutHash lets a receiver reject weights of
-// a different shape before loading them.
+// (Agent::ActorParameters), and LayoutHash (which includes the head) lets a
+// receiver reject weights of a different shape or head before loading them.
 //
-// Threading: Forward may run concurrently with other Forward calls;
+// Threading: Forward and Sample may run concurrently with other Forward and
+// Sample calls;
 // LoadFlatParameters must not run concurrently with anything on the same
 // object (callers swap under their own lock). The constructor does not touch
 // global thread settings; call SetTorchThreads once at process start.
@@ -30,13 +40,28 @@
 
 namespace dtd3::nn {
 
+enum class PolicyHead {
+  kDeterministic = 0,  // act_dim outputs, tanh
+  kGaussian = 1,       // 2 act_dim outputs (mean, then log_std), tanh-squashed Gaussian
+};
+
+// The Gaussian head's log_std bounds (shared with the SAC learner, which
+// clamps identically, so actor and learner sample the same distribution).
+inline constexpr float kGaussianLogStdMin = -5.0f;
+inline constexpr float kGaussianLogStdMax = 2.0f;
+
+// "deterministic" / "gaussian" (the checkpoint manifest's policy_head).
+const char* PolicyHeadName(PolicyHead head);
+// Inverse of PolicyHeadName; throws std::invalid_argument naming `name`.
+PolicyHead ParsePolicyHead(const char* name);
+
 class PolicyNetwork {
  public:
   // Throws std::invalid_argument if a dimension is < 1. Initial weights are
   // PyTorch's default Linear init drawn from a private generator seeded with
   // `seed`, with the identity normalisation (mean 0, 1/std 1); they are
   // normally overwritten by LoadFlatParameters.
-  PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed = 0);
+  PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed = 0, PolicyHead head = PolicyHead::kDeterministic);
   ~PolicyNetwork();
   PolicyNetwork(PolicyNetwork&&) noexcept;
   PolicyNetwork& operator=(PolicyNetwork&&) noexcept;
@@ -47,7 +72,14 @@ class PolicyNetwork {
   // [-1, 1]. Runs under c10::InferenceMode and writes straight into
   // actions_out (no copy of the output). batch == 0 is a no-op; batch < 0
   // throws std::invalid_argument. Cost: one MLP pass, O(batch * h * (obs+h+act)).
+  // Deterministic for both heads (the Gaussian head's tanh(mean)).
   void Forward(const float* obs, int batch, float* actions_out) const;
+
+  // Gaussian head only: actions_out = tanh(mean + exp(log_std) * eps) with
+  // eps = standard_normals [batch, act_dim] (row-major, the caller's draws),
+  // so zero normals give exactly Forward's actions. Same cost and batch rules
+  // as Forward; throws std::logic_error for the deterministic head.
+  void Sample(const float* obs, int batch, const float* standard_normals, float* actions_out) const;
 
   // All parameters in the fixed order above; size num_parameters().
   std::vector<float> FlatParameters() const;
@@ -56,13 +88,16 @@ class PolicyNetwork {
   void LoadFlatParameters(const std::vector<float>& flat) { LoadFlatParameters(flat.data(), flat.size()); }
 
   size_t num_parameters() const;
-  // Hash of (obs_dim, act_dim, hidden, parameter names and shapes). Equal
-  // hashes mean a flat vector from one network loads into the other.
+  // Hash of (head, obs_dim, act_dim, hidden, parameter names and shapes).
+  // Equal hashes mean a flat vector from one network loads into the other
+  // and means the same policy. The deterministic head's hash is the one
+  // every build before the Gaussian head computed.
   uint64_t LayoutHash() const;
 
   int obs_dim() const;
-  int act_dim() const;
+  int act_dim() const;  // the action's size (not the Gaussian head's 2 act_dim outputs)
   int hidden() const;
+  PolicyHead head() const;
 
  private:
   struct Impl;

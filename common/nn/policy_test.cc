@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <stdexcept>
+#include <string>
 #include <vector>
 
 namespace dtd3::nn {
@@ -86,6 +88,107 @@ TEST(PolicyNetworkTest, LayoutHashDependsOnShapeOnly) {
   EXPECT_NE(PolicyNetwork(44, 2, 256).LayoutHash(), PolicyNetwork(44, 2, 128).LayoutHash());
   EXPECT_NE(PolicyNetwork(44, 2, 256).LayoutHash(), PolicyNetwork(29, 2, 256).LayoutHash());
   EXPECT_NE(PolicyNetwork(44, 2, 256).LayoutHash(), PolicyNetwork(44, 3, 256).LayoutHash());
+}
+
+// The hash of the deterministic head is the one every earlier build
+// computed (FNV-1a 64 over the layout string), so old checkpoints and
+// actors keep matching.
+TEST(PolicyNetworkTest, DeterministicLayoutHashIsUnchanged) {
+  const std::string layout =
+      "policy:obsnorm;obs=5;act=2;hidden=8;fc1.weight:8x5;fc1.bias:8;fc2.weight:8x8;fc2.bias:8;fc3.weight:2x8;"
+      "fc3.bias:2;";
+  uint64_t hash = 14695981039346656037ULL;
+  for (unsigned char c : layout) {
+    hash ^= c;
+    hash *= 1099511628211ULL;
+  }
+  EXPECT_EQ(PolicyNetwork(5, 2, 8).LayoutHash(), hash);
+}
+
+// ------------------------------------------------------- Gaussian head
+
+// A Gaussian-head network whose output is the constant y = [mean, log_std]
+// (every weight 0, fc3.bias = y).
+PolicyNetwork ConstantGaussian(int obs_dim, const std::vector<float>& mean, const std::vector<float>& log_std,
+                               int hidden = 8) {
+  const int act = static_cast<int>(mean.size());
+  PolicyNetwork net(obs_dim, act, hidden, 0, PolicyHead::kGaussian);
+  std::vector<float> flat(net.num_parameters(), 0.0f);
+  for (int i = 0; i < obs_dim; ++i) flat[obs_dim + i] = 1.0f;  // 1/std of the identity normalisation
+  const size_t bias = flat.size() - 2 * act;
+  for (int j = 0; j < act; ++j) {
+    flat[bias + j] = mean[j];
+    flat[bias + act + j] = log_std[j];
+  }
+  net.LoadFlatParameters(flat);
+  return net;
+}
+
+TEST(PolicyNetworkTest, GaussianHeadHasTwiceTheOutputsAndItsOwnHash) {
+  PolicyNetwork g(44, 2, 256, 0, PolicyHead::kGaussian);
+  EXPECT_EQ(g.head(), PolicyHead::kGaussian);
+  EXPECT_EQ(g.act_dim(), 2);
+  EXPECT_EQ(g.num_parameters(), size_t{2 * 44 + 44 * 256 + 256 + 256 * 256 + 256 + 256 * 4 + 4});
+  EXPECT_EQ(g.FlatParameters().size(), g.num_parameters());
+  EXPECT_NE(g.LayoutHash(), PolicyNetwork(44, 2, 256).LayoutHash());
+  // Not even a deterministic policy with the same number of outputs matches.
+  EXPECT_NE(g.LayoutHash(), PolicyNetwork(44, 4, 256).LayoutHash());
+  EXPECT_EQ(g.LayoutHash(), PolicyNetwork(44, 2, 256, 9, PolicyHead::kGaussian).LayoutHash());
+  EXPECT_EQ(PolicyNetwork(44, 2, 256).head(), PolicyHead::kDeterministic);
+  EXPECT_STREQ(PolicyHeadName(PolicyHead::kGaussian), "gaussian");
+  EXPECT_EQ(ParsePolicyHead("deterministic"), PolicyHead::kDeterministic);
+  EXPECT_THROW(ParsePolicyHead("beta"), std::invalid_argument);
+}
+
+TEST(PolicyNetworkTest, GaussianForwardIsTanhOfTheMeanAndZeroNormalsSampleIt) {
+  const PolicyNetwork c = ConstantGaussian(3, {0.5f, -1.5f}, {0.0f, -1.0f});
+  const std::vector<float> obs = RandomObs(4, 3, 5);
+  std::vector<float> a(8), s(8), zeros(8, 0.0f);
+  c.Forward(obs.data(), 4, a.data());
+  for (int i = 0; i < 4; ++i) {
+    EXPECT_FLOAT_EQ(a[2 * i], std::tanh(0.5f));
+    EXPECT_FLOAT_EQ(a[2 * i + 1], std::tanh(-1.5f));
+  }
+  // A trained-like network (random weights): zero normals give Forward bit for bit.
+  PolicyNetwork net(6, 2, 16, /*seed=*/3, PolicyHead::kGaussian);
+  const std::vector<float> obs6 = RandomObs(4, 6, 6);
+  net.Forward(obs6.data(), 4, a.data());
+  net.Sample(obs6.data(), 4, zeros.data(), s.data());
+  EXPECT_EQ(a, s);
+  std::vector<float> ones(8, 1.0f);
+  net.Sample(obs6.data(), 4, ones.data(), s.data());
+  EXPECT_NE(a, s);
+}
+
+TEST(PolicyNetworkTest, GaussianSamplesHaveThePolicysMeanAndClampedStd) {
+  // log_std 10 is clamped to kGaussianLogStdMax (std e^2); log_std -20 to e^-5.
+  const PolicyNetwork c = ConstantGaussian(2, {0.2f, -0.1f, 0.0f}, {std::log(0.3f), 10.0f, -20.0f});
+  const int n = 4000;
+  std::mt19937 rng(11);
+  std::normal_distribution<float> normal;
+  std::vector<float> eps(n * 3), act(n * 3), obs(n * 2, 0.5f);
+  for (float& e : eps) e = normal(rng);
+  c.Sample(obs.data(), n, eps.data(), act.data());
+  const float stds[3] = {0.3f, std::exp(kGaussianLogStdMax), std::exp(kGaussianLogStdMin)};
+  const float means[3] = {0.2f, -0.1f, 0.0f};
+  for (int j = 0; j < 3; ++j) {
+    for (int i = 0; i < n; i += 397) {
+      // Exactly the reparameterised draw.
+      EXPECT_NEAR(act[3 * i + j], std::tanh(means[j] + stds[j] * eps[3 * i + j]), 1e-5f) << i << " " << j;
+    }
+  }
+  double sum = 0, sq = 0;
+  for (int i = 0; i < n; ++i) {
+    const double u = std::atanh(std::clamp(static_cast<double>(act[3 * i]), -0.999999, 0.999999));
+    sum += u;
+    sq += u * u;
+  }
+  const double mean = sum / n, std = std::sqrt(sq / n - mean * mean);
+  EXPECT_NEAR(mean, 0.2, 0.02);
+  EXPECT_NEAR(std, 0.3, 0.02);
+  PolicyNetwork det(2, 3, 8);
+  EXPECT_THROW(det.Sample(obs.data(), 1, eps.data(), act.data()), std::logic_error);
+  EXPECT_THROW(c.Sample(obs.data(), -1, eps.data(), act.data()), std::invalid_argument);
 }
 
 TEST(PolicyNetworkTest, SetTorchThreadsValidates) {

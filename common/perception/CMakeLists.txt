@@ -12,7 +12,7 @@ dtd3_library(dtd3_perception
 # ATREM, the LibTorch trajectory predictor and its trainer. A separate
 # target so that code that only filters does not link LibTorch; torch is
 # PRIVATE (atrem.h and atrem_trainer.h are torch-free).
-dtd3_library(dtd3_atrem SOURCES atrem.cc DEPS dtd3_perception)
+dtd3_library(dtd3_atrem SOURCES atrem.cc atrem_model.cc atrem_track_predictor.cc front_end.cc DEPS dtd3_perception)
 target_link_libraries(dtd3_atrem PRIVATE ${TORCH_LIBRARIES})
 
 dtd3_test(perception_test
@@ -27,6 +27,7 @@ dtd3_test(perception_no_alloc_test SOURCES perception_no_alloc_test.cc DEPS dtd3
 
 # Trains ATREM in-process for a bounded number of steps (~20 s on one core).
 dtd3_test(atrem_test SOURCES atrem_test.cc DEPS dtd3_atrem dtd3_nn dtd3_config TIMEOUT 300)
+dtd3_test(atrem_track_predictor_test SOURCES atrem_track_predictor_test.cc DEPS dtd3_atrem dtd3_config)
 # Forward time per call for N = 5, 80, 320 tracks (JSON lines).
 add_executable(atrem_bench atrem_bench.cc)
 target_compile_options(atrem_bench PRIVATE ${DTD3_WARNINGS})

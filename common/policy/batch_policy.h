@@ -14,6 +14,13 @@
 // ObserveSensorFrames before each act call. These are the sensor's noisy
 // reports, what a deployed UAV has, not ground truth.
 //
+// Stochastic policies that explore by sampling their own action
+// distribution (SAC's tanh-Gaussian) say so with samples_exploration(): an
+// actor then calls Sample with standard normal draws from its own
+// generator, and adds no exploration noise of its own. Act stays the
+// deterministic (evaluation) action. Every other policy keeps the defaults
+// (false; Sample throws), and actors add their Gaussian noise to Act.
+//
 // Oracle policies (upper bounds for a results table, never deployable) may
 // also read the simulator's ground truth through AttachGroundTruth; every
 // other policy must ignore it (the default does).
@@ -22,6 +29,7 @@
 #ifndef DTD3_COMMON_POLICY_BATCH_POLICY_H_
 #define DTD3_COMMON_POLICY_BATCH_POLICY_H_
 
+#include <stdexcept>
 #include <string>
 
 namespace dtd3::env {
@@ -43,6 +51,16 @@ class BatchPolicy {
   // As Act, but row i is environment copy copies[i] (distinct ids >= 0, any
   // subset of the copies, in any order).
   virtual void ActCopies(const float* obs, const int* /*copies*/, int n, float* actions) { Act(obs, n, actions); }
+
+  // True if Sample draws exploratory actions (see above).
+  virtual bool samples_exploration() const { return false; }
+  // obs [n, obs_dim], standard_normals [n, act_dim] (N(0, 1) draws the
+  // caller supplies) -> sampled actions [n, act_dim] in [-1, 1]; row i is
+  // copy i. Only for policies whose samples_exploration() is true; the
+  // default throws std::logic_error.
+  virtual void Sample(const float* /*obs*/, int /*n*/, const float* /*standard_normals*/, float* /*actions*/) {
+    throw std::logic_error("policy " + name() + " does not sample its own exploration");
+  }
 
   // Copy `copy` has just been reset: its next row is the first observation
   // of a new episode.

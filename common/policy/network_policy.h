@@ -1,6 +1,8 @@
 // NetworkPolicy: a BatchPolicy over a nn::PolicyNetwork (the learned
-// deterministic actor). One Forward per Act call. Borrowing; not
-// thread-safe with LoadFlatParameters on the same network.
+// actor). One Forward per Act call (deterministic for either head); a
+// network with the Gaussian head samples its own exploration (one
+// PolicyNetwork::Sample per Sample call). Borrowing; not thread-safe with
+// LoadFlatParameters on the same network.
 #ifndef DTD3_COMMON_POLICY_NETWORK_POLICY_H_
 #define DTD3_COMMON_POLICY_NETWORK_POLICY_H_
 
@@ -18,6 +20,10 @@ class NetworkPolicy : public BatchPolicy {
   int obs_dim() const override { return network_->obs_dim(); }
   int act_dim() const override { return network_->act_dim(); }
   void Act(const float* obs, int n, float* actions) override { network_->Forward(obs, n, actions); }
+  bool samples_exploration() const override { return network_->head() == nn::PolicyHead::kGaussian; }
+  void Sample(const float* obs, int n, const float* standard_normals, float* actions) override {
+    network_->Sample(obs, n, standard_normals, actions);
+  }
 
  private:
   nn::PolicyNetwork* network_;

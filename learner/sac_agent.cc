@@ -1,0 +1,419 @@
+// The SAC update, its diagnostics and its checkpoint. Shares the building
+// blocks of the TD3 family (ParameterAdam, FrozenParameters, WrapVector from
+// td3_core.h; nn::Mlp; the checkpoint directory of checkpoint.h) but not
+// Td3Core itself: SAC has no target actor, a Gaussian actor head and a
+// learned temperature.
+#include "learner/sac_agent.h"
+
+#include <ATen/CPUGeneratorImpl.h>
+#include <google/protobuf/text_format.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+#include <utility>
+
+#include "common/nn/mlp.h"
+#include "common/nn/obs_normalizer.h"
+#include "idl/config.pb.h"
+#include "learner/checkpoint.h"
+#include "learner/td3_core.h"
+
+namespace dtd3::learner {
+namespace {
+
+using internal::FrozenParameters;
+using internal::ParameterAdam;
+using internal::WrapVector;
+using nn::Mlp;
+using nn::WrapRows;
+
+constexpr char kKind[] = "SAC";
+
+const config::AgentConfig& Checked(const config::AgentConfig& c, int obs_dim, int act_dim) {
+  if (obs_dim < 1 || act_dim < 1) {
+    throw std::invalid_argument("SAC: obs_dim (" + std::to_string(obs_dim) + ") and act_dim (" +
+                                std::to_string(act_dim) + ") must be >= 1");
+  }
+  if (c.hidden() < 1) throw std::invalid_argument("agent.hidden (" + std::to_string(c.hidden()) + ") must be >= 1");
+  return c;
+}
+
+void Append(const Mlp& mlp, std::vector<torch::Tensor>* out) {
+  for (const auto& p : mlp->parameters()) out->push_back(p);
+}
+
+[[noreturn]] void Mismatch(const std::string& dir, const std::string& field, const std::string& saved,
+                           const std::string& agent) {
+  throw std::runtime_error("checkpoint " + dir + ": " + field + " (" + saved + ") does not match the agent (" + agent +
+                           ")");
+}
+
+// A reparameterised draw from the tanh-Gaussian with head output y [B, 2A]
+// and standard normals eps [B, A]: the action tanh(u), u = mean + std eps,
+// and log pi [B]. Differentiable w.r.t. y.
+struct Draw {
+  torch::Tensor action, log_prob;
+};
+
+Draw TanhGaussian(const torch::Tensor& y, const torch::Tensor& eps) {
+  static const double kHalfLog2Pi = 0.5 * std::log(2.0 * 3.14159265358979323846);
+  const torch::Tensor log_std = nn::GaussianLogStd(y);
+  const torch::Tensor u = nn::GaussianMean(y) + log_std.exp().mul(eps);  // same op order as PolicyNetwork::Sample
+  // log(1 - tanh(u)^2) = 2 (log 2 - u - softplus(-2 u)), stable for large |u|.
+  const torch::Tensor log_jacobian = (std::log(2.0) - u - torch::softplus(-2.0 * u)).mul(2.0);
+  const torch::Tensor log_prob =
+      (eps.square().mul(-0.5) - log_std - log_jacobian).sum(1).sub(kHalfLog2Pi * static_cast<double>(eps.size(1)));
+  return {torch::tanh(u), log_prob};
+}
+
+}  // namespace
+
+struct SacAgent::Impl {
+  Impl(const config::AgentConfig& cfg, int obs, int act)
+      : config(Checked(cfg, obs, act)),
+        obs_dim(obs),
+        act_dim(act),
+        generator(at::make_generator<at::CPUGeneratorImpl>(cfg.seed())),
+        actor(obs, cfg.hidden(), 2 * act),
+        critic1(obs + act, cfg.hidden(), 1),
+        critic2(obs + act, cfg.hidden(), 1),
+        critic1_target(obs + act, cfg.hidden(), 1),
+        critic2_target(obs + act, cfg.hidden(), 1),
+        log_alpha(torch::full({1}, std::log(kSacInitialAlpha), torch::kFloat32).requires_grad_(true)),
+        normalizer(obs),
+        gamma_n(std::pow(cfg.gamma(), cfg.n_step())),
+        target_entropy(-static_cast<double>(act)) {
+    nn::ResetParameters(*actor, generator);
+    nn::ResetParameters(*critic1, generator);
+    nn::ResetParameters(*critic2, generator);
+    nn::CopyParameters(*critic1, *critic1_target);
+    nn::CopyParameters(*critic2, *critic2_target);
+    Append(critic1, &critic_params);
+    Append(critic2, &critic_params);
+    Append(critic1_target, &target_params);
+    Append(critic2_target, &target_params);
+    for (auto& p : target_params) p.requires_grad_(false);
+    actor_optimizer = std::make_unique<ParameterAdam>(actor->parameters(), cfg.actor_lr());
+    critic_optimizer = std::make_unique<ParameterAdam>(critic_params, cfg.critic_lr());
+    alpha_optimizer = std::make_unique<ParameterAdam>(std::vector<torch::Tensor>{log_alpha}, kSacAlphaLr);
+  }
+
+  double Alpha() const { return std::exp(static_cast<double>(log_alpha.item<float>())); }
+
+  void CheckBatch(const Batch& b) const {
+    auto fail = [](const std::string& what) { throw std::invalid_argument("SAC batch: " + what); };
+    if (b.size < 1) fail("size (" + std::to_string(b.size) + ") must be >= 1");
+    if (b.obs_dim != obs_dim) {
+      fail("obs_dim (" + std::to_string(b.obs_dim) + ") must equal the agent's (" + std::to_string(obs_dim) + ")");
+    }
+    if (b.act_dim != act_dim) {
+      fail("act_dim (" + std::to_string(b.act_dim) + ") must equal the agent's (" + std::to_string(act_dim) + ")");
+    }
+    if (!b.obs || !b.act || !b.reward || !b.next_obs || !b.terminated) {
+      fail("obs, act, reward, next_obs and terminated must be non-null");
+    }
+  }
+
+  // Sizes the scratch for b.size, folds b.obs into the statistics (if
+  // asked and agent.obs_norm), and normalises s and s'.
+  void PrepareBatch(const Batch& b, bool update_statistics) {
+    const int64_t n = b.size;
+    if (!obs_n.defined() || obs_n.size(0) != n) {
+      obs_n = torch::empty({n, obs_dim});
+      next_obs_n = torch::empty({n, obs_dim});
+      sa = torch::empty({n, obs_dim + act_dim});
+      next_sa = torch::empty({n, obs_dim + act_dim});
+      next_eps = torch::empty({n, act_dim});
+      eps = torch::empty({n, act_dim});
+      scaled_reward = torch::empty({n});
+    }
+    if (update_statistics && config.obs_norm()) normalizer.Update(b.obs, b.size);
+    normalizer.Apply(b.obs, b.size, obs_n.data_ptr<float>());
+    normalizer.Apply(b.next_obs, b.size, next_obs_n.data_ptr<float>());
+  }
+
+  // y = k r + g^n (1 - terminated) (min_i Q'_i(s', a') - alpha log pi(a'|s')), a' ~ pi(.|s').
+  torch::Tensor Targets(const Batch& b, double alpha) {
+    torch::NoGradGuard no_grad;
+    next_eps.normal_(0.0, 1.0, generator);
+    const Draw next = TanhGaussian(actor->forward(next_obs_n), next_eps);
+    torch::cat_out(next_sa, {next_obs_n, next.action}, 1);
+    torch::Tensor soft_q = torch::min(critic1_target->forward(next_sa), critic2_target->forward(next_sa))
+                               .view(-1)
+                               .sub_(next.log_prob, alpha);
+    torch::Tensor reward = WrapVector(b.reward, b.size);
+    if (config.reward_scale() != 1.0) {
+      reward = torch::mul_out(scaled_reward, reward, static_cast<float>(config.reward_scale()));
+    }
+    return soft_q.mul_(1.0 - WrapVector(b.terminated, b.size)).mul_(gamma_n).add_(reward);
+  }
+
+  UpdateStats Update(const Batch& b) {
+    CheckBatch(b);
+    const int64_t n = b.size;
+    PrepareBatch(b, /*update_statistics=*/true);
+    const double alpha = Alpha();
+    const torch::Tensor y = Targets(b, alpha);
+
+    UpdateStats stats;
+    {
+      torch::cat_out(sa, {obs_n, WrapRows(b.act, n, act_dim)}, 1);
+      const torch::Tensor q1 = critic1->forward(sa).view(-1);
+      const torch::Tensor q2 = critic2->forward(sa).view(-1);
+      const torch::Tensor d1 = q1 - y;
+      const torch::Tensor d2 = q2 - y;
+      torch::Tensor loss;
+      if (b.is_weights) {
+        const torch::Tensor w = WrapVector(b.is_weights, n);
+        loss = (w * d1.square()).mean() + (w * d2.square()).mean();
+      } else {
+        loss = d1.square().mean() + d2.square().mean();
+      }
+      critic_optimizer->ZeroGrad();
+      loss.backward();
+      critic_optimizer->Step();
+
+      torch::NoGradGuard no_grad;
+      stats.critic_loss = loss.item<float>();
+      stats.mean_q = q1.mean().item<float>();
+      stats.td_errors.resize(static_cast<size_t>(n));
+      torch::Tensor td = WrapVector(stats.td_errors.data(), n);
+      torch::add_out(td, d1.abs(), d2.abs()).mul_(0.5);
+    }
+
+    torch::Tensor log_prob;
+    {
+      FrozenParameters frozen(critic_params);
+      eps.normal_(0.0, 1.0, generator);
+      const Draw draw = TanhGaussian(actor->forward(obs_n), eps);
+      const torch::Tensor sa_pi = torch::cat({obs_n, draw.action}, 1);
+      const torch::Tensor q_pi = torch::min(critic1->forward(sa_pi), critic2->forward(sa_pi)).view(-1);
+      const torch::Tensor loss = (draw.log_prob * alpha - q_pi).mean();
+      actor_optimizer->ZeroGrad();
+      loss.backward();
+      actor_optimizer->Step();
+      stats.actor_loss = loss.item<float>();
+      stats.actor_updated = true;
+      log_prob = draw.log_prob.detach();
+    }
+    const torch::Tensor alpha_loss = -(log_alpha * (log_prob + target_entropy)).mean();
+    alpha_optimizer->ZeroGrad();
+    alpha_loss.backward();
+    alpha_optimizer->Step();
+    {
+      torch::NoGradGuard no_grad;
+      at::_foreach_mul_(target_params, 1.0 - config.tau());
+      at::_foreach_add_(target_params, critic_params, config.tau());
+    }
+    stats.metrics.Add("alpha", alpha);
+    stats.metrics.Add("entropy", -log_prob.mean().item<double>());
+    stats.metrics.Add("alpha_loss", alpha_loss.item<double>());
+    ++updates;
+    return stats;
+  }
+
+  // The actor's output y [n, 2A] on raw observations (normalised here), no autograd.
+  torch::Tensor ActorOutput(const float* obs, int n, std::vector<float>* normalised) {
+    normalised->resize(static_cast<size_t>(n) * obs_dim);
+    normalizer.Apply(obs, n, normalised->data());
+    return actor->forward(WrapRows(normalised->data(), n, obs_dim));
+  }
+
+  void Act(const float* obs, int n, float* actions) {
+    if (n < 0) throw std::invalid_argument("SAC Act: batch (" + std::to_string(n) + ") must be >= 0");
+    if (n == 0) return;
+    std::vector<float> normalised;
+    c10::InferenceMode inference;
+    torch::Tensor out = torch::from_blob(actions, {n, act_dim}, torch::kFloat32);
+    torch::tanh_out(out, nn::GaussianMean(ActorOutput(obs, n, &normalised)));
+  }
+
+  void SampleActions(const float* obs, int n, const float* normals, float* actions, float* log_probs) {
+    if (n < 0) throw std::invalid_argument("SAC SampleActions: n (" + std::to_string(n) + ") must be >= 0");
+    if (n == 0) return;
+    std::vector<float> normalised;
+    c10::InferenceMode inference;
+    const Draw d = TanhGaussian(ActorOutput(obs, n, &normalised), WrapRows(normals, n, act_dim));
+    torch::from_blob(actions, {n, act_dim}, torch::kFloat32).copy_(d.action);
+    torch::from_blob(log_probs, {n}, torch::kFloat32).copy_(d.log_prob);
+  }
+
+  void QValues(const float* obs, const float* act, int n, float* q1, float* q2) {
+    if (n < 0) throw std::invalid_argument("SAC QValues: n (" + std::to_string(n) + ") must be >= 0");
+    if (n == 0) return;
+    std::vector<float> normalised(static_cast<size_t>(n) * obs_dim);
+    normalizer.Apply(obs, n, normalised.data());
+    c10::InferenceMode inference;
+    const torch::Tensor input = torch::cat({WrapRows(normalised.data(), n, obs_dim), WrapRows(act, n, act_dim)}, 1);
+    torch::from_blob(q1, {n, 1}, torch::kFloat32).copy_(critic1->forward(input));
+    torch::from_blob(q2, {n, 1}, torch::kFloat32).copy_(critic2->forward(input));
+  }
+
+  void ActorParameters(std::vector<float>* out) {
+    nn::FlattenPolicy(normalizer.mean(), normalizer.inv_std(), *actor, out);
+  }
+  uint64_t LayoutHash() { return nn::PolicyLayoutHash(*actor, nn::PolicyHead::kGaussian); }
+
+  void SetNetworkParameters(const std::string& network, const std::vector<float>& flat) {
+    std::pair<const char*, Mlp> networks[] = {{"actor", actor},
+                                              {"critic1", critic1},
+                                              {"critic2", critic2},
+                                              {"critic1_target", critic1_target},
+                                              {"critic2_target", critic2_target}};
+    for (auto& [key, mlp] : networks) {
+      if (network == key) return nn::LoadFlatParameters(*mlp, flat.data(), flat.size());
+    }
+    throw std::invalid_argument("SAC SetNetworkParameters: unknown network '" + network + "'");
+  }
+
+  void Save(const std::string& dir) {
+    const std::string tmp = BeginCheckpoint(dir);
+    try {
+      torch::serialize::OutputArchive archive;
+      auto put = [&archive](const char* key, const auto& saveable) {
+        torch::serialize::OutputArchive nested;
+        saveable.save(nested);
+        archive.write(key, nested);
+      };
+      put("actor", *actor);
+      put("critic1", *critic1);
+      put("critic2", *critic2);
+      put("critic1_target", *critic1_target);
+      put("critic2_target", *critic2_target);
+      put("actor_optimizer", *actor_optimizer);
+      put("critic_optimizer", *critic_optimizer);
+      put("alpha_optimizer", *alpha_optimizer);
+      archive.write("log_alpha", log_alpha.detach().clone());
+      archive.write("updates", c10::IValue(updates));
+      std::vector<double> norm_state = normalizer.State();
+      archive.write(
+          "obs_norm_state",
+          torch::from_blob(norm_state.data(), {static_cast<int64_t>(norm_state.size())}, torch::kFloat64).clone());
+      archive.write("rng_state", generator.get_state());
+      archive.save_to(tmp + "/state.pt");
+    } catch (const c10::Error& e) {
+      throw std::runtime_error("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
+    }
+    std::vector<float> flat;
+    ActorParameters(&flat);
+    WritePolicyFile(tmp, flat);
+    std::string config_text;
+    google::protobuf::TextFormat::PrintToString(config, &config_text);
+    WriteTextFile(tmp + "/agent_config.textproto", config_text);
+    CheckpointManifest manifest;
+    manifest.kind = kKind;
+    manifest.obs_dim = obs_dim;
+    manifest.act_dim = act_dim;
+    manifest.hidden = config.hidden();
+    manifest.policy_head = nn::PolicyHead::kGaussian;
+    manifest.policy_layout_hash = LayoutHash();
+    manifest.policy_floats = flat.size();
+    manifest.updates = updates;
+    WriteManifest(tmp, manifest);  // last: a manifest means the files are complete
+    CommitCheckpoint(dir);
+  }
+
+  void Load(const std::string& dir) {
+    const std::string resolved = ResolveCheckpointDir(dir);
+    const CheckpointManifest m = ReadManifest(resolved);
+    if (m.kind != kKind) Mismatch(resolved, "kind", m.kind, kKind);
+    if (m.obs_dim != obs_dim) Mismatch(resolved, "obs_dim", std::to_string(m.obs_dim), std::to_string(obs_dim));
+    if (m.act_dim != act_dim) Mismatch(resolved, "act_dim", std::to_string(m.act_dim), std::to_string(act_dim));
+    if (m.hidden != config.hidden()) {
+      Mismatch(resolved, "hidden", std::to_string(m.hidden), std::to_string(config.hidden()));
+    }
+    if (m.policy_head != nn::PolicyHead::kGaussian) {
+      Mismatch(resolved, "policy_head", nn::PolicyHeadName(m.policy_head), "gaussian");
+    }
+    try {
+      torch::serialize::InputArchive archive;
+      archive.load_from(resolved + "/state.pt");
+      auto get = [&archive](const char* key, auto& loadable) {
+        torch::serialize::InputArchive nested;
+        archive.read(key, nested);
+        loadable.load(nested);
+      };
+      get("actor", *actor);
+      get("critic1", *critic1);
+      get("critic2", *critic2);
+      get("critic1_target", *critic1_target);
+      get("critic2_target", *critic2_target);
+      get("actor_optimizer", *actor_optimizer);
+      get("critic_optimizer", *critic_optimizer);
+      get("alpha_optimizer", *alpha_optimizer);
+      torch::Tensor saved_log_alpha, rng_state, norm_state;
+      archive.read("log_alpha", saved_log_alpha);
+      TORCH_CHECK(saved_log_alpha.numel() == 1, "log_alpha has ", saved_log_alpha.numel(), " values, expected 1");
+      c10::IValue saved_updates;
+      archive.read("updates", saved_updates);
+      archive.read("rng_state", rng_state);
+      archive.read("obs_norm_state", norm_state);
+      norm_state = norm_state.to(torch::kFloat64).contiguous();
+      normalizer.SetState(
+          std::vector<double>(norm_state.data_ptr<double>(), norm_state.data_ptr<double>() + norm_state.numel()));
+      {
+        torch::NoGradGuard no_grad;
+        log_alpha.copy_(saved_log_alpha.reshape({1}));
+      }
+      generator.set_state(rng_state);
+      updates = saved_updates.toInt();
+    } catch (const c10::Error& e) {
+      throw std::runtime_error("checkpoint " + resolved + ": cannot load state.pt: " + e.what_without_backtrace());
+    }
+    obs_n = torch::Tensor();  // scratch is rebuilt on the next update
+  }
+
+  const config::AgentConfig config;
+  const int obs_dim, act_dim;
+  at::Generator generator;
+  Mlp actor, critic1, critic2, critic1_target, critic2_target;
+  std::vector<torch::Tensor> critic_params, target_params;  // matching order, for Polyak
+  torch::Tensor log_alpha;                                  // [1], a leaf
+  std::unique_ptr<ParameterAdam> actor_optimizer, critic_optimizer, alpha_optimizer;
+  nn::ObsNormalizer normalizer;
+  const double gamma_n;  // gamma^n_step
+  const double target_entropy;
+  int64_t updates = 0;
+  // Scratch, [B, ...].
+  torch::Tensor obs_n, next_obs_n, sa, next_sa, next_eps, eps, scaled_reward;
+};
+
+SacAgent::SacAgent(const config::AgentConfig& config, int obs_dim, int act_dim)
+    : impl_(std::make_unique<Impl>(config, obs_dim, act_dim)) {}
+
+SacAgent::~SacAgent() = default;
+
+UpdateStats SacAgent::Update(const Batch& batch) { return impl_->Update(batch); }
+void SacAgent::Act(const float* obs, int batch, float* actions) const { impl_->Act(obs, batch, actions); }
+void SacAgent::ActorParameters(std::vector<float>* out) const { impl_->ActorParameters(out); }
+uint64_t SacAgent::PolicyLayoutHash() const { return impl_->LayoutHash(); }
+void SacAgent::Save(const std::string& dir) const { impl_->Save(dir); }
+void SacAgent::Load(const std::string& dir) { impl_->Load(dir); }
+int64_t SacAgent::updates() const { return impl_->updates; }
+int SacAgent::obs_dim() const { return impl_->obs_dim; }
+int SacAgent::act_dim() const { return impl_->act_dim; }
+double SacAgent::alpha() const { return impl_->Alpha(); }
+double SacAgent::target_entropy() const { return impl_->target_entropy; }
+
+void SacAgent::QValues(const float* obs, const float* act, int n, float* q1, float* q2) const {
+  impl_->QValues(obs, act, n, q1, q2);
+}
+
+void SacAgent::SampleActions(const float* obs, int n, const float* normals, float* actions, float* log_probs) const {
+  impl_->SampleActions(obs, n, normals, actions, log_probs);
+}
+
+std::vector<float> SacAgent::ComputeTargets(const Batch& batch) {
+  impl_->CheckBatch(batch);
+  impl_->PrepareBatch(batch, /*update_statistics=*/false);
+  const torch::Tensor y = impl_->Targets(batch, impl_->Alpha());
+  return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + batch.size);
+}
+
+void SacAgent::SetNetworkParameters(const std::string& network, const std::vector<float>& flat) {
+  impl_->SetNetworkParameters(network, flat);
+}
+
+}  // namespace dtd3::learner
