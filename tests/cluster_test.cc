@@ -146,6 +146,52 @@ TEST_F(ClusterTest, DynamicTd3TrainsThroughLaunchWithPrioritizedReplay) {
   EXPECT_EQ(status.Number("replay", 0, "rejected"), 0) << status.Latest("replay", 0);
 }
 
+// Each baseline of the paper's Table I trains through `dtd3 launch` with
+// nothing but agent.kind set: actors apply its weights (a SAC run's actors
+// build the Gaussian policy head, or its weights would be rejected by
+// layout), and the agent's own metric shows its mechanism at work.
+struct BaselineCase {
+  const char* kind;
+  const char* metric;    // reported by the agent, must appear in the status
+  double metric_below;   // ... and stay below this (SAC's alpha starts at 0.2, TD3-EE's beta at beta0)
+};
+
+void PrintTo(const BaselineCase& c, std::ostream* os) { *os << c.kind; }
+
+class BaselineClusterTest : public ClusterTest, public ::testing::WithParamInterface<BaselineCase> {};
+
+TEST_P(BaselineClusterTest, TrainsThroughLaunchByConfigurationAlone) {
+  const BaselineCase& c = GetParam();
+  TestRun run(std::string("base_") + c.kind);
+  std::vector<std::string> overrides = kFast;
+  overrides.push_back(std::string("agent.kind=") + c.kind);
+  const std::string config = run.WriteConfig("s1d1", overrides);
+  StatusWatcher status(run.config.transport());
+  sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "2", "--config", config});
+  const bool trained = StatusWatcher::WaitFor(
+      [&] {
+        return status.Number("learner", 0, "updates") >= 400 && status.Number("actor", 0, "policy_version") >= 5 &&
+               status.Number("actor", 1, "policy_version") >= 5;
+      },
+      90s);
+  const std::string learner = status.Latest("learner", 0);
+  ASSERT_TRUE(trained) << "learner: " << learner << "\nactor 0: " << status.Latest("actor", 0);
+  EXPECT_EQ(status.Number("actor", 0, "weights_rejected"), 0) << status.Latest("actor", 0);
+  EXPECT_EQ(status.Number("actor", 1, "weights_rejected"), 0) << status.Latest("actor", 1);
+  EXPECT_TRUE(std::isfinite(status.Number("learner", 0, "critic_loss", NAN))) << learner;
+  EXPECT_EQ(status.Number("learner", 0, "rejected_batches"), 0) << learner;
+  if (c.metric != nullptr) {
+    const double value = status.Number("learner", 0, c.metric, NAN);
+    EXPECT_TRUE(std::isfinite(value)) << c.metric << " missing: " << learner;
+    EXPECT_LT(value, c.metric_below) << learner;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Kinds, BaselineClusterTest,
+                         ::testing::Values(BaselineCase{"DDPG", nullptr, 0}, BaselineCase{"SAC", "alpha", 0.2},
+                                           BaselineCase{"TD3_EE", "ee_beta", 0.05}),
+                         [](const ::testing::TestParamInfo<BaselineCase>& info) { return std::string(info.param.kind); });
+
 TEST_F(ClusterTest, LateActorGetsTheCurrentWeightsWithinASecond) {
   TestRun run("late");
   const std::string config = run.WriteConfig("s1d1", kFast);
