@@ -92,7 +92,9 @@ class Service {
         worker_.Tick();
         gate_.OnProduced(worker_.num_envs());
         while (worker_.pending() >= config_.actor().batch_transitions()) {
-          SendBatch(config_.actor().batch_transitions());
+          // False when stopped before a replay server was found: nothing was
+          // taken, so looping on would spin (and log) forever.
+          if (!SendBatch(config_.actor().batch_transitions())) break;
         }
         SendEpisodes();
       }
@@ -153,7 +155,18 @@ class Service {
             why = "layout hash " + std::to_string(w.layout_hash()) + " != " + std::to_string(network_.LayoutHash());
           } else if (w.params().size() != network_.num_parameters()) {
             why = std::to_string(w.params().size()) + " parameters != " + std::to_string(network_.num_parameters());
-          } else if (w.version() <= version_) {
+          } else if (w.incarnation() < policy_incarnation_) {
+            // A bundle of an earlier learner life (a late redelivery after a
+            // restart): never newer than what we run.
+            ++dropped_weights_;
+            uint64_t suppressed = 0;
+            if (weights_log_.ShouldLog(&suppressed)) {
+              spdlog::info("actor {}: dropped weights ({}, {}) of an earlier learner incarnation than ({}, {}) [{} "
+                           "suppressed]",
+                           actor_id_, w.incarnation(), w.version(), policy_incarnation_, version_, suppressed);
+            }
+            return;
+          } else if (w.incarnation() == policy_incarnation_ && w.version() <= version_) {
             return;  // already have it (transient-local redelivery)
           } else {
             for (float v : w.params()) {
@@ -173,6 +186,11 @@ class Service {
             return;
           }
           network_.LoadFlatParameters(w.params().data(), w.params().size());
+          if (w.incarnation() != policy_incarnation_ && applied_weights_ > 0) {
+            spdlog::info("actor {}: learner restarted: now running its incarnation {} from version {} (was {}, {})",
+                         actor_id_, w.incarnation(), w.version(), policy_incarnation_, version_);
+          }
+          policy_incarnation_ = w.incarnation();
           version_ = w.version();
           learner_step_ = w.learner_step();
           weights_latency_ms_ =
@@ -258,15 +276,16 @@ class Service {
     char json[768];
     std::snprintf(json, sizeof json,
                   "{\"env_steps\":%lld,\"env_steps_per_s\":%.1f,\"episodes\":%lld,\"transitions_sent\":%lld,"
-                  "\"transitions_unsent\":%lld,\"episodes_unsent\":%lld,\"policy_version\":%llu,"
+                  "\"transitions_unsent\":%lld,\"episodes_unsent\":%lld,\"policy_incarnation\":%llu,\"policy_version\":%llu,"
                   "\"learner_step\":%llu,\"weights_latency_ms\":%.3f,\"weights_applied\":%llu,"
-                  "\"weights_rejected\":%llu,\"write_retries\":%llu,\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
+                  "\"weights_rejected\":%llu,\"weights_dropped\":%llu,\"write_retries\":%llu,\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
                   static_cast<long long>(worker_.env_steps()), steps_per_s, static_cast<long long>(worker_.episodes()),
                   static_cast<long long>(sent_transitions_), static_cast<long long>(unsent_transitions_),
-                  static_cast<long long>(unsent_episodes_), static_cast<unsigned long long>(version_),
+                  static_cast<long long>(unsent_episodes_), static_cast<unsigned long long>(policy_incarnation_),
+                  static_cast<unsigned long long>(version_),
                   static_cast<unsigned long long>(learner_step_), weights_latency_ms_,
                   static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
-                  static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
+                  static_cast<unsigned long long>(dropped_weights_), static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
     spdlog::info(
         "actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
         "weights rejected {} waited for insert credit {:.1f} s",
@@ -298,10 +317,14 @@ class Service {
   util::RateLimitedLog weights_log_;
   uint64_t seq_no_ = 0;
   uint64_t episode_seq_ = 0;
+  // The running policy's bundle version (incarnation, counter), compared in
+  // that order (idl/wire.idl Weights).
+  uint64_t policy_incarnation_ = 0;
   uint64_t version_ = 0;
   uint64_t learner_step_ = 0;
   uint64_t applied_weights_ = 0;
   uint64_t rejected_weights_ = 0;
+  uint64_t dropped_weights_ = 0;  // bundles of an earlier learner incarnation
   double weights_latency_ms_ = 0;
   double first_weights_ms_ = -1;  // from start to the first applied weights
   const Clock::time_point started_ = Clock::now();

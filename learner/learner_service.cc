@@ -259,6 +259,7 @@ class Service {
   void PublishWeights() {
     weights_msg_.layout_hash(agent_->PolicyLayoutHash());
     weights_msg_.learner_id(static_cast<uint32_t>(learner_id_));
+    weights_msg_.incarnation(incarnation_);
     weights_msg_.version(++version_);
     weights_msg_.learner_step(static_cast<uint64_t>(agent_->updates()));
     agent_->ActorParameters(&weights_msg_.params());
@@ -307,14 +308,15 @@ class Service {
     std::snprintf(
         json, sizeof json,
         "{\"updates\":%lld,\"updates_per_s\":%.1f,\"busy_fraction\":%.3f,\"samples_consumed\":%llu,"
-        "\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%.5g,"
+        "\"weights_incarnation\":%llu,\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%.5g,"
         "\"episodes\":%llu,\"episode_return\":%.3f,\"episode_cost\":%.3f,\"success_rate\":%.3f,"
         "\"collision_rate\":%.3f,\"out_of_bounds_rate\":%.3f,\"timeout_rate\":%.3f,\"mean_speed_mps\":%.3f,"
         "\"mean_episode_steps\":%.1f,"
         "\"rejected_batches\":%llu,\"rejected_episodes\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%"
         "llu,\"min_is_weight\":%.5g}",
         static_cast<long long>(agent_->updates()), updates_per_s, busy,
-        static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(version_), critic_loss_,
+        static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(incarnation_),
+        static_cast<unsigned long long>(version_), critic_loss_,
         actor_loss_, mean_q_, static_cast<unsigned long long>(episodes_.total()),
         episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
         episodes_.Rate(env::Outcome::kGoal), episodes_.Rate(env::Outcome::kCollision),
@@ -328,7 +330,12 @@ class Service {
     std::string agent_line;
     for (const auto& [name, value] : agent_metrics_) {
       char number[64];
-      std::snprintf(number, sizeof number, "%.5g", value);
+      // JSON has no NaN or infinity: a diverged metric shows as null.
+      if (std::isfinite(value)) {
+        std::snprintf(number, sizeof number, "%.5g", value);
+      } else {
+        std::snprintf(number, sizeof number, "null");
+      }
       status_json.insert(status_json.size() - 1, ",\"" + name + "\":" + number);
       agent_line += " " + name + " " + number;
     }
@@ -371,6 +378,9 @@ class Service {
   wire::Weights weights_msg_;
   wire::PriorityUpdate priority_msg_;
   util::RateLimitedLog reject_log_;
+  // Wall-clock microseconds at start: the first half of every published
+  // bundle version (exact in a JSON double until the year 2255).
+  const uint64_t incarnation_ = util::WallNanos() / 1000;
   uint64_t version_ = 0;
   uint64_t priority_seq_ = 0;
   uint64_t samples_consumed_ = 0;

@@ -209,6 +209,65 @@ TEST_F(ClusterTest, LateActorGetsTheCurrentWeightsWithinASecond) {
   EXPECT_GE(status.Number("actor", 7, "policy_version"), version);
 }
 
+// A learner SIGKILLed and restarted from its checkpoint publishes bundle
+// versions of a new incarnation (idl/wire.idl Weights); the running actor
+// takes the first one at once although the counter restarted at 1.
+TEST_F(ClusterTest, RestartedLearnerResumesAndReachesRunningActorsWithinASecond) {
+  TestRun run("relearn");
+  std::vector<std::string> overrides = kFast;
+  overrides.push_back("learner.checkpoint_every_s=1");
+  // Over UDP: with the shared-memory transport a SIGKILLed learner has been
+  // seen to leave the replay server hung (Fast DDS 2.9's SHM ports are not
+  // robust against a peer killed mid-write; issue notes), which is the
+  // restarts work's to fix, not this test's subject.
+  overrides.push_back("transport.participant_profile=udp");
+  const std::string config = run.WriteConfig("s1d1", overrides);
+  StatusWatcher status(run.config.transport());
+  sup_.Start("replay", true, Role("replay", config));
+  sup_.Start("learner", false, Role("learner", config));
+  auto actor = Role("actor", config);
+  actor.insert(actor.end(), {"--actor-id", "0"});
+  sup_.Start("actor-0", false, actor);
+  const std::string manifest = run.dir + "/checkpoint/manifest.txt";
+  ASSERT_TRUE(StatusWatcher::WaitFor(
+      [&] {
+        return status.Number("learner", 0, "updates") >= 300 && status.Number("actor", 0, "policy_version") >= 3 &&
+               LastNumberAfter(manifest, "updates ") > 0;  // a checkpoint after some training
+      },
+      60s))
+      << "learner: " << status.Latest("learner", 0) << "\nactor: " << status.Latest("actor", 0);
+  const double old_incarnation = status.Number("learner", 0, "weights_incarnation");
+  ASSERT_EQ(status.Number("actor", 0, "policy_incarnation"), old_incarnation);
+  kill(sup_.children()[1].pid, SIGKILL);
+  sup_.Poll();
+  const double checkpointed_updates = LastNumberAfter(manifest, "updates ");
+  ASSERT_GT(checkpointed_updates, 0);
+
+  sup_.Start("learner-restarted", false, Role("learner", config));
+  double new_incarnation = -1;
+  ASSERT_TRUE(StatusWatcher::WaitFor(
+      [&] {
+        new_incarnation = status.Number("learner", 0, "weights_incarnation");
+        return new_incarnation > old_incarnation && status.Number("learner", 0, "weights_version") >= 1;
+      },
+      60s))
+      << status.Latest("learner", 0);
+  // It resumed where its checkpoint was, not at update 0.
+  EXPECT_GE(status.Number("learner", 0, "updates"), checkpointed_updates) << status.Latest("learner", 0);
+  // Within 1 s of the new learner's first publish the actor runs it; the
+  // test sees both through 0.2 s status periods, hence the slack.
+  const auto seen = std::chrono::steady_clock::now();
+  EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("actor", 0, "policy_incarnation") == new_incarnation; },
+                                     1400ms))
+      << "actor: " << status.Latest("actor", 0);
+  const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - seen).count();
+  RecordProperty("actor_apply_after_restart_s", std::to_string(waited_s));
+  EXPECT_EQ(status.Number("actor", 0, "weights_rejected"), 0) << status.Latest("actor", 0);
+  const double updates = status.Number("learner", 0, "updates");
+  EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= updates + 100; }, 60s))
+      << status.Latest("learner", 0);
+}
+
 TEST_F(ClusterTest, KilledActorDoesNotStopTraining) {
   TestRun run("kill");
   const std::string config = run.WriteConfig("s1d1", kFast);
