@@ -53,13 +53,13 @@ inline float EvaluateFinalDistance(const Agent& agent) {
 }
 
 // Online training on the point mass: `warmup` uniform random steps, then
-// the deterministic policy plus N(0, `noise`) exploration, one Update of a
+// `act(state, action, rng)` (the agent's exploring policy), one Update of a
 // uniformly sampled batch of 64 per env step after the warm-up. Calls
-// `on_update(stats)` after every update when given.
-template <typename OnUpdate>
-void TrainOnPointMass(Agent* agent, int steps, int warmup, float noise, uint32_t seed, const OnUpdate& on_update) {
+// `on_update(stats)` after every update.
+template <typename Act, typename OnUpdate>
+void TrainOnPointMassWith(Agent* agent, int steps, int warmup, uint32_t seed, const Act& act,
+                          const OnUpdate& on_update) {
   std::mt19937 rng(seed);
-  std::normal_distribution<float> explore(0.0f, noise);
   std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
   struct Transition {
     float s[2], a[2], r, s2[2];
@@ -75,8 +75,7 @@ void TrainOnPointMass(Agent* agent, int steps, int warmup, float noise, uint32_t
       tr.a[0] = uniform(rng);
       tr.a[1] = uniform(rng);
     } else {
-      agent->Act(tr.s, 1, tr.a);
-      for (float& a : tr.a) a = std::clamp(a + explore(rng), -1.0f, 1.0f);
+      act(tr.s, tr.a, rng);
     }
     tr.r = env.Step(tr.a);
     tr.s2[0] = env.x;
@@ -94,6 +93,19 @@ void TrainOnPointMass(Agent* agent, int steps, int warmup, float noise, uint32_t
     }
     on_update(agent->Update(batch.view()));
   }
+}
+
+// The deterministic policy plus N(0, `noise`) exploration (TD3, DDPG).
+template <typename OnUpdate>
+void TrainOnPointMass(Agent* agent, int steps, int warmup, float noise, uint32_t seed, const OnUpdate& on_update) {
+  std::normal_distribution<float> explore(0.0f, noise);
+  TrainOnPointMassWith(
+      agent, steps, warmup, seed,
+      [&](const float* s, float* a, std::mt19937& rng) {
+        agent->Act(s, 1, a);
+        for (int k = 0; k < 2; ++k) a[k] = std::clamp(a[k] + explore(rng), -1.0f, 1.0f);
+      },
+      on_update);
 }
 
 inline void TrainOnPointMass(Agent* agent, int steps, int warmup, float noise, uint32_t seed) {

@@ -18,13 +18,16 @@
 #include "idl/config.pb.h"
 #include "learner/agent.h"
 #include "learner/checkpoint.h"
+#include "learner/point_mass_test_util.h"
 #include "learner/td3_agent.h"
 #include "learner/test_util.h"
 
 namespace dtd3::learner {
 namespace {
 
+using testing::EvaluateFinalDistance;
 using testing::OwnedBatch;
+using testing::TrainOnPointMassWith;
 using testing::RandomBatch;
 using testing::ScopedTestDir;
 
@@ -52,47 +55,7 @@ std::vector<float> ConstantMlp(int in, int hidden, const std::vector<float>& bia
 
 // ---------------------------------------------------------------- learning
 
-// The point mass of td3_agent_test.cc: p' = clip(p + 0.25 a, -2, 2), reward
-// -|p'|, 12 steps ending by time limit. Optimal: fly to the origin, hover.
-struct PointMass {
-  static constexpr int kSteps = 12;
-  float x = 0, y = 0;
-  int t = 0;
-  void Reset(std::mt19937& rng) {
-    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
-    x = u(rng);
-    y = u(rng);
-    t = 0;
-  }
-  float Step(const float* a) {
-    x = std::clamp(x + 0.25f * a[0], -2.0f, 2.0f);
-    y = std::clamp(y + 0.25f * a[1], -2.0f, 2.0f);
-    ++t;
-    return -std::hypot(x, y);
-  }
-  bool truncated() const { return t >= kSteps; }
-};
-
-// Mean distance to the origin after a full episode of the deterministic policy.
-float EvaluateFinalDistance(const Agent& agent) {
-  std::mt19937 rng(12345);
-  float total = 0;
-  const int episodes = 50;
-  for (int e = 0; e < episodes; ++e) {
-    PointMass env;
-    env.Reset(rng);
-    while (!env.truncated()) {
-      float obs[2] = {env.x, env.y}, a[2];
-      agent.Act(obs, 1, a);
-      env.Step(a);
-    }
-    total += std::hypot(env.x, env.y);
-  }
-  return total / episodes;
-}
-
-// Exploration is the policy's own sampling (as the actors do it), with no
-// added noise.
+// The point mass of learner/point_mass_test_util.h.
 TEST(SacAgentTest, LearnsToReachTheOriginOfAPointMass) {
   config::AgentConfig c = SacConfig(/*hidden=*/64, /*seed=*/3);
   c.set_actor_lr(1e-3);  // as in the TD3 test: faster than the defaults so the test is short
@@ -101,46 +64,20 @@ TEST(SacAgentTest, LearnsToReachTheOriginOfAPointMass) {
   SacAgent agent(c, 2, 2);
   const float initial_distance = EvaluateFinalDistance(agent);
 
-  std::mt19937 rng(7);
-  std::normal_distribution<float> normal(0.0f, 1.0f);
-  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
-  struct Transition {
-    float s[2], a[2], r, s2[2];
-  };
-  std::vector<Transition> replay;
-  PointMass env;
-  env.Reset(rng);
-  const int kWarmup = 500, kSteps = 5000, kBatch = 64;
-  OwnedBatch batch = RandomBatch(kBatch, 2, 2, 0);
+  const int kWarmup = 500, kSteps = 5000;
   double entropy = 0, alpha = 0;
-  for (int step = 0; step < kSteps; ++step) {
-    Transition tr{{env.x, env.y}, {0, 0}, 0, {0, 0}};
-    if (step < kWarmup) {
-      tr.a[0] = uniform(rng);
-      tr.a[1] = uniform(rng);
-    } else {
-      const float eps[2] = {normal(rng), normal(rng)};
-      float log_prob;
-      agent.SampleActions(tr.s, 1, eps, tr.a, &log_prob);
-    }
-    tr.r = env.Step(tr.a);
-    tr.s2[0] = env.x;
-    tr.s2[1] = env.y;
-    replay.push_back(tr);
-    if (env.truncated()) env.Reset(rng);
-    if (step < kWarmup) continue;
-    std::uniform_int_distribution<size_t> pick(0, replay.size() - 1);
-    for (int i = 0; i < kBatch; ++i) {
-      const Transition& t = replay[pick(rng)];
-      std::copy(t.s, t.s + 2, &batch.obs[2 * i]);
-      std::copy(t.a, t.a + 2, &batch.act[2 * i]);
-      std::copy(t.s2, t.s2 + 2, &batch.next_obs[2 * i]);
-      batch.reward[i] = t.r;
-    }
-    const UpdateStats stats = agent.Update(batch.view());
-    entropy = *stats.metrics.Find("entropy");
-    alpha = *stats.metrics.Find("alpha");
-  }
+  std::normal_distribution<float> normal(0.0f, 1.0f);
+  TrainOnPointMassWith(
+      &agent, kSteps, kWarmup, /*seed=*/7,
+      [&](const float* s, float* a, std::mt19937& rng) {  // SAC explores by sampling its own policy
+        const float eps[2] = {normal(rng), normal(rng)};
+        float log_prob;
+        agent.SampleActions(s, 1, eps, a, &log_prob);
+      },
+      [&](const UpdateStats& stats) {
+        entropy = *stats.metrics.Find("entropy");
+        alpha = *stats.metrics.Find("alpha");
+      });
   const float final_distance = EvaluateFinalDistance(agent);
   EXPECT_GT(initial_distance, 0.3f);
   EXPECT_LT(final_distance, 0.05f) << "initial " << initial_distance << ", entropy " << entropy << ", alpha " << alpha;

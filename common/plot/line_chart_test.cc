@@ -1,6 +1,8 @@
 #include "common/plot/line_chart.h"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 #include <unistd.h>
 
 #include <cmath>
@@ -166,6 +168,26 @@ TEST(RunPlotsTest, WritesOneChartPerReportedFieldAndAnOverview) {
   const std::string outcomes = (dir.path / "plots" / "outcome_rates.png").string();
   EXPECT_GT(CountColour(outcomes, 255, 127, 14), 100);
   EXPECT_GT(CountColour(outcomes, 44, 160, 44), 40);
+}
+
+TEST(RunPlotsTest, AgentMetricsGetTheirChartsOnlyWhenReported) {
+  // A dynamic_td3 run: lambda, J_c and the limit (the null is a diverged
+  // metric, which the learner writes as JSON null, and is skipped).
+  TempDir dir("run_plots_agent");
+  std::ofstream(dir.path / "metrics.jsonl")
+      << R"({"time_ns":1000,"role":"actor","id":0,"status":{"env_steps":1000,"env_steps_per_s":200.0}}
+{"time_ns":2000,"role":"learner","id":0,"status":{"updates":100,"lambda":0.5,"lagrange_cost":4.0,"cost_limit":2.0,"alpha":null}}
+{"time_ns":3000,"role":"actor","id":0,"status":{"env_steps":3000,"env_steps_per_s":210.0}}
+{"time_ns":4000,"role":"learner","id":0,"status":{"updates":300,"lambda":1.5,"lagrange_cost":3.0,"cost_limit":2.0,"alpha":null}}
+)";
+  const RunPlots plots = PlotRun(dir.path.string());
+  std::vector<std::string> names;
+  for (const std::string& p : plots.pngs) names.push_back(fs::path(p).filename().string());
+  EXPECT_NE(std::find(names.begin(), names.end(), "lambda.png"), names.end());
+  EXPECT_NE(std::find(names.begin(), names.end(), "constraint.png"), names.end());
+  EXPECT_GT(InspectPng((dir.path / "plots" / "lambda.png").string()).non_white, 1000);
+  // The first run above reports none of them: no such charts there (checked
+  // by the exact list of WritesOneChartPerReportedFieldAndAnOverview).
 }
 
 TEST(RunPlotsTest, BadRunDirectoriesAreMetricsErrors) {
