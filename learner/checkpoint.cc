@@ -127,6 +127,33 @@ void WritePolicyFile(const std::string& checkpoint_dir, const std::vector<float>
   if (!out) Fail("cannot write " + path);
 }
 
+void FinishCheckpoint(const std::string& tmp, const std::string& dir, const std::vector<float>& policy,
+                      const std::string& agent_config_text, CheckpointManifest manifest) {
+  WritePolicyFile(tmp, policy);
+  WriteTextFile(tmp + "/agent_config.textproto", agent_config_text);
+  manifest.policy_floats = policy.size();
+  WriteManifest(tmp, manifest);  // last: a manifest means the files are complete
+  CommitCheckpoint(dir);
+}
+
+void CheckManifestMatches(const std::string& dir, const CheckpointManifest& saved,
+                          const CheckpointManifest& expected) {
+  auto mismatch = [&dir](const std::string& field, const std::string& s, const std::string& e) {
+    throw std::runtime_error("checkpoint " + dir + ": " + field + " (" + s + ") does not match the agent (" + e + ")");
+  };
+  if (saved.kind != expected.kind) mismatch("kind", saved.kind, expected.kind);
+  if (saved.obs_dim != expected.obs_dim) {
+    mismatch("obs_dim", std::to_string(saved.obs_dim), std::to_string(expected.obs_dim));
+  }
+  if (saved.act_dim != expected.act_dim) {
+    mismatch("act_dim", std::to_string(saved.act_dim), std::to_string(expected.act_dim));
+  }
+  if (saved.hidden != expected.hidden) mismatch("hidden", std::to_string(saved.hidden), std::to_string(expected.hidden));
+  if (saved.policy_head != expected.policy_head) {
+    mismatch("policy_head", nn::PolicyHeadName(saved.policy_head), nn::PolicyHeadName(expected.policy_head));
+  }
+}
+
 std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& dir) {
   const std::string resolved = ResolveCheckpointDir(dir);
   const CheckpointManifest m = ReadManifest(resolved);

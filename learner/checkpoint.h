@@ -58,6 +58,19 @@ CheckpointManifest ReadManifest(const std::string& checkpoint_dir);
 void WriteTextFile(const std::string& path, const std::string& text);
 void WritePolicyFile(const std::string& checkpoint_dir, const std::vector<float>& flat);
 
+// What every agent's Save does after writing its state.pt into `tmp` (from
+// BeginCheckpoint(dir)): policy.f32 from `policy`, agent_config.textproto
+// from `agent_config_text`, the manifest last (with policy_floats set from
+// `policy`), then CommitCheckpoint(dir).
+void FinishCheckpoint(const std::string& tmp, const std::string& dir, const std::vector<float>& policy,
+                      const std::string& agent_config_text, CheckpointManifest manifest);
+
+// Throws std::runtime_error ("checkpoint DIR: FIELD (saved) does not match
+// the agent (expected)") unless `saved`'s kind, obs_dim, act_dim, hidden and
+// policy_head are `expected`'s.
+void CheckManifestMatches(const std::string& dir, const CheckpointManifest& saved,
+                          const CheckpointManifest& expected);
+
 // Evaluation loader: a PolicyNetwork with the checkpoint's dims, head and
 // actor weights (from manifest.txt + policy.f32; no optimizer state, no
 // torch archive). Its Forward is the deterministic policy for either head.

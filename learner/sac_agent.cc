@@ -44,12 +44,6 @@ void Append(const Mlp& mlp, std::vector<torch::Tensor>* out) {
   for (const auto& p : mlp->parameters()) out->push_back(p);
 }
 
-[[noreturn]] void Mismatch(const std::string& dir, const std::string& field, const std::string& saved,
-                           const std::string& agent) {
-  throw std::runtime_error("checkpoint " + dir + ": " + field + " (" + saved + ") does not match the agent (" + agent +
-                           ")");
-}
-
 // A reparameterised draw from the tanh-Gaussian with head output y [B, 2A]
 // and standard normals eps [B, A]: the action tanh(u), u = mean + std eps,
 // and log pi [B]. Differentiable w.r.t. y.
@@ -298,10 +292,12 @@ struct SacAgent::Impl {
     }
     std::vector<float> flat;
     ActorParameters(&flat);
-    WritePolicyFile(tmp, flat);
     std::string config_text;
     google::protobuf::TextFormat::PrintToString(config, &config_text);
-    WriteTextFile(tmp + "/agent_config.textproto", config_text);
+    FinishCheckpoint(tmp, dir, flat, config_text, Manifest());
+  }
+
+  CheckpointManifest Manifest() {
     CheckpointManifest manifest;
     manifest.kind = kKind;
     manifest.obs_dim = obs_dim;
@@ -309,24 +305,13 @@ struct SacAgent::Impl {
     manifest.hidden = config.hidden();
     manifest.policy_head = nn::PolicyHead::kGaussian;
     manifest.policy_layout_hash = LayoutHash();
-    manifest.policy_floats = flat.size();
     manifest.updates = updates;
-    WriteManifest(tmp, manifest);  // last: a manifest means the files are complete
-    CommitCheckpoint(dir);
+    return manifest;
   }
 
   void Load(const std::string& dir) {
     const std::string resolved = ResolveCheckpointDir(dir);
-    const CheckpointManifest m = ReadManifest(resolved);
-    if (m.kind != kKind) Mismatch(resolved, "kind", m.kind, kKind);
-    if (m.obs_dim != obs_dim) Mismatch(resolved, "obs_dim", std::to_string(m.obs_dim), std::to_string(obs_dim));
-    if (m.act_dim != act_dim) Mismatch(resolved, "act_dim", std::to_string(m.act_dim), std::to_string(act_dim));
-    if (m.hidden != config.hidden()) {
-      Mismatch(resolved, "hidden", std::to_string(m.hidden), std::to_string(config.hidden()));
-    }
-    if (m.policy_head != nn::PolicyHead::kGaussian) {
-      Mismatch(resolved, "policy_head", nn::PolicyHeadName(m.policy_head), "gaussian");
-    }
+    CheckManifestMatches(resolved, ReadManifest(resolved), Manifest());
     try {
       torch::serialize::InputArchive archive;
       archive.load_from(resolved + "/state.pt");

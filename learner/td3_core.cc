@@ -38,12 +38,6 @@ void FromTensor(torch::serialize::InputArchive& archive, const char* key, std::v
   std::memcpy(v->data(), t.data_ptr<float>(), v->size() * sizeof(float));
 }
 
-[[noreturn]] void Mismatch(const std::string& dir, const std::string& field, const std::string& saved,
-                           const std::string& agent) {
-  throw std::runtime_error("checkpoint " + dir + ": " + field + " (" + saved + ") does not match the agent (" + agent +
-                           ")");
-}
-
 // The constructor's argument checks, run before any member is built. The
 // full rule set for AgentConfig lives in common/config/validate.cc; these
 // would otherwise be undefined behaviour here.
@@ -277,32 +271,25 @@ void Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {
   }
   std::vector<float> flat;
   ActorParameters(&flat);
-  WritePolicyFile(tmp, flat);
   std::string config_text;
   google::protobuf::TextFormat::PrintToString(config, &config_text);
-  WriteTextFile(tmp + "/agent_config.textproto", config_text);
+  FinishCheckpoint(tmp, dir, flat, config_text, Manifest());
+}
+
+CheckpointManifest Td3Core::Manifest() {
   CheckpointManifest manifest;
   manifest.kind = CheckpointKind(config);
   manifest.obs_dim = obs_dim;
   manifest.act_dim = act_dim;
   manifest.hidden = config.hidden();
   manifest.policy_layout_hash = PolicyLayoutHash();
-  manifest.policy_floats = flat.size();
   manifest.updates = updates;
-  WriteManifest(tmp, manifest);  // last: a manifest means the files are complete
-  CommitCheckpoint(dir);
+  return manifest;
 }
 
 void Td3Core::Load(const std::string& dir, const LoadHook& load_extra) {
   const std::string resolved = ResolveCheckpointDir(dir);
-  const CheckpointManifest m = ReadManifest(resolved);
-  const std::string kind = CheckpointKind(config);
-  if (m.kind != kind) Mismatch(resolved, "kind", m.kind, kind);
-  if (m.obs_dim != obs_dim) Mismatch(resolved, "obs_dim", std::to_string(m.obs_dim), std::to_string(obs_dim));
-  if (m.act_dim != act_dim) Mismatch(resolved, "act_dim", std::to_string(m.act_dim), std::to_string(act_dim));
-  if (m.hidden != config.hidden()) {
-    Mismatch(resolved, "hidden", std::to_string(m.hidden), std::to_string(config.hidden()));
-  }
+  CheckManifestMatches(resolved, ReadManifest(resolved), Manifest());
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(resolved + "/state.pt");

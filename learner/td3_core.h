@@ -30,6 +30,7 @@
 
 #include "common/nn/mlp.h"
 #include "common/nn/obs_normalizer.h"
+#include "learner/checkpoint.h"
 #include "idl/config.pb.h"
 #include "learner/agent.h"
 #include "learner/fused_adam.h"
@@ -142,6 +143,8 @@ struct Td3Core {
   // the agent's own entries in state.pt. Errors as in agent.h.
   void Save(const std::string& dir, const SaveHook& save_extra);
   void Load(const std::string& dir, const LoadHook& load_extra);
+  // The manifest this agent writes (and expects to read, but for updates).
+  CheckpointManifest Manifest();
 
   const config::AgentConfig config;
   const int obs_dim, act_dim, critic_outputs, critics;
