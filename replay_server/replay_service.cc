@@ -132,16 +132,18 @@ class Service {
     }
     // Sequence check after the cheap shape checks but before the data is
     // trusted: an impossible number rejects the batch.
+    // The sequence state moves only when the batch is stored (below).
     const auto seq = sequences_.Check(m.actor_id(), m.incarnation(), m.seq_no());
-    senders_.store(sequences_.senders(), std::memory_order_relaxed);
     if (seq.verdict == SequenceTracker::Verdict::kImpossible) {
       CountReject(kSequence, "actor " + std::to_string(m.actor_id()) + " seq_no " + std::to_string(m.seq_no()) +
                                  " is not after the last one seen");
       return;
     }
-    if (seq.verdict == SequenceTracker::Verdict::kGap) {
-      gap_batches_.fetch_add(seq.missing, std::memory_order_relaxed);
-      spdlog::warn("replay: actor {} skipped {} batch(es) before seq_no {}", m.actor_id(), seq.missing, m.seq_no());
+    if (seq.verdict == SequenceTracker::Verdict::kImplausible) {
+      CountReject(kSequence, "actor " + std::to_string(m.actor_id()) + " seq_no " + std::to_string(m.seq_no()) +
+                                 " jumps more than " + std::to_string(SequenceTracker::kMaxJump) +
+                                 " batches past the last one seen");
+      return;
     }
     actor_ids->assign(n, static_cast<int32_t>(m.actor_id()));
     versions->assign(n, static_cast<int64_t>(m.policy_version()));
@@ -167,6 +169,12 @@ class Service {
     if (!s.ok()) {
       CountReject(kInvalidValue, "actor " + std::to_string(m.actor_id()) + ": " + s.message());
       return;
+    }
+    sequences_.Commit(m.actor_id(), m.incarnation(), m.seq_no());
+    senders_.store(sequences_.senders(), std::memory_order_relaxed);
+    if (seq.verdict == SequenceTracker::Verdict::kGap) {
+      gap_batches_.fetch_add(seq.missing, std::memory_order_relaxed);
+      spdlog::warn("replay: actor {} skipped {} batch(es) before seq_no {}", m.actor_id(), seq.missing, m.seq_no());
     }
     std::lock_guard<std::mutex> lock(by_actor_mu_);
     inserts_by_actor_[m.actor_id()] += n;

@@ -2,7 +2,15 @@
 // A sender is (actor_id, incarnation); its batches carry seq_no 0, 1, 2, ...
 // A jump forward is a gap (batches lost in between: counted, batch kept);
 // a number at or below the last one seen is impossible on a reliable
-// stream (a duplicate or a forged batch: rejected). Not thread-safe.
+// stream (a duplicate or a forged batch: rejected), and so is a jump of
+// more than kMaxJump batches past the last one (a forged or confused
+// number: rejected, so it cannot move the sender's state far ahead and
+// lock its genuine batches out).
+//
+// Two steps, so that only stored batches move the state: Check classifies
+// a batch without changing anything; Commit records a batch that was then
+// stored (and counts its gap). A batch rejected later (by value checks)
+// leaves no trace. Not thread-safe.
 #ifndef DTD3_REPLAY_SERVER_SEQUENCE_TRACKER_H_
 #define DTD3_REPLAY_SERVER_SEQUENCE_TRACKER_H_
 
@@ -14,13 +22,25 @@ namespace dtd3::replay {
 
 class SequenceTracker {
  public:
-  enum class Verdict { kOk, kGap, kImpossible };
+  // About 64 M transitions at 64 per batch: no real loss on a reliable
+  // stream is that long.
+  static constexpr uint64_t kMaxJump = uint64_t{1} << 20;
+
+  enum class Verdict { kOk, kGap, kImpossible, kImplausible };
   struct Result {
     Verdict verdict = Verdict::kOk;
     uint64_t missing = 0;  // batches skipped, for kGap
+    bool rejected() const { return verdict == Verdict::kImpossible || verdict == Verdict::kImplausible; }
   };
-  // O(log senders).
-  Result Check(uint32_t actor_id, uint64_t incarnation, uint64_t seq_no);
+
+  // O(log senders). Changes nothing. A sender's first batch is kOk at 0 and
+  // a kGap of seq_no otherwise (we joined late), however large.
+  Result Check(uint32_t actor_id, uint64_t incarnation, uint64_t seq_no) const;
+  // Records a stored batch that Check did not reject (check failure
+  // otherwise): the sender's last number becomes seq_no and a gap is added
+  // to gaps(). O(log senders).
+  void Commit(uint32_t actor_id, uint64_t incarnation, uint64_t seq_no);
+
   uint64_t gaps() const { return gaps_; }  // batches missing, all senders
   uint64_t senders() const { return last_.size(); }
 

@@ -341,6 +341,13 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   ASSERT_TRUE(tx.Write(size));
   wire::TransitionBatch replayed = batch(0);  // seq_no 0 again
   ASSERT_TRUE(tx.Write(replayed));
+  // Well-formed but numbered far ahead: rejected, and it must not move the
+  // sender's state, or its next genuine batch would be refused.
+  wire::TransitionBatch forged = batch(1 + (uint64_t{1} << 21));
+  ASSERT_TRUE(tx.Write(forged));
+  // seq_no 1 again: the NaN batch above was rejected, so it left no trace.
+  wire::TransitionBatch genuine = batch(1);
+  ASSERT_TRUE(tx.Write(genuine));
 
   dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> rx(&rogue, "sample_requests",
                                                                           dds::Channel::kStream, 64);
@@ -363,12 +370,15 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
       [&] {
         return status.Number("replay", 0, "invalid_value") >= 1 && status.Number("replay", 0, "dimensions") >= 1 &&
                status.Number("replay", 0, "layout_hash") >= 1 && status.Number("replay", 0, "size") >= 1 &&
-               status.Number("replay", 0, "sequence") >= 1 && status.Number("replay", 0, "bad_requests") >= 1 &&
+               status.Number("replay", 0, "sequence") >= 2 && status.Number("replay", 0, "bad_requests") >= 1 &&
                status.Number("actor", 0, "weights_rejected") >= 1;
       },
       20s);
   EXPECT_TRUE(counted) << "replay: " << status.Latest("replay", 0) << "\nactor: " << status.Latest("actor", 0);
-  EXPECT_EQ(status.Number("replay", 0, "99"), 8) << "only the good rogue batch is stored";
+  EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "99") >= 16; }, 10s))
+      << status.Latest("replay", 0);
+  EXPECT_EQ(status.Number("replay", 0, "99"), 16) << "only the two good rogue batches are stored";
+  EXPECT_EQ(status.Number("replay", 0, "gap_batches"), 0) << status.Latest("replay", 0);
   EXPECT_LT(status.Number("actor", 0, "policy_version"), 1000000);
   const double updates = status.Number("learner", 0, "updates");
   EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= updates + 100; }, 60s))
