@@ -95,9 +95,16 @@ TEST_F(ClusterTest, InsertCreditsHoldUnpacedActorsToTheSampleRatio) {
   const std::string config = run.WriteConfig("s1d1", overrides);
   StatusWatcher status(run.config.transport());
   sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "2", "--config", config});
-  // Measure after the fill-up phase (min_size_to_sample is free to insert).
+  // Measure after the fill-up phase (min_size_to_sample is free to insert)
+  // and after the backlog it leaves: items inserted before the learner's
+  // first sample (many, when the learner starts late on a loaded machine)
+  // admit kSpi samples each with no new insert, so the window starts only
+  // once inserts flow again, i.e. when the limiter binds.
   ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= 300; }, 90s))
       << status.Latest("learner", 0) << "\nreplay: " << status.Latest("replay", 0);
+  const double inserts_at_300 = status.Number("replay", 0, "inserts");
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "inserts") >= inserts_at_300 + 256; }, 90s))
+      << status.Latest("replay", 0);
   const double samples0 = status.Number("replay", 0, "samples");
   const double inserts0 = status.Number("replay", 0, "inserts");
   ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "samples") >= samples0 + 64 * 1500; }, 90s))
