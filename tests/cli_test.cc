@@ -46,6 +46,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInputCase{"launch --actors 0", "--actors (0) must be in [1, 256]"},
                       BadInputCase{"replay --set transport.participant_profile=carrier-pigeon",
                                    "transport.participant_profile (carrier-pigeon)"},
+                      BadInputCase{"pretrain-atrem --out /tmp/x --steps 0", "--steps (0) must be >= 1"},
+                      BadInputCase{"eval --set perception.atrem=true", "perception.atrem (true) needs perception.atrem_init"},
                       BadInputCase{"no-such-command", "no-such-command"}));
 
 TEST(CliTest, BadConfigFileNamesTheLine) {
@@ -58,11 +60,26 @@ TEST(CliTest, BadConfigFileNamesTheLine) {
 }
 
 TEST(CliTest, HelpOnEverySubcommand) {
-  for (const char* sub : {"", "launch", "actor", "replay", "learner", "monitor", "eval", "bench", "bench env"}) {
+  for (const char* sub :
+       {"", "launch", "actor", "replay", "learner", "monitor", "eval", "bench", "bench env", "pretrain-atrem", "plot"}) {
     const Result r = RunDtd3(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << ": " << r.output;
     EXPECT_NE(r.output.find("--help"), std::string::npos) << sub;
   }
+}
+
+// A tiny pre-training run writes a model directory and its report (what
+// loads it, and refuses another shape, is atrem_track_predictor_test.cc).
+TEST(CliTest, PretrainAtremWritesAModelWithAReport) {
+  const std::string dir = (std::filesystem::temp_directory_path() / "dtd3_cli_atrem_model").string();
+  std::filesystem::remove_all(dir);
+  const Result r = RunDtd3("pretrain-atrem --config " + Preset("s3d2") + " --out " + dir +
+                           " --episodes 2 --holdout-episodes 1 --steps 5");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("\"rmse_m\":{\"atrem\":"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir + "/atrem_manifest.txt"));
+  EXPECT_TRUE(std::filesystem::exists(dir + "/atrem.bin"));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(CliTest, MonitorOfAnEmptyRunSaysSoAndStops) {
