@@ -94,17 +94,13 @@ struct DynamicTd3Agent::Impl {
   }
 
   void SaveLagrange(torch::serialize::OutputArchive& archive) const {
-    std::vector<double> state = lagrange.State();
-    archive.write(kLagrangeKey,
-                  torch::from_blob(state.data(), {static_cast<int64_t>(state.size())}, torch::kFloat64).clone());
+    internal::WriteDoubles(archive, kLagrangeKey, lagrange.State());
   }
 
   void LoadLagrange(torch::serialize::InputArchive& archive, const std::string& dir) {
-    torch::Tensor t;
-    archive.read(kLagrangeKey, t);
-    t = t.to(torch::kFloat64).contiguous();
+    const std::vector<double> state = internal::ReadDoubles(archive, kLagrangeKey);
     try {
-      lagrange.SetState(std::vector<double>(t.data_ptr<double>(), t.data_ptr<double>() + t.numel()));
+      lagrange.SetState(state);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error("checkpoint " + dir + ": " + e.what());
     }

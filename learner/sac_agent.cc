@@ -281,10 +281,7 @@ struct SacAgent::Impl {
       put("alpha_optimizer", *alpha_optimizer);
       archive.write("log_alpha", log_alpha.detach().clone());
       archive.write("updates", c10::IValue(updates));
-      std::vector<double> norm_state = normalizer.State();
-      archive.write(
-          "obs_norm_state",
-          torch::from_blob(norm_state.data(), {static_cast<int64_t>(norm_state.size())}, torch::kFloat64).clone());
+      internal::WriteDoubles(archive, "obs_norm_state", normalizer.State());
       archive.write("rng_state", generator.get_state());
       archive.save_to(tmp + "/state.pt");
     } catch (const c10::Error& e) {
@@ -328,16 +325,13 @@ struct SacAgent::Impl {
       get("actor_optimizer", *actor_optimizer);
       get("critic_optimizer", *critic_optimizer);
       get("alpha_optimizer", *alpha_optimizer);
-      torch::Tensor saved_log_alpha, rng_state, norm_state;
+      torch::Tensor saved_log_alpha, rng_state;
       archive.read("log_alpha", saved_log_alpha);
       TORCH_CHECK(saved_log_alpha.numel() == 1, "log_alpha has ", saved_log_alpha.numel(), " values, expected 1");
       c10::IValue saved_updates;
       archive.read("updates", saved_updates);
       archive.read("rng_state", rng_state);
-      archive.read("obs_norm_state", norm_state);
-      norm_state = norm_state.to(torch::kFloat64).contiguous();
-      normalizer.SetState(
-          std::vector<double>(norm_state.data_ptr<double>(), norm_state.data_ptr<double>() + norm_state.numel()));
+      normalizer.SetState(internal::ReadDoubles(archive, "obs_norm_state"));
       {
         torch::NoGradGuard no_grad;
         log_alpha.copy_(saved_log_alpha.reshape({1}));

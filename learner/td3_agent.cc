@@ -107,16 +107,11 @@ struct Td3Agent::Impl {
 
   void SaveExtra(torch::serialize::OutputArchive& archive) const {
     if (!bonus) return;
-    std::vector<double> state = bonus->State();
-    archive.write("entropy_bonus_state",
-                  torch::from_blob(state.data(), {static_cast<int64_t>(state.size())}, torch::kFloat64).clone());
+    internal::WriteDoubles(archive, "entropy_bonus_state", bonus->State());
   }
   void LoadExtra(torch::serialize::InputArchive& archive) {
     if (!bonus) return;
-    torch::Tensor t;
-    archive.read("entropy_bonus_state", t);
-    t = t.to(torch::kFloat64).contiguous();
-    bonus->SetState(std::vector<double>(t.data_ptr<double>(), t.data_ptr<double>() + t.numel()));
+    bonus->SetState(internal::ReadDoubles(archive, "entropy_bonus_state"));
   }
 
   internal::Td3Core core;

@@ -259,10 +259,7 @@ void Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {
     put("actor_optimizer", *actor_optimizer);
     put("critic_optimizer", *critic_optimizer);
     archive.write("updates", c10::IValue(updates));
-    const std::vector<double> norm_state = normalizer.State();
-    archive.write("obs_norm_state", torch::from_blob(const_cast<double*>(norm_state.data()),
-                                                     {static_cast<int64_t>(norm_state.size())}, torch::kFloat64)
-                                        .clone());
+    WriteDoubles(archive, "obs_norm_state", normalizer.State());
     archive.write("rng_state", generator.get_state());
     if (save_extra) save_extra(archive);
     archive.save_to(tmp + "/state.pt");
@@ -314,11 +311,7 @@ void Td3Core::Load(const std::string& dir, const LoadHook& load_extra) {
     archive.read("rng_state", rng_state);
     generator.set_state(rng_state);
     updates = saved_updates.toInt();
-    torch::Tensor norm_state;
-    archive.read("obs_norm_state", norm_state);
-    norm_state = norm_state.to(torch::kFloat64).contiguous();
-    normalizer.SetState(
-        std::vector<double>(norm_state.data_ptr<double>(), norm_state.data_ptr<double>() + norm_state.numel()));
+    normalizer.SetState(ReadDoubles(archive, "obs_norm_state"));
     if (load_extra) load_extra(archive);
   } catch (const c10::Error& e) {
     throw std::runtime_error("checkpoint " + resolved + ": cannot load state.pt: " + e.what_without_backtrace());

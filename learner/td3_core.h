@@ -42,6 +42,18 @@ inline torch::Tensor WrapVector(const float* data, int64_t n) {
   return torch::from_blob(const_cast<float*>(data), {n}, torch::kFloat32);
 }
 
+// A vector of doubles (a normaliser's, a multiplier's or a bonus's state)
+// as a float64 tensor entry of a checkpoint archive, and back.
+inline void WriteDoubles(torch::serialize::OutputArchive& archive, const char* key, const std::vector<double>& v) {
+  archive.write(key, torch::tensor(c10::ArrayRef<double>(v), torch::kFloat64));
+}
+inline std::vector<double> ReadDoubles(torch::serialize::InputArchive& archive, const char* key) {
+  torch::Tensor t;
+  archive.read(key, t);
+  t = t.to(torch::kFloat64).contiguous();
+  return std::vector<double>(t.data_ptr<double>(), t.data_ptr<double>() + t.numel());
+}
+
 // Turns off weight gradients of a network for a scope (the actor step
 // differentiates through critic1 w.r.t. its input only; computing critic1's
 // weight gradients there would be wasted work that is zeroed anyway).
