@@ -23,6 +23,7 @@
 #include "common/policy/state_dim.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
+#include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
 
@@ -49,15 +50,18 @@ class Service {
         dds_(config.transport(), "actor-" + std::to_string(actor_id)),
         transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
         episodes_(&dds_, "episodes", dds::Channel::kStream, 256),
-        status_(&dds_, "actor", actor_id),
+        status_(&dds_, "actor", actor_id, incarnation_),
         weights_(&dds_, "weights", dds::Channel::kLatest),
-        credits_(&dds_, "insert_credits", dds::Channel::kLatest) {}
+        credits_(&dds_, "insert_credits", dds::Channel::kLatest) {
+    msg_.host(util::HostName());
+    msg_.pid(util::ProcessId());
+  }
 
   int Run(int64_t max_env_steps) {
     spdlog::info(
-        "actor {}: {} env copies, state dim {} (perception pag_kf {} atrem {}), {} policy head, batches of {} "
-        "transitions, domain {} namespace '{}' profile {}",
-        actor_id_, worker_.num_envs(), layout_.obs_dim, config_.perception().pag_kf(), config_.perception().atrem(),
+        "actor {} (host {} pid {} incarnation {}): {} env copies, state dim {} (perception pag_kf {} atrem {}), {} "
+        "policy head, batches of {} transitions, domain {} namespace '{}' profile {}",
+        actor_id_, util::HostName(), util::ProcessId(), incarnation_, worker_.num_envs(), layout_.obs_dim, config_.perception().pag_kf(), config_.perception().atrem(),
         nn::PolicyHeadName(network_.head()), config_.actor().batch_transitions(), config_.transport().domain_id(),
         dds_.run_namespace(), dds_.profile());
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());

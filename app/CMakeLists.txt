@@ -1,6 +1,7 @@
 # Process supervision, shared by `dtd3 launch`, benchmarks and the
 # multi-process tests.
-dtd3_library(dtd3_supervisor SOURCES supervisor.cc)
+dtd3_library(dtd3_supervisor SOURCES supervisor.cc restart_policy.cc)
+dtd3_test(restart_policy_test SOURCES restart_policy_test.cc DEPS dtd3_supervisor)
 
 # The `dtd3` executable: subcommands over the component libraries.
 add_executable(dtd3 main.cc eval_command.cc bench_command.cc role_commands.cc launch_command.cc monitor_command.cc

@@ -1,22 +1,30 @@
 // dtd3 launch: one replay server, one learner and N actors as separate
 // processes on this machine, watched over DDS, stopped on SIGINT/SIGTERM or
-// when a budget of the configuration is reached.
+// when a budget of the configuration is reached. A role process that dies
+// is started again with back-off (RestartPolicy) unless --restart-failed is
+// off; the run fails only when a process's restarts are exhausted.
 #include <unistd.h>
 
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <optional>
+#include <set>
 #include <thread>
+#include <utility>
 
 #include "app/command.h"
+#include "app/restart_policy.h"
 #include "app/supervisor.h"
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
 #include "common/plot/run_plots.h"
 #include "common/util/json_fields.h"
 #include "common/util/logging.h"
+#include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
 
@@ -30,6 +38,15 @@ struct LaunchArgs {
   ConfigOptions config;
   int actors = 2;
   std::string run_dir;
+  bool restart_failed = true;
+  RestartOptions restart;
+};
+
+// What launch does with each of its role processes beyond starting it.
+struct Watched {
+  RestartPolicy policy;
+  std::optional<Clock::time_point> restart_at;  // a restart is due then
+  bool exhausted = false;                       // died with no restart left
 };
 
 std::string SelfExe() {
@@ -44,6 +61,7 @@ int RunLaunch(const LaunchArgs& args) {
   if (args.actors < 1 || args.actors > 256) {
     throw BadInput{"--actors (" + std::to_string(args.actors) + ") must be in [1, 256]"};
   }
+  if (const std::string problem = ValidateRestartOptions(args.restart); !problem.empty()) throw BadInput{problem};
   if (!args.run_dir.empty()) cfg.mutable_run()->set_run_dir(args.run_dir);
   const std::filesystem::path run_dir = cfg.run().run_dir();
   std::filesystem::create_directories(run_dir);
@@ -59,6 +77,7 @@ int RunLaunch(const LaunchArgs& args) {
   setenv("OPENBLAS_NUM_THREADS", "1", 0);
 
   dds::DdsContext dds(cfg.transport(), "launch");
+  // Created before any role starts, so it matches every status writer.
   dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&dds, "status", dds::Channel::kStatus, 64);
 
   const std::string exe = SelfExe();
@@ -72,15 +91,24 @@ int RunLaunch(const LaunchArgs& args) {
     argv.push_back(std::to_string(i));
     sup.Start("actor-" + std::to_string(i), false, argv);
   }
+  std::vector<Watched> watched(sup.children().size(), Watched{RestartPolicy(args.restart), std::nullopt, false});
   spdlog::info(
-      "launch: replay, learner and {} actors started in {} (domain {}, namespace '{}'); budgets: "
-      "{} env steps, {} updates, {} s",
-      args.actors, run_dir.string(), cfg.transport().domain_id(), cfg.transport().run_namespace(),
-      cfg.run().budget_env_steps(), cfg.run().budget_updates(), cfg.run().budget_seconds());
+      "launch (host {} pid {}): replay, learner and {} actors started in {} (domain {}, namespace '{}'); budgets: "
+      "{} env steps, {} updates, {} s; restarts: {}",
+      util::HostName(), util::ProcessId(), args.actors, run_dir.string(), cfg.transport().domain_id(),
+      cfg.transport().run_namespace(), cfg.run().budget_env_steps(), cfg.run().budget_updates(),
+      cfg.run().budget_seconds(),
+      args.restart_failed
+          ? fmt::format("up to {} per process within {} s, back-off {} s doubling to {} s", args.restart.max_restarts,
+                        args.restart.window_s, args.restart.first_delay_s, args.restart.max_delay_s)
+          : std::string("off (--restart-failed=false)"));
+  for (const ChildProcess& c : sup.children()) spdlog::info("launch: {} is pid {}", c.name, c.pid);
 
   // Every status of every process, one JSON line each: the run's metrics.
   std::ofstream metrics(run_dir / "metrics.jsonl", std::ios::app);
-  std::map<uint32_t, double> actor_steps;
+  // Latest env steps per actor process (id, incarnation): a restarted
+  // actor counts from 0 again, and its earlier life's steps still count.
+  std::map<std::pair<uint32_t, uint64_t>, double> actor_steps;
   double updates = 0;
   const auto start = Clock::now();
   const auto period = std::chrono::duration<double>(cfg.run().status_period_s());
@@ -94,28 +122,78 @@ int RunLaunch(const LaunchArgs& args) {
     if (!known_role || j.size() < 2 || j.front() != '{' || j.back() != '}' || j.find('\n') != std::string::npos) {
       return;  // not one of ours
     }
-    metrics << "{\"time_ns\":" << s.time_ns() << ",\"role\":\"" << s.role() << "\",\"id\":" << s.id()
-            << ",\"status\":" << j << "}\n";
-    if (s.role() == "actor") actor_steps[s.id()] = util::JsonNumber(s.json(), "env_steps");
+    std::string host = s.host();  // a host name, but it comes from the network
+    for (char& ch : host) ch = (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '-') ? ch : '_';
+    metrics << "{\"time_ns\":" << s.time_ns() << ",\"role\":\"" << s.role() << "\",\"id\":" << s.id() << ",\"host\":\""
+            << host << "\",\"pid\":" << s.pid() << ",\"incarnation\":" << s.incarnation()
+            << ",\"seq_no\":" << s.seq_no() << ",\"status\":" << j << "}\n";
+    if (s.role() == "actor") actor_steps[{s.id(), s.incarnation()}] = util::JsonNumber(s.json(), "env_steps");
     if (s.role() == "learner") updates = util::JsonNumber(s.json(), "updates");
   };
   while (true) {
     status.Take(record, 50ms);
     for (int i : sup.Poll()) {
       const ChildProcess& c = sup.children()[i];
-      spdlog::warn("launch: {} exited with status {}", c.name, c.exit_code);
+      Watched& w = watched[i];
+      const bool finished = c.exit_code == 0 && c.term_signal == 0;
+      if (finished || !args.restart_failed) {
+        // A clean exit nobody asked for is not a crash: never restarted.
+        spdlog::warn("launch: {} (pid {}) {}; not restarted ({})", c.name, c.pid, DescribeExit(c),
+                     finished ? "it finished" : "--restart-failed=false");
+        if (c.essential) {
+          failed = true;
+          reason = c.name + " exited";
+        }
+        continue;
+      }
+      const RestartPolicy::Decision d = w.policy.OnDeath(Clock::now());
+      if (d.restart) {
+        spdlog::warn("launch: {} (pid {}) {}; restart {}/{} in {} s", c.name, c.pid, DescribeExit(c), d.attempt,
+                     d.max_restarts, d.delay_s);
+        w.restart_at =
+            Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(d.delay_s));
+        continue;
+      }
+      w.exhausted = true;
+      spdlog::error(
+          "launch: {} (pid {}) {}; restarts exhausted ({} deaths within {} s, --max-restarts {}): it stays down",
+          c.name, c.pid, DescribeExit(c), d.attempt, args.restart.window_s, d.max_restarts);
       if (c.essential) {
         failed = true;
-        reason = c.name + " exited";
+        reason = c.name + " died and its restarts are exhausted";
+      }
+    }
+    for (size_t i = 0; i < watched.size(); ++i) {
+      Watched& w = watched[i];
+      if (!w.restart_at || Clock::now() < *w.restart_at || util::StopRequested()) continue;
+      w.restart_at.reset();
+      sup.Restart(static_cast<int>(i));
+      const ChildProcess& c = sup.children()[i];
+      spdlog::info("launch: {} restarted as pid {} (start {})", c.name, c.pid, c.starts);
+    }
+    {
+      // No actor left and none coming back: the run cannot go on.
+      bool any_actor = false;
+      for (size_t i = 0; i < watched.size(); ++i) {
+        const ChildProcess& c = sup.children()[i];
+        if (c.name.rfind("actor-", 0) == 0 && (c.running || watched[i].restart_at)) any_actor = true;
+      }
+      if (!any_actor && !failed) {
+        failed = true;
+        reason = "no actor left running";
       }
     }
     double env_steps = 0;
-    for (const auto& [id, n] : actor_steps) env_steps += n;
+    std::set<uint32_t> actor_ids;
+    for (const auto& [process, n] : actor_steps) {
+      env_steps += n;
+      actor_ids.insert(process.first);
+    }
     const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
     if (Clock::now() >= next_line) {
       next_line += period;
       spdlog::info("launch: {:.0f} s, env steps {:.0f} ({:.0f}/s), learner updates {:.0f}, actors reporting {}",
-                   elapsed, env_steps, env_steps / elapsed, updates, actor_steps.size());
+                   elapsed, env_steps, env_steps / elapsed, updates, actor_ids.size());
     }
     if (util::StopRequested()) break;
     if (failed) break;
@@ -135,13 +213,25 @@ int RunLaunch(const LaunchArgs& args) {
   spdlog::info("launch: stopping ({})", reason);
   // Actors first (they stop producing), then the learner (it writes its
   // checkpoint), then the replay server.
-  bool clean = sup.Stop("actor-", 10s);
-  clean = sup.Stop("learner", 60s) && clean;
-  clean = sup.Stop("replay", 10s) && clean;
-  for (const ChildProcess& c : sup.children()) {
-    if (c.exit_code != 0) failed = true;
-    spdlog::info("launch: {} exit status {}", c.name, c.exit_code);
+  // Statuses keep being recorded while they stop (every one belongs in
+  // metrics.jsonl, and the reader's history is bounded).
+  const auto drain = [&] { status.Take(record, 20ms); };
+  for (Watched& w : watched) w.restart_at.reset();  // a pending restart is moot now
+  bool clean = sup.Stop("actor-", 10s, drain);
+  clean = sup.Stop("learner", 60s, drain) && clean;
+  clean = sup.Stop("replay", 10s, drain) && clean;
+  int restarts = 0;
+  for (size_t i = 0; i < watched.size(); ++i) {
+    const ChildProcess& c = sup.children()[i];
+    restarts += c.starts - 1;
+    // A process that died and was restarted counts by its last life; one
+    // whose restart was still due when the run stopped did not fail.
+    const bool awaiting_restart =
+        !c.stop_requested && !watched[i].exhausted && args.restart_failed && !(c.exit_code == 0 && c.term_signal == 0);
+    if (watched[i].exhausted || (c.exit_code != 0 && !awaiting_restart)) failed = true;
+    spdlog::info("launch: {} exit status {} ({} start{})", c.name, c.exit_code, c.starts, c.starts == 1 ? "" : "s");
   }
+  spdlog::info("launch: {} restart{} in this run", restarts, restarts == 1 ? "" : "s");
   if (!clean) spdlog::error("launch: some processes had to be killed");
   // The final statuses the processes published while stopping (the
   // learner's last counters, the actors' final totals) belong to the run.
@@ -155,6 +245,7 @@ int RunLaunch(const LaunchArgs& args) {
   } catch (const std::exception& e) {
     spdlog::warn("launch: no plots: {}", e.what());
   }
+  if (failed) spdlog::error("launch: run failed ({})", reason);
   return failed || !clean ? kExitFailure : kExitOk;
 }
 
@@ -167,6 +258,20 @@ Command AddLaunchCommand(CLI::App* parent) {
   args->config.AddTo(app);
   app->add_option("--actors", args->actors, "number of actor processes")->capture_default_str();
   app->add_option("--run-dir", args->run_dir, "run directory (default: run.run_dir)");
+  app->add_flag(
+      "--restart-failed,!--no-restart-failed", args->restart_failed,
+      "on by default: start a role process again when it dies (a signal or a non-zero exit), with back-off; the run "
+      "fails only when a process's restarts are exhausted. --restart-failed=false: a dead actor stays "
+      "down and fails the run at its end, a dead learner or replay server stops the run at once");
+  app->add_option("--max-restarts", args->restart.max_restarts,
+                  "restarts allowed per process within --restart-window-s; one more death exhausts them")
+      ->capture_default_str();
+  app->add_option("--restart-window-s", args->restart.window_s, "restarts older than this are forgotten")
+      ->capture_default_str();
+  app->add_option("--restart-delay-s", args->restart.first_delay_s,
+                  "back-off before the first restart in a window; it doubles with each further one")
+      ->capture_default_str();
+  app->add_option("--restart-max-delay-s", args->restart.max_delay_s, "cap of the back-off")->capture_default_str();
   return {app, [args] { return RunLaunch(*args); }};
 }
 

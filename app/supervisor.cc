@@ -11,7 +11,15 @@
 
 namespace dtd3::app {
 
-int Supervisor::Start(const std::string& name, bool essential, const std::vector<std::string>& argv) {
+std::string DescribeExit(const ChildProcess& c) {
+  if (c.term_signal != 0) {
+    return "killed by signal " + std::to_string(c.term_signal) + " (" + strsignal(c.term_signal) + ")";
+  }
+  return "exited with status " + std::to_string(c.exit_code);
+}
+
+pid_t Supervisor::Spawn(const std::vector<std::string>& argv) {
+  if (argv.empty()) throw std::runtime_error("Supervisor: empty argv");
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -27,13 +35,30 @@ int Supervisor::Start(const std::string& name, bool essential, const std::vector
     execv(args[0], args.data());
     _exit(127);
   }
+  return pid;
+}
+
+int Supervisor::Start(const std::string& name, bool essential, const std::vector<std::string>& argv) {
   ChildProcess c;
   c.name = name;
   c.essential = essential;
-  c.pid = pid;
+  c.argv = argv;
+  c.pid = Spawn(argv);
   c.running = true;
+  c.starts = 1;
   children_.push_back(c);
   return static_cast<int>(children_.size()) - 1;
+}
+
+void Supervisor::Restart(int index) {
+  ChildProcess& c = children_.at(static_cast<size_t>(index));
+  if (c.running) throw std::runtime_error("Supervisor::Restart: " + c.name + " is still running");
+  c.pid = Spawn(c.argv);
+  c.running = true;
+  c.exit_code = 0;
+  c.term_signal = 0;
+  c.stop_requested = false;
+  ++c.starts;
 }
 
 std::vector<int> Supervisor::Poll() {
@@ -46,13 +71,15 @@ std::vector<int> Supervisor::Poll() {
     if (r == c.pid) {
       c.running = false;
       c.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+      c.term_signal = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
       exited.push_back(static_cast<int>(i));
     }
   }
   return exited;
 }
 
-bool Supervisor::Stop(const std::string& prefix, std::chrono::milliseconds timeout) {
+bool Supervisor::Stop(const std::string& prefix, std::chrono::milliseconds timeout,
+                      const std::function<void()>& while_waiting) {
   auto matches = [&](const ChildProcess& c) { return c.name.compare(0, prefix.size(), prefix) == 0; };
   for (ChildProcess& c : children_) {
     if (c.running && matches(c)) {
@@ -66,7 +93,11 @@ bool Supervisor::Stop(const std::string& prefix, std::chrono::milliseconds timeo
     bool any = false;
     for (const ChildProcess& c : children_) any = any || (c.running && matches(c));
     if (!any) return true;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (while_waiting) {
+      while_waiting();
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
   }
   bool clean = true;
   for (ChildProcess& c : children_) {
@@ -81,6 +112,7 @@ bool Supervisor::Stop(const std::string& prefix, std::chrono::milliseconds timeo
       waitpid(c.pid, &status, 0);
       c.running = false;
       c.exit_code = 128 + SIGKILL;
+      c.term_signal = SIGKILL;
     }
   }
   return clean;

@@ -8,6 +8,7 @@
 #include <sys/types.h>
 
 #include <chrono>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -18,9 +19,15 @@ struct ChildProcess {
   bool essential = false;  // the run cannot go on without it
   pid_t pid = -1;
   bool running = false;
-  int exit_code = 0;  // valid once !running; 128 + signal if killed
+  int exit_code = 0;    // valid once !running; 128 + signal if killed
+  int term_signal = 0;  // valid once !running; the signal that killed it, 0 if it exited
   bool stop_requested = false;
+  std::vector<std::string> argv;  // how it was started (Restart starts it so again)
+  int starts = 0;                 // 1 + restarts
 };
+
+// "exited with status 3", "killed by signal 9 (Killed)".
+std::string DescribeExit(const ChildProcess& c);
 
 class Supervisor {
  public:
@@ -28,12 +35,19 @@ class Supervisor {
   int Start(const std::string& name, bool essential, const std::vector<std::string>& argv);
   // Reaps exited children without blocking; returns indices that exited now.
   std::vector<int> Poll();
+  // Starts child `index`, which must have exited, again with its argv: a
+  // new pid in the same slot. Throws std::runtime_error.
+  void Restart(int index);
   // SIGTERM to the children matching `prefix`, then waits up to `timeout`
   // for them, then SIGKILL. Returns false if any had to be killed.
-  bool Stop(const std::string& prefix, std::chrono::milliseconds timeout);
+  // `while_waiting`, if set, runs between polls instead of a 20 ms sleep and
+  // must return within about that (e.g. drain a status reader meanwhile).
+  bool Stop(const std::string& prefix, std::chrono::milliseconds timeout,
+            const std::function<void()>& while_waiting = {});
   const std::vector<ChildProcess>& children() const { return children_; }
 
  private:
+  static pid_t Spawn(const std::vector<std::string>& argv);
   std::vector<ChildProcess> children_;
 };
 

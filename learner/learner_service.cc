@@ -18,6 +18,7 @@
 #include "common/policy/state_dim.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
+#include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "learner/agent.h"
@@ -84,7 +85,7 @@ class Service {
         requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
         priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
         weights_(&dds_, "weights", dds::Channel::kLatest),
-        status_(&dds_, "learner", learner_id),
+        status_(&dds_, "learner", learner_id, incarnation_),
         batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
         episodes_reader_(&dds_, "episodes", dds::Channel::kStream, 256),
         episodes_(100) {}
@@ -96,9 +97,9 @@ class Service {
       spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
     }
     spdlog::info(
-        "learner: agent {} state dim {} batch {} in flight {} publish every {} updates, domain {} "
-        "namespace '{}' profile {}",
-        config::AgentConfig::Kind_Name(config_.agent().kind()), layout_.obs_dim, config_.agent().batch_size(),
+        "learner (host {} pid {} incarnation {}): agent {} state dim {} batch {} in flight {} publish every {} "
+        "updates, domain {} namespace '{}' profile {}",
+        util::HostName(), util::ProcessId(), incarnation_, config::AgentConfig::Kind_Name(config_.agent().kind()), layout_.obs_dim, config_.agent().batch_size(),
         config_.learner().requests_in_flight(), config_.learner().publish_every_updates(),
         config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
     PublishWeights();
@@ -353,6 +354,11 @@ class Service {
 
   const config::Config config_;
   const int learner_id_;
+  // Wall-clock microseconds at start: the first half of every published
+  // bundle version (exact in a JSON double until the year 2255), and this
+  // process's incarnation in its status. Declared before status_, which
+  // reads it.
+  const uint64_t incarnation_ = util::WallNanos() / 1000;
   const dds::TransitionLayout layout_;
   std::unique_ptr<Agent> agent_;
   const std::string checkpoint_dir_;
@@ -378,9 +384,6 @@ class Service {
   wire::Weights weights_msg_;
   wire::PriorityUpdate priority_msg_;
   util::RateLimitedLog reject_log_;
-  // Wall-clock microseconds at start: the first half of every published
-  // bundle version (exact in a JSON double until the year 2255).
-  const uint64_t incarnation_ = util::WallNanos() / 1000;
   uint64_t version_ = 0;
   uint64_t priority_seq_ = 0;
   uint64_t samples_consumed_ = 0;

@@ -25,8 +25,9 @@ dtd3_test(replay_table_test SOURCES table_test.cc replay_config_test.cc DEPS dtd
 
 
 dtd3_test(replay_sequence_tracker_test SOURCES sequence_tracker_test.cc DEPS dtd3_replay_service)
+dtd3_test(replay_sender_registry_test SOURCES sender_registry_test.cc DEPS dtd3_replay_service)
 
 # The DDS service layer.
 dtd3_library(dtd3_replay_service
-  SOURCES replay_service.cc sequence_tracker.cc
+  SOURCES replay_service.cc sequence_tracker.cc sender_registry.cc
   DEPS dtd3_replay_core dtd3_dds dtd3_util)

@@ -1,6 +1,7 @@
 #include "replay_server/replay_service.h"
 
 #include <atomic>
+#include <cctype>
 #include <chrono>
 #include <cstdio>
 #include <deque>
@@ -18,6 +19,7 @@
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
+#include "replay_server/sender_registry.h"
 #include "replay_server/sequence_tracker.h"
 #include "replay_server/table.h"
 
@@ -46,7 +48,7 @@ class Service {
         priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
         batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
         credits_(&dds_, "insert_credits", dds::Channel::kLatest),
-        status_(&dds_, "replay", 0) {}
+        status_(&dds_, "replay", 0, util::WallNanos()) {}
 
   int Run() {
     spdlog::info("replay: table capacity {} sampler {} obs_dim {} on domain {} namespace '{}' profile {}",
@@ -86,6 +88,11 @@ class Service {
     credit_.seq_no(credit_.seq_no() + 1);
     credit_.inserts(static_cast<uint64_t>(s.inserts));
     credit_.headroom(static_cast<uint64_t>(s.insert_headroom));
+    {
+      // Live senders only: a killed actor's share goes back to the others.
+      std::lock_guard<std::mutex> lock(by_actor_mu_);
+      senders_.store(registry_.Live(Clock::now()), std::memory_order_relaxed);
+    }
     credit_.senders(static_cast<uint32_t>(senders_.load(std::memory_order_relaxed)));
     if (!credits_.Write(credit_, 100ms)) spdlog::warn("replay: could not publish an insert credit");
   }
@@ -171,13 +178,36 @@ class Service {
       return;
     }
     sequences_.Commit(m.actor_id(), m.incarnation(), m.seq_no());
-    senders_.store(sequences_.senders(), std::memory_order_relaxed);
     if (seq.verdict == SequenceTracker::Verdict::kGap) {
       gap_batches_.fetch_add(seq.missing, std::memory_order_relaxed);
       spdlog::warn("replay: actor {} skipped {} batch(es) before seq_no {}", m.actor_id(), seq.missing, m.seq_no());
     }
-    std::lock_guard<std::mutex> lock(by_actor_mu_);
-    inserts_by_actor_[m.actor_id()] += n;
+    SenderRegistry::Stored stored;
+    {
+      std::lock_guard<std::mutex> lock(by_actor_mu_);
+      stored = registry_.OnStored(m.actor_id(), m.incarnation(), m.host(), m.pid(), n, Clock::now());
+    }
+    if (stored.new_sender) LogNewSender(m, stored);
+  }
+
+  // Two processes with one actor id are two senders, both counted
+  // (SenderRegistry); the log says which case it looks like.
+  static void LogNewSender(const wire::TransitionBatch& m, const SenderRegistry::Stored& stored) {
+    if (!stored.has_other) {
+      spdlog::info("replay: new sender: actor {} (host {} pid {} incarnation {})", m.actor_id(), m.host(), m.pid(),
+                   m.incarnation());
+    } else if (stored.other.host == m.host()) {
+      spdlog::info(
+          "replay: new sender: actor {} (host {} pid {} incarnation {}) while actor {} pid {} (incarnation {}) was "
+          "live: a restart, or a second process with that id; counted as separate senders",
+          m.actor_id(), m.host(), m.pid(), m.incarnation(), m.actor_id(), stored.other.pid, stored.other.incarnation);
+    } else {
+      spdlog::warn(
+          "replay: actor {} on host {} (pid {} incarnation {}) while actor {} on host {} (pid {}) is live: both are "
+          "counted, as separate senders; per-actor totals add them up (give each host's actors their own "
+          "--actor-id to tell them apart)",
+          m.actor_id(), m.host(), m.pid(), m.incarnation(), m.actor_id(), stored.other.host, stored.other.pid);
+    }
   }
 
   void SampleLoop() {
@@ -276,11 +306,23 @@ class Service {
       rejected += v;
       by_reason += std::string(i ? "," : "") + "\"" + kRejectNames[i] + "\":" + std::to_string(v);
     }
-    std::string by_actor;
+    std::string by_actor, by_sender;
+    uint64_t senders_seen = 0;
     {
       std::lock_guard<std::mutex> lock(by_actor_mu_);
-      for (const auto& [id, n] : inserts_by_actor_) {
+      registry_.Forget(Clock::now());
+      senders_seen = registry_.seen();
+      for (const auto& [id, n] : registry_.inserts_by_actor()) {
         by_actor += std::string(by_actor.empty() ? "" : ",") + "\"" + std::to_string(id) + "\":" + std::to_string(n);
+      }
+      // "actor/host/pid/incarnation": n, for the senders remembered now.
+      for (const auto& [key, sender] : registry_.senders()) {
+        std::string host;
+        for (char c : sender.host)
+          host += (std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '-') ? c : '_';
+        by_sender += std::string(by_sender.empty() ? "" : ",") + "\"" + std::to_string(sender.actor_id) + "/" + host +
+                     "/" + std::to_string(sender.pid) + "/" + std::to_string(sender.incarnation) +
+                     "\":" + std::to_string(sender.inserts);
       }
     }
     char json[2048];
@@ -302,7 +344,10 @@ class Service {
         "replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
         "gaps {}",
         s.size, inserts_per_s, samples_per_s, s.inserts, s.samples, s.evictions, rejected, gap_batches_.load());
-    status_.Publish(json);
+    std::string status_json(json);
+    status_json.insert(status_json.size() - 1, ",\"senders_seen\":" + std::to_string(senders_seen) +
+                                                   ",\"inserts_by_sender\":{" + by_sender + "}");
+    status_.Publish(status_json);
   }
 
   const config::Config config_;
@@ -326,7 +371,7 @@ class Service {
   util::RateLimitedLog request_log_;  // sampling thread only
   std::atomic<uint64_t> unsent_batches_{0};
   std::mutex by_actor_mu_;
-  std::map<uint32_t, uint64_t> inserts_by_actor_;  // guarded by by_actor_mu_
+  SenderRegistry registry_;  // guarded by by_actor_mu_
 };
 
 }  // namespace

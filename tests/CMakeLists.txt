@@ -8,6 +8,8 @@ target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_
 dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env TIMEOUT 180 SERIAL)
 dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 SERIAL)
 add_dependencies(cluster_test dtd3)
+dtd3_test(restart_test SOURCES restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)
+add_dependencies(restart_test dtd3)
 add_dependencies(learning_test dtd3)
 dtd3_test(cli_test SOURCES cli_test.cc DEPS dtd3_test_harness)
 add_dependencies(cli_test dtd3)

@@ -59,7 +59,9 @@ StatusWatcher::StatusWatcher(const config::TransportConfig& transport)
       reader.Take(
           [&](wire::Status& s) {
             std::lock_guard<std::mutex> lock(mu_);
-            latest_[s.role() + "/" + std::to_string(s.id())] = s.json();
+            const std::string key = s.role() + "/" + std::to_string(s.id());
+            latest_[key] = s.json();
+            identity_[key] = ProcessIdentity{s.host(), s.pid(), s.incarnation(), s.seq_no()};
           },
           std::chrono::milliseconds(50));
     }
@@ -75,6 +77,12 @@ std::string StatusWatcher::Latest(const std::string& role, int id) const {
   std::lock_guard<std::mutex> lock(mu_);
   auto it = latest_.find(role + "/" + std::to_string(id));
   return it == latest_.end() ? "" : it->second;
+}
+
+ProcessIdentity StatusWatcher::Identity(const std::string& role, int id) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = identity_.find(role + "/" + std::to_string(id));
+  return it == identity_.end() ? ProcessIdentity{} : it->second;
 }
 
 double StatusWatcher::Number(const std::string& role, int id, const std::string& key, double fallback) const {
@@ -116,6 +124,42 @@ Result RunDtd3(const std::string& args) {
   const int status = pclose(pipe);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+namespace {
+// The raw text of a JSON value after "key": (up to , or }).
+std::string RawField(const std::string& line, const std::string& key) {
+  const std::string needle = "\"" + key + "\":";
+  const auto at = line.find(needle);
+  if (at == std::string::npos) return "";
+  const auto from = at + needle.size();
+  return line.substr(from, line.find_first_of(",}", from) - from);
+}
+
+}  // namespace
+
+std::map<std::string, std::set<uint64_t>> StatusSeqsByProcess(const std::string& metrics_path) {
+  std::map<std::string, std::set<uint64_t>> seqs;
+  std::ifstream in(metrics_path);
+  std::string line;
+  while (std::getline(in, line)) {
+    const std::string process =
+        RawField(line, "role") + "/" + RawField(line, "id") + "/" + RawField(line, "incarnation");
+    seqs[process].insert(std::stoull(RawField(line, "seq_no")));
+  }
+  return seqs;
+}
+
+::testing::AssertionResult EveryStatusRecorded(const std::string& metrics_path) {
+  const auto seqs = StatusSeqsByProcess(metrics_path);
+  if (seqs.empty()) return ::testing::AssertionFailure() << "no status in " << metrics_path;
+  for (const auto& [process, s] : seqs) {
+    const uint64_t last = *s.rbegin();
+    if (s.size() != last + 1) {
+      return ::testing::AssertionFailure() << process << ": " << s.size() << " statuses recorded of seq_no 0.." << last;
+    }
+  }
+  return ::testing::AssertionSuccess() << seqs.size() << " processes";
 }
 
 int RunCommand(const std::vector<std::string>& argv, double timeout_s) {

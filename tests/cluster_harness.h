@@ -5,12 +5,16 @@
 #ifndef DTD3_TESTS_CLUSTER_HARNESS_H_
 #define DTD3_TESTS_CLUSTER_HARNESS_H_
 
+#include <gtest/gtest.h>
+
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
@@ -37,6 +41,14 @@ struct TestRun {
   config::Config config;  // what WriteConfig wrote
 };
 
+// Who sent a status (idl/wire.idl, "Process identity").
+struct ProcessIdentity {
+  std::string host;
+  uint32_t pid = 0;
+  uint64_t incarnation = 0;
+  uint64_t seq_no = 0;  // of the latest status
+};
+
 // Latest status JSON per (role, id), collected by a background thread.
 class StatusWatcher {
  public:
@@ -45,6 +57,8 @@ class StatusWatcher {
   // "" if that process has not reported yet.
   std::string Latest(const std::string& role, int id) const;
   double Number(const std::string& role, int id, const std::string& key, double fallback = -1) const;
+  // The sender of that latest status (pid 0 if none yet).
+  ProcessIdentity Identity(const std::string& role, int id) const;
   // Polls `condition` every 20 ms until it holds or `timeout` passes.
   static bool WaitFor(const std::function<bool()>& condition, std::chrono::milliseconds timeout);
 
@@ -52,7 +66,8 @@ class StatusWatcher {
   std::unique_ptr<dds::DdsContext> dds_;
   std::atomic<bool> stop_{false};
   mutable std::mutex mu_;
-  std::map<std::string, std::string> latest_;  // guarded by mu_
+  std::map<std::string, std::string> latest_;        // guarded by mu_
+  std::map<std::string, ProcessIdentity> identity_;  // guarded by mu_
   std::thread thread_;
 };
 
@@ -62,6 +77,12 @@ std::string SourceDir();
 
 // The last number following `prefix` in a text file (e.g. a log), or -1.
 double LastNumberAfter(const std::string& path, const std::string& prefix);
+
+// metrics.jsonl (written by dtd3 launch): the status sequence numbers
+// recorded per process, keyed "\"role\"/id/incarnation".
+std::map<std::string, std::set<uint64_t>> StatusSeqsByProcess(const std::string& metrics_path);
+// Every process's statuses 0..last are in metrics.jsonl, none missing.
+::testing::AssertionResult EveryStatusRecorded(const std::string& metrics_path);
 
 // Runs a command, returns its exit status (bounded by `timeout_s`).
 int RunCommand(const std::vector<std::string>& argv, double timeout_s);

@@ -82,6 +82,8 @@ TEST_F(ClusterTest, LaunchTrainsFromTwoActorsWithoutLossAndStopsOnSigint) {
     if (line.find("\"role\":\"replay\"") != std::string::npos) last_replay = line;
   }
   EXPECT_EQ(util::JsonNumber(last_replay, "inserts", -1), stored) << last_replay;
+  // And every status every process sent, from its first (seq_no 0) on.
+  EXPECT_TRUE(EveryStatusRecorded(run.dir + "/metrics.jsonl"));
 }
 
 // Unpaced actors would out-run the learner many times over; the replay

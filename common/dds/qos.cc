@@ -6,6 +6,8 @@ namespace fdds = eprosima::fastdds::dds;
 
 namespace {
 constexpr int32_t kReaderStreamCeiling = 1 << 16;
+constexpr int32_t kStatusWriterDepth = 8;
+constexpr int32_t kStatusReaderDepth = 1024;
 }  // namespace
 
 fdds::DataWriterQos WriterQos(Channel channel, int depth) {
@@ -39,9 +41,13 @@ fdds::DataWriterQos WriterQos(Channel channel, int depth) {
       qos.history().depth = 1;
       break;
     case Channel::kStatus:
-      qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      // TRANSIENT_LOCAL for the reason streams are (a writer can match a
+      // reader before the reader matches it; a VOLATILE reader then misses
+      // what was written in between: the launch's first statuses). The last
+      // 8 are kept for a reader that matches late.
+      qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-      qos.history().depth = 8;
+      qos.history().depth = kStatusWriterDepth;
       break;
   }
   return qos;
@@ -73,9 +79,13 @@ fdds::DataReaderQos ReaderQos(Channel channel, int depth) {
       qos.history().depth = 1;
       break;
     case Channel::kStatus:
-      qos.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+      // The topic has no key: every process's statuses share one instance,
+      // so KEEP_LAST 8 here lost some whenever the reader paused (the launch
+      // while it stopped the roles). 1024 is minutes of statuses of a
+      // 256-actor cluster; memory grows only as they arrive.
+      qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-      qos.history().depth = 8;
+      qos.history().depth = kStatusReaderDepth;
       break;
   }
   return qos;

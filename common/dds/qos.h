@@ -17,8 +17,10 @@ enum class Channel {
   // Only the newest sample matters and late joiners need it at once
   // (weights): RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1.
   kLatest,
-  // Periodic status: RELIABLE, VOLATILE, KEEP_LAST 8 (an old status is
-  // superseded by the next one).
+  // Periodic status, every message of which `dtd3 launch` records in
+  // metrics.jsonl: RELIABLE, TRANSIENT_LOCAL; writer KEEP_LAST 8 (what a
+  // reader that matched late still gets), reader KEEP_LAST 1024 (room for
+  // every process's statuses between two takes).
   kStatus,
 };
 

@@ -1,6 +1,7 @@
-// StatusPublisher: a role's periodic status on <ns>/status (role, id,
-// sequence number, wall time, counters as one flat JSON object), read by
-// `dtd3 launch`, the tests and any monitor. Thread-compatible.
+// StatusPublisher: a role's periodic status on <ns>/status (role, id, the
+// process identity host/pid/incarnation, sequence number, wall time,
+// counters as one flat JSON object), read by `dtd3 launch`, the tests and
+// any monitor. Thread-compatible.
 // Include only from service .cc files (Fast DDS headers).
 #ifndef DTD3_COMMON_DDS_STATUS_PUBLISHER_H_
 #define DTD3_COMMON_DDS_STATUS_PUBLISHER_H_
@@ -10,20 +11,28 @@
 
 #include "common/dds/endpoints.h"
 #include "common/util/clock.h"
+#include "common/util/process_identity.h"
 #include "idl/dds/wirePubSubTypes.h"
 
 namespace dtd3::dds {
 
 class StatusPublisher {
  public:
-  StatusPublisher(DdsContext* ctx, std::string role, int id)
-      : writer_(ctx, "status", Channel::kStatus), role_(std::move(role)), id_(static_cast<uint32_t>(id)) {}
+  // `incarnation`: the role's own per-process-start number (wire.idl).
+  StatusPublisher(DdsContext* ctx, std::string role, int id, uint64_t incarnation)
+      : writer_(ctx, "status", Channel::kStatus),
+        role_(std::move(role)),
+        id_(static_cast<uint32_t>(id)),
+        incarnation_(incarnation) {}
 
   // Never blocks for long: a status is superseded by the next one.
   void Publish(const std::string& json) {
     wire::Status msg;
     msg.role(role_);
     msg.id(id_);
+    msg.host(util::HostName());
+    msg.pid(util::ProcessId());
+    msg.incarnation(incarnation_);
     msg.seq_no(seq_no_++);
     msg.time_ns(util::WallNanos());
     msg.json(json);
@@ -36,6 +45,7 @@ class StatusPublisher {
   TypedWriter<wire::Status, wire::StatusPubSubType> writer_;
   const std::string role_;
   const uint32_t id_;
+  const uint64_t incarnation_;
   uint64_t seq_no_ = 0;
 };
 
