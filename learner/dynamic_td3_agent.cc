@@ -85,6 +85,10 @@ struct DynamicTd3Agent::Impl {
           [lambda](const torch::Tensor& q1) { return -(q1.select(1, kTask) - lambda * q1.select(1, kCost)).mean(); });
       stats.actor_updated = true;
       core.UpdateTargets();
+      if (core.config.bc_weight() > 0) {
+        stats.metrics.Add("bc_weight", core.BcWeight());
+        stats.metrics.Add("bc_mse", core.last_bc_mse);
+      }
     }
     ++core.updates;
     stats.metrics.Add("lambda", lagrange.lambda());

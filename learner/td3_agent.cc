@@ -95,6 +95,10 @@ struct Td3Agent::Impl {
       stats.actor_loss = core.StepActor([](const torch::Tensor& q1) { return -q1.mean(); });
       stats.actor_updated = true;
       core.UpdateTargets();
+      if (core.config.bc_weight() > 0) {
+        stats.metrics.Add("bc_weight", core.BcWeight());
+        stats.metrics.Add("bc_mse", core.last_bc_mse);
+      }
     }
     if (bonus) {
       stats.metrics.Add("ee_beta", beta);

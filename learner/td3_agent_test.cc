@@ -195,6 +195,51 @@ TEST(Td3AgentTest, ActorAndTargetsMoveOnlyEveryPolicyDelayUpdates) {
   EXPECT_EQ(agent.updates(), 9);
 }
 
+// ---------------------------------------------------- behaviour cloning
+
+// Mean squared distance between the policy's actions and a = (0.6, -0.4) s[0:2]
+// after `updates` updates on one batch carrying those actions.
+double CloningError(double bc_weight, int updates) {
+  config::AgentConfig c = SmallConfig(/*hidden=*/64, /*seed=*/4);
+  c.set_actor_lr(1e-3);
+  c.set_policy_delay(1);
+  c.set_bc_weight(bc_weight);
+  Td3Agent agent(c, 5, 2);
+  OwnedBatch b = RandomBatch(64, 5, 2, 11);
+  for (int i = 0; i < b.size; ++i) {
+    b.act[2 * i] = std::clamp(0.6f * b.obs[5 * i], -1.0f, 1.0f);
+    b.act[2 * i + 1] = std::clamp(-0.4f * b.obs[5 * i + 1], -1.0f, 1.0f);
+  }
+  for (int i = 0; i < updates; ++i) agent.Update(b.view());
+  const std::vector<float> a = Actions(agent, b.obs);
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += (a[i] - b.act[i]) * (a[i] - b.act[i]);
+  return sum / b.size;
+}
+
+TEST(Td3AgentTest, BehaviourCloningPullsThePolicyToTheReplayActions) {
+  const double plain = CloningError(0.0, 300);
+  const double cloned = CloningError(10.0, 300);
+  EXPECT_LT(cloned, 0.05) << "plain " << plain;
+  EXPECT_GT(plain, 4 * cloned);
+}
+
+TEST(Td3AgentTest, BehaviourCloningWeightDecaysLinearlyToZero) {
+  config::AgentConfig c = SmallConfig();
+  c.set_policy_delay(1);
+  c.set_bc_weight(2.0);
+  c.set_bc_decay_updates(4);
+  Td3Agent agent(c, 5, 2);
+  const OwnedBatch b = RandomBatch(16, 5, 2, 12);
+  const double expected[] = {2.0, 1.5, 1.0, 0.5, 0.0, 0.0};
+  for (double w : expected) {
+    const UpdateStats stats = agent.Update(b.view());
+    const double* reported = stats.metrics.Find("bc_weight");
+    ASSERT_NE(reported, nullptr);
+    EXPECT_DOUBLE_EQ(*reported, w) << "update " << agent.updates();
+  }
+}
+
 TEST(Td3AgentTest, ZeroImportanceWeightRemovesAnItem) {
   const int n = 8, last = n - 1;
   const OwnedBatch base = RandomBatch(n, 5, 2, 6);

@@ -186,6 +186,13 @@ const torch::Tensor& Td3Core::TargetInputs(bool smoothed) {
   return next_sa;
 }
 
+double Td3Core::BcWeight() const {
+  const double w = config.bc_weight();
+  const int64_t t_end = config.bc_decay_updates();
+  if (w <= 0 || t_end == 0) return w;
+  return updates >= t_end ? 0.0 : w * (1.0 - static_cast<double>(updates) / static_cast<double>(t_end));
+}
+
 const torch::Tensor& Td3Core::OnlineInputs(const Batch& b) {
   torch::cat_out(sa, {obs_n, WrapRows(b.act, b.size, act_dim)}, 1);
   return sa;

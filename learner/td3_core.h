@@ -120,13 +120,25 @@ struct Td3Core {
 
   // True if this update also steps the actor and the targets.
   bool ActorDue() const { return updates % config.policy_delay() == 0; }
+  // w_t of agent.bc_weight / bc_decay_updates at the current update count.
+  double BcWeight() const;
   // One actor step minimising objective(Q1(s, pi(s))) (Q1's outputs
-  // [B, critic_outputs] -> scalar loss), Q1's weights frozen. Returns the loss.
+  // [B, critic_outputs] -> scalar loss), Q1's weights frozen, plus the
+  // behaviour-cloning term w_t mean|Q1[:, 0]| ||pi(s) - a||^2 when w_t > 0
+  // (a from sa: call OnlineInputs for this batch first). Returns the loss;
+  // last_bc_mse holds the batch's mean ||pi(s) - a||^2 (0 without the term).
   template <typename Objective>
   float StepActor(const Objective& objective) {
     FrozenParameters frozen(critic1_params);
     const torch::Tensor pi = torch::tanh(actor->forward(obs_n));
-    const torch::Tensor loss = objective(critic1->forward(torch::cat({obs_n, pi}, 1)));
+    const torch::Tensor q = critic1->forward(torch::cat({obs_n, pi}, 1));
+    torch::Tensor loss = objective(q);
+    last_bc_mse = 0;
+    if (const double w = BcWeight(); w > 0) {
+      const torch::Tensor mse = (pi - sa.narrow(1, obs_dim, act_dim)).square().sum(1).mean();
+      loss = loss + w * q.select(1, 0).abs().mean().detach() * mse;
+      last_bc_mse = mse.item<double>();
+    }
     actor_optimizer->ZeroGrad();
     loss.backward();
     actor_optimizer->Step();
@@ -169,6 +181,7 @@ struct Td3Core {
   nn::ObsNormalizer normalizer;
   const double gamma_n;  // gamma^n_step: the bootstrap discount of an n-step transition
   int64_t updates = 0;
+  double last_bc_mse = 0;
   // Scratch, [B, ...].
   torch::Tensor noise, sa, next_sa, obs_n, next_obs_n, scaled_reward;
 };

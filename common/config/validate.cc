@@ -183,6 +183,8 @@ void ValidateAgent(const AgentConfig& a, const std::string& p) {
   Require(ee.k() >= 1 && ee.k() < a.batch_size(), ep + ".k", ee.k(),
           "must be in [1, agent.batch_size (" + Str(a.batch_size()) + "))");
   Require(ee.embed_dim() >= 1 && ee.embed_dim() <= 4096, ep + ".embed_dim", ee.embed_dim(), "must be in [1, 4096]");
+  NonNegative(p + ".bc_weight", a.bc_weight());
+  Require(a.bc_decay_updates() >= 0, p + ".bc_decay_updates", a.bc_decay_updates(), "must be >= 0");
 }
 
 void ValidateActor(const ActorConfig& a, const std::string& p) {
