@@ -14,6 +14,13 @@ fdds::DataWriterQos WriterQos(Channel channel, int depth) {
   // Start from the default and only then set fields (never re-fetch the
   // default afterwards: that would overwrite what was set).
   fdds::DataWriterQos qos = fdds::DATAWRITER_QOS_DEFAULT;
+  // Data-sharing off (docs/QOS.md, "Data-sharing"): by default Fast DDS
+  // shares the samples of a plain type (SampleRequest, InsertCredit) between
+  // processes of one host through a shared-memory pool guarded by an
+  // interprocess mutex, whatever the transport; a process SIGKILLed while
+  // holding it made its peer's reader throw and terminate (seen: a replay
+  // server after its learner was killed, over UDP).
+  qos.data_sharing().off();
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   // Short enough that a stopping process is never stuck in write() for
   // long; TypedWriter::Write retries up to its own timeout.
@@ -55,6 +62,7 @@ fdds::DataWriterQos WriterQos(Channel channel, int depth) {
 
 fdds::DataReaderQos ReaderQos(Channel channel, int depth) {
   fdds::DataReaderQos qos = fdds::DATAREADER_QOS_DEFAULT;
+  qos.data_sharing().off();  // as for writers
   qos.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
   qos.reliable_reader_qos().times.heartbeatResponseDelay = {0, 0};
   switch (channel) {
