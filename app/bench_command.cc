@@ -84,8 +84,8 @@ Command AddBenchCommand(CLI::App* parent) {
       "ratios, batched policy forwards/s (docs/BENCHMARKS.md)");
   AddLearnerOptions(learner, args.get());
   CLI::App* transport =
-      app->add_subcommand("transport", "synthetic actors -> replay server: stored transitions/s vs raw DDS");
-  CLI::App* weights = app->add_subcommand("weights", "weights publish-to-applied latency, 1 and 4 subscribers");
+      app->add_subcommand("transport", "synthetic actors -> replay server: stored transitions/s (ingest only, and while a client samples) vs raw DDS");
+  CLI::App* weights = app->add_subcommand("weights", "weights publish-to-applied latency, 1 and 4 subscribers, shm and udp");
   CLI::App* e2e = app->add_subcommand("e2e", "local clusters with 1, 2, 4 actors: env steps/s, updates/s");
   CLI::App* perception = app->add_subcommand(
       "perception", "per env step on s3d5, K = 1, 16, 64: simulator, PAG-KF pipeline, whole actor tick");

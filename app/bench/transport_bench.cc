@@ -7,8 +7,14 @@
 //           counts (TypedWriter/TypedReader<TransitionBatch>, Channel::kStream,
 //           depth 64 as the real actors and replay server use);
 //   stored: N writer processes -> `dtd3 replay` (the real server; capacity
-//           2,000,000, min_size_to_sample = capacity so nothing samples),
-//           counters read from its status topic after it stopped.
+//           2,000,000, min_size_to_sample = capacity so nothing samples:
+//           ingest only), counters read from its status topic after it
+//           stopped;
+//   mixed:  as stored, but the server samples while it ingests: a
+//           learner-like client process keeps 4 requests for batches of 64
+//           in flight and answers every batch with a priority update of its
+//           64 keys (PRIORITIZED sampler, min_size_to_sample 10,000, no
+//           rate limit), as the learner does. Both rates are reported.
 // Writers are synthetic actors (no simulator): one message of the real
 // size (actor.batch_transitions of obs_dim PolicyStateDim, act_dim 2, finite
 // data, valid flags, the dds::TransitionLayout hash), re-sent with
@@ -21,6 +27,8 @@
 
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
+#include <map>
 #include <random>
 #include <string>
 #include <thread>
@@ -63,12 +71,33 @@ Batch MakeBatch(const dds::TransitionLayout& layout, int count, uint32_t actor_i
   return m;
 }
 
-// Child: a synthetic actor. Args: config, id, start_ns, end_ns, out.
+// The start protocol between the bench and its clients: a client that has
+// matched writes `<out>.ready`; once every client is ready the bench writes
+// `go` (start_ns, end_ns) into the case directory, so a slow start-up (torch
+// loading on a loaded machine) never eats into the measured window. Returns
+// false if the bench stopped the client before it said go.
+bool WaitForGo(const ChildArgs& a, uint64_t* start_ns, uint64_t* end_ns) {
+  WriteFileAtomic(a.at("out") + ".ready", "ready 1\n");
+  const std::string go = a.at("go");
+  while (!util::StopRequested()) {
+    if (std::filesystem::exists(go)) {
+      auto kv = ReadKeyValues(go);
+      *start_ns = static_cast<uint64_t>(kv["start_ns"]);
+      *end_ns = static_cast<uint64_t>(kv["end_ns"]);
+      while (WallNanos() < *start_ns && !util::StopRequested()) std::this_thread::sleep_for(1ms);
+      return true;
+    }
+    std::this_thread::sleep_for(5ms);
+  }
+  return false;
+}
+
+// Child: a synthetic actor. Args: config, id, go, out.
 int RunWriter(const ChildArgs& a) {
   util::InstallStopSignalHandlers();
   const config::Config cfg = config::LoadConfig(a.at("config"), {});
   const uint32_t id = static_cast<uint32_t>(std::stoul(a.at("id")));
-  const uint64_t start_ns = std::stoull(a.at("start_ns")), end_ns = std::stoull(a.at("end_ns"));
+  uint64_t start_ns = 0, end_ns = 0;
   const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().n_step(),
                                      cfg.agent().gamma()};
   dds::DdsContext ctx(cfg.transport(), "bench-writer-" + std::to_string(id));
@@ -79,7 +108,10 @@ int RunWriter(const ChildArgs& a) {
     WriteFileAtomic(a.at("out"), "matched 0\n");
     return 1;
   }
-  while (WallNanos() < start_ns && !util::StopRequested()) std::this_thread::sleep_for(1ms);
+  if (!WaitForGo(a, &start_ns, &end_ns)) {
+    WriteFileAtomic(a.at("out"), "matched 1\nno_go 1\n");
+    return 1;
+  }
   const uint64_t t0 = WallNanos();
   const double cpu0 = SelfCpuSeconds();
   uint64_t seq = 0, failed = 0;
@@ -127,6 +159,78 @@ int RunReader(const ChildArgs& a) {
   return 0;
 }
 
+// Child: a learner-like sampling client. Args: config, go, out.
+int RunSampler(const ChildArgs& a) {
+  util::InstallStopSignalHandlers();
+  const config::Config cfg = config::LoadConfig(a.at("config"), {});
+  uint64_t start_ns = 0, end_ns = 0;
+  const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().n_step(),
+                                     cfg.agent().gamma()};
+  constexpr int kInFlight = 4, kBatch = 64;
+  dds::DdsContext ctx(cfg.transport(), "bench-sampler");
+  dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests(&ctx, "sample_requests",
+                                                                                dds::Channel::kStream, 64);
+  dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities(&ctx, "priorities",
+                                                                                    dds::Channel::kStream, 64);
+  dds::TypedReader<wire::SampleBatch, wire::SampleBatchPubSubType> batches(&ctx, "sample_batches",
+                                                                           dds::Channel::kStream, 16);
+  if (!requests.WaitForMatch(1, 30s) || !priorities.WaitForMatch(1, 30s)) {
+    WriteFileAtomic(a.at("out"), "matched 0\n");
+    return 1;
+  }
+  if (!WaitForGo(a, &start_ns, &end_ns)) {
+    WriteFileAtomic(a.at("out"), "matched 1\nno_go 1\n");
+    return 1;
+  }
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<float> td(0.0f, 2.0f);
+  wire::SampleRequest request;
+  request.layout_hash(layout.Hash());
+  request.batch_size(kBatch);
+  wire::PriorityUpdate update;
+  update.layout_hash(layout.Hash());
+  uint64_t next_id = 1, received = 0, items = 0, updates = 0, failed = 0;
+  uint64_t first_batch_ns = 0, last_batch_ns = 0;
+  const auto on_batch = [&](wire::SampleBatch& b) {
+    ++received;
+    items += b.count();
+    last_batch_ns = WallNanos();
+    if (first_batch_ns == 0) first_batch_ns = last_batch_ns;
+    update.seq_no(updates);
+    update.keys(b.keys());
+    update.td_errors().resize(b.keys().size());
+    for (float& x : update.td_errors()) x = td(rng);
+    if (priorities.Write(update, 1s)) {
+      ++updates;
+    } else {
+      ++failed;
+    }
+  };
+  while (WallNanos() < end_ns && !util::StopRequested()) {
+    while (next_id - 1 - received < kInFlight) {
+      request.request_id(next_id);
+      if (!requests.Write(request, 1s)) {
+        ++failed;
+        break;
+      }
+      ++next_id;
+    }
+    batches.Take(on_batch, 5ms);
+  }
+  const bool acked = priorities.WaitForAcks(20s);
+  char buf[384];
+  // The sampling window runs from the first batch (the table reaches
+  // min_size_to_sample some time after the start) to the last.
+  std::snprintf(buf, sizeof buf,
+                "matched 1\nbatches %llu\nitems %llu\npriority_updates %llu\nfailed %llu\nacked %d\n"
+                "first_ns %llu\nlast_ns %llu\n",
+                static_cast<unsigned long long>(received), static_cast<unsigned long long>(items),
+                static_cast<unsigned long long>(updates), static_cast<unsigned long long>(failed), acked ? 1 : 0,
+                static_cast<unsigned long long>(first_batch_ns), static_cast<unsigned long long>(last_batch_ns));
+  WriteFileAtomic(a.at("out"), buf);
+  return failed == 0 && acked ? 0 : 1;
+}
+
 struct Sent {
   double batches = 0, transitions = 0, failed = 0, retries = 0, cpu_s = 0, message_bytes = 0;
   uint64_t start_ns = ~0ull, end_ns = 0;
@@ -135,30 +239,39 @@ struct Sent {
   double window_s() const { return end_ns > start_ns ? (end_ns - start_ns) * 1e-9 : 0; }
 };
 
+enum class Case { kRaw, kStored, kMixed };
+
 struct CaseSpec {
   std::string transport;
   int actors = 1;
-  bool raw = false;
+  Case kind = Case::kStored;
   int index = 0;
+  bool raw() const { return kind == Case::kRaw; }
 };
 
 // Runs one case; returns its transitions/s (0 on failure) and emits its lines.
 double RunCase(const config::Config& base, const CaseSpec& spec, double seconds, double raw_rate, std::ostream& out,
                bool* failed) {
-  const std::string tag = std::string(spec.raw ? "raw-" : "stored-") + spec.transport + std::to_string(spec.actors);
+  const char* kind = spec.kind == Case::kRaw ? "raw-" : spec.kind == Case::kStored ? "stored-" : "mixed-";
+  const std::string tag = kind + spec.transport + std::to_string(spec.actors);
   const std::string dir = MakeTempDir("transport-" + tag);
   config::Config cfg = CaseConfig(base, 100 + spec.index,
                                   "bench_" + std::to_string(getpid()) + "_" + std::to_string(spec.index), dir, 0.5);
   cfg.mutable_transport()->set_participant_profile(spec.transport);
   cfg.mutable_replay()->set_capacity(2000000);
   cfg.mutable_replay()->set_min_size_to_sample(2000000);
+  if (spec.kind == Case::kMixed) {
+    cfg.mutable_replay()->set_min_size_to_sample(10000);
+    cfg.mutable_replay()->set_sampler(config::ReplayConfig::PRIORITIZED);
+    cfg.mutable_replay()->set_samples_per_insert(0);
+  }
   const std::string config_path = WriteConfig(cfg, dir);
 
   ChildSet kids;
   // The status reader exists before the server so its last reports arrive.
   std::unique_ptr<dds::DdsContext> ctx;
   std::unique_ptr<dds::TypedReader<wire::Status, wire::StatusPubSubType>> status;
-  if (!spec.raw) {
+  if (!spec.raw()) {
     ctx = std::make_unique<dds::DdsContext>(cfg.transport(), "bench-monitor");
     status = std::make_unique<dds::TypedReader<wire::Status, wire::StatusPubSubType>>(ctx.get(), "status",
                                                                                       dds::Channel::kStatus, 64);
@@ -173,24 +286,46 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
         timeout);
   };
   const int server =
-      spec.raw
+      spec.raw()
           ? kids.SpawnSelf("transport", {{"role", "reader"}, {"config", config_path}, {"out", dir + "/reader.txt"}},
                            dir + "/reader.log")
           : kids.Spawn({SelfExe(), "replay", "--config", config_path}, {}, dir + "/replay.log");
-  // Start after the server allocated its table and everyone discovered it.
-  const uint64_t start_ns = WallNanos() + 3000000000ull;
-  const uint64_t end_ns = start_ns + static_cast<uint64_t>(seconds * 1e9);
+  const std::string go = dir + "/go";
+  std::vector<std::string> ready_files;
   std::vector<int> writers;
   for (int i = 0; i < spec.actors; ++i) {
     writers.push_back(kids.SpawnSelf("transport",
                                      {{"role", "writer"},
                                       {"config", config_path},
                                       {"id", std::to_string(i)},
-                                      {"start_ns", std::to_string(start_ns)},
-                                      {"end_ns", std::to_string(end_ns)},
+                                      {"go", go},
                                       {"out", dir + "/writer" + std::to_string(i) + ".txt"}},
                                      dir + "/writer" + std::to_string(i) + ".log"));
+    ready_files.push_back(dir + "/writer" + std::to_string(i) + ".txt.ready");
   }
+  int sampler = -1;
+  if (spec.kind == Case::kMixed) {
+    sampler = kids.SpawnSelf("transport",
+                             {{"role", "sampler"},
+                              {"config", config_path},
+                              {"go", go},
+                              {"out", dir + "/sampler.txt"}},
+                             dir + "/sampler.log");
+    ready_files.push_back(dir + "/sampler.txt.ready");
+  }
+  // Start once every client matched the server (the server allocated its
+  // table before it announced its readers), or after 60 s with whoever is
+  // ready (a client that never matched fails the case).
+  const auto ready_deadline = Clock::now() + 60s;
+  while (Clock::now() < ready_deadline) {
+    bool all = true;
+    for (const std::string& f : ready_files) all = all && std::filesystem::exists(f);
+    if (all) break;
+    poll(20ms);
+  }
+  const uint64_t start_ns = WallNanos() + 200000000ull;
+  const uint64_t end_ns = start_ns + static_cast<uint64_t>(seconds * 1e9);
+  WriteFileAtomic(go, "start_ns " + std::to_string(start_ns) + "\nend_ns " + std::to_string(end_ns) + "\n");
   const auto deadline =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds + 60));
   bool server_died = false;
@@ -218,7 +353,7 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
   const double window = sent.window_s();
   double rate = 0;
   JsonLine line = [&] {
-    if (spec.raw) {
+    if (spec.raw()) {
       kids.Stop(server, 10s);
       auto kv = ReadKeyValues(dir + "/reader.txt");
       rate = window > 0 ? kv["transitions"] / window : 0;
@@ -237,6 +372,12 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
            JsonNumber(replay_json, "inserts") + JsonNumber(replay_json, "rejected") < sent.transitions) {
       poll(50ms);
     }
+    std::map<std::string, double> sampled;
+    if (sampler >= 0) {
+      while (!kids.Exited(sampler) && Clock::now() < deadline) poll(50ms);
+      sent.ok = kids.Wait(sampler, 1s) == 0 && sent.ok;
+      sampled = ReadKeyValues(dir + "/sampler.txt");
+    }
     const double server_cpu = ProcessCpuSeconds(kids.pid(server));
     kids.Terminate(server);
     const auto stop_deadline = Clock::now() + 15s;
@@ -254,7 +395,17 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
                            sent.failed == 0 && per_actor_ok;
     if (!zero_loss) *failed = true;
     rate = window > 0 && stored > 0 ? stored / window : 0;
-    JsonLine l("transport", "stored_transitions_per_s", rate, "transitions/s");
+    JsonLine l("transport", sampler >= 0 ? "mixed_stored_transitions_per_s" : "stored_transitions_per_s", rate,
+               "transitions/s");
+    if (sampler >= 0) {
+      const double sample_window = (sampled["last_ns"] - sampled["first_ns"]) * 1e-9;
+      l.Num("sampled_items_per_s", sample_window > 0 ? sampled["items"] / sample_window : 0)
+          .Num("priority_updates_per_s", sample_window > 0 ? sampled["priority_updates"] / sample_window : 0)
+          .Int("sampled_items", static_cast<int64_t>(sampled["items"]))
+          .Int("sampler_failures", static_cast<int64_t>(sampled["failed"]))
+          .Num("sample_window_s", sample_window)
+          .Int("applied_priority_updates", static_cast<int64_t>(JsonNumber(replay_json, "priority_updates", -1)));
+    }
     l.Int("stored", static_cast<int64_t>(stored))
         .Int("rejected", static_cast<int64_t>(rejected))
         .Int("gap_batches", static_cast<int64_t>(gaps))
@@ -287,6 +438,7 @@ int RunTransportBench(const config::Config& base, std::ostream& out, double seco
     const std::string role = (*child)["role"];
     if (role == "writer") return RunWriter(*child);
     if (role == "reader") return RunReader(*child);
+    if (role == "sampler") return RunSampler(*child);
     std::fprintf(stderr, "bench transport: unknown child role '%s'\n", role.c_str());
     return 1;
   }
@@ -294,8 +446,9 @@ int RunTransportBench(const config::Config& base, std::ostream& out, double seco
   int index = 0;
   for (const std::string transport : {"shm", "udp"}) {
     for (int actors : {1, 2, 4}) {
-      const double raw = RunCase(base, {transport, actors, true, index++}, seconds_per_case, 0, out, &failed);
-      RunCase(base, {transport, actors, false, index++}, seconds_per_case, raw, out, &failed);
+      const double raw = RunCase(base, {transport, actors, Case::kRaw, index++}, seconds_per_case, 0, out, &failed);
+      RunCase(base, {transport, actors, Case::kStored, index++}, seconds_per_case, raw, out, &failed);
+      RunCase(base, {transport, actors, Case::kMixed, index++}, seconds_per_case, raw, out, &failed);
     }
   }
   return failed ? 1 : 0;

@@ -2,7 +2,8 @@
 // learner broadcasts, at their real size (nn::PolicyNetwork of
 // PolicyStateDim x act_dim 2 x agent.hidden; 74,498 floats = 298 KB on the
 // TD3 defaults), to 1 and 4 subscriber processes, on Channel::kLatest (as the
-// learner and the actors) over the shm profile.
+// learner and the actors), over the shm profile and over the udp profile
+// (loopback here; what actors on other hosts use).
 //
 // The publisher (this process) sends a new version at 20 Hz, stamping
 // publish_time_ns (CLOCK_REALTIME) just before the write as the learner
@@ -79,11 +80,12 @@ int RunSubscriber(const ChildArgs& a) {
   return 0;
 }
 
-bool RunCase(const config::Config& base, int subscribers, int index, double seconds, std::ostream& out) {
-  const std::string dir = MakeTempDir("weights-" + std::to_string(subscribers));
+bool RunCase(const config::Config& base, const std::string& transport, int subscribers, int index, double seconds,
+             std::ostream& out) {
+  const std::string dir = MakeTempDir("weights-" + transport + std::to_string(subscribers));
   config::Config cfg =
       CaseConfig(base, 150 + index, "bench_" + std::to_string(getpid()) + "_w" + std::to_string(index), dir, 1.0);
-  cfg.mutable_transport()->set_participant_profile("shm");
+  cfg.mutable_transport()->set_participant_profile(transport);
   const std::string config_path = WriteConfig(cfg, dir);
 
   nn::PolicyNetwork network = MakeNetwork(cfg);
@@ -132,7 +134,7 @@ bool RunCase(const config::Config& base, int subscribers, int index, double seco
   for (const auto& [metric, p] :
        {std::pair<const char*, double>{"latency_p50", 0.5}, {"latency_p99", 0.99}, {"latency_max", 1.0}}) {
     JsonLine(std::string("weights"), metric, Percentile(all, p), "ms")
-        .Str("transport", "shm")
+        .Str("transport", transport)
         .Int("subscribers", subscribers)
         .Int("params", static_cast<int64_t>(network.num_parameters()))
         .Int("message_bytes", static_cast<int64_t>(bytes))
@@ -158,7 +160,9 @@ int RunWeightsBench(const config::Config& base, std::ostream& out, double second
   }
   bool ok = true;
   int index = 0;
-  for (int subscribers : {1, 4}) ok = RunCase(base, subscribers, index++, seconds_per_case, out) && ok;
+  for (const std::string transport : {"shm", "udp"}) {
+    for (int subscribers : {1, 4}) ok = RunCase(base, transport, subscribers, index++, seconds_per_case, out) && ok;
+  }
   return ok ? 0 : 1;
 }
 
