@@ -77,7 +77,12 @@ Command AddBenchCommand(CLI::App* parent) {
   app->require_subcommand(1);
   CLI::App* env = app->add_subcommand("env", "raw simulator steps/s on s3d5 (1 env and K = 16)");
   env->add_option("--seconds", args->seconds, "seconds per case")->check(CLI::PositiveNumber)->capture_default_str();
-  CLI::App* replay = app->add_subcommand("replay", "replay table insert/sample rates against memcpy of the same bytes");
+  CLI::App* replay = app->add_subcommand(
+      "replay", "replay table insert/sample rates against memcpy of the same bytes; snapshot stall at 1M items");
+  auto replay_case = std::make_shared<std::string>("all");
+  replay->add_option("--case", *replay_case, "all, core (insert/sample/update) or snapshot")
+      ->check(CLI::IsMember({"all", "core", "snapshot"}))
+      ->capture_default_str();
   CLI::App* learner = app->add_subcommand(
       "learner",
       "agent updates/s with the eager-PyTorch reference of the TD3 update run alongside, sgemm GFLOP/s, paired "
@@ -102,7 +107,8 @@ Command AddBenchCommand(CLI::App* parent) {
               return dtd3::bench::RunPerceptionBench(args->config.Load(), std::cout, args->seconds);
             }
             if (env->parsed()) dtd3::env::RunEnvBench(std::cout, args->seconds);
-            if (replay->parsed()) dtd3::replay::RunReplayBench(std::cout);
+            if (replay->parsed() && *replay_case != "snapshot") dtd3::replay::RunReplayBench(std::cout);
+            if (replay->parsed() && *replay_case != "core") dtd3::replay::RunReplaySnapshotBench(std::cout);
             if (learner->parsed()) {
               bench::LearnerBenchOptions o = args->learner;
               o.kinds = SplitList(args->kinds);

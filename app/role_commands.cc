@@ -48,11 +48,15 @@ Command AddReplayCommand(CLI::App* parent) {
   auto args = std::make_shared<RoleArgs>();
   CLI::App* app = parent->add_subcommand("replay", "run the replay server (one per run)");
   AddRoleOptions(app, args.get());
-  return {app, [args] {
+  auto options = std::make_shared<replay::ReplayServiceOptions>();
+  app->add_flag("--ignore-bad-snapshot", options->ignore_bad_snapshot,
+                "start empty when the replay snapshot cannot be restored (it is set aside as replay.snapshot.refused) "
+                "instead of exiting with status 2");
+  return {app, [args, options] {
             const config::Config c = LoadRoleConfig(*args);
             util::SetupLogging("replay", 0, c.run().run_dir());
             util::InstallStopSignalHandlers();
-            return replay::RunReplayService(c, policy::PolicyStateDim(c));
+            return replay::RunReplayService(c, policy::PolicyStateDim(c), *options);
           }};
 }
 

@@ -2,7 +2,7 @@
 # Generated into the build tree; never committed.
 set(PROTO_SRCS)
 set(PROTO_HDRS)
-foreach(proto config report)
+foreach(proto config report snapshot)
   set(src ${CMAKE_CURRENT_SOURCE_DIR}/${proto}.proto)
   set(out_cc ${PROJECT_BINARY_DIR}/idl/${proto}.pb.cc)
   set(out_h ${PROJECT_BINARY_DIR}/idl/${proto}.pb.h)

@@ -1,5 +1,5 @@
-# Replay server: transport-free core (table, selectors, rate limiter). The DDS
-# service layer comes on top of dtd3_replay_core.
+# Replay server: transport-free core (table, selectors, rate limiter, sequence
+# tracker, snapshots). The DDS service layer comes on top of dtd3_replay_core.
 dtd3_library(dtd3_replay_core
   SOURCES
     status.cc
@@ -11,10 +11,13 @@ dtd3_library(dtd3_replay_core
     rate_limiter.cc
     replay_config.cc
     table.cc
+    sequence_tracker.cc
+    snapshot.cc
     replay_bench.cc
   DEPS dtd3_proto)
 find_package(Threads REQUIRED)
-target_link_libraries(dtd3_replay_core PUBLIC Threads::Threads)
+find_package(ZLIB REQUIRED)  # CRC-32 of snapshot blocks
+target_link_libraries(dtd3_replay_core PUBLIC Threads::Threads PRIVATE ZLIB::ZLIB)
 
 dtd3_test(replay_sum_tree_test SOURCES sum_tree_test.cc DEPS dtd3_replay_core)
 dtd3_test(replay_selectors_test
@@ -24,10 +27,11 @@ dtd3_test(replay_rate_limiter_test SOURCES rate_limiter_test.cc DEPS dtd3_replay
 dtd3_test(replay_table_test SOURCES table_test.cc replay_config_test.cc DEPS dtd3_replay_core)
 
 
-dtd3_test(replay_sequence_tracker_test SOURCES sequence_tracker_test.cc DEPS dtd3_replay_service)
+dtd3_test(replay_sequence_tracker_test SOURCES sequence_tracker_test.cc DEPS dtd3_replay_core)
+dtd3_test(replay_snapshot_test SOURCES snapshot_test.cc DEPS dtd3_replay_core)
 dtd3_test(replay_sender_registry_test SOURCES sender_registry_test.cc DEPS dtd3_replay_service)
 
 # The DDS service layer.
 dtd3_library(dtd3_replay_service
-  SOURCES replay_service.cc sequence_tracker.cc sender_registry.cc
+  SOURCES replay_service.cc sender_registry.cc
   DEPS dtd3_replay_core dtd3_dds dtd3_util)

@@ -149,4 +149,19 @@ int64_t RateLimiter::size(const Lock& lock) const {
   return inserts_ - deletes_;
 }
 
+RateLimiter::Counters RateLimiter::counters(const Lock& lock) const {
+  CheckLock(lock);
+  return {inserts_, samples_, deletes_};
+}
+
+void RateLimiter::RestoreCounters(const Lock& lock, const Counters& c) {
+  CheckLock(lock);
+  DTD3_CHECK(sample_waiters_ == 0 && insert_waiters_ == 0) << "restore while someone waits";
+  DTD3_CHECK(c.inserts >= 0 && c.samples >= 0 && c.deletes >= 0 && c.deletes <= c.inserts)
+      << "counters inserts " << c.inserts << " samples " << c.samples << " deletes " << c.deletes;
+  inserts_ = c.inserts;
+  samples_ = c.samples;
+  deletes_ = c.deletes;
+}
+
 }  // namespace dtd3::replay

@@ -78,6 +78,18 @@ class RateLimiter {
   static constexpr int64_t kUnlimited = INT64_MAX;
   int64_t InsertHeadroom(const Lock& lock) const;
 
+  // The three counters, for snapshots (replay_server/snapshot.h).
+  struct Counters {
+    int64_t inserts = 0;
+    int64_t samples = 0;
+    int64_t deletes = 0;
+  };
+  Counters counters(const Lock& lock) const;
+  // Replaces the counters (restoring a snapshot into a fresh table). CHECKs
+  // that nobody waits and that 0 <= deletes <= inserts, samples >= 0; the
+  // caller validates a snapshot's values first. Wakes nobody.
+  void RestoreCounters(const Lock& lock, const Counters& counters);
+
   // diff = inserts * samples_per_insert - samples (for status reports).
   double Diff(const Lock& lock) const;
   int64_t size(const Lock& lock) const;

@@ -1,13 +1,18 @@
 #include "replay_server/replay_bench.h"
 
+#include <atomic>
 #include <chrono>
 #include <cstring>
+#include <filesystem>
 #include <random>
+#include <thread>
+#include <unistd.h>
 #include <sstream>
 #include <string>
 #include <vector>
 
 #include "common/util/check.h"
+#include "replay_server/snapshot.h"
 #include "replay_server/table.h"
 
 namespace dtd3::replay {
@@ -185,6 +190,109 @@ void RunReplayBench(std::ostream& out) {
   }
   const double update_rate = static_cast<double>(update_batches * kSampleBatch) / SecondsSince(t0);
   PrintLine(out, "priority_updates_per_s", update_rate, "updates/s", sample_extra);
+}
+
+namespace {
+
+// Longest call seen by a client thread, in ms, over a window it is told to
+// measure.
+struct Latency {
+  std::atomic<double> max_ms{0.0};
+  std::atomic<int64_t> calls{0};
+  void Record(double ms) {
+    calls.fetch_add(1, std::memory_order_relaxed);
+    double seen = max_ms.load(std::memory_order_relaxed);
+    while (ms > seen && !max_ms.compare_exchange_weak(seen, ms)) {
+    }
+  }
+  void Reset() {
+    max_ms.store(0.0);
+    calls.store(0);
+  }
+};
+
+}  // namespace
+
+void RunReplaySnapshotBench(std::ostream& out) {
+  const TransitionShape shape{kObsDim, kActDim};
+  ReplayConfig config;
+  config.set_sampler(ReplayConfig::PRIORITIZED);
+  config.set_capacity(kCapacity);
+  config.set_min_size_to_sample(1);
+  config.set_samples_per_insert(0.0);
+  Table table(config, shape);
+  std::mt19937_64 rng(2);
+  std::uniform_real_distribution<float> value(-1.0f, 1.0f);
+  TransitionBatch batch(kInsertBatch, shape);
+  for (auto* v : {&batch.obs, &batch.action, &batch.reward, &batch.cost, &batch.next_obs}) {
+    for (float& x : *v) x = value(rng);
+  }
+  for (int64_t b = 0; b < kCapacity / kInsertBatch + 1; ++b) {
+    DTD3_CHECK(table.InsertBatch(batch.Span(), nullptr, std::chrono::nanoseconds(0), nullptr).ok());
+  }
+
+  // Clients: an inserter (evicting, as a full server does) and a sampler
+  // that updates the priorities of what it sampled, each timing every call.
+  std::atomic<bool> stop{false};
+  Latency insert_latency, sample_latency;
+  std::thread inserter([&] {
+    while (!stop.load()) {
+      const auto t0 = Clock::now();
+      DTD3_CHECK(table.InsertBatch(batch.Span(), nullptr, std::chrono::nanoseconds(0), nullptr).ok());
+      insert_latency.Record(SecondsSince(t0) * 1e3);
+    }
+  });
+  std::thread sampler([&] {
+    SampleBuffers buffers(kSampleBatch, shape);
+    std::vector<double> td(kSampleBatch, 0.5);
+    while (!stop.load()) {
+      const auto t0 = Clock::now();
+      DTD3_CHECK(table.SampleBatch(kSampleBatch, std::chrono::nanoseconds(0), buffers.Output()).ok());
+      DTD3_CHECK(table.UpdatePriorities(buffers.keys.data(), td.data(), kSampleBatch).ok());
+      sample_latency.Record(SecondsSince(t0) * 1e3);
+    }
+  });
+
+  // Baseline window, then the snapshot window (export, then write).
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  insert_latency.Reset();
+  sample_latency.Reset();
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  const double base_insert_ms = insert_latency.max_ms.load(), base_sample_ms = sample_latency.max_ms.load();
+  const double base_calls_per_s = static_cast<double>(insert_latency.calls.load()) / 2.0;
+  insert_latency.Reset();
+  sample_latency.Reset();
+  SnapshotContents contents;
+  const auto t0 = Clock::now();
+  const ExportStats es = table.Export(&contents.table);
+  const double export_s = SecondsSince(t0);
+  const double snap_insert_ms = insert_latency.max_ms.load(), snap_sample_ms = sample_latency.max_ms.load();
+  const double snap_calls_per_s = static_cast<double>(insert_latency.calls.load()) / export_s;
+  stop.store(true);
+  inserter.join();
+  sampler.join();
+
+  const std::string dir =
+      (std::filesystem::temp_directory_path() / ("dtd3_bench_snapshot_" + std::to_string(getpid()))).string();
+  SnapshotWriteStats ws;
+  const Status st = WriteSnapshot(dir, contents, &ws);
+  DTD3_CHECK(st.ok()) << st;
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+
+  const std::string extra = ",\"items\":" + std::to_string(es.items) + ",\"chunk_slots\":" +
+                            std::to_string(Table::kExportChunkSlots);
+  PrintLine(out, "snapshot_longest_table_stall_ms", es.longest_hold_ms, "ms", extra + ",\"target_ms\":5");
+  PrintLine(out, "snapshot_mean_table_stall_ms", es.total_hold_ms / static_cast<double>(es.lock_holds), "ms", extra);
+  PrintLine(out, "snapshot_export_ms", es.total_ms, "ms", extra + ",\"lock_holds\":" + std::to_string(es.lock_holds));
+  PrintLine(out, "snapshot_slots_copied_on_write", static_cast<double>(es.copied_by_writers), "slots", extra);
+  PrintLine(out, "snapshot_write_ms", ws.write_ms, "ms", extra + ",\"bytes\":" + std::to_string(ws.bytes));
+  PrintLine(out, "insert_max_latency_ms_during_snapshot", snap_insert_ms, "ms",
+            extra + ",\"without_snapshot_ms\":" + std::to_string(base_insert_ms));
+  PrintLine(out, "sample_and_update_max_latency_ms_during_snapshot", snap_sample_ms, "ms",
+            extra + ",\"without_snapshot_ms\":" + std::to_string(base_sample_ms));
+  PrintLine(out, "insert_calls_per_s_during_snapshot", snap_calls_per_s, "calls/s",
+            extra + ",\"without_snapshot\":" + std::to_string(base_calls_per_s));
 }
 
 }  // namespace dtd3::replay

@@ -49,6 +49,9 @@ Status ValidateReplayConfig(const ReplayConfig& c, const std::string& prefix) {
          << ", or one insert or sample could never proceed";
     return Invalid(p + "samples_per_insert_error_buffer", buffer, rule.str());
   }
+  if (!std::isfinite(c.snapshot_every_s()) || c.snapshot_every_s() < 0.0) {
+    return Invalid(p + "snapshot_every_s", c.snapshot_every_s(), "must be finite and >= 0 (0 = only on a clean stop)");
+  }
   return Status::Ok();
 }
 

@@ -21,7 +21,8 @@ using ReplayConfig = ::dtd3::config::ReplayConfig;
 // min_size_to_sample in [1, capacity]; samples_per_insert finite >= 0;
 // samples_per_insert_error_buffer finite >= 0, and when samples_per_insert
 // > 0 at least (samples_per_insert + 1) / 2 so that one insert or one sample
-// can always proceed (otherwise the limiter can deadlock).
+// can always proceed (otherwise the limiter can deadlock); snapshot_every_s
+// finite >= 0.
 Status ValidateReplayConfig(const ReplayConfig& config, const std::string& prefix = "replay");
 
 }  // namespace dtd3::replay

@@ -33,6 +33,8 @@ TEST(ReplayConfigTest, EveryRuleNamesTheFieldAndValue) {
        },
        "replay.samples_per_insert_error_buffer (2) must be >= (replay.samples_per_insert + 1) / 2 = 4.5, or one "
        "insert or sample could never proceed"},
+      {[](ReplayConfig* c) { c->set_snapshot_every_s(-1); },
+       "replay.snapshot_every_s (-1) must be finite and >= 0 (0 = only on a clean stop)"},
   };
   for (const Case& c : cases) {
     ReplayConfig config;

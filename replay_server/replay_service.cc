@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstdio>
 #include <deque>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -21,6 +22,7 @@
 #include "idl/dds/wirePubSubTypes.h"
 #include "replay_server/sender_registry.h"
 #include "replay_server/sequence_tracker.h"
+#include "replay_server/snapshot.h"
 #include "replay_server/table.h"
 
 namespace dtd3::replay {
@@ -32,10 +34,23 @@ using Clock = std::chrono::steady_clock;
 enum Reject { kLayoutHash, kDimensions, kSize, kInvalidValue, kSequence, kNumRejects };
 constexpr const char* kRejectNames[kNumRejects] = {"layout_hash", "dimensions", "size", "invalid_value", "sequence"};
 
+// What the snapshots did so far, for the status report.
+struct SnapshotCounters {
+  uint64_t written = 0;
+  uint64_t failed = 0;
+  int64_t last_items = 0;
+  double last_ms = 0.0;
+  double last_stall_ms = 0.0;
+  double max_stall_ms = 0.0;
+  uint64_t last_unix_ns = 0;
+};
+
 class Service {
  public:
-  Service(const config::Config& config, int obs_dim)
+  Service(const config::Config& config, int obs_dim, const ReplayServiceOptions& options)
       : config_(config),
+        options_(options),
+        snapshot_dir_(SnapshotDir(config)),
         layout_{obs_dim, 2, config.agent().n_step(), config.agent().gamma()},
         // Keys start at wall-clock nanoseconds so a restarted server never
         // reissues a key a learner may still hold (its updates count stale).
@@ -50,10 +65,19 @@ class Service {
         credits_(&dds_, "insert_credits", dds::Channel::kLatest),
         status_(&dds_, "replay", 0, util::WallNanos()) {}
 
+  ~Service() {
+    if (snapshot_thread_.joinable()) snapshot_thread_.join();
+  }
+
   int Run() {
     spdlog::info("replay: table capacity {} sampler {} obs_dim {} on domain {} namespace '{}' profile {}",
                  table_.capacity(), config::ReplayConfig::Sampler_Name(table_.sampler()), layout_.obs_dim,
                  config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+    const bool snapshots = config_.replay().snapshot();
+    if (snapshots) {
+      if (!RestoreSnapshot()) return 2;
+      snapshot_thread_ = std::thread([this] { SnapshotLoop(); });
+    }
     std::thread ingest([this] { IngestLoop(); });
     std::thread sampler([this] { SampleLoop(); });
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
@@ -72,8 +96,10 @@ class Service {
       last = now;
     }
     ingest.join();  // drains what already arrived
+    if (snapshot_thread_.joinable()) snapshot_thread_.join();  // ends within 100 ms, or after its snapshot
     table_.Close();
     sampler.join();
+    if (snapshots) TakeSnapshot("stop");  // nothing changes the table any more
     Report(table_.Stats(), 0, 0);
     status_.Flush();
     spdlog::info("replay: stopped");
@@ -172,12 +198,14 @@ class Service {
     // fill the DDS reader and turn reliable backpressure into a resend storm
     // (measured: half a core per actor). Actors pace themselves instead
     // (actor.max_env_steps_per_s).
-    const Status s = table_.InsertBatch(span, nullptr, 0ns, nullptr);
+    // The sequence state moves under the table's lock, with the items, so
+    // that a snapshot holds both or neither.
+    const Status s = table_.InsertBatch(span, nullptr, 0ns, nullptr,
+                                        [&] { sequences_.Commit(m.actor_id(), m.incarnation(), m.seq_no()); });
     if (!s.ok()) {
       CountReject(kInvalidValue, "actor " + std::to_string(m.actor_id()) + ": " + s.message());
       return;
     }
-    sequences_.Commit(m.actor_id(), m.incarnation(), m.seq_no());
     if (seq.verdict == SequenceTracker::Verdict::kGap) {
       gap_batches_.fetch_add(seq.missing, std::memory_order_relaxed);
       spdlog::warn("replay: actor {} skipped {} batch(es) before seq_no {}", m.actor_id(), seq.missing, m.seq_no());
@@ -298,6 +326,95 @@ class Service {
     }
   }
 
+  // Loads the snapshot, if any. False: it cannot be restored and the server
+  // must not start (ReplayServiceOptions::ignore_bad_snapshot not set).
+  bool RestoreSnapshot() {
+    const SnapshotExpectation expect{layout_.Hash(), table_.shape(), table_.capacity(), table_.sampler(),
+                                     config_.replay().alpha()};
+    const auto t0 = Clock::now();
+    SnapshotContents c;
+    Status st = ReadSnapshot(snapshot_dir_, expect, &c);
+    if (st.code() == StatusCode::kNotFound) {
+      spdlog::info("replay: no snapshot in {}; starting empty", snapshot_dir_);
+      return true;
+    }
+    if (st.ok()) st = table_.Restore(c.table);
+    if (st.ok()) {
+      sequences_.Restore(c.senders, c.sequence_gaps);
+      senders_.store(sequences_.senders());
+      gap_batches_.store(c.sequence_gaps);
+      restored_items_ = c.table.size;
+      const double age_s = static_cast<double>(util::WallNanos() - c.created_unix_ns) * 1e-9;
+      spdlog::info(
+          "replay: restored {} items from {} (snapshot of {:.1f} s ago: {} inserts, {} samples, {} senders) in {:.0f} "
+          "ms; transitions sent after it are lost and show as sequence gaps",
+          c.table.size, snapshot_dir_, age_s, c.table.counters.inserts, c.table.counters.samples, c.senders.size(),
+          std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      return true;
+    }
+    const std::string file = (std::filesystem::path(snapshot_dir_) / kSnapshotFileName).string();
+    if (!options_.ignore_bad_snapshot) {
+      spdlog::error(
+          "replay: refusing to start: the snapshot {} cannot be restored: {}. Move it away, fix the configuration, "
+          "or start with --ignore-bad-snapshot to set it aside and start empty",
+          file, st.ToString());
+      return false;
+    }
+    std::error_code ec;
+    std::filesystem::rename(file, file + ".refused", ec);
+    spdlog::warn("replay: IGNORING the snapshot {} that cannot be restored ({}); set aside as {}{}; starting EMPTY",
+                 file, st.ToString(), file + ".refused", ec ? " (rename failed: " + ec.message() + ")" : "");
+    return true;
+  }
+
+  // Periodic snapshots; the final one is Run's, after ingest stopped.
+  void SnapshotLoop() {
+    const double every_s = config_.replay().snapshot_every_s();
+    if (every_s <= 0.0) return;  // only on a clean stop
+    const auto every = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(every_s));
+    auto next = Clock::now() + every;
+    while (!util::StopRequested()) {
+      std::this_thread::sleep_for(std::min<Clock::duration>(every, 100ms));
+      if (Clock::now() < next) continue;
+      TakeSnapshot("periodic");
+      next = Clock::now() + every;
+    }
+  }
+
+  void TakeSnapshot(const char* why) {
+    const auto t0 = Clock::now();
+    SnapshotContents c;
+    c.layout_hash = layout_.Hash();
+    c.created_unix_ns = util::WallNanos();
+    // The tracker is written under the table's lock (Ingest), so it is read
+    // there too: the senders' state at the same instant as the items.
+    const ExportStats es = table_.Export(&c.table, [&] {
+      c.senders = sequences_.Export();
+      c.sequence_gaps = sequences_.gaps();
+    });
+    SnapshotWriteStats ws;
+    const Status st = WriteSnapshot(snapshot_dir_, c, &ws);
+    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+    std::lock_guard<std::mutex> lock(snapshot_mu_);
+    if (!st.ok()) {
+      ++snapshot_counters_.failed;
+      spdlog::error("replay: {} snapshot failed ({}); the previous one, if any, stays", why, st.ToString());
+      return;
+    }
+    SnapshotCounters& sc = snapshot_counters_;
+    ++sc.written;
+    sc.last_items = c.table.size;
+    sc.last_ms = ms;
+    sc.last_stall_ms = es.longest_hold_ms;
+    sc.max_stall_ms = std::max(sc.max_stall_ms, es.longest_hold_ms);
+    sc.last_unix_ns = c.created_unix_ns;
+    spdlog::info(
+        "replay: {} snapshot of {} items ({} senders) in {:.0f} ms to {}, longest table stall {:.2f} ms (copy {:.0f} "
+        "ms in {} lock holds, {} slots copied on write; {:.1f} MB written in {:.0f} ms)",
+        why, c.table.size, c.senders.size(), ms, snapshot_dir_, es.longest_hold_ms, es.total_ms, es.lock_holds,
+        es.copied_by_writers, ws.bytes / 1e6, ws.write_ms);
+  }
+
   void Report(const TableStats& s, double inserts_per_s, double samples_per_s) {
     uint64_t rejected = 0;
     std::string by_reason;
@@ -325,21 +442,31 @@ class Service {
                      "\":" + std::to_string(sender.inserts);
       }
     }
-    char json[2048];
+    SnapshotCounters sc;
+    {
+      std::lock_guard<std::mutex> lock(snapshot_mu_);
+      sc = snapshot_counters_;
+    }
+    char json[4096];
     std::snprintf(
         json, sizeof json,
         "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,"
         "\"inserts_per_s\":%.1f,"
         "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
         "\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
-        "\"unsent_batches\":%llu,\"beta\":%.4f}",
+        "\"unsent_batches\":%llu,\"beta\":%.4f,\"priority_updates\":%lld,\"restored_items\":%lld,"
+        "\"snapshots\":%llu,\"failed_snapshots\":%llu,\"last_snapshot_items\":%lld,\"last_snapshot_ms\":%.1f,"
+        "\"last_snapshot_stall_ms\":%.3f,\"max_snapshot_stall_ms\":%.3f,\"last_snapshot_unix_ns\":%llu}",
         by_actor.c_str(), static_cast<long long>(s.size), static_cast<long long>(s.inserts),
         static_cast<long long>(s.samples), static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
         static_cast<unsigned long long>(rejected), by_reason.c_str(),
         static_cast<unsigned long long>(gap_batches_.load()), static_cast<unsigned long long>(senders_.load()),
         static_cast<long long>(s.stale_priority_updates), static_cast<unsigned long long>(bad_priority_updates_.load()),
         static_cast<unsigned long long>(bad_requests_.load()), static_cast<unsigned long long>(unsent_batches_.load()),
-        s.beta);
+        s.beta, static_cast<long long>(s.priority_updates), static_cast<long long>(restored_items_),
+        static_cast<unsigned long long>(sc.written), static_cast<unsigned long long>(sc.failed),
+        static_cast<long long>(sc.last_items), sc.last_ms, sc.last_stall_ms, sc.max_stall_ms,
+        static_cast<unsigned long long>(sc.last_unix_ns));
     spdlog::info(
         "replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
         "gaps {}",
@@ -351,6 +478,8 @@ class Service {
   }
 
   const config::Config config_;
+  const ReplayServiceOptions options_;
+  const std::string snapshot_dir_;
   const dds::TransitionLayout layout_;
   Table table_;
   dds::DdsContext dds_;
@@ -361,7 +490,13 @@ class Service {
   dds::TypedWriter<wire::InsertCredit, wire::InsertCreditPubSubType> credits_;
   wire::InsertCredit credit_;  // main thread only
   dds::StatusPublisher status_;
-  SequenceTracker sequences_;  // ingest thread only
+  // Checked and read on the ingest thread; written there under the table's
+  // lock (InsertBatch's on_stored) and read under it by snapshots.
+  SequenceTracker sequences_;
+  int64_t restored_items_ = 0;  // set before the threads start
+  std::thread snapshot_thread_;
+  std::mutex snapshot_mu_;
+  SnapshotCounters snapshot_counters_;  // guarded by snapshot_mu_
   std::atomic<uint64_t> senders_{0};
   std::atomic<uint64_t> rejects_[kNumRejects] = {};
   util::RateLimitedLog reject_log_[kNumRejects];  // ingest thread only
@@ -376,8 +511,13 @@ class Service {
 
 }  // namespace
 
-int RunReplayService(const config::Config& config, int obs_dim) {
-  Service service(config, obs_dim);
+std::string SnapshotDir(const config::Config& config) {
+  if (!config.replay().snapshot_dir().empty()) return config.replay().snapshot_dir();
+  return (std::filesystem::path(config.run().run_dir()) / "replay_snapshot").string();
+}
+
+int RunReplayService(const config::Config& config, int obs_dim, const ReplayServiceOptions& options) {
+  Service service(config, obs_dim, options);
   return service.Run();
 }
 

@@ -25,4 +25,20 @@ void SequenceTracker::Commit(uint32_t actor_id, uint64_t incarnation, uint64_t s
   last_[std::make_pair(actor_id, incarnation)] = seq_no;
 }
 
+std::vector<SequenceTracker::SenderState> SequenceTracker::Export() const {
+  std::vector<SenderState> out;
+  out.reserve(last_.size());
+  for (const auto& [sender, last] : last_) out.push_back({sender.first, sender.second, last});
+  return out;
+}
+
+void SequenceTracker::Restore(const std::vector<SenderState>& senders, uint64_t gaps) {
+  last_.clear();
+  for (const SenderState& s : senders) {
+    const bool added = last_.emplace(std::make_pair(s.actor_id, s.incarnation), s.last_seq_no).second;
+    DTD3_CHECK(added) << "actor " << s.actor_id << " incarnation " << s.incarnation << " listed twice";
+  }
+  gaps_ = gaps;
+}
+
 }  // namespace dtd3::replay

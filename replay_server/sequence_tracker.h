@@ -10,13 +10,15 @@
 // Two steps, so that only stored batches move the state: Check classifies
 // a batch without changing anything; Commit records a batch that was then
 // stored (and counts its gap). A batch rejected later (by value checks)
-// leaves no trace. Not thread-safe.
+// leaves no trace. Export/Restore carry the state through a replay
+// snapshot (snapshot.h). Not thread-safe; concurrent const calls are fine.
 #ifndef DTD3_REPLAY_SERVER_SEQUENCE_TRACKER_H_
 #define DTD3_REPLAY_SERVER_SEQUENCE_TRACKER_H_
 
 #include <cstdint>
 #include <map>
 #include <utility>
+#include <vector>
 
 namespace dtd3::replay {
 
@@ -40,6 +42,20 @@ class SequenceTracker {
   // otherwise): the sender's last number becomes seq_no and a gap is added
   // to gaps(). O(log senders).
   void Commit(uint32_t actor_id, uint64_t incarnation, uint64_t seq_no);
+
+  struct SenderState {
+    uint32_t actor_id = 0;
+    uint64_t incarnation = 0;
+    uint64_t last_seq_no = 0;  // last batch stored
+    bool operator==(const SenderState& o) const {
+      return actor_id == o.actor_id && incarnation == o.incarnation && last_seq_no == o.last_seq_no;
+    }
+  };
+  // Every sender's state, ordered by (actor_id, incarnation). O(senders).
+  std::vector<SenderState> Export() const;
+  // Replaces all state with `senders` and `gaps`; a sender listed twice is
+  // a CHECK failure (snapshot.cc refuses such a file first). O(senders log).
+  void Restore(const std::vector<SenderState>& senders, uint64_t gaps);
 
   uint64_t gaps() const { return gaps_; }  // batches missing, all senders
   uint64_t senders() const { return last_.size(); }

@@ -18,6 +18,10 @@ enum class StatusCode {
   kInvalidArgument,   // bad outside input; message names the field and value
   kDeadlineExceeded,  // a blocking call timed out
   kCancelled,         // the table / rate limiter was closed
+  kNotFound,          // a file (a snapshot) does not exist
+  kFailedPrecondition,  // a snapshot of another table (layout, size, sampler)
+  kDataLoss,          // a corrupt or truncated file
+  kInternal,          // an I/O call failed; message has the errno text
 };
 
 const char* StatusCodeName(StatusCode code);
@@ -31,6 +35,10 @@ class Status {
   static Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
   static Status DeadlineExceeded(std::string m) { return {StatusCode::kDeadlineExceeded, std::move(m)}; }
   static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
+  static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
+  static Status FailedPrecondition(std::string m) { return {StatusCode::kFailedPrecondition, std::move(m)}; }
+  static Status DataLoss(std::string m) { return {StatusCode::kDataLoss, std::move(m)}; }
+  static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }

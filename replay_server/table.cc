@@ -61,13 +61,14 @@ Table::Table(const ReplayConfig& config, TransitionShape shape, TableOptions opt
       truncated_(capacity_),
       actor_id_(capacity_),
       policy_version_(capacity_),
+      key_base_(options.first_key),
       next_key_(options.first_key) {
   counters_.capacity = capacity_;
 }
 
 Table::~Table() { Close(); }
 
-int64_t Table::SlotOf(Key key) const { return static_cast<int64_t>((key - options_.first_key) % capacity_); }
+int64_t Table::SlotOf(Key key) const { return static_cast<int64_t>((key - key_base_) % capacity_); }
 
 bool Table::IsLive(const Lock&, Key key) const {
   // Live keys are [next_key_ - size_, next_key_); unsigned arithmetic also
@@ -114,7 +115,7 @@ void Table::CountRejectedInserts(int64_t n) {
 }
 
 Status Table::InsertBatch(const TransitionSpan& items, const double* priorities, std::chrono::nanoseconds timeout,
-                          Key* keys_out) {
+                          Key* keys_out, const std::function<void()>& on_stored) {
   const int64_t n = items.size;
   // Validate outside the lock: it reads only the caller's memory.
   Status st = ValidateTransitions(items, shape_);
@@ -154,6 +155,7 @@ Status Table::InsertBatch(const TransitionSpan& items, const double* priorities,
   int64_t evicted = 0;
   for (int64_t done = 0; done < n;) {
     const int64_t run = std::min(n - done, capacity_ - head_);  // up to the ring's end
+    if (export_) PreserveForExport(lock, head_, run);
     CopyIn(items, done, head_, run);
     for (int64_t i = 0; i < run; ++i) {
       const int64_t slot = head_ + i;
@@ -177,6 +179,7 @@ Status Table::InsertBatch(const TransitionSpan& items, const double* priorities,
   counters_.evictions += evicted;
   limiter_.RecordInserts(lock, n);
   if (evicted > 0) limiter_.RecordDeletes(lock, evicted);
+  if (on_stored) on_stored();
   return Status::Ok();
 }
 
@@ -252,7 +255,9 @@ Status Table::UpdatePriorities(const Key* keys, const double* td_errors, int64_t
       ++stale;
       continue;
     }
-    selector_->Update(SlotOf(keys[i]), std::fabs(td_errors[i]) + config_.priority_eps());
+    const int64_t slot = SlotOf(keys[i]);
+    if (export_) PreserveForExport(lock, slot, 1);
+    selector_->Update(slot, std::fabs(td_errors[i]) + config_.priority_eps());
   }
   counters_.priority_updates += n - stale;
   counters_.stale_priority_updates += stale;
@@ -264,6 +269,209 @@ void Table::Close() {
   Lock lock(mu_);
   closed_ = true;
   limiter_.Cancel(lock);
+}
+
+void Table::PreserveForExport(const Lock&, int64_t begin, int64_t count) {
+  const int64_t end = std::min(begin + count, export_size_);
+  const bool prioritized = config_.sampler() == ReplayConfig::PRIORITIZED;
+  const MutableTransitionSpan to = export_->items.MutableSpan();
+  for (int64_t slot = begin; slot < end; ++slot) {
+    if (export_copied_[slot]) continue;
+    CopyOut(slot, to, slot);
+    if (prioritized) export_->priorities[slot] = selector_->Priority(slot);
+    export_copied_[slot] = 1;
+    ++export_copied_by_writers_;
+  }
+}
+
+ExportStats Table::Export(TableState* out, const std::function<void()>& at_capture, int64_t chunk_slots,
+                          const std::function<void()>& between_chunks) {
+  DTD3_CHECK(out != nullptr && chunk_slots > 0) << "chunk_slots " << chunk_slots;
+  const auto t_start = std::chrono::steady_clock::now();
+  ExportStats stats;
+  auto hold = [&stats](std::chrono::steady_clock::time_point t0) {
+    const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    stats.longest_hold_ms = std::max(stats.longest_hold_ms, ms);
+    stats.total_hold_ms += ms;
+    ++stats.lock_holds;
+  };
+  const bool prioritized = config_.sampler() == ReplayConfig::PRIORITIZED;
+
+  // 1. The instant. Buffers are allocated outside the lock for the size seen
+  // before it, with slack; the size only grows, so retry if it outgrew them.
+  std::vector<uint8_t> copied;
+  int64_t size = 0;
+  for (;;) {
+    int64_t seen;
+    {
+      Lock lock(mu_);
+      seen = size_;
+    }
+    const int64_t rows = std::min(capacity_, seen + seen / 8 + 4096);
+    if (out->items.size() < rows || !(out->items.shape() == shape_)) out->items = TransitionBatch(rows, shape_);
+    copied.assign(rows, 0);
+    out->priorities.assign(prioritized ? rows : 0, 0.0);
+    Lock lock(mu_);
+    const auto t0 = std::chrono::steady_clock::now();
+    if (size_ > rows) continue;
+    DTD3_CHECK(export_ == nullptr) << "one Export at a time";
+    size = size_;
+    out->shape = shape_;
+    out->capacity = capacity_;
+    out->sampler = config_.sampler();
+    out->alpha = config_.alpha();
+    out->key_base = key_base_;
+    out->next_key = next_key_;
+    out->head = head_;
+    out->size = size_;
+    std::ostringstream rng;
+    rng << rng_;
+    out->rng_state = rng.str();
+    out->counters = counters_;
+    out->limiter = limiter_.counters(lock);
+    if (at_capture) at_capture();
+    export_ = out;
+    export_size_ = size;
+    export_copied_ = std::move(copied);
+    export_copied_by_writers_ = 0;
+    out->priorities.resize(prioritized ? size : 0);  // shrinks in place: no allocation under the lock
+    hold(t0);
+    break;
+  }
+
+  // 2. The ring, chunk by chunk; slots a writer already preserved are skipped.
+  const MutableTransitionSpan to = out->items.MutableSpan();
+  const int64_t od = shape_.obs_dim, ad = shape_.act_dim;
+  for (int64_t begin = 0; begin < size; begin += chunk_slots) {
+    if (begin > 0 && between_chunks) between_chunks();
+    const int64_t end = std::min(size, begin + chunk_slots);
+    Lock lock(mu_);
+    const auto t0 = std::chrono::steady_clock::now();
+    for (int64_t s = begin; s < end;) {
+      if (export_copied_[s]) {
+        ++s;
+        continue;
+      }
+      int64_t e = s;
+      while (e < end && !export_copied_[e]) ++e;
+      const int64_t n = e - s;
+      CopyRows(obs_.data(), s, to.obs, s, n, od);
+      CopyRows(action_.data(), s, to.action, s, n, ad);
+      CopyRows(reward_.data(), s, to.reward, s, n, 1);
+      CopyRows(cost_.data(), s, to.cost, s, n, 1);
+      CopyRows(next_obs_.data(), s, to.next_obs, s, n, od);
+      CopyRows(terminated_.data(), s, to.terminated, s, n, 1);
+      CopyRows(truncated_.data(), s, to.truncated, s, n, 1);
+      CopyRows(actor_id_.data(), s, to.actor_id, s, n, 1);
+      CopyRows(policy_version_.data(), s, to.policy_version, s, n, 1);
+      if (prioritized) {
+        for (int64_t k = s; k < e; ++k) out->priorities[k] = selector_->Priority(k);
+      }
+      std::fill(export_copied_.begin() + s, export_copied_.begin() + e, 1);
+      s = e;
+    }
+    hold(t0);
+  }
+
+  Lock lock(mu_);
+  stats.copied_by_writers = export_copied_by_writers_;
+  export_ = nullptr;
+  export_size_ = 0;
+  std::vector<uint8_t>().swap(export_copied_);  // freed, not kept
+  stats.items = size;
+  stats.total_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t_start).count();
+  return stats;
+}
+
+Status Table::Restore(const TableState& st) {
+  auto mismatch = [](const std::string& what, const std::string& have, const std::string& want) {
+    return Status::FailedPrecondition("snapshot " + what + " (" + have + ") != this table's (" + want + ")");
+  };
+  if (!(st.shape == shape_)) {
+    return mismatch("shape", std::to_string(st.shape.obs_dim) + ", " + std::to_string(st.shape.act_dim),
+                    std::to_string(shape_.obs_dim) + ", " + std::to_string(shape_.act_dim));
+  }
+  if (st.capacity != capacity_) return mismatch("capacity", std::to_string(st.capacity), std::to_string(capacity_));
+  if (st.sampler != config_.sampler()) {
+    return mismatch("sampler", ReplayConfig::Sampler_Name(st.sampler), ReplayConfig::Sampler_Name(config_.sampler()));
+  }
+  const bool prioritized = config_.sampler() == ReplayConfig::PRIORITIZED;
+  if (prioritized && st.alpha != config_.alpha()) {
+    std::ostringstream have, want;
+    have.precision(17);
+    want.precision(17);
+    have << st.alpha;
+    want << config_.alpha();
+    return mismatch("alpha", have.str(), want.str());
+  }
+  // Consistency of the state itself.
+  auto invalid = [](const std::string& m) { return Status::InvalidArgument("snapshot state: " + m); };
+  const int64_t n = st.size;
+  if (n < 0 || n > capacity_) return invalid("size " + std::to_string(n) + " not in [0, capacity]");
+  if (st.items.size() < n) return invalid("items hold " + std::to_string(st.items.size()) + " rows < size");
+  if (prioritized && static_cast<int64_t>(st.priorities.size()) != n) {
+    return invalid(std::to_string(st.priorities.size()) + " priorities for size " + std::to_string(n));
+  }
+  if (st.head < 0 || st.head >= capacity_ || (n < capacity_ && st.head != n)) {
+    return invalid("head " + std::to_string(st.head) + " with size " + std::to_string(n));
+  }
+  const Key issued = st.next_key - st.key_base;
+  if (st.next_key < st.key_base || issued < static_cast<Key>(n) ||
+      static_cast<int64_t>(issued % static_cast<Key>(capacity_)) != st.head) {
+    return invalid("next_key " + std::to_string(st.next_key) + " does not match key_base " +
+                   std::to_string(st.key_base) + ", head and size");
+  }
+  const TableStats& c = st.counters;
+  if (c.inserts < n || c.inserts - c.evictions != n || c.samples < 0 || c.priority_updates < 0 ||
+      c.stale_priority_updates < 0 || c.rejected_inserts < 0 || c.rejected_priority_updates < 0) {
+    return invalid("counters (inserts " + std::to_string(c.inserts) + ", evictions " + std::to_string(c.evictions) +
+                   ") do not match size " + std::to_string(n));
+  }
+  const RateLimiter::Counters& l = st.limiter;
+  if (l.inserts < 0 || l.samples < 0 || l.deletes < 0 || l.inserts - l.deletes != n) {
+    return invalid("rate limiter counters (inserts " + std::to_string(l.inserts) + ", deletes " +
+                   std::to_string(l.deletes) + ") do not match size " + std::to_string(n));
+  }
+  TransitionSpan span = st.items.Span();
+  span.size = n;
+  if (Status v = ValidateTransitions(span, shape_); !v.ok()) return invalid(v.message());
+  for (int64_t i = 0; prioritized && i < n; ++i) {
+    if (!std::isfinite(st.priorities[i]) || st.priorities[i] < 0.0) {
+      std::ostringstream os;
+      os << "priorities[" << i << "] (" << st.priorities[i] << ") must be finite and >= 0";
+      return invalid(os.str());
+    }
+  }
+  Rng rng;
+  {
+    std::istringstream is(st.rng_state);
+    is >> rng;
+    if (is.fail()) return invalid("rng_state is not a std::mt19937_64 state");
+  }
+
+  Lock lock(mu_);
+  if (closed_ || size_ != 0 || counters_.inserts != 0 || export_ != nullptr) {
+    return Status::FailedPrecondition("restore into a table that is closed or already used");
+  }
+  if (n > 0) CopyIn(span, 0, 0, n);
+  // Present slots 0 .. n-1 inserted in slot order: the order the table
+  // itself inserts them, so the selector's internal order (uniform draws)
+  // and its sum tree (a function of the leaves) come out identical.
+  for (int64_t slot = 0; slot < n; ++slot) selector_->Insert(slot, prioritized ? st.priorities[slot] : 1.0);
+  key_base_ = st.key_base;
+  next_key_ = st.next_key;
+  head_ = st.head;
+  size_ = n;
+  rng_ = rng;
+  counters_.inserts = c.inserts;
+  counters_.samples = c.samples;
+  counters_.evictions = c.evictions;
+  counters_.priority_updates = c.priority_updates;
+  counters_.stale_priority_updates = c.stale_priority_updates;
+  counters_.rejected_inserts = c.rejected_inserts;
+  counters_.rejected_priority_updates = c.rejected_priority_updates;
+  limiter_.RestoreCounters(lock, l);
+  return Status::Ok();
 }
 
 TableStats Table::Stats() const {

@@ -44,13 +44,25 @@
 // with kInvalidArgument naming the item and field, counted, and never stored.
 // Costs: InsertBatch O(n (bytes + log capacity)), SampleBatch O(n (bytes +
 // log capacity)), UpdatePriorities O(n log capacity), Stats O(1).
+//
+// Snapshots (snapshot.h writes them to disk): Export copies the table as it
+// was at one instant while inserts, samples and updates go on. It takes the
+// lock once to record the instant (counters, key counter, rng) and then
+// copies the ring in chunks of kExportChunkSlots slots, one lock hold each
+// (~1 ms at 44-dim observations); an insert or a priority update that is
+// about to change a slot the export has not copied yet first copies that
+// slot's old contents into the export (copy-on-write), so the copy is
+// exactly the state at the instant. Memory: one more copy of the stored
+// items while it runs. Restore puts such a state into a fresh table.
 #ifndef DTD3_REPLAY_SERVER_TABLE_H_
 #define DTD3_REPLAY_SERVER_TABLE_H_
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
 #include "replay_server/rate_limiter.h"
@@ -113,8 +125,41 @@ struct TableStats {
   bool closed = false;
 };
 
+// A table's whole state at one instant: what Export fills and Restore takes.
+// Items and priorities are indexed by slot, for slots [0, size): the table
+// never deletes, so the present slots are always exactly 0 .. size - 1.
+struct TableState {
+  TransitionShape shape;
+  int64_t capacity = 0;
+  ReplayConfig::Sampler sampler = ReplayConfig::UNIFORM;
+  double alpha = 0.0;
+  Key key_base = 0;  // key of the first item ever stored in slot 0
+  Key next_key = 0;
+  int64_t head = 0;  // slot of next_key
+  int64_t size = 0;
+  std::string rng_state;  // the sampling Rng, as written by operator<<
+  TableStats counters;    // only the counter fields (inserts ... rejected_priority_updates)
+  RateLimiter::Counters limiter;
+  TransitionBatch items;           // at least `size` rows; rows past `size` are unused
+  std::vector<double> priorities;  // `size` raw priorities (PRIORITIZED); empty for UNIFORM
+};
+
+// What one Export cost the table's users.
+struct ExportStats {
+  int64_t items = 0;
+  int64_t lock_holds = 0;          // the instant plus one per chunk
+  int64_t copied_by_writers = 0;   // slots an insert or update copied before changing them
+  double longest_hold_ms = 0.0;    // longest time Export held the table lock
+  double total_hold_ms = 0.0;      // all of them together
+  double total_ms = 0.0;
+};
+
 class Table {
  public:
+  // Slots Export copies per lock hold: 4096 * 382 bytes (44-dim obs) is
+  // 1.5 MB, a few hundred microseconds of memcpy.
+  static constexpr int64_t kExportChunkSlots = 4096;
+
   // Validates `config` (replay_config.h) and shape (dims > 0); throws
   // std::invalid_argument naming the field otherwise. Allocates everything.
   Table(const ReplayConfig& config, TransitionShape shape, TableOptions options = {});
@@ -124,9 +169,13 @@ class Table {
 
   // Stores items.size transitions, evicting the oldest when full. priorities:
   // items.size values (finite, >= 0), or null for the current max priority.
-  // keys_out: items.size keys, or null. All or nothing.
+  // keys_out: items.size keys, or null. All or nothing. on_stored, if set,
+  // runs under the table's lock once the batch is stored, so that state
+  // kept beside the table (the service's sequence tracker) changes
+  // atomically with it and an Export sees both or neither; it must be quick
+  // and must not call the table.
   Status InsertBatch(const TransitionSpan& items, const double* priorities, std::chrono::nanoseconds timeout,
-                     Key* keys_out);
+                     Key* keys_out, const std::function<void()>& on_stored = {});
 
   // Waits (up to timeout) for the rate limiter, then draws batch_size items
   // and fills `out`.
@@ -140,6 +189,25 @@ class Table {
   // Wakes every waiter with kCancelled; later inserts, samples and updates
   // return kCancelled. Idempotent.
   void Close();
+
+  // Fills `out` with the table's state at one instant (see the header
+  // comment); at_capture, if set, runs under the lock at that instant (the
+  // service copies its sequence tracker there; quick, must not call the
+  // table). Never blocks inserts or samples for longer than one chunk's
+  // copy; allocates `out` outside the lock. One Export at a time (CHECK).
+  // Works on a closed table. O(size * bytes). between_chunks, if set, runs
+  // without the lock after each chunk (tests interleave writes with it).
+  ExportStats Export(TableState* out, const std::function<void()>& at_capture = {},
+                     int64_t chunk_slots = kExportChunkSlots, const std::function<void()>& between_chunks = {});
+
+  // Loads `state` into this table, which must be fresh (nothing inserted,
+  // not closed) and built from the same shape, capacity, sampler and alpha;
+  // afterwards sampling, updates and keys continue exactly as in the table
+  // that was exported (same seed, same calls, same results). Returns
+  // kFailedPrecondition naming the first mismatch, kInvalidArgument for an
+  // inconsistent state (sizes, counters, non-finite values), leaving the
+  // table untouched in both cases. O(size * bytes).
+  Status Restore(const TableState& state);
 
   TableStats Stats() const;
   // Whether `key` is stored now, and its probability of being sampled (0 if
@@ -160,6 +228,9 @@ class Table {
   void CopyIn(const TransitionSpan& items, int64_t from, int64_t slot, int64_t count);
   void CopyOut(int64_t slot, const MutableTransitionSpan& out, int64_t index) const;
   void CountRejectedInserts(int64_t n);
+  // Export's copy-on-write: copies the uncopied slots of [begin, begin +
+  // count) into the running export (no-op without one).
+  void PreserveForExport(const Lock& lock, int64_t begin, int64_t count);
 
   const ReplayConfig config_;
   const TransitionShape shape_;
@@ -178,11 +249,18 @@ class Table {
   std::vector<int32_t> actor_id_;                               // guarded by mu_
   std::vector<int64_t> policy_version_;                         // guarded by mu_
 
+  Key key_base_;         // guarded by mu_; key of slot 0's first item
   Key next_key_;         // guarded by mu_
   int64_t head_ = 0;     // guarded by mu_; slot of next_key_
   int64_t size_ = 0;     // guarded by mu_
   bool closed_ = false;  // guarded by mu_
   TableStats counters_;  // guarded by mu_; only the counter fields are used
+
+  // The running Export, if any.
+  TableState* export_ = nullptr;          // guarded by mu_
+  int64_t export_size_ = 0;               // guarded by mu_; slots [0, export_size_) are copied
+  std::vector<uint8_t> export_copied_;    // guarded by mu_; slot -> 1 once copied
+  int64_t export_copied_by_writers_ = 0;  // guarded by mu_
 };
 
 }  // namespace dtd3::replay

@@ -10,6 +10,8 @@ dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 
 add_dependencies(cluster_test dtd3)
 dtd3_test(restart_test SOURCES restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)
 add_dependencies(restart_test dtd3)
+dtd3_test(replay_restart_test SOURCES replay_restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 180 SERIAL)
+add_dependencies(replay_restart_test dtd3)
 add_dependencies(learning_test dtd3)
 dtd3_test(cli_test SOURCES cli_test.cc DEPS dtd3_test_harness)
 add_dependencies(cli_test dtd3)

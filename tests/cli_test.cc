@@ -62,6 +62,23 @@ TEST(CliTest, BadConfigFileNamesTheLine) {
   EXPECT_NE(r.output.find("line 3"), std::string::npos) << r.output;
 }
 
+// A replay snapshot that cannot be restored stops the server with status 2
+// and says why (docs/REPLAY_SNAPSHOT.md), instead of a silently empty table.
+TEST(CliTest, ReplayRefusesACorruptSnapshotWithStatusTwo) {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("dtd3_cli_snapshot_" + std::to_string(getpid()));
+  std::filesystem::create_directories(dir / "replay_snapshot");
+  std::ofstream(dir / "replay_snapshot" / "replay.snapshot") << "not a snapshot at all";
+  const Result r = RunDtd3("replay --run-dir " + dir.string() + " --set transport.domain_id=198" +
+                           " --set transport.run_namespace=cli_snapshot_" + std::to_string(getpid()));
+  EXPECT_EQ(r.status, 2) << r.output;
+  EXPECT_NE(r.output.find("refusing to start"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("not a replay snapshot"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--ignore-bad-snapshot"), std::string::npos) << r.output;
+  EXPECT_TRUE(std::filesystem::exists(dir / "replay_snapshot" / "replay.snapshot")) << "the file must stay";
+  std::filesystem::remove_all(dir);
+}
+
 TEST(CliTest, HelpOnEverySubcommand) {
   for (const char* sub :
        {"", "launch", "actor", "replay", "learner", "monitor", "eval", "bench", "bench env", "pretrain-atrem", "plot"}) {

@@ -126,6 +126,7 @@ config::Config CaseConfig(const config::Config& base, int domain, const std::str
   c.mutable_run()->set_budget_seconds(0);
   c.mutable_actor()->set_max_env_steps_per_s(0);  // benchmarks measure unpaced actors
   c.mutable_replay()->set_samples_per_insert(0);   // and no insert credits: the system's capacity
+  c.mutable_replay()->set_snapshot(false);         // nor snapshots: they would only lengthen the stop
   return c;
 }
 

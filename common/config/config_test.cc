@@ -118,6 +118,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadValueCase{"eval.episodes=0", "eval.episodes (0) must be > 0"},
         BadValueCase{"mpc.samples=0", "mpc.samples (0) must be > 0"},
         BadValueCase{"replay.min_size_to_sample=0", "replay.min_size_to_sample (0) must be >= 1"},
+        BadValueCase{"replay.snapshot_every_s=-5", "replay.snapshot_every_s (-5) must be >= 0"},
         BadValueCase{"transport.run_namespace=a/b", "transport.run_namespace (\"a/b\")"},
         BadValueCase{"eval.seed=-3", "eval.seed (-3) must be >= 0"},
         BadValueCase{"perception.filter.window=1", "perception.filter.window (1) must be in [2, 64]"},

@@ -133,6 +133,7 @@ void ValidateReplay(const ReplayConfig& r, const std::string& p) {
           "must be <= " + p + ".capacity (" + Str(r.capacity()) + ")");
   NonNegative(p + ".samples_per_insert", r.samples_per_insert());
   NonNegative(p + ".samples_per_insert_error_buffer", r.samples_per_insert_error_buffer());
+  NonNegative(p + ".snapshot_every_s", r.snapshot_every_s());
   if (r.samples_per_insert() > 0) {
     // A narrower band can leave both inserts and samples blocked (Reverb).
     const double min_buffer = (r.samples_per_insert() + 1) / 2;

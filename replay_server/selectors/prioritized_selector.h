@@ -36,6 +36,7 @@ class PrioritizedSelector : public ItemSelector {
   Selection Sample(Rng& rng) override;
   double Probability(int64_t slot) const override;
   double MaxPriority() const override;
+  double Priority(int64_t slot) const override { return present_.Contains(slot) ? priority_[slot] : 0.0; }
   int64_t Size() const override { return present_.size(); }
   void Clear() override;
 

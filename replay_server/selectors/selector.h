@@ -55,6 +55,9 @@ class ItemSelector {
   // priority among present items (1.0 when empty, or when the selector
   // ignores priorities).
   virtual double MaxPriority() const = 0;
+  // Raw priority of a present slot as last set (snapshots save it; 1.0 for
+  // a selector that ignores priorities), 0 if absent. O(1).
+  virtual double Priority(int64_t slot) const = 0;
   virtual int64_t Size() const = 0;
   virtual void Clear() = 0;
 };

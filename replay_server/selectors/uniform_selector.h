@@ -22,6 +22,7 @@ class UniformSelector : public ItemSelector {
   Selection Sample(Rng& rng) override;
   double Probability(int64_t slot) const override;
   double MaxPriority() const override { return 1.0; }
+  double Priority(int64_t slot) const override { return slots_.Contains(slot) ? 1.0 : 0.0; }
   int64_t Size() const override { return slots_.size(); }
   void Clear() override { slots_.Clear(); }
 
