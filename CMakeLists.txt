@@ -27,6 +27,9 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# Debian's cpp-httplib is split: httplib.h plus libcpp-httplib.so, whose
+# build flags (OpenSSL, zlib, brotli) the header must see: use its .pc.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_program(FASTDDSGEN fastddsgen REQUIRED)
 
 # Warnings for our own code only (generated and third-party headers are

@@ -35,7 +35,7 @@ using Clock = std::chrono::steady_clock;
 
 class Service {
  public:
-  Service(const config::Config& config, int actor_id)
+  Service(const config::Config& config, int actor_id, metrics::Registry* metrics)
       : config_(config),
         actor_id_(actor_id),
         incarnation_(util::WallNanos() ^ (static_cast<uint64_t>(getpid()) << 48)),
@@ -50,7 +50,7 @@ class Service {
         dds_(config.transport(), "actor-" + std::to_string(actor_id)),
         transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
         episodes_(&dds_, "episodes", dds::Channel::kStream, 256),
-        status_(&dds_, "actor", actor_id, incarnation_),
+        status_(&dds_, "actor", actor_id, incarnation_, metrics),
         weights_(&dds_, "weights", dds::Channel::kLatest),
         credits_(&dds_, "insert_credits", dds::Channel::kLatest) {
     msg_.host(util::HostName());
@@ -339,8 +339,9 @@ class Service {
 
 }  // namespace
 
-int RunActorService(const config::Config& config, int actor_id, int64_t max_env_steps) {
-  Service service(config, actor_id);
+int RunActorService(const config::Config& config, int actor_id, int64_t max_env_steps,
+                    metrics::Registry* metrics) {
+  Service service(config, actor_id, metrics);
   return service.Run(max_env_steps);
 }
 

@@ -18,9 +18,15 @@
 
 #include "idl/config.pb.h"
 
+namespace dtd3::metrics {
+class Registry;
+}
+
 namespace dtd3::actor {
 
-int RunActorService(const config::Config& config, int actor_id, int64_t max_env_steps);
+// `metrics` (may be null): receives every status's numbers (--metrics-port).
+int RunActorService(const config::Config& config, int actor_id, int64_t max_env_steps,
+                    metrics::Registry* metrics = nullptr);
 
 }  // namespace dtd3::actor
 

@@ -40,6 +40,8 @@ struct LaunchArgs {
   std::string run_dir;
   bool restart_failed = true;
   RestartOptions restart;
+  int metrics_port_base = 0;  // 0 = off; else replay P, learner P+1, actor i P+2+i
+  std::string metrics_address = "0.0.0.0";
 };
 
 // What launch does with each of its role processes beyond starting it.
@@ -62,6 +64,10 @@ int RunLaunch(const LaunchArgs& args) {
     throw BadInput{"--actors (" + std::to_string(args.actors) + ") must be in [1, 256]"};
   }
   if (const std::string problem = ValidateRestartOptions(args.restart); !problem.empty()) throw BadInput{problem};
+  if (args.metrics_port_base != 0 && args.metrics_port_base + 1 + args.actors > 65535) {
+    throw BadInput{"--metrics-port-base (" + std::to_string(args.metrics_port_base) + ") + 1 + --actors (" +
+                   std::to_string(args.actors) + ") must be <= 65535"};
+  }
   if (!args.run_dir.empty()) cfg.mutable_run()->set_run_dir(args.run_dir);
   const std::filesystem::path run_dir = cfg.run().run_dir();
   std::filesystem::create_directories(run_dir);
@@ -82,11 +88,19 @@ int RunLaunch(const LaunchArgs& args) {
 
   const std::string exe = SelfExe();
   Supervisor sup;
-  auto role_argv = [&](const std::string& role) { return std::vector<std::string>{exe, role, "--config", resolved}; };
-  sup.Start("replay", true, role_argv("replay"));
-  sup.Start("learner", true, role_argv("learner"));
+  // `offset`: the role's place in the --metrics-port-base block.
+  auto role_argv = [&](const std::string& role, int offset) {
+    std::vector<std::string> argv{exe, role, "--config", resolved};
+    if (args.metrics_port_base != 0) {
+      argv.insert(argv.end(), {"--metrics-port", std::to_string(args.metrics_port_base + offset), "--metrics-address",
+                               args.metrics_address});
+    }
+    return argv;
+  };
+  sup.Start("replay", true, role_argv("replay", 0));
+  sup.Start("learner", true, role_argv("learner", 1));
   for (int i = 0; i < args.actors; ++i) {
-    auto argv = role_argv("actor");
+    auto argv = role_argv("actor", 2 + i);
     argv.push_back("--actor-id");
     argv.push_back(std::to_string(i));
     sup.Start("actor-" + std::to_string(i), false, argv);
@@ -272,6 +286,12 @@ Command AddLaunchCommand(CLI::App* parent) {
                   "back-off before the first restart in a window; it doubles with each further one")
       ->capture_default_str();
   app->add_option("--restart-max-delay-s", args->restart.max_delay_s, "cap of the back-off")->capture_default_str();
+  app->add_option("--metrics-port-base", args->metrics_port_base,
+                  "Prometheus /metrics ports: replay on P, learner on P+1, actor i on P+2+i (0 = off)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app->add_option("--metrics-address", args->metrics_address, "address the roles' metrics ports bind")
+      ->capture_default_str();
   return {app, [args] { return RunLaunch(*args); }};
 }
 

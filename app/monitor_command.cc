@@ -1,12 +1,16 @@
 // dtd3 monitor: a live table of every process of a run, from the status
-// topic (the same counters the processes log). Read-only; any number of
-// monitors may watch one run.
+// topic (the same counters the processes log): throughput, progress,
+// policy lag, and "LOST" for a process silent for --lost-after status
+// periods (app/monitor_table.h). Read-only; any number of monitors may watch
+// one run. `--once --json` prints one JSON snapshot for scripts.
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
-#include <map>
 #include <string>
 
 #include "app/command.h"
+#include "app/monitor_table.h"
 #include "common/dds/endpoints.h"
 #include "common/util/json_fields.h"
 #include "common/util/shutdown.h"
@@ -21,27 +25,35 @@ struct MonitorArgs {
   ConfigOptions config;
   double period_s = 2.0;
   double duration_s = 0.0;  // 0 = until Ctrl-C
+  int lost_after = 3;       // status periods
+  bool once = false;
+  bool json = false;
+  double wait_s = 0;  // --once: 0 = 2.5 status periods, at least 2 s (discovery)
 };
 
-struct Row {
-  std::string json;
-  Clock::time_point seen;
-};
-
-void PrintTable(const std::map<std::string, Row>& rows) {
-  const auto now = Clock::now();
-  std::printf("\n%-10s %-40s %-40s %s\n", "process", "throughput", "progress", "health");
-  if (rows.empty()) std::printf("(no process of this run seen yet)\n");
-  for (const auto& [name, row] : rows) {
-    const std::string& j = row.json;
-    char a[64], b[64], c[96];
-    if (name.rfind("actor", 0) == 0) {
+void PrintTable(const MonitorTable& table, Clock::time_point now) {
+  std::printf("\n%-10s %-28s %-38s %-44s %-34s %s\n", "process", "identity", "throughput", "progress", "health",
+              "lag");
+  if (table.empty()) std::printf("(no process of this run seen yet)\n");
+  for (const MonitorTable::Row& row : table.Rows(now)) {
+    const std::string& j = row.last.json;
+    const std::string& role = row.last.role;
+    char name[32], who[96], a[64], b[96], c[96], lag[32] = "";
+    std::snprintf(name, sizeof name, "%s-%u", role.c_str(), row.last.id);
+    std::snprintf(who, sizeof who, "%s pid %u #%llu", row.last.host.c_str(), row.last.pid,
+                  static_cast<unsigned long long>(row.last.incarnation % 100000));
+    if (role == "actor") {
       std::snprintf(a, sizeof a, "%.0f env steps/s", util::JsonNumber(j, "env_steps_per_s"));
       std::snprintf(b, sizeof b, "%.0f steps, %.0f episodes, policy v%.0f", util::JsonNumber(j, "env_steps"),
                     util::JsonNumber(j, "episodes"), util::JsonNumber(j, "policy_version"));
       std::snprintf(c, sizeof c, "unsent %.0f, weights rejected %.0f", util::JsonNumber(j, "transitions_unsent"),
                     util::JsonNumber(j, "weights_rejected"));
-    } else if (name.rfind("replay", 0) == 0) {
+      if (std::isfinite(row.policy_lag)) {
+        std::snprintf(lag, sizeof lag, "%.0f versions", row.policy_lag);
+      } else {
+        std::snprintf(lag, sizeof lag, "?");
+      }
+    } else if (role == "replay") {
       std::snprintf(a, sizeof a, "%.0f inserts/s, %.0f samples/s", util::JsonNumber(j, "inserts_per_s"),
                     util::JsonNumber(j, "samples_per_s"));
       std::snprintf(b, sizeof b, "size %.0f, %.0f senders", util::JsonNumber(j, "size"),
@@ -56,8 +68,9 @@ void PrintTable(const std::map<std::string, Row>& rows) {
       std::snprintf(c, sizeof c, "rejected batches %.0f, return %.1f", util::JsonNumber(j, "rejected_batches"),
                     util::JsonNumber(j, "episode_return"));
     }
-    const double age = std::chrono::duration<double>(now - row.seen).count();
-    std::printf("%-10s %-40s %-40s %s%s\n", name.c_str(), a, b, c, age > 15 ? "  (silent: gone?)" : "");
+    std::printf("%-10s %-28s %-38s %-44s %-34s %s", name, who, a, b, c, lag);
+    if (row.lost) std::printf("  LOST (silent %.1f s)", row.age_s);
+    std::printf("\n");
   }
   std::fflush(stdout);
 }
@@ -65,25 +78,47 @@ void PrintTable(const std::map<std::string, Row>& rows) {
 int RunMonitor(const MonitorArgs& args) {
   const config::Config cfg = args.config.Load();
   util::InstallStopSignalHandlers();
+  const double status_period_s = cfg.run().status_period_s();
+  MonitorTable table(status_period_s, args.lost_after);
   dds::DdsContext dds(cfg.transport(), "monitor");
   dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&dds, "status", dds::Channel::kStatus, 64);
-  std::printf("watching domain %d, namespace '%s' (Ctrl-C to stop)\n", cfg.transport().domain_id(),
-              cfg.transport().run_namespace().c_str());
-  std::map<std::string, Row> rows;
+  if (!args.json) {
+    std::printf("watching domain %d, namespace '%s' (%s)\n", cfg.transport().domain_id(),
+                cfg.transport().run_namespace().c_str(), args.once ? "one snapshot" : "Ctrl-C to stop");
+  }
+  auto seconds = [](double s) { return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s)); };
   const auto start = Clock::now();
-  auto next = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(args.period_s));
-  while (!util::StopRequested()) {
+  const double once_wait_s = args.wait_s > 0 ? args.wait_s : std::max(2.5 * status_period_s, 2.0);
+  const auto end = args.once ? start + seconds(once_wait_s)
+                             : (args.duration_s > 0 ? start + seconds(args.duration_s) : Clock::time_point::max());
+  auto next = start + seconds(args.period_s);
+  auto show = [&] {
+    if (args.json) {
+      std::printf("%s\n", table.ToJson(Clock::now()).c_str());
+      std::fflush(stdout);
+    } else {
+      PrintTable(table, Clock::now());
+    }
+  };
+  while (!util::StopRequested() && Clock::now() < end) {
     status.Take(
         [&](wire::Status& s) {
           if (s.role() != "actor" && s.role() != "replay" && s.role() != "learner") return;
-          rows[s.role() + "-" + std::to_string(s.id())] = {s.json(), Clock::now()};
+          table.OnStatus({s.role(), s.id(), s.host(), s.pid(), s.incarnation(), s.seq_no(), s.json()}, Clock::now());
         },
         std::chrono::milliseconds(50));
-    if (Clock::now() >= next) {
-      next = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(args.period_s));
-      PrintTable(rows);
+    if (!args.once && Clock::now() >= next) {
+      next = Clock::now() + seconds(args.period_s);
+      show();
     }
-    if (args.duration_s > 0 && std::chrono::duration<double>(Clock::now() - start).count() >= args.duration_s) break;
+  }
+  if (args.once) {
+    show();
+    if (table.empty()) {
+      std::fprintf(stderr, "dtd3 monitor: no status heard within %.1f s on domain %d, namespace '%s'\n", once_wait_s,
+                   cfg.transport().domain_id(), cfg.transport().run_namespace().c_str());
+      return kExitFailure;
+    }
   }
   return kExitOk;
 }
@@ -99,6 +134,16 @@ Command AddMonitorCommand(CLI::App* parent) {
       ->capture_default_str();
   app->add_option("--duration", args->duration_s, "stop after this many seconds (0 = until Ctrl-C)")
       ->check(CLI::NonNegativeNumber);
+  app->add_option("--lost-after", args->lost_after, "mark a process LOST after this many silent status periods")
+      ->check(CLI::Range(1, 1000000))
+      ->capture_default_str();
+  app->add_flag("--once", args->once,
+                "listen --wait seconds, print one snapshot and exit (status 1 if no process was heard)");
+  app->add_option("--wait", args->wait_s, "with --once: seconds to listen (0 = 2.5 run.status_period_s, at least 2)")
+      ->check(CLI::NonNegativeNumber);
+  app->add_flag("--json", args->json,
+                "print JSON instead of tables (every process with its last status, policy_lag and lost; see README, "
+                "Metrics), one object per line");
   return {app, [args] { return RunMonitor(*args); }};
 }
 

@@ -7,6 +7,8 @@
 #include "actor/actor_service.h"
 #include "app/command.h"
 #include "common/config/config.h"
+#include "common/metrics/exposition.h"
+#include "common/metrics/metrics_server.h"
 #include "common/nn/policy.h"
 #include "common/policy/state_dim.h"
 #include "common/util/logging.h"
@@ -22,6 +24,8 @@ struct RoleArgs {
   std::string run_dir;  // overrides run.run_dir
   int id = 0;
   int64_t max_env_steps = 0;
+  int metrics_port = 0;  // 0 = off
+  std::string metrics_address = "0.0.0.0";
 };
 
 config::Config LoadRoleConfig(const RoleArgs& args) {
@@ -33,6 +37,26 @@ config::Config LoadRoleConfig(const RoleArgs& args) {
 void AddRoleOptions(CLI::App* app, RoleArgs* args) {
   args->config.AddTo(app);
   app->add_option("--run-dir", args->run_dir, "run directory for logs and checkpoints (default: run.run_dir)");
+  app->add_option("--metrics-port", args->metrics_port,
+                  "serve Prometheus metrics on http://ADDRESS:PORT/metrics (0 = off)")
+      ->check(CLI::Range(0, 65535))
+      ->capture_default_str();
+  app->add_option("--metrics-address", args->metrics_address, "address --metrics-port binds")->capture_default_str();
+}
+
+// The role's /metrics, or null when --metrics-port is 0. Started before the
+// role's DDS endpoints so a taken port fails at once (BadInput: exit 2).
+// Declared after `registry` by the caller, so it stops before it.
+std::unique_ptr<metrics::MetricsServer> StartMetrics(const RoleArgs& args, const metrics::Registry* registry) {
+  if (args.metrics_port == 0) return nullptr;
+  std::string error;
+  auto server = metrics::MetricsServer::Start(
+      args.metrics_address, args.metrics_port, [registry] { return registry->Render(); }, &error);
+  if (server == nullptr) {
+    throw BadInput{"--metrics-port (" + std::to_string(args.metrics_port) + "): " + error};
+  }
+  spdlog::info("metrics on http://{}:{}/metrics", args.metrics_address, server->port());
+  return server;
 }
 
 // Threads on purpose: one intra-op thread per role unless configured (two
@@ -55,8 +79,10 @@ Command AddReplayCommand(CLI::App* parent) {
   return {app, [args, options] {
             const config::Config c = LoadRoleConfig(*args);
             util::SetupLogging("replay", 0, c.run().run_dir());
+            metrics::Registry registry;
+            const auto server = StartMetrics(*args, &registry);
             util::InstallStopSignalHandlers();
-            return replay::RunReplayService(c, policy::PolicyStateDim(c), *options);
+            return replay::RunReplayService(c, policy::PolicyStateDim(c), *options, &registry);
           }};
 }
 
@@ -67,9 +93,11 @@ Command AddLearnerCommand(CLI::App* parent) {
   return {app, [args] {
             const config::Config c = LoadRoleConfig(*args);
             util::SetupLogging("learner", 0, c.run().run_dir());
+            metrics::Registry registry;
+            const auto server = StartMetrics(*args, &registry);
             util::InstallStopSignalHandlers();
             SetThreads(c.learner().torch_threads());
-            return learner::RunLearnerService(c, 0);
+            return learner::RunLearnerService(c, 0, &registry);
           }};
 }
 
@@ -83,9 +111,11 @@ Command AddActorCommand(CLI::App* parent) {
   return {app, [args] {
             const config::Config c = LoadRoleConfig(*args);
             util::SetupLogging("actor", args->id, c.run().run_dir());
+            metrics::Registry registry;
+            const auto server = StartMetrics(*args, &registry);
             util::InstallStopSignalHandlers();
             SetThreads(c.actor().torch_threads());
-            return actor::RunActorService(c, args->id, args->max_env_steps);
+            return actor::RunActorService(c, args->id, args->max_env_steps, &registry);
           }};
 }
 

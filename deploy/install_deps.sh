@@ -29,6 +29,8 @@ PACKAGES=(
   libspdlog-dev                         # logging
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev                          # argument parsing for the dtd3 subcommands
+  libcpp-httplib-dev                    # --metrics-port: Prometheus /metrics over HTTP
+  prometheus                            # tests only: a real Prometheus scraping a cluster (its service is not used)
   libcairo2-dev                         # episode pictures (PNG)
   openssl                               # DDS Security certificates
 )

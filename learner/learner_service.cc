@@ -75,7 +75,7 @@ class EpisodeWindow {
 
 class Service {
  public:
-  Service(const config::Config& config, int learner_id)
+  Service(const config::Config& config, int learner_id, metrics::Registry* metrics)
       : config_(config),
         learner_id_(learner_id),
         layout_{policy::PolicyStateDim(config), env::kActDim, config.agent().n_step(), config.agent().gamma()},
@@ -85,7 +85,7 @@ class Service {
         requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
         priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
         weights_(&dds_, "weights", dds::Channel::kLatest),
-        status_(&dds_, "learner", learner_id, incarnation_),
+        status_(&dds_, "learner", learner_id, incarnation_, metrics),
         batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
         episodes_reader_(&dds_, "episodes", dds::Channel::kStream, 256),
         episodes_(100) {}
@@ -397,8 +397,8 @@ class Service {
 
 }  // namespace
 
-int RunLearnerService(const config::Config& config, int learner_id) {
-  Service service(config, learner_id);
+int RunLearnerService(const config::Config& config, int learner_id, metrics::Registry* metrics) {
+  Service service(config, learner_id, metrics);
   return service.Run();
 }
 

@@ -24,9 +24,14 @@
 
 #include "idl/config.pb.h"
 
+namespace dtd3::metrics {
+class Registry;
+}
+
 namespace dtd3::learner {
 
-int RunLearnerService(const config::Config& config, int learner_id);
+// `metrics` (may be null): receives every status's numbers (--metrics-port).
+int RunLearnerService(const config::Config& config, int learner_id, metrics::Registry* metrics = nullptr);
 
 }  // namespace dtd3::learner
 

@@ -47,7 +47,7 @@ struct SnapshotCounters {
 
 class Service {
  public:
-  Service(const config::Config& config, int obs_dim, const ReplayServiceOptions& options)
+  Service(const config::Config& config, int obs_dim, const ReplayServiceOptions& options, metrics::Registry* metrics)
       : config_(config),
         options_(options),
         snapshot_dir_(SnapshotDir(config)),
@@ -63,7 +63,7 @@ class Service {
         priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
         batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
         credits_(&dds_, "insert_credits", dds::Channel::kLatest),
-        status_(&dds_, "replay", 0, util::WallNanos()) {}
+        status_(&dds_, "replay", 0, util::WallNanos(), metrics) {}
 
   ~Service() {
     if (snapshot_thread_.joinable()) snapshot_thread_.join();
@@ -516,8 +516,9 @@ std::string SnapshotDir(const config::Config& config) {
   return (std::filesystem::path(config.run().run_dir()) / "replay_snapshot").string();
 }
 
-int RunReplayService(const config::Config& config, int obs_dim, const ReplayServiceOptions& options) {
-  Service service(config, obs_dim, options);
+int RunReplayService(const config::Config& config, int obs_dim, const ReplayServiceOptions& options,
+                     metrics::Registry* metrics) {
+  Service service(config, obs_dim, options, metrics);
   return service.Run();
 }
 

@@ -26,6 +26,10 @@
 
 #include "idl/config.pb.h"
 
+namespace dtd3::metrics {
+class Registry;
+}
+
 namespace dtd3::replay {
 
 struct ReplayServiceOptions {
@@ -40,7 +44,9 @@ std::string SnapshotDir(const config::Config& config);
 // Serves until util::StopRequested(). Returns a process exit status: 0, or
 // 2 when the snapshot cannot be restored (see above).
 // `obs_dim` is the transition observation size this run stores.
-int RunReplayService(const config::Config& config, int obs_dim, const ReplayServiceOptions& options = {});
+// `metrics` (may be null): receives every status's numbers (--metrics-port).
+int RunReplayService(const config::Config& config, int obs_dim, const ReplayServiceOptions& options = {},
+                     metrics::Registry* metrics = nullptr);
 
 }  // namespace dtd3::replay
 

@@ -20,3 +20,7 @@ add_dependencies(plot_cli_test dtd3)
 # `dtd3 bench learner` on tiny sizes (runs the PyTorch reference when python3 has torch).
 dtd3_test(learner_bench_cli_test SOURCES learner_bench_cli_test.cc DEPS dtd3_test_harness TIMEOUT 120)
 add_dependencies(learner_bench_cli_test dtd3)
+# --metrics-port, a real Prometheus scraping a cluster, dtd3 monitor --once --json.
+dtd3_test(metrics_cluster_test SOURCES metrics_cluster_test.cc
+  DEPS dtd3_test_harness dtd3_supervisor dtd3_metrics_server PkgConfig::HTTPLIB TIMEOUT 240 SERIAL)
+add_dependencies(metrics_cluster_test dtd3)
