@@ -113,9 +113,9 @@ double LastNumberAfter(const std::string& path, const std::string& prefix) {
   return value;
 }
 
-Result RunDtd3(const std::string& args) {
+namespace {
+Result RunShell(const std::string& cmd) {
   Result r;
-  const std::string cmd = DtdBin() + " " + args + " 2>&1";
   FILE* pipe = popen(cmd.c_str(), "r");
   if (pipe == nullptr) return r;
   char buf[4096];
@@ -124,6 +124,13 @@ Result RunDtd3(const std::string& args) {
   const int status = pclose(pipe);
   r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+}  // namespace
+
+Result RunDtd3(const std::string& args) { return RunShell(DtdBin() + " " + args + " 2>&1"); }
+
+Result RunDtd3Stdout(const std::string& args, int timeout_s) {
+  return RunShell("timeout " + std::to_string(timeout_s) + " " + DtdBin() + " " + args);
 }
 
 namespace {

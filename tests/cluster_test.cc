@@ -23,12 +23,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// Small, fast settings: frequent status, early sampling, paced actors.
-const std::vector<std::string> kFast = {
-    "run.status_period_s=0.2",        "run.budget_env_steps=0", "replay.min_size_to_sample=300",
-    "actor.warmup_steps=200",         "actor.num_envs=4",       "actor.batch_transitions=32",
-    "actor.max_env_steps_per_s=1500", "agent.hidden=64",        "learner.publish_every_updates=20",
-    "learner.checkpoint_every_s=600"};
+const std::vector<std::string>& kFast = FastClusterSettings();
 
 class ClusterTest : public ::testing::Test {
  protected:

@@ -27,12 +27,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// As in cluster_test.cc: frequent status, early sampling, paced actors.
-const std::vector<std::string> kFast = {
-    "run.status_period_s=0.2",        "run.budget_env_steps=0", "replay.min_size_to_sample=300",
-    "actor.warmup_steps=200",         "actor.num_envs=4",       "actor.batch_transitions=32",
-    "actor.max_env_steps_per_s=1500", "agent.hidden=64",        "learner.publish_every_updates=20",
-    "learner.checkpoint_every_s=600"};
+const std::vector<std::string>& kFast = FastClusterSettings();
 
 constexpr const char* kPrometheus = "/usr/bin/prometheus";
 
@@ -73,19 +68,6 @@ double FirstQueryValue(const std::string& answer) {
   return std::strtod(answer.c_str() + quote + 1, nullptr);
 }
 
-// Runs `dtd3 <args>` bounded by `timeout_s`, returns stdout (stderr kept apart).
-Result RunDtd3Stdout(const std::string& args, int timeout_s) {
-  Result r;
-  const std::string cmd = "timeout " + std::to_string(timeout_s) + " " + DtdBin() + " " + args;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (pipe == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof buf, pipe)) > 0) r.output.append(buf, n);
-  const int status = pclose(pipe);
-  r.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
-}
 
 class MetricsClusterTest : public ::testing::Test {
  protected:

@@ -25,18 +25,12 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// As in cluster_test.cc: frequent status, early sampling, paced actors.
-const std::vector<std::string> kFast = {"run.status_period_s=0.2",
-                                        "run.budget_env_steps=0",
-                                        "replay.min_size_to_sample=300",
-                                        "actor.warmup_steps=200",
-                                        "actor.num_envs=4",
-                                        "actor.batch_transitions=32",
-                                        "actor.max_env_steps_per_s=1500",
-                                        "agent.hidden=64",
-                                        "learner.publish_every_updates=20",
-                                        "learner.checkpoint_every_s=600",
-                                        "transport.participant_profile=udp"};
+// The fast cluster settings over UDP (a SIGKILLed peer must not hang the others).
+const std::vector<std::string> kFast = [] {
+  std::vector<std::string> s = FastClusterSettings();
+  s.push_back("transport.participant_profile=udp");
+  return s;
+}();
 
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path);
