@@ -368,14 +368,25 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   w.version(1000000);
   w.params(std::vector<float>(100, 1.0f));
   ASSERT_TRUE(wx.WaitForMatch(1, 10s));
+  // The weights topic keeps the last sample only, so the learner's next
+  // publish can replace the rogue's before the actor polls: the rogue keeps
+  // writing (every 200 ms) until the actor has seen and rejected one.
+  auto last_rogue_write = std::chrono::steady_clock::now();
   ASSERT_TRUE(wx.Write(w));
+  auto rogue_weights_rejected = [&] {
+    if (status.Number("actor", 0, "weights_rejected") >= 1) return true;
+    if (std::chrono::steady_clock::now() - last_rogue_write >= 200ms) {
+      last_rogue_write = std::chrono::steady_clock::now();
+      wx.Write(w);
+    }
+    return false;
+  };
 
   const bool counted = StatusWatcher::WaitFor(
       [&] {
-        return status.Number("replay", 0, "invalid_value") >= 1 && status.Number("replay", 0, "dimensions") >= 1 &&
+        return rogue_weights_rejected() && status.Number("replay", 0, "invalid_value") >= 1 && status.Number("replay", 0, "dimensions") >= 1 &&
                status.Number("replay", 0, "layout_hash") >= 1 && status.Number("replay", 0, "size") >= 1 &&
-               status.Number("replay", 0, "sequence") >= 2 && status.Number("replay", 0, "bad_requests") >= 1 &&
-               status.Number("actor", 0, "weights_rejected") >= 1;
+               status.Number("replay", 0, "sequence") >= 2 && status.Number("replay", 0, "bad_requests") >= 1;
       },
       20s);
   EXPECT_TRUE(counted) << "replay: " << status.Latest("replay", 0) << "\nactor: " << status.Latest("actor", 0);
