@@ -10,7 +10,10 @@
 #include <string>
 #include <thread>
 
+#include "actor/atrem_sample_collector.h"
 #include "actor/insert_credit_gate.h"
+#include "actor/weights_bundle.h"
+#include "actor/weights_version_gate.h"
 #include "actor/rollout_worker.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/status_publisher.h"
@@ -42,12 +45,12 @@ class Service {
         network_(policy::PolicyStateDim(config), env::kActDim, config.agent().hidden(),
                  config.actor().seed() + static_cast<uint64_t>(actor_id), policy::PolicyHeadFor(config.agent())),
         policy_(&network_, "actor"),
-        pipeline_(perception::MakePerceptionFrontEnd(config, config.actor().num_envs())),
+        front_(perception::BuildPerceptionFrontEnd(config, config.actor().num_envs())),
         warmup_(MakeWarmupPolicy(config)),
-        worker_(config.env(), WorkerConfig(config, actor_id), &policy_, pipeline_.get(), config.agent().n_step(),
+        worker_(config.env(), WorkerConfig(config, actor_id), &policy_, front_.pipeline.get(), config.agent().n_step(),
                 config.agent().gamma(), warmup_.get()),
         layout_(worker_.layout()),
-        dds_(config.transport(), "actor-" + std::to_string(actor_id)),
+        dds_(config.transport(), "actor-" + std::to_string(actor_id), dds::SecurityRole::kActor),
         transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
         episodes_(&dds_, "episodes", dds::Channel::kStream, 256),
         status_(&dds_, "actor", actor_id, incarnation_, metrics),
@@ -55,6 +58,24 @@ class Service {
         credits_(&dds_, "insert_credits", dds::Channel::kLatest) {
     msg_.host(util::HostName());
     msg_.pid(util::ProcessId());
+    expected_.policy_layout_hash = network_.LayoutHash();
+    expected_.policy_floats = network_.num_parameters();
+    if (front_.atrem != nullptr) {
+      expected_.atrem_layout_hash = front_.atrem->LayoutHash();
+      expected_.atrem_floats = front_.atrem->num_parameters();
+      expected_.atrem_online = config.perception().online().train();
+    }
+    if (expected_.atrem_online) {
+      const int batch = config.perception().online().batch_samples();
+      collector_ = std::make_unique<AtremSampleCollector>(config, worker_.num_envs(),
+                                                          WorkerConfig(config, actor_id).seed(), 8 * batch);
+      collector_->Observe(worker_.envs(), nullptr);  // the copies' first frames
+      atrem_writer_ = std::make_unique<AtremSamplesWriter>(&dds_, "atrem_samples", dds::Channel::kStream, 64);
+      atrem_msg_.layout_hash(expected_.atrem_layout_hash);
+      atrem_msg_.actor_id(static_cast<uint32_t>(actor_id));
+      atrem_msg_.incarnation(incarnation_);
+      atrem_msg_.input_floats(static_cast<uint16_t>(collector_->input_floats()));
+    }
   }
 
   int Run(int64_t max_env_steps) {
@@ -94,6 +115,10 @@ class Service {
         }
         PollWeights();  // between ticks only
         worker_.Tick();
+        if (collector_ != nullptr) {
+          collector_->Observe(worker_.envs(), worker_.last_results());
+          SendAtremSamples();
+        }
         gate_.OnProduced(worker_.num_envs());
         while (worker_.pending() >= config_.actor().batch_transitions()) {
           // False when stopped before a replay server was found: nothing was
@@ -151,15 +176,26 @@ class Service {
         timeout);
   }
 
+  // Applies the newest bundle whole, between ticks: its version decided by
+  // the version gate (weights_version_gate.h), its content by
+  // CheckWeightsBundle (weights_bundle.h).
   void PollWeights() {
     weights_.Take(
         [&](wire::Weights& w) {
-          std::string why;
-          if (w.layout_hash() != network_.LayoutHash()) {
-            why = "layout hash " + std::to_string(w.layout_hash()) + " != " + std::to_string(network_.LayoutHash());
-          } else if (w.params().size() != network_.num_parameters()) {
-            why = std::to_string(w.params().size()) + " parameters != " + std::to_string(network_.num_parameters());
-          } else if (w.incarnation() < policy_incarnation_) {
+          const double now_s = std::chrono::duration<double>(Clock::now() - started_).count();
+          if (w.learner_id() != kRunLearnerId) {
+            ++rejected_weights_;
+            uint64_t suppressed = 0;
+            if (weights_log_.ShouldLog(&suppressed)) {
+              spdlog::warn("actor {}: rejected weights version {}: learner_id {} is not the run's learner ({}) [{} "
+                           "suppressed]",
+                           actor_id_, w.version(), w.learner_id(), kRunLearnerId, suppressed);
+            }
+            return;
+          }
+          const WeightsVersionGate::Decision decision = version_gate_.Offer(w.incarnation(), w.version(), now_s);
+          if (decision == WeightsVersionGate::Decision::kAlreadyHave) return;  // transient-local redelivery
+          if (decision == WeightsVersionGate::Decision::kDropOlder) {
             // A bundle of an earlier learner life (a late redelivery after a
             // restart): never newer than what we run.
             ++dropped_weights_;
@@ -170,16 +206,9 @@ class Service {
                            actor_id_, w.incarnation(), w.version(), policy_incarnation_, version_, suppressed);
             }
             return;
-          } else if (w.incarnation() == policy_incarnation_ && w.version() <= version_) {
-            return;  // already have it (transient-local redelivery)
-          } else {
-            for (float v : w.params()) {
-              if (!std::isfinite(v)) {
-                why = "non-finite parameter";
-                break;
-              }
-            }
           }
+          BundleParts parts;
+          const std::string why = CheckWeightsBundle(w, expected_, &parts);
           if (!why.empty()) {
             ++rejected_weights_;
             uint64_t suppressed = 0;
@@ -189,7 +218,19 @@ class Service {
             }
             return;
           }
-          network_.LoadFlatParameters(w.params().data(), w.params().size());
+          if (decision == WeightsVersionGate::Decision::kFollowBack) {
+            ++followed_back_;
+            spdlog::warn(
+                "actor {}: weights ({}, {}) were not followed by a newer bundle for {:.0f} s while ({}, ...) kept "
+                "publishing: following it from version {} (a version that ran ahead of the learner)",
+                actor_id_, policy_incarnation_, version_, kFollowBackAfterS, w.incarnation(), w.version());
+          }
+          version_gate_.Applied(w.incarnation(), w.version(), now_s);
+          network_.LoadFlatParameters(parts.policy->params().data(), parts.policy->params().size());
+          if (parts.atrem != nullptr) {
+            front_.atrem->LoadFlatParameters(parts.atrem->params().data(), parts.atrem->params().size());
+            atrem_step_ = w.atrem_step();
+          }
           if (w.incarnation() != policy_incarnation_ && applied_weights_ > 0) {
             spdlog::info("actor {}: learner restarted: now running its incarnation {} from version {} (was {}, {})",
                          actor_id_, w.incarnation(), w.version(), policy_incarnation_, version_);
@@ -209,6 +250,24 @@ class Service {
           ++applied_weights_;
         },
         0ms);
+  }
+
+  // Sends collected ATREM samples in batches of perception.online.
+  // batch_samples. Without a learner reading them they stay in the
+  // collector, whose ring then drops the oldest (counted).
+  void SendAtremSamples() {
+    const int batch = config_.perception().online().batch_samples();
+    while (collector_->pending() >= batch && atrem_writer_->matched() > 0) {
+      const int n = collector_->Take(batch, &atrem_msg_.inputs(), &atrem_msg_.targets_m(), &atrem_msg_.baseline_m());
+      atrem_msg_.seq_no(atrem_seq_no_);
+      atrem_msg_.count(static_cast<uint32_t>(n));
+      if (!atrem_writer_->Write(atrem_msg_, 100ms)) {
+        atrem_unsent_ += n;
+        return;
+      }
+      ++atrem_seq_no_;
+      atrem_sent_ += n;
+    }
   }
 
   // Blocks until a replay server reads transitions (a batch written with no
@@ -240,6 +299,7 @@ class Service {
     msg_.actor_id(static_cast<uint32_t>(actor_id_));
     msg_.seq_no(seq_no_);
     msg_.incarnation(incarnation_);
+    msg_.policy_incarnation(policy_incarnation_);
     msg_.policy_version(version_);
     msg_.obs_dim(static_cast<uint16_t>(layout_.obs_dim));
     msg_.act_dim(static_cast<uint16_t>(layout_.act_dim));
@@ -277,25 +337,36 @@ class Service {
   }
 
   void Report(double steps_per_s) {
-    char json[768];
+    char json[1024];
     std::snprintf(json, sizeof json,
                   "{\"env_steps\":%lld,\"env_steps_per_s\":%.1f,\"episodes\":%lld,\"transitions_sent\":%lld,"
                   "\"transitions_unsent\":%lld,\"episodes_unsent\":%lld,\"policy_incarnation\":%llu,\"policy_version\":%llu,"
                   "\"learner_step\":%llu,\"weights_latency_ms\":%.3f,\"weights_applied\":%llu,"
-                  "\"weights_rejected\":%llu,\"weights_dropped\":%llu,\"write_retries\":%llu,\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
+                  "\"weights_rejected\":%llu,\"weights_dropped\":%llu,\"weights_followed_back\":%llu,\"write_retries\":%llu,\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
                   static_cast<long long>(worker_.env_steps()), steps_per_s, static_cast<long long>(worker_.episodes()),
                   static_cast<long long>(sent_transitions_), static_cast<long long>(unsent_transitions_),
                   static_cast<long long>(unsent_episodes_), static_cast<unsigned long long>(policy_incarnation_),
                   static_cast<unsigned long long>(version_),
                   static_cast<unsigned long long>(learner_step_), weights_latency_ms_,
                   static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
-                  static_cast<unsigned long long>(dropped_weights_), static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
+                  static_cast<unsigned long long>(dropped_weights_), static_cast<unsigned long long>(followed_back_), static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
     spdlog::info(
         "actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
         "weights rejected {} waited for insert credit {:.1f} s",
         actor_id_, steps_per_s, worker_.env_steps(), worker_.episodes(), sent_transitions_, version_, learner_step_,
         rejected_weights_, credit_wait_s_);
-    status_.Publish(json);
+    std::string status_json(json);
+    if (collector_ != nullptr) {
+      char extra[256];
+      std::snprintf(extra, sizeof extra,
+                    ",\"atrem_step\":%llu,\"atrem_labelled\":%lld,\"atrem_samples_sent\":%lld,"
+                    "\"atrem_samples_unsent\":%lld,\"atrem_samples_dropped\":%lld",
+                    static_cast<unsigned long long>(atrem_step_), static_cast<long long>(collector_->labelled()),
+                    static_cast<long long>(atrem_sent_), static_cast<long long>(atrem_unsent_),
+                    static_cast<long long>(collector_->dropped()));
+      status_json.insert(status_json.size() - 1, extra);
+    }
+    status_.Publish(status_json);
   }
 
   const config::Config config_;
@@ -305,7 +376,7 @@ class Service {
   policy::NetworkPolicy policy_;
   // The perception front end (identity with both switches off); the warm-up
   // planner bypasses it and acts on the raw observations.
-  std::unique_ptr<perception::ObservationPipeline> pipeline_;
+  perception::PerceptionFrontEnd front_;
   std::unique_ptr<policy::BatchPolicy> warmup_;  // null: uniform random warm-up actions
   RolloutWorker worker_;
   const dds::TransitionLayout layout_;
@@ -315,6 +386,14 @@ class Service {
   dds::StatusPublisher status_;
   dds::TypedReader<wire::Weights, wire::WeightsPubSubType> weights_;
   dds::TypedReader<wire::InsertCredit, wire::InsertCreditPubSubType> credits_;
+  using AtremSamplesWriter = dds::TypedWriter<wire::AtremSamples, wire::AtremSamplesPubSubType>;
+  BundleExpectation expected_;                     // what a bundle must hold to be applied
+  std::unique_ptr<AtremSampleCollector> collector_;  // online ATREM training only
+  std::unique_ptr<AtremSamplesWriter> atrem_writer_;
+  wire::AtremSamples atrem_msg_;  // reused
+  uint64_t atrem_seq_no_ = 0;
+  uint64_t atrem_step_ = 0;  // ATREM training steps of the applied bundle
+  int64_t atrem_sent_ = 0, atrem_unsent_ = 0;
   InsertCreditGate gate_;
   double credit_wait_s_ = 0.0;  // time spent waiting for insert credit
   wire::TransitionBatch msg_;   // reused: no allocation per batch in steady state
@@ -329,6 +408,11 @@ class Service {
   uint64_t applied_weights_ = 0;
   uint64_t rejected_weights_ = 0;
   uint64_t dropped_weights_ = 0;  // bundles of an earlier learner incarnation
+  // The learner id of every run (the learner service publishes as 0).
+  static constexpr uint32_t kRunLearnerId = 0;
+  static constexpr double kFollowBackAfterS = 3.0;
+  WeightsVersionGate version_gate_{kFollowBackAfterS};
+  uint64_t followed_back_ = 0;  // times a version that ran ahead was left
   double weights_latency_ms_ = 0;
   double first_weights_ms_ = -1;  // from start to the first applied weights
   const Clock::time_point started_ = Clock::now();

@@ -69,6 +69,12 @@ class RolloutWorker {
   // Episodes finished since the last call.
   std::vector<env::EpisodeMetrics> TakeEpisodes();
 
+  // The copies and the results of the last Tick (K entries), for observers
+  // such as the ATREM sample collector; after construction the copies hold
+  // their first episodes and the results are all default (running).
+  const env::VecEnv& envs() const { return vec_; }
+  const env::StepResult* last_results() const { return results_.data(); }
+
   int64_t env_steps() const { return env_steps_; }
   int64_t episodes() const { return episodes_; }
   int num_envs() const { return vec_.size(); }

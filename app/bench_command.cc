@@ -17,6 +17,7 @@ namespace {
 struct BenchArgs {
   ConfigOptions config;
   double seconds = 2.0;
+  bool secure = false;  // bench transport --secure
   double learner_seconds = 1.0;
   // `bench learner` lists, comma-separated (validated by RunLearnerBench).
   std::string kinds = "td3,dynamic_td3,sac,ddpg";
@@ -94,13 +95,22 @@ Command AddBenchCommand(CLI::App* parent) {
   CLI::App* e2e = app->add_subcommand("e2e", "local clusters with 1, 2, 4 actors: env steps/s, updates/s");
   CLI::App* perception = app->add_subcommand(
       "perception", "per env step on s3d5, K = 1, 16, 64: simulator, PAG-KF pipeline, whole actor tick");
+  transport->add_flag("--secure", args->secure,
+                      "measure the stored case plain and in secure mode (DDS Security from transport.security_dir) "
+                      "in the same run, and their ratio");
   for (CLI::App* sub : {transport, weights, e2e, perception}) {
     args->config.AddTo(sub);
     sub->add_option("--seconds", args->seconds, "seconds per case")->check(CLI::PositiveNumber)->capture_default_str();
   }
   return {app, [=] {
-            if (transport->parsed())
-              return dtd3::bench::RunTransportBench(args->config.Load(), std::cout, args->seconds);
+            if (transport->parsed()) {
+              const config::Config c = args->config.Load();
+              if (args->secure && c.transport().security_dir().empty()) {
+                throw BadInput{"bench transport --secure needs transport.security_dir: make one with "
+                               "deploy/security/make_pki.sh DIR, then --set transport.security_dir=DIR"};
+              }
+              return dtd3::bench::RunTransportBench(c, std::cout, args->seconds, args->secure);
+            }
             if (weights->parsed()) return dtd3::bench::RunWeightsBench(args->config.Load(), std::cout, args->seconds);
             if (e2e->parsed()) return dtd3::bench::RunE2eBench(args->config.Load(), std::cout, args->seconds);
             if (perception->parsed()) {

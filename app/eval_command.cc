@@ -87,10 +87,22 @@ int RunEval(const EvalArgs& args) {
       policy = std::move(network_policy);
     } else {
       // The same front end the actors ran: the policy sees filtered states.
+      // With ATREM: the model of the checkpoint's bundle (saved beside the
+      // policy by a learner that trained it online), else atrem_init.
+      std::string atrem_dir;
+      if (cfg.perception().atrem()) {
+        const std::string saved = learner::ResolveCheckpointDir(args.checkpoint) + "/atrem";
+        if (std::filesystem::exists(saved + "/atrem_manifest.txt")) {
+          atrem_dir = saved;
+        } else if (cfg.perception().atrem_init().empty()) {
+          throw BadInput{"--checkpoint " + args.checkpoint + " has no ATREM model (" + saved +
+                         ") and perception.atrem_init is empty: its policy would run with an untrained ATREM"};
+        }
+      }
       std::unique_ptr<perception::ObservationPipeline> front_end;
       try {
-        front_end = perception::MakePerceptionFrontEnd(cfg, cfg.eval().num_envs());
-      } catch (const std::runtime_error& e) {  // perception.atrem_init does not fit
+        front_end = perception::BuildPerceptionFrontEnd(cfg, cfg.eval().num_envs(), atrem_dir).pipeline;
+      } catch (const std::runtime_error& e) {  // the model does not fit the configuration
         throw BadInput{e.what()};
       }
       policy = std::make_unique<policy::PipelinePolicy>(std::move(front_end), network_policy.get());

@@ -22,4 +22,8 @@ dtd3_test(fused_adam_test
   DEPS dtd3_learner ${TORCH_LIBRARIES})
 
 # The DDS service layer (torch-free: it talks to the agent through agent.h).
-dtd3_library(dtd3_learner_service SOURCES learner_service.cc DEPS dtd3_learner dtd3_dds dtd3_util)
+# ATREM's online training (atrem_online.h) is the learner's second model.
+dtd3_library(dtd3_learner_atrem SOURCES atrem_online.cc DEPS dtd3_atrem dtd3_env dtd3_proto)
+dtd3_test(atrem_online_test SOURCES atrem_online_test.cc DEPS dtd3_learner_atrem dtd3_perception dtd3_config dtd3_nn TIMEOUT 180)
+
+dtd3_library(dtd3_learner_service SOURCES learner_service.cc DEPS dtd3_learner dtd3_learner_atrem dtd3_dds dtd3_util)

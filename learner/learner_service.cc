@@ -21,7 +21,10 @@
 #include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
+#include "common/perception/atrem_model.h"
 #include "learner/agent.h"
+#include "learner/atrem_online.h"
+#include "learner/checkpoint.h"
 
 namespace dtd3::learner {
 namespace {
@@ -81,14 +84,18 @@ class Service {
         layout_{policy::PolicyStateDim(config), env::kActDim, config.agent().n_step(), config.agent().gamma()},
         agent_(MakeAgent(config.agent(), layout_.obs_dim, layout_.act_dim)),
         checkpoint_dir_((std::filesystem::path(config.run().run_dir()) / "checkpoint").string()),
-        dds_(config.transport(), "learner-" + std::to_string(learner_id)),
+        dds_(config.transport(), "learner-" + std::to_string(learner_id), dds::SecurityRole::kLearner),
         requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
         priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
         weights_(&dds_, "weights", dds::Channel::kLatest),
         status_(&dds_, "learner", learner_id, incarnation_, metrics),
         batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
         episodes_reader_(&dds_, "episodes", dds::Channel::kStream, 256),
-        episodes_(100) {}
+        episodes_(100) {
+    if (config.perception().atrem() && config.perception().online().train()) {
+      atrem_samples_ = std::make_unique<AtremSamplesReader>(&dds_, "atrem_samples", dds::Channel::kStream, 64);
+    }
+  }
 
   int Run() {
     if (std::filesystem::exists(checkpoint_dir_ + "/manifest.txt") ||
@@ -96,6 +103,7 @@ class Service {
       agent_->Load(checkpoint_dir_);
       spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
     }
+    if (atrem_samples_ != nullptr) StartAtrem();
     spdlog::info(
         "learner (host {} pid {} incarnation {}): agent {} state dim {} batch {} in flight {} publish every {} "
         "updates, domain {} namespace '{}' profile {}",
@@ -121,6 +129,9 @@ class Service {
             busy_s += std::chrono::duration<double>(Clock::now() - t0).count();
           },
           20ms, config_.learner().requests_in_flight());
+      if (atrem_samples_ != nullptr) {
+        atrem_samples_->Take([&](wire::AtremSamples& m) { AddAtremSamples(m); }, 0ms);
+      }
       episodes_reader_.Take(
           [&](wire::EpisodeReport& e) {
             if (e.layout_hash() != dds::kEpisodeReportVersion || !std::isfinite(e.episode_cost()) ||
@@ -160,6 +171,53 @@ class Service {
   }
 
  private:
+  using AtremSamplesReader = dds::TypedReader<wire::AtremSamples, wire::AtremSamplesPubSubType>;
+
+  // ATREM starts from the checkpoint's model if the learner resumed (the
+  // bundle it last published), else from perception.atrem_init, else from
+  // its seed.
+  void StartAtrem() {
+    std::string init = config_.perception().atrem_init();
+    std::string from = init.empty() ? "its seed's initial weights" : "perception.atrem_init " + init;
+    try {
+      const std::string dir = ResolveCheckpointDir(checkpoint_dir_) + "/atrem";
+      if (std::filesystem::exists(dir + "/atrem_manifest.txt")) {
+        init = dir;
+        from = "checkpoint " + dir;
+      } else {
+        spdlog::warn("learner: checkpoint {} has no ATREM model; ATREM starts from {}", checkpoint_dir_, from);
+      }
+    } catch (const std::runtime_error&) {
+      // No checkpoint: a fresh run.
+    }
+    atrem_ = std::make_unique<AtremOnline>(config_, init);
+    spdlog::info(
+        "learner: training ATREM online from {} ({} parameters): one step of {} samples after every {} policy "
+        "updates once {} samples are buffered",
+        from, atrem_->network().num_parameters(), config_.perception().predictor().batch_size(),
+        config_.perception().online().train_every_updates(), config_.perception().online().min_samples());
+  }
+
+  void AddAtremSamples(const wire::AtremSamples& m) {
+    std::string why;
+    const size_t n = m.count();
+    if (m.layout_hash() != atrem_->network().LayoutHash()) {
+      why = "layout hash " + std::to_string(m.layout_hash()) + " != " + std::to_string(atrem_->network().LayoutHash());
+    } else if (n == 0 || m.inputs().size() != n * m.input_floats() || m.targets_m().size() != 2 * n ||
+               m.baseline_m().size() != 2 * n) {
+      why = "inconsistent sizes for count " + std::to_string(n);
+    } else {
+      why = atrem_->Add(m.inputs().data(), m.targets_m().data(), m.baseline_m().data(), static_cast<int>(n),
+                        m.input_floats());
+    }
+    if (why.empty()) return;
+    ++rejected_atrem_samples_;
+    uint64_t suppressed = 0;
+    if (reject_log_.ShouldLog(&suppressed)) {
+      spdlog::warn("learner: rejected ATREM samples of actor {}: {} [{} suppressed]", m.actor_id(), why, suppressed);
+    }
+  }
+
   void IssueRequests() {
     const auto now = Clock::now();
     // Requests written with no replay reader are lost (VOLATILE): issue only
@@ -241,6 +299,7 @@ class Service {
       min_is_weight_ = lowest;
     }
     const UpdateStats stats = agent_->Update(batch);
+    if (atrem_ != nullptr) atrem_->AfterPolicyUpdate(agent_->updates());
     samples_consumed_ += n;
     critic_loss_ = stats.critic_loss;
     if (stats.actor_updated) actor_loss_ = stats.actor_loss;
@@ -257,13 +316,24 @@ class Service {
     if (agent_->updates() % config_.learner().publish_every_updates() == 0) PublishWeights();
   }
 
+  // One bundle: the policy, and ATREM while it is trained online
+  // (idl/wire.idl Weights).
   void PublishWeights() {
-    weights_msg_.layout_hash(agent_->PolicyLayoutHash());
     weights_msg_.learner_id(static_cast<uint32_t>(learner_id_));
     weights_msg_.incarnation(incarnation_);
     weights_msg_.version(++version_);
     weights_msg_.learner_step(static_cast<uint64_t>(agent_->updates()));
-    agent_->ActorParameters(&weights_msg_.params());
+    auto& parts = weights_msg_.parts();
+    parts.resize(atrem_ != nullptr ? 2 : 1);
+    parts[0].name("policy");
+    parts[0].layout_hash(agent_->PolicyLayoutHash());
+    agent_->ActorParameters(&parts[0].params());
+    if (atrem_ != nullptr) {
+      parts[1].name("atrem");
+      parts[1].layout_hash(atrem_->network().LayoutHash());
+      parts[1].params(atrem_->network().FlatParameters());
+      weights_msg_.atrem_step(static_cast<uint64_t>(atrem_->steps()));
+    }
     weights_msg_.publish_time_ns(util::WallNanos());
     if (!weights_.Write(weights_msg_, 1s)) {
       ++unsent_weights_;
@@ -277,6 +347,13 @@ class Service {
     namespace fs = std::filesystem;
     try {
       agent_->Save(checkpoint_dir_);
+      // The bundle's ATREM part beside the agent (a crash between the two
+      // leaves a checkpoint without it: StartAtrem then says so).
+      if (atrem_ != nullptr) {
+        perception::SaveAtremModel(checkpoint_dir_ + "/atrem", atrem_->network(),
+                                   "online training: " + std::to_string(atrem_->steps()) + " steps, learner update " +
+                                       std::to_string(agent_->updates()));
+      }
       const std::string copy = checkpoint_dir_ + "-" + std::to_string(agent_->updates());
       fs::remove_all(copy);
       fs::copy(checkpoint_dir_, copy, fs::copy_options::recursive);
@@ -329,6 +406,7 @@ class Service {
     // ,"name":value in the JSON and " name value" on the status line.
     std::string status_json(json);
     std::string agent_line;
+    if (atrem_ != nullptr) AppendAtremReport(&status_json, &agent_line);
     for (const auto& [name, value] : agent_metrics_) {
       char number[64];
       // JSON has no NaN or infinity: a diverged metric shows as null.
@@ -352,6 +430,34 @@ class Service {
     status_.Publish(status_json);
   }
 
+  // ATREM's online training in the status (docs/PERCEPTION.md): steps,
+  // samples, loss, progressive-validation RMSE beside constant velocity's,
+  // and the share of the learner's wall time it took since the last report.
+  void AppendAtremReport(std::string* json, std::string* line) {
+    const AtremValidation v = atrem_->TakeValidation();
+    if (v.samples > 0) last_validation_ = v;
+    const double now_s = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+    const double busy_s = atrem_->train_seconds() + atrem_->validate_seconds();
+    const double fraction = last_report_s_ > 0 ? (busy_s - last_atrem_busy_s_) / (now_s - last_report_s_) : 0.0;
+    last_report_s_ = now_s;
+    last_atrem_busy_s_ = busy_s;
+    char buf[512];
+    std::snprintf(buf, sizeof buf,
+                  ",\"atrem_steps\":%lld,\"atrem_samples\":%lld,\"atrem_buffered\":%d,\"atrem_loss\":%.5g,"
+                  "\"atrem_rmse_m\":%.4g,\"atrem_cv_rmse_m\":%.4g,\"atrem_validated\":%lld,"
+                  "\"atrem_time_fraction\":%.4f,\"rejected_atrem_samples\":%llu",
+                  static_cast<long long>(atrem_->steps()), static_cast<long long>(atrem_->samples_added()),
+                  atrem_->buffered(), atrem_->last_loss(), last_validation_.atrem_rmse_m, last_validation_.cv_rmse_m,
+                  static_cast<long long>(last_validation_.samples), fraction,
+                  static_cast<unsigned long long>(rejected_atrem_samples_));
+    json->insert(json->size() - 1, buf);
+    char text[256];
+    std::snprintf(text, sizeof text, " atrem steps %lld rmse %.2f m (cv %.2f m) time %.2f",
+                  static_cast<long long>(atrem_->steps()), last_validation_.atrem_rmse_m, last_validation_.cv_rmse_m,
+                  fraction);
+    *line += text;
+  }
+
   const config::Config config_;
   const int learner_id_;
   // Wall-clock microseconds at start: the first half of every published
@@ -370,6 +476,11 @@ class Service {
   dds::TypedReader<wire::SampleBatch, wire::SampleBatchPubSubType> batches_;
   dds::TypedReader<wire::EpisodeReport, wire::EpisodeReportPubSubType> episodes_reader_;
   EpisodeWindow episodes_;
+  std::unique_ptr<AtremSamplesReader> atrem_samples_;  // perception.atrem with online training only
+  std::unique_ptr<AtremOnline> atrem_;
+  AtremValidation last_validation_;
+  double last_report_s_ = 0, last_atrem_busy_s_ = 0;
+  uint64_t rejected_atrem_samples_ = 0;
   // A request is answered as soon as the rate limiter allows (which can take
   // a while: min_size_to_sample); one that waits this long is re-issued, in
   // case it was lost with a replay restart.

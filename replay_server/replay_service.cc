@@ -55,7 +55,7 @@ class Service {
         // Keys start at wall-clock nanoseconds so a restarted server never
         // reissues a key a learner may still hold (its updates count stale).
         table_(config.replay(), TransitionShape{obs_dim, 2}, TableOptions{false, util::WallNanos()}),
-        dds_(config.transport(), "replay"),
+        dds_(config.transport(), "replay", dds::SecurityRole::kReplay),
         // Shared by every actor: deep enough that writers and the ingest thread
         // overlap instead of taking turns (measured +8-57% stored/s).
         transitions_(&dds_, "transitions", dds::Channel::kStream, 256),

@@ -5,7 +5,7 @@ dtd3_library(dtd3_test_harness SOURCES cluster_harness.cc DEPS dtd3_config dtd3_
 target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
 
-dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env TIMEOUT 180 SERIAL)
+dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env dtd3_nn TIMEOUT 180 SERIAL)
 dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 SERIAL)
 add_dependencies(cluster_test dtd3)
 dtd3_test(restart_test SOURCES restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)
@@ -24,3 +24,9 @@ add_dependencies(learner_bench_cli_test dtd3)
 dtd3_test(metrics_cluster_test SOURCES metrics_cluster_test.cc
   DEPS dtd3_test_harness dtd3_supervisor dtd3_metrics_server PkgConfig::HTTPLIB TIMEOUT 240 SERIAL)
 add_dependencies(metrics_cluster_test dtd3)
+# ATREM trained online through `dtd3 launch`, the bundle, eval of its checkpoint.
+dtd3_test(perception_cluster_test SOURCES perception_cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)
+add_dependencies(perception_cluster_test dtd3)
+# Secure mode: a secure cluster trains; outsiders get nothing in or out; permissions bind.
+dtd3_test(security_cluster_test SOURCES security_cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env TIMEOUT 300 SERIAL)
+add_dependencies(security_cluster_test dtd3)

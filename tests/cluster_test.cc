@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <string>
 #include <limits>
 
@@ -14,6 +15,9 @@
 #include "common/dds/layout.h"
 #include "common/env/types.h"
 #include "common/env/uav_env.h"
+#include "common/nn/policy.h"
+#include "common/policy/policy_head.h"
+#include "common/policy/state_dim.h"
 #include "common/util/json_fields.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "tests/cluster_harness.h"
@@ -364,9 +368,12 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   ASSERT_TRUE(rx.Write(request));
 
   wire::Weights w;
-  w.layout_hash(12345);
+  w.incarnation(uint64_t{1} << 62);  // newer than the learner's: only its content can refuse it
   w.version(1000000);
-  w.params(std::vector<float>(100, 1.0f));
+  w.parts().resize(1);
+  w.parts()[0].name("policy");
+  w.parts()[0].layout_hash(12345);
+  w.parts()[0].params(std::vector<float>(100, 1.0f));
   ASSERT_TRUE(wx.WaitForMatch(1, 10s));
   // The weights topic keeps the last sample only, so the learner's next
   // publish can replace the rogue's before the actor polls: the rogue keeps
@@ -400,6 +407,73 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
       << status.Latest("learner", 0);
   sup_.Poll();
   EXPECT_TRUE(sup_.children()[0].running) << "launch exited";
+}
+
+// Without secure mode a foreign writer can still publish a well-formed
+// bundle that runs ahead of the learner (here: a much larger incarnation
+// and version, all-zero weights). The actor takes it, but returns to the
+// learner's live stream once the forged version is not followed up
+// (actor/weights_version_gate.h), and refuses any other learner id.
+TEST_F(ClusterTest, AnActorLeavesAForgedVersionThatRanAheadForTheLearnersLiveStream) {
+  TestRun run("ahead");
+  const std::string config = run.WriteConfig("s1d1", kFast);
+  StatusWatcher status(run.config.transport());
+  sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "1", "--config", config});
+  ASSERT_TRUE(StatusWatcher::WaitFor(
+      [&] { return status.Number("learner", 0, "updates") >= 50 && status.Number("actor", 0, "policy_version") >= 2; },
+      60s))
+      << status.Latest("learner", 0) << "\nactor: " << status.Latest("actor", 0);
+
+  const nn::PolicyNetwork network(policy::PolicyStateDim(run.config), env::kActDim, run.config.agent().hidden(), 0,
+                                  policy::PolicyHeadFor(run.config.agent()));
+  dds::DdsContext rogue(run.config.transport(), "rogue");
+  dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, "weights", dds::Channel::kLatest);
+  ASSERT_TRUE(wx.WaitForMatch(1, 10s));
+  wire::Weights forged;
+  forged.incarnation(uint64_t{1} << 60);
+  forged.version(1000000);
+  forged.parts().resize(1);
+  forged.parts()[0].name("policy");
+  forged.parts()[0].layout_hash(network.LayoutHash());
+  forged.parts()[0].params(std::vector<float>(network.num_parameters(), 0.0f));
+  wire::Weights other_learner = forged;
+  other_learner.learner_id(7);
+  other_learner.incarnation((uint64_t{1} << 60) + 1);
+  // The learner's next publish can replace a rogue sample before the actor
+  // polls (keep-last-1): each is written every 200 ms until it took effect.
+  auto write_until = [&](wire::Weights& msg, const std::function<bool()>& done) {
+    auto last_write = std::chrono::steady_clock::now() - 1s;
+    return StatusWatcher::WaitFor(
+        [&] {
+          if (done()) return true;
+          if (std::chrono::steady_clock::now() - last_write >= 200ms) {
+            last_write = std::chrono::steady_clock::now();
+            wx.Write(msg);
+          }
+          return false;
+        },
+        10s);
+  };
+  ASSERT_TRUE(write_until(other_learner, [&] { return status.Number("actor", 0, "weights_rejected") >= 1; }))
+      << status.Latest("actor", 0);
+  ASSERT_TRUE(write_until(forged, [&] { return status.Number("actor", 0, "policy_version") == 1000000; }))
+      << status.Latest("actor", 0);
+  const auto took_forged = std::chrono::steady_clock::now();
+  // Back on the learner's incarnation, without any restart.
+  ASSERT_TRUE(StatusWatcher::WaitFor(
+      [&] {
+        return status.Number("actor", 0, "weights_followed_back") >= 1 &&
+               status.Number("actor", 0, "policy_version") < 1000000;
+      },
+      20s))
+      << status.Latest("actor", 0);
+  const double back_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - took_forged).count();
+  EXPECT_LT(back_s, 10.0);
+  EXPECT_EQ(status.Identity("learner", 0).incarnation,
+            static_cast<uint64_t>(status.Number("actor", 0, "policy_incarnation")));
+  const double version = status.Number("actor", 0, "policy_version");
+  EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("actor", 0, "policy_version") > version + 2; }, 10s))
+      << "the actor follows the learner's new versions again: " << status.Latest("actor", 0);
 }
 
 }  // namespace

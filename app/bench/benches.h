@@ -33,7 +33,9 @@
 
 namespace dtd3::bench {
 
-int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case);
+// secure: instead, the stored case plain and in secure mode (base
+// transport.security_dir), 1 and 2 actors, and the ratio of the two.
+int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case, bool secure = false);
 int RunWeightsBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 int RunE2eBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 int RunPerceptionBench(const config::Config& base, std::ostream& out, double seconds_per_case);

@@ -100,7 +100,7 @@ int RunWriter(const ChildArgs& a) {
   uint64_t start_ns = 0, end_ns = 0;
   const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().n_step(),
                                      cfg.agent().gamma()};
-  dds::DdsContext ctx(cfg.transport(), "bench-writer-" + std::to_string(id));
+  dds::DdsContext ctx(cfg.transport(), "bench-writer-" + std::to_string(id), dds::SecurityRole::kActor);
   dds::TypedWriter<Batch, BatchType> writer(&ctx, "transitions", dds::Channel::kStream, kDepth);
   Batch msg = MakeBatch(layout, cfg.actor().batch_transitions(), id, WallNanos() ^ (uint64_t(getpid()) << 40));
   std::string result;
@@ -141,7 +141,7 @@ int RunWriter(const ChildArgs& a) {
 int RunReader(const ChildArgs& a) {
   util::InstallStopSignalHandlers();
   const config::Config cfg = config::LoadConfig(a.at("config"), {});
-  dds::DdsContext ctx(cfg.transport(), "bench-reader");
+  dds::DdsContext ctx(cfg.transport(), "bench-reader", dds::SecurityRole::kReplay);
   dds::TypedReader<Batch, BatchType> reader(&ctx, "transitions", dds::Channel::kStream, kDepth);
   uint64_t messages = 0, transitions = 0;
   auto count = [&](Batch& m) {
@@ -167,7 +167,7 @@ int RunSampler(const ChildArgs& a) {
   const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().n_step(),
                                      cfg.agent().gamma()};
   constexpr int kInFlight = 4, kBatch = 64;
-  dds::DdsContext ctx(cfg.transport(), "bench-sampler");
+  dds::DdsContext ctx(cfg.transport(), "bench-sampler", dds::SecurityRole::kLearner);
   dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests(&ctx, "sample_requests",
                                                                                 dds::Channel::kStream, 64);
   dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities(&ctx, "priorities",
@@ -246,6 +246,7 @@ struct CaseSpec {
   int actors = 1;
   Case kind = Case::kStored;
   int index = 0;
+  bool secure = false;  // DDS Security from base transport.security_dir
   bool raw() const { return kind == Case::kRaw; }
 };
 
@@ -253,11 +254,12 @@ struct CaseSpec {
 double RunCase(const config::Config& base, const CaseSpec& spec, double seconds, double raw_rate, std::ostream& out,
                bool* failed) {
   const char* kind = spec.kind == Case::kRaw ? "raw-" : spec.kind == Case::kStored ? "stored-" : "mixed-";
-  const std::string tag = kind + spec.transport + std::to_string(spec.actors);
+  const std::string tag = kind + spec.transport + std::to_string(spec.actors) + (spec.secure ? "-secure" : "");
   const std::string dir = MakeTempDir("transport-" + tag);
   config::Config cfg = CaseConfig(base, 100 + spec.index,
                                   "bench_" + std::to_string(getpid()) + "_" + std::to_string(spec.index), dir, 0.5);
   cfg.mutable_transport()->set_participant_profile(spec.transport);
+  if (!spec.secure) cfg.mutable_transport()->clear_security_dir();
   cfg.mutable_replay()->set_capacity(2000000);
   cfg.mutable_replay()->set_min_size_to_sample(2000000);
   if (spec.kind == Case::kMixed) {
@@ -417,6 +419,7 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
     return l;
   }();
   line.Str("transport", spec.transport)
+      .Bool("secure", spec.secure)
       .Int("actors", spec.actors)
       .Int("sent", static_cast<int64_t>(sent.transitions))
       .Int("write_failures", static_cast<int64_t>(sent.failed))
@@ -433,7 +436,7 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
 
 }  // namespace
 
-int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case) {
+int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case, bool secure) {
   if (auto child = ChildArgsFromEnv()) {
     const std::string role = (*child)["role"];
     if (role == "writer") return RunWriter(*child);
@@ -444,6 +447,26 @@ int RunTransportBench(const config::Config& base, std::ostream& out, double seco
   }
   bool failed = false;
   int index = 0;
+  if (secure) {
+    // The cost of secure mode: the stored case plain and secure, one after
+    // the other in this run, and their ratio.
+    for (const std::string transport : {"shm", "udp"}) {
+      for (int actors : {1, 2}) {
+        const double plain = RunCase(base, {transport, actors, Case::kStored, index++, false}, seconds_per_case, 0,
+                                     out, &failed);
+        const double secured = RunCase(base, {transport, actors, Case::kStored, index++, true}, seconds_per_case, 0,
+                                       out, &failed);
+        JsonLine("transport", "secure_over_plain_stored", plain > 0 ? secured / plain : 0, "ratio")
+            .Str("transport", transport)
+            .Int("actors", actors)
+            .Num("plain_transitions_per_s", plain)
+            .Num("secure_transitions_per_s", secured)
+            .Num("target", 0.3)
+            .Emit(out);
+      }
+    }
+    return failed ? 1 : 0;
+  }
   for (const std::string transport : {"shm", "udp"}) {
     for (int actors : {1, 2, 4}) {
       const double raw = RunCase(base, {transport, actors, Case::kRaw, index++}, seconds_per_case, 0, out, &failed);

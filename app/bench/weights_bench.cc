@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "actor/weights_bundle.h"
 #include "app/bench/bench_util.h"
 #include "app/bench/benches.h"
 #include "common/config/config.h"
@@ -51,23 +52,21 @@ int RunSubscriber(const ChildArgs& a) {
   nn::SetTorchThreads(1);
   const config::Config cfg = config::LoadConfig(a.at("config"), {});
   nn::PolicyNetwork network = MakeNetwork(cfg);
-  dds::DdsContext ctx(cfg.transport(), "bench-weights-sub-" + a.at("id"));
+  dds::DdsContext ctx(cfg.transport(), "bench-weights-sub-" + a.at("id"), dds::SecurityRole::kActor);
   WeightsReader reader(&ctx, "weights", dds::Channel::kLatest);
   std::string latencies;
   uint64_t version = 0, rejected = 0;
+  actor::BundleExpectation expected;
+  expected.policy_layout_hash = network.LayoutHash();
+  expected.policy_floats = network.num_parameters();
   auto apply = [&](wire::Weights& w) {
-    if (w.layout_hash() != network.LayoutHash() || w.params().size() != network.num_parameters()) {
+    if (w.version() <= version) return;  // transient-local redelivery
+    actor::BundleParts parts;  // the actor's own check (actor/weights_bundle.h)
+    if (!actor::CheckWeightsBundle(w, expected, &parts).empty()) {
       ++rejected;
       return;
     }
-    if (w.version() <= version) return;  // transient-local redelivery
-    for (float v : w.params()) {
-      if (!std::isfinite(v)) {
-        ++rejected;
-        return;
-      }
-    }
-    network.LoadFlatParameters(w.params().data(), w.params().size());
+    network.LoadFlatParameters(parts.policy->params().data(), parts.policy->params().size());
     version = w.version();
     const double ms = (static_cast<double>(WallNanos()) - static_cast<double>(w.publish_time_ns())) * 1e-6;
     char buf[32];
@@ -90,9 +89,12 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
 
   nn::PolicyNetwork network = MakeNetwork(cfg);
   wire::Weights msg;
-  msg.layout_hash(network.LayoutHash());
-  msg.params(network.FlatParameters());
-  dds::DdsContext ctx(cfg.transport(), "bench-weights-pub");
+  msg.parts().resize(1);
+  wire::WeightsPart& policy = msg.parts()[0];
+  policy.name(actor::kPolicyPart);
+  policy.layout_hash(network.LayoutHash());
+  policy.params(network.FlatParameters());
+  dds::DdsContext ctx(cfg.transport(), "bench-weights-pub", dds::SecurityRole::kLearner);
   WeightsWriter writer(&ctx, "weights", dds::Channel::kLatest);
 
   ChildSet kids;
@@ -111,7 +113,7 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
   for (int v = 1; matched && v <= versions; ++v) {
     next += 50ms;
     std::this_thread::sleep_until(next);
-    msg.params()[static_cast<size_t>(v) % msg.params().size()] += 1e-6f;  // a different vector each time
+    policy.params()[static_cast<size_t>(v) % policy.params().size()] += 1e-6f;  // a different vector each time
     msg.version(static_cast<uint64_t>(v));
     msg.learner_step(static_cast<uint64_t>(v));
     msg.publish_time_ns(WallNanos());

@@ -161,8 +161,24 @@ INSTANTIATE_TEST_SUITE_P(
                      "perception.predictor.attention_heads (0) must be >= 1"},
         BadValueCase{"perception.predictor.learning_rate=0", "perception.predictor.learning_rate (0) must be > 0"},
         BadValueCase{"perception.predictor.batch_size=0", "perception.predictor.batch_size (0) must be >= 1"},
-        BadValueCase{"perception.atrem=true", "perception.atrem (true) needs perception.atrem_init"},
+        BadValueCase{"transport.security_dir=/nonexistent/pki",
+                     "transport.security_dir (\"/nonexistent/pki\") must be a directory written by "
+                     "deploy/security/make_pki.sh"},
+        BadValueCase{"perception.online.sample_fraction=0", "perception.online.sample_fraction (0) must be in (0, 1]"},
+        BadValueCase{"perception.online.batch_samples=0", "perception.online.batch_samples (0) must be in [1, 4096]"},
+        BadValueCase{"perception.online.min_samples=200000",
+                     "perception.online.min_samples (200000) must be in [1, perception.online.buffer_samples (100000)]"},
+        BadValueCase{"perception.online.train_every_updates=0",
+                     "perception.online.train_every_updates (0) must be >= 1"},
         BadValueCase{"agent.kind=ITD3", "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
+
+TEST(ConfigTest, AtremNeedsAModelOrOnlineTraining) {
+  EXPECT_EQ(LoadError("", {"perception.pag_kf=true", "perception.atrem=true"}), "");  // trained online
+  EXPECT_NE(LoadError("", {"perception.atrem=true", "perception.online.train=false"})
+                .find("perception.atrem (true) needs perception.atrem_init (a model directory written by `dtd3 "
+                      "pretrain-atrem`) or perception.online.train"),
+            std::string::npos);
+}
 
 TEST(ConfigTest, PresetsLoadAndDifferInObstacleCounts) {
   const std::string root = DTD3_SOURCE_DIR;

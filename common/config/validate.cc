@@ -1,6 +1,7 @@
 // One validation function per configuration message.
 // Each rule throws ConfigError("path (value) must ...").
 #include <cmath>
+#include <filesystem>
 #include <sstream>
 
 #include "common/config/config.h"
@@ -215,6 +216,14 @@ void ValidateTransport(const TransportConfig& t, const std::string& p) {
   for (char c : ns) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-');
   Require(ok, p + ".run_namespace", "\"" + ns + "\"", "must be 1-64 characters of [A-Za-z0-9_-]");
   Require(t.domain_id() >= 0 && t.domain_id() <= 232, p + ".domain_id", t.domain_id(), "must be in [0, 232]");
+  // Which role files it holds is checked when a process starts
+  // (common/dds/security.h): each process needs only its own.
+  if (!t.security_dir().empty()) {
+    std::error_code ec;
+    Require(std::filesystem::is_regular_file(std::filesystem::path(t.security_dir()) / "governance.p7s", ec),
+            p + ".security_dir", "\"" + t.security_dir() + "\"",
+            "must be a directory written by deploy/security/make_pki.sh (it has no governance.p7s)");
+  }
 }
 
 void ValidateRun(const RunConfig& r, const std::string& p) {
@@ -255,12 +264,22 @@ void ValidateMpc(const MpcConfig& m, const std::string& p) {
 }
 
 void ValidatePerception(const PerceptionConfig& c, const std::string& p) {
-  // Without online training an untrained ATREM would predict noise: refuse
-  // rather than run it (whether the directory holds a fitting model is
-  // checked when it is loaded, common/perception/atrem_model.h).
-  Require(!c.atrem() || !c.atrem_init().empty(), p + ".atrem", "true",
-          "needs " + p + ".atrem_init: a model directory written by `dtd3 pretrain-atrem` (ATREM is not trained "
-          "online yet)");
+  // Without online training an untrained ATREM would predict noise for the
+  // whole run: refuse rather than run it (whether the directory holds a
+  // fitting model is checked when it is loaded, atrem_model.h).
+  const AtremOnlineConfig& o = c.online();
+  const std::string op = p + ".online";
+  Require(!c.atrem() || !c.atrem_init().empty() || o.train(), p + ".atrem", "true",
+          "needs " + p + ".atrem_init (a model directory written by `dtd3 pretrain-atrem`) or " + op +
+              ".train (ATREM trained online by the learner)");
+  Require(std::isfinite(o.sample_fraction()) && o.sample_fraction() > 0 && o.sample_fraction() <= 1,
+          op + ".sample_fraction", o.sample_fraction(), "must be in (0, 1]");
+  Require(o.batch_samples() >= 1 && o.batch_samples() <= 4096, op + ".batch_samples", o.batch_samples(),
+          "must be in [1, 4096]");
+  Require(o.buffer_samples() >= 1, op + ".buffer_samples", o.buffer_samples(), "must be >= 1");
+  Require(o.min_samples() >= 1 && o.min_samples() <= o.buffer_samples(), op + ".min_samples", o.min_samples(),
+          "must be in [1, " + op + ".buffer_samples (" + Str(o.buffer_samples()) + ")]");
+  Require(o.train_every_updates() >= 1, op + ".train_every_updates", o.train_every_updates(), "must be >= 1");
   const PagKfConfig& f = c.filter();
   const std::string fp = p + ".filter";
   Positive(fp + ".jerk_psd_m2ps5", f.jerk_psd_m2ps5());

@@ -58,8 +58,10 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
 
 }  // namespace
 
-DdsContext::DdsContext(const config::TransportConfig& transport, const std::string& participant_name)
+DdsContext::DdsContext(const config::TransportConfig& transport, const std::string& participant_name,
+                       SecurityRole role)
     : namespace_(transport.run_namespace()), profile_(transport.participant_profile()) {
+  secure_ = !transport.security_dir().empty();
   fdds::DomainParticipantFactory* factory = fdds::DomainParticipantFactory::get_instance();
   std::string profiles_file = transport.profiles_file();
   if (profiles_file.empty()) {
@@ -75,14 +77,22 @@ DdsContext::DdsContext(const config::TransportConfig& transport, const std::stri
                                   profiles_file);
     }
     qos.name(participant_name);
+    if (secure_) ApplySecurity(transport.security_dir(), role, &qos);
     participant_ = factory->create_participant(transport.domain_id(), qos);
     profile_ += " (" + profiles_file + ")";
   } else {
-    participant_ = factory->create_participant(transport.domain_id(), BuiltinProfile(profile_, participant_name));
+    fdds::DomainParticipantQos qos = BuiltinProfile(profile_, participant_name);
+    if (secure_) ApplySecurity(transport.security_dir(), role, &qos);
+    participant_ = factory->create_participant(transport.domain_id(), qos);
   }
+  if (secure_) profile_ += std::string(", secure as ") + SecurityRoleName(role);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(transport.domain_id()) +
-                             " with profile " + profile_);
+                             " with profile " + profile_ +
+                             (secure_ ? " (in secure mode: check the files of transport.security_dir with `openssl "
+                                        "smime -verify -text -CAfile permissions_ca.pem -in <file>.p7s`; "
+                                        "certificates and permissions must be valid now)"
+                                      : ""));
   }
   publisher_ = participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   subscriber_ = participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);

@@ -8,7 +8,11 @@
 //   * otherwise a built-in profile by name: "shm" (shared memory only, 16 MB
 //     segments, 2 MB messages: same-host clusters), "udp" (UDPv4 with 4 MB
 //     socket buffers: many hosts), "default" (Fast DDS builtin transports).
-// Construction throws std::runtime_error if the participant cannot be made.
+// Secure mode (transport.security_dir set): the participant presents the
+// certificate and permissions of `role` (security.h); without it `role` is
+// unused. Construction throws std::invalid_argument for a bad transport
+// setting (e.g. a missing security file) and std::runtime_error if the
+// participant cannot be made.
 // Thread-safe after construction (Fast DDS entities are).
 #ifndef DTD3_COMMON_DDS_DDS_CONTEXT_H_
 #define DTD3_COMMON_DDS_DDS_CONTEXT_H_
@@ -22,13 +26,15 @@
 #include <mutex>
 #include <string>
 
+#include "common/dds/security.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::dds {
 
 class DdsContext {
  public:
-  DdsContext(const config::TransportConfig& transport, const std::string& participant_name);
+  DdsContext(const config::TransportConfig& transport, const std::string& participant_name,
+             SecurityRole role = SecurityRole::kObserver);
   ~DdsContext();
   DdsContext(const DdsContext&) = delete;
   DdsContext& operator=(const DdsContext&) = delete;
@@ -40,12 +46,15 @@ class DdsContext {
   eprosima::fastdds::dds::Publisher* publisher() const { return publisher_; }
   eprosima::fastdds::dds::Subscriber* subscriber() const { return subscriber_; }
   const std::string& run_namespace() const { return namespace_; }
-  // Name of the transport profile in use, for logs.
+  // Name of the transport profile in use (with ", secure as <role>" in
+  // secure mode), for logs.
   const std::string& profile() const { return profile_; }
+  bool secure() const { return secure_; }
 
  private:
   std::string namespace_;
   std::string profile_;
+  bool secure_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;

@@ -12,15 +12,16 @@ namespace {
 // A pipeline that owns the predictor its PerceptionPipeline borrows.
 class AtremFrontEnd final : public ObservationPipeline {
  public:
-  AtremFrontEnd(const config::Config& config, int expected_copies)
+  AtremFrontEnd(const config::Config& config, int expected_copies, const std::string& model_dir)
       : predictor_(std::make_unique<AtremTrackPredictor>(AtremShape::FromConfig(config.perception(), config.env()),
                                                          config.perception().predictor().seed())) {
-    LoadAtremModel(config.perception().atrem_init(), &predictor_->network());
+    if (!model_dir.empty()) LoadAtremModel(model_dir, &predictor_->network());
     pipeline_ = std::make_unique<PerceptionPipeline>(config, expected_copies, predictor_.get());
   }
   int obs_dim() const override { return pipeline_->obs_dim(); }
   int state_dim() const override { return pipeline_->state_dim(); }
   void Process(const PipelineRows& rows, float* states) override { pipeline_->Process(rows, states); }
+  AtremPredictor* network() { return &predictor_->network(); }
 
  private:
   std::unique_ptr<AtremTrackPredictor> predictor_;  // declared first: outlives the pipeline
@@ -29,9 +30,22 @@ class AtremFrontEnd final : public ObservationPipeline {
 
 }  // namespace
 
+PerceptionFrontEnd BuildPerceptionFrontEnd(const config::Config& config, int expected_copies,
+                                           const std::string& atrem_model_dir) {
+  PerceptionFrontEnd front;
+  if (config.perception().atrem()) {
+    const std::string dir = atrem_model_dir.empty() ? config.perception().atrem_init() : atrem_model_dir;
+    auto atrem = std::make_unique<AtremFrontEnd>(config, expected_copies, dir);
+    front.atrem = atrem->network();
+    front.pipeline = std::move(atrem);
+  } else {
+    front.pipeline = MakeObservationPipeline(config, expected_copies);
+  }
+  return front;
+}
+
 std::unique_ptr<ObservationPipeline> MakePerceptionFrontEnd(const config::Config& config, int expected_copies) {
-  if (config.perception().atrem()) return std::make_unique<AtremFrontEnd>(config, expected_copies);
-  return MakeObservationPipeline(config, expected_copies);
+  return BuildPerceptionFrontEnd(config, expected_copies).pipeline;
 }
 
 }  // namespace dtd3::perception
