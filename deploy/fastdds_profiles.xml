@@ -69,6 +69,44 @@
       </rtps>
     </participant>
 
+    <!-- Processes on several hosts without multicast between them: the "udp"
+         profile as a client of one Fast DDS discovery server, started on
+         host 10.0.0.1 with
+           fastdds discovery -i 0 -l 10.0.0.1 -p 11811
+         (server id 0 has the GUID prefix below; id i has 44.53.0i....).
+         Edit the address, or keep this profile and set
+         transport.discovery_server=IP:PORT, which replaces the list
+         (docs/MULTIHOST.md). -->
+    <participant profile_name="udp_ds">
+      <rtps>
+        <builtin>
+          <discovery_config>
+            <discoveryProtocol>CLIENT</discoveryProtocol>
+            <discoveryServersList>
+              <RemoteServer prefix="44.53.00.5f.45.50.52.4f.53.49.4d.41">
+                <metatrafficUnicastLocatorList>
+                  <locator>
+                    <udpv4>
+                      <address>10.0.0.1</address>
+                      <port>11811</port>
+                    </udpv4>
+                  </locator>
+                </metatrafficUnicastLocatorList>
+              </RemoteServer>
+            </discoveryServersList>
+            <leaseDuration><sec>10</sec></leaseDuration>
+            <leaseAnnouncement><sec>1</sec></leaseAnnouncement>
+          </discovery_config>
+        </builtin>
+        <sendSocketBufferSize>4194304</sendSocketBufferSize>
+        <listenSocketBufferSize>4194304</listenSocketBufferSize>
+        <userTransports>
+          <transport_id>dtd3_udp</transport_id>
+        </userTransports>
+        <useBuiltinTransports>false</useBuiltinTransports>
+      </rtps>
+    </participant>
+
     <!-- Both: shared memory to local peers, UDP to remote ones. -->
     <participant profile_name="shm_udp">
       <rtps>

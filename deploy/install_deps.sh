@@ -33,6 +33,8 @@ PACKAGES=(
   prometheus                            # tests only: a real Prometheus scraping a cluster (its service is not used)
   libcairo2-dev                         # episode pictures (PNG)
   openssl                               # DDS Security certificates
+  fastdds-tools                         # `fastdds discovery`: the discovery server for hosts without multicast
+  iproute2                              # tests only: network namespaces as hosts (multihost_test)
 )
 if [ "$BENCH" = 1 ]; then
   PACKAGES+=(python3-torch)             # optional: PyTorch reference of `dtd3 bench learner`

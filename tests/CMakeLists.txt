@@ -30,3 +30,7 @@ add_dependencies(perception_cluster_test dtd3)
 # Secure mode: a secure cluster trains; outsiders get nothing in or out; permissions bind.
 dtd3_test(security_cluster_test SOURCES security_cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env TIMEOUT 300 SERIAL)
 add_dependencies(security_cluster_test dtd3)
+# Three network namespaces as hosts, a Fast DDS discovery server, one actor's
+# link down and up (root only; skips otherwise).
+dtd3_test(multihost_test SOURCES multihost_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)
+add_dependencies(multihost_test dtd3)

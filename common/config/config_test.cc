@@ -88,6 +88,21 @@ TEST(ConfigTest, WrongTypeIsRejected) {
   EXPECT_NE(LoadError("", {"env=3"}).find("is a message"), std::string::npos);
 }
 
+// A discovery-server list with a UDP profile loads; a skipped server id
+// (empty entry) is allowed, as in Fast DDS's ROS_DISCOVERY_SERVER.
+TEST(ConfigTest, DiscoveryServerListWithUdpProfileIsValid) {
+  EXPECT_EQ(LoadError("", {"transport.participant_profile=udp", "transport.discovery_server=10.1.2.3:11811"}), "");
+  EXPECT_EQ(LoadError("", {"transport.participant_profile=udp",
+                           "transport.discovery_server=;10.1.2.3:11811;192.168.0.1:14520"}),
+            "");
+  EXPECT_NE(LoadError("", {"transport.participant_profile=udp", "transport.discovery_server=;"}).find(
+                "transport.discovery_server (\";\") must be IPv4:PORT"),
+            std::string::npos);
+  EXPECT_NE(LoadError("", {"transport.participant_profile=udp", "transport.discovery_server=10.1.2.3:+5"}).find(
+                "transport.discovery_server (\"10.1.2.3:+5\") must be"),
+            std::string::npos);
+}
+
 struct BadValueCase {
   std::string override_;
   std::string expected;  // substring of the message
@@ -120,6 +135,14 @@ INSTANTIATE_TEST_SUITE_P(
         BadValueCase{"replay.min_size_to_sample=0", "replay.min_size_to_sample (0) must be >= 1"},
         BadValueCase{"replay.snapshot_every_s=-5", "replay.snapshot_every_s (-5) must be >= 0"},
         BadValueCase{"transport.run_namespace=a/b", "transport.run_namespace (\"a/b\")"},
+        BadValueCase{"transport.discovery_server=10.0.0.1",
+                     "transport.discovery_server (\"10.0.0.1\") must be IPv4:PORT entries separated by ';'"},
+        BadValueCase{"transport.discovery_server=10.0.0.300:11811",
+                     "transport.discovery_server (\"10.0.0.300:11811\") must be IPv4:PORT"},
+        BadValueCase{"transport.discovery_server=10.0.0.1:0", "transport.discovery_server (\"10.0.0.1:0\") must be"},
+        BadValueCase{"transport.discovery_server=10.0.0.1:11811",
+                     "transport.discovery_server (\"10.0.0.1:11811\") needs a UDP transport: "
+                     "transport.participant_profile udp or default (or a UDP profile of transport.profiles_file), not shm"},
         BadValueCase{"eval.seed=-3", "eval.seed (-3) must be >= 0"},
         BadValueCase{"perception.filter.window=1", "perception.filter.window (1) must be in [2, 64]"},
         BadValueCase{"perception.filter.jerk_psd_m2ps5=0", "perception.filter.jerk_psd_m2ps5 (0) must be > 0"},

@@ -1,7 +1,9 @@
 // One validation function per configuration message.
 // Each rule throws ConfigError("path (value) must ...").
+#include <cctype>
 #include <cmath>
 #include <filesystem>
+#include <cstdio>
 #include <sstream>
 
 #include "common/config/config.h"
@@ -210,6 +212,42 @@ void ValidateLearner(const LearnerConfig& l, const std::string& p) {
   Require(l.torch_threads() >= 1, p + ".torch_threads", l.torch_threads(), "must be >= 1");
 }
 
+// "A.B.C.D:PORT" with octets 0-255 and port 1-65535.
+bool Ipv4PortOk(const std::string& e) {
+  int octets[4] = {-1, -1, -1, -1};
+  int port = -1;
+  char tail = 0;
+  if (std::sscanf(e.c_str(), "%d.%d.%d.%d:%d%c", &octets[0], &octets[1], &octets[2], &octets[3], &port, &tail) != 5) {
+    return false;
+  }
+  for (int o : octets) {
+    if (o < 0 || o > 255) return false;
+  }
+  for (char c : e) {
+    if (!std::isdigit(static_cast<unsigned char>(c)) && c != '.' && c != ':') return false;  // no signs or spaces
+  }
+  return port >= 1 && port <= 65535;
+}
+
+// ';'-separated Ipv4PortOk entries (empty ones skip a server id), at least one, at most 16.
+bool DiscoveryServerListOk(const std::string& list) {
+  int servers = 0;
+  int entries = 0;
+  std::string::size_type from = 0;
+  while (true) {
+    const auto end = list.find(';', from);
+    const std::string e = list.substr(from, end == std::string::npos ? std::string::npos : end - from);
+    ++entries;
+    if (!e.empty()) {
+      if (!Ipv4PortOk(e)) return false;
+      ++servers;
+    }
+    if (end == std::string::npos) break;
+    from = end + 1;
+  }
+  return servers > 0 && entries <= 16;
+}
+
 void ValidateTransport(const TransportConfig& t, const std::string& p) {
   const std::string& ns = t.run_namespace();
   bool ok = !ns.empty() && ns.size() <= 64;
@@ -223,6 +261,14 @@ void ValidateTransport(const TransportConfig& t, const std::string& p) {
     Require(std::filesystem::is_regular_file(std::filesystem::path(t.security_dir()) / "governance.p7s", ec),
             p + ".security_dir", "\"" + t.security_dir() + "\"",
             "must be a directory written by deploy/security/make_pki.sh (it has no governance.p7s)");
+  }
+  if (!t.discovery_server().empty()) {
+    const std::string& ds = t.discovery_server();
+    Require(DiscoveryServerListOk(ds), p + ".discovery_server", "\"" + ds + "\"",
+            "must be IPv4:PORT entries separated by ';' (e.g. \"10.0.0.1:11811\"; an empty entry skips a server id)");
+    Require(!t.profiles_file().empty() || t.participant_profile() != "shm", p + ".discovery_server",
+            "\"" + ds + "\"",
+            "needs a UDP transport: " + p + ".participant_profile udp or default (or a UDP profile of " + p + ".profiles_file), not shm");
   }
 }
 

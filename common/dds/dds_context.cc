@@ -1,5 +1,6 @@
 #include "common/dds/dds_context.h"
 
+#include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
@@ -56,6 +57,31 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
   return qos;
 }
 
+// transport.discovery_server set: this participant is a discovery-server
+// CLIENT instead of announcing itself by multicast (docs/MULTIHOST.md). The
+// list is parsed by Fast DDS's own ROS_DISCOVERY_SERVER parser, so entry i
+// is the server with GUID prefix 44.53.<i>.5f.45.50.52.4f.53.49.4d.41, the
+// one `fastdds discovery -i <i>` starts. CLIENT (not SUPER_CLIENT): the
+// server sends a client only the endpoints that match its own, which is all
+// any role or the monitor needs. The servers relay discovery only; user
+// data flows between the participants directly (unicast UDP). The
+// transient-local `weights` and `status` topics still hand a client that
+// (re)joins late the current weights and statuses once it is matched.
+void UseDiscoveryServers(const std::string& servers, fdds::DomainParticipantQos* qos) {
+  if (servers.empty()) return;
+  auto& d = qos->wire_protocol().builtin.discovery_config;
+  d.m_DiscoveryServers.clear();
+  if (!frtps::load_environment_server_info(servers, d.m_DiscoveryServers) || d.m_DiscoveryServers.empty()) {
+    throw std::invalid_argument("transport.discovery_server (\"" + servers +
+                                "\") must be IPv4:PORT entries separated by ';'");
+  }
+  d.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
+  // A client pings its servers every 450 ms until they answer (the default):
+  // a server started (or restarted) after its clients is found within half
+  // a second.
+  d.discoveryServer_client_syncperiod = {0, 450 * 1000 * 1000};
+}
+
 }  // namespace
 
 DdsContext::DdsContext(const config::TransportConfig& transport, const std::string& participant_name,
@@ -78,13 +104,16 @@ DdsContext::DdsContext(const config::TransportConfig& transport, const std::stri
     }
     qos.name(participant_name);
     if (secure_) ApplySecurity(transport.security_dir(), role, &qos);
+    UseDiscoveryServers(transport.discovery_server(), &qos);
     participant_ = factory->create_participant(transport.domain_id(), qos);
     profile_ += " (" + profiles_file + ")";
   } else {
     fdds::DomainParticipantQos qos = BuiltinProfile(profile_, participant_name);
     if (secure_) ApplySecurity(transport.security_dir(), role, &qos);
+    UseDiscoveryServers(transport.discovery_server(), &qos);
     participant_ = factory->create_participant(transport.domain_id(), qos);
   }
+  if (!transport.discovery_server().empty()) profile_ += ", discovery server " + transport.discovery_server();
   if (secure_) profile_ += std::string(", secure as ") + SecurityRoleName(role);
   if (participant_ == nullptr) {
     throw std::runtime_error("cannot create DDS participant on domain " + std::to_string(transport.domain_id()) +

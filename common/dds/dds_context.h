@@ -8,6 +8,10 @@
 //   * otherwise a built-in profile by name: "shm" (shared memory only, 16 MB
 //     segments, 2 MB messages: same-host clusters), "udp" (UDPv4 with 4 MB
 //     socket buffers: many hosts), "default" (Fast DDS builtin transports).
+//   * discovery_server ("IP:PORT[;IP:PORT...]") set: whatever the profile,
+//     the participant discovers its peers through those Fast DDS discovery
+//     servers (`fastdds discovery -i <position> -l IP -p PORT`) instead of
+//     multicast; needs a UDP transport (docs/MULTIHOST.md).
 // Secure mode (transport.security_dir set): the participant presents the
 // certificate and permissions of `role` (security.h); without it `role` is
 // unused. Construction throws std::invalid_argument for a bad transport
