@@ -13,6 +13,30 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1")
 
+# Sanitizer builds (docs/FUZZING.md), each in its own build directory:
+#   DTD3_FUZZ=ON      clang only: every source with
+#                     -fsanitize=fuzzer-no-link,address,undefined and the
+#                     libFuzzer targets of tests/fuzz (deploy/fuzz.sh).
+#   DTD3_SANITIZE=ON  gcc or clang: everything with ASan + UBSan, for the
+#                     unit tests (deploy/sanitize.sh).
+# UBSan findings abort (-fno-sanitize-recover), so a test or fuzz run fails.
+option(DTD3_FUZZ "Build the libFuzzer targets (clang; ASan + UBSan everywhere)" OFF)
+option(DTD3_SANITIZE "Build everything with ASan + UBSan" OFF)
+set(DTD3_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+if(DTD3_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DTD3_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION: the libFuzzer convention for
+  # "checksums are not checked" (replay_server/snapshot.cc).
+  add_compile_options(-fsanitize=fuzzer-no-link ${DTD3_SANITIZER_FLAGS})
+  add_compile_definitions(FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
+  add_link_options(-fsanitize=address,undefined)
+elseif(DTD3_SANITIZE)
+  add_compile_options(${DTD3_SANITIZER_FLAGS})
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
@@ -58,6 +82,9 @@ function(dtd3_test name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
+  if(DTD3_SANITIZE)
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 3")  # sanitized code runs 2-5x slower
+  endif()
   # Paths tests need are compiled in (robust against ctest's list quoting).
   target_compile_definitions(${name} PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
@@ -78,3 +105,6 @@ add_subdirectory(learner)
 add_subdirectory(actor)
 add_subdirectory(app)
 add_subdirectory(tests)
+if(DTD3_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

@@ -17,6 +17,7 @@
 #include "actor/rollout_worker.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/status_publisher.h"
+#include "common/dds/wire_checks.h"
 #include "common/nn/policy.h"
 #include "common/perception/front_end.h"
 #include "common/planners/apf_planner.h"
@@ -170,7 +171,7 @@ class Service {
   void PollCredits(std::chrono::milliseconds timeout = 0ms) {
     credits_.Take(
         [&](wire::InsertCredit& c) {
-          if (c.layout_hash() != dds::kInsertCreditVersion) return;  // a foreign or newer format: ignore
+          if (!dds::InsertCreditOk(c)) return;  // a foreign or newer format: ignore
           gate_.OnCredit(c.headroom(), c.senders(), worker_.pending(), Clock::now());
         },
         timeout);

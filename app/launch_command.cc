@@ -21,6 +21,7 @@
 #include "app/supervisor.h"
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/wire_checks.h"
 #include "common/plot/run_plots.h"
 #include "common/util/json_fields.h"
 #include "common/util/logging.h"
@@ -131,16 +132,8 @@ int RunLaunch(const LaunchArgs& args) {
   bool failed = false;
   // One status message of any process into metrics.jsonl and the counters.
   auto record = [&](wire::Status& s) {
-    const bool known_role = s.role() == "actor" || s.role() == "learner" || s.role() == "replay";
-    const std::string& j = s.json();
-    if (!known_role || j.size() < 2 || j.front() != '{' || j.back() != '}' || j.find('\n') != std::string::npos) {
-      return;  // not one of ours
-    }
-    std::string host = s.host();  // a host name, but it comes from the network
-    for (char& ch : host) ch = (std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '-') ? ch : '_';
-    metrics << "{\"time_ns\":" << s.time_ns() << ",\"role\":\"" << s.role() << "\",\"id\":" << s.id() << ",\"host\":\""
-            << host << "\",\"pid\":" << s.pid() << ",\"incarnation\":" << s.incarnation()
-            << ",\"seq_no\":" << s.seq_no() << ",\"status\":" << j << "}\n";
+    if (!dds::StatusIsOurs(s)) return;  // not one of ours
+    metrics << dds::StatusMetricsLine(s);
     if (s.role() == "actor") actor_steps[{s.id(), s.incarnation()}] = util::JsonNumber(s.json(), "env_steps");
     if (s.role() == "learner") updates = util::JsonNumber(s.json(), "updates");
   };

@@ -12,6 +12,7 @@
 #include "app/command.h"
 #include "app/monitor_table.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/wire_checks.h"
 #include "common/util/json_fields.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -103,7 +104,7 @@ int RunMonitor(const MonitorArgs& args) {
   while (!util::StopRequested() && Clock::now() < end) {
     status.Take(
         [&](wire::Status& s) {
-          if (s.role() != "actor" && s.role() != "replay" && s.role() != "learner") return;
+          if (!dds::KnownStatusRole(s.role())) return;
           table.OnStatus({s.role(), s.id(), s.host(), s.pid(), s.incarnation(), s.seq_no(), s.json()}, Clock::now());
         },
         std::chrono::milliseconds(50));

@@ -25,12 +25,16 @@ std::string Number(double v) {
   return buf;
 }
 
-// A role's status JSON embedded as is when it looks like an object.
+// A role's status JSON embedded as is when it looks like an object on one
+// line (surrounding blanks dropped), else null: the status comes from the
+// network, and `--json` prints one object per line.
 std::string Embedded(const std::string& json) {
-  const auto first = json.find_first_not_of(" \t\n");
-  const auto last = json.find_last_not_of(" \t\n");
+  const auto first = json.find_first_not_of(" \t\r\n");
+  const auto last = json.find_last_not_of(" \t\r\n");
   if (first == std::string::npos || json[first] != '{' || json[last] != '}') return "null";
-  return json;
+  const std::string object = json.substr(first, last - first + 1);
+  if (object.find_first_of("\r\n") != std::string::npos) return "null";
+  return object;
 }
 
 }  // namespace

@@ -99,6 +99,19 @@ TEST(MonitorTableTest, JsonSnapshotHasEveryProcessLagAndLostFlag) {
   EXPECT_NE(later.find("\"max_policy_lag\":null"), std::string::npos) << "lost actors do not count";
 }
 
+// Found by fuzz_status (docs/FUZZING.md): a status JSON with a newline
+// inside broke `dtd3 monitor --json`'s one object per line.
+TEST(MonitorTableTest, JsonSnapshotIsOneLineWhateverTheStatusHolds) {
+  MonitorTable t(0.5, 2);
+  const auto t0 = Clock::now();
+  t.OnStatus({"replay", 0, "h1", 30, 8, 1, "{\"inserts\":12,\n\"x\":1}"}, t0);
+  t.OnStatus({"learner", 0, "h\n2", 10, 5, 1, "  {\"updates\":3}\n"}, t0);
+  const std::string json = t.ToJson(t0);
+  EXPECT_EQ(json.find('\n'), std::string::npos) << json;
+  EXPECT_NE(json.find("\"status\":null"), std::string::npos) << "the multi-line object is left out: " << json;
+  EXPECT_NE(json.find("\"status\":{\"updates\":3}}"), std::string::npos) << "blanks around an object are dropped";
+}
+
 TEST(MonitorTableTest, JsonStringEscapes) {
   EXPECT_EQ(JsonString("a\"b\\c\n"), "\"a\\\"b\\\\c\\u000a\"");
 }

@@ -35,6 +35,7 @@ PACKAGES=(
   openssl                               # DDS Security certificates
   fastdds-tools                         # `fastdds discovery`: the discovery server for hosts without multicast
   iproute2                              # tests only: network namespaces as hosts (multihost_test)
+  clang libclang-rt-14-dev llvm         # fuzzing and sanitizers: clang++, libFuzzer/ASan/UBSan runtimes, llvm-symbolizer
 )
 if [ "$BENCH" = 1 ]; then
   PACKAGES+=(python3-torch)             # optional: PyTorch reference of `dtd3 bench learner`

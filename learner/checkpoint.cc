@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/util/check.h"
+
 namespace dtd3::learner {
 namespace {
 
@@ -157,6 +159,21 @@ void CheckManifestMatches(const std::string& dir, const CheckpointManifest& save
 std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& dir) {
   const std::string resolved = ResolveCheckpointDir(dir);
   const CheckpointManifest m = ReadManifest(resolved);
+  const std::string path = (fs::path(resolved) / kPolicyFile).string();
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) Fail("cannot read " + path);
+  const auto bytes = static_cast<uint64_t>(in.tellg());
+  // The manifest's dimensions are trusted only once they agree with
+  // policy.f32, so a corrupt manifest cannot make us build (allocate) a
+  // network larger than the file (found by fuzz_checkpoint, docs/FUZZING.md).
+  const uint64_t floats = nn::PolicyParameterCount(m.obs_dim, m.act_dim, m.hidden, m.policy_head);
+  if (floats == 0) {
+    Fail(resolved + ": bad dimensions in manifest (obs_dim " + std::to_string(m.obs_dim) + ", act_dim " +
+         std::to_string(m.act_dim) + ", hidden " + std::to_string(m.hidden) + ")");
+  }
+  if (bytes != floats * sizeof(float) || m.policy_floats != floats) {
+    Fail(path + " holds " + std::to_string(bytes) + " bytes, expected " + std::to_string(floats * sizeof(float)));
+  }
   std::unique_ptr<nn::PolicyNetwork> policy;
   try {
     policy = std::make_unique<nn::PolicyNetwork>(m.obs_dim, m.act_dim, m.hidden, /*seed=*/0, m.policy_head);
@@ -167,14 +184,7 @@ std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& d
     Fail(resolved + ": policy_layout_hash (" + std::to_string(m.policy_layout_hash) +
          ") does not match this build's PolicyNetwork (" + std::to_string(policy->LayoutHash()) + ")");
   }
-  const std::string path = (fs::path(resolved) / kPolicyFile).string();
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) Fail("cannot read " + path);
-  const auto bytes = static_cast<uint64_t>(in.tellg());
-  if (bytes != policy->num_parameters() * sizeof(float) || m.policy_floats != policy->num_parameters()) {
-    Fail(path + " holds " + std::to_string(bytes) + " bytes, expected " +
-         std::to_string(policy->num_parameters() * sizeof(float)));
-  }
+  DTD3_CHECK(policy->num_parameters() == floats) << "PolicyParameterCount disagrees with PolicyNetwork";
   std::vector<float> flat(policy->num_parameters());
   in.seekg(0);
   in.read(reinterpret_cast<char*>(flat.data()), static_cast<std::streamsize>(bytes));

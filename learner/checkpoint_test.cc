@@ -180,5 +180,26 @@ TEST(CheckpointTest, RejectsMismatchesAndMissingCheckpoints) {
   EXPECT_THROW(LoadPolicyFromCheckpoint(dir), std::runtime_error);
 }
 
+// Found by fuzz_checkpoint (docs/FUZZING.md): a manifest claiming hidden
+// 60000 made the loader build a 14 GB network before looking at
+// policy.f32. The dimensions must now agree with the file first.
+TEST(CheckpointTest, ManifestDimensionsMustAgreeWithThePolicyFileBeforeAnythingIsBuilt) {
+  const ScopedTestDir scratch("dtd3_ckpt_");
+  const std::string dir = scratch.path() + "/ckpt";
+  Td3Agent(SmallConfig(32), 6, 2).Save(dir);
+  CheckpointManifest m = ReadManifest(dir);
+  m.hidden = 60000;
+  WriteManifest(dir, m);
+  try {
+    LoadPolicyFromCheckpoint(dir);
+    ADD_FAILURE() << "loaded a manifest whose dimensions do not match policy.f32";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("policy.f32 holds"), std::string::npos) << e.what();
+  }
+  m.hidden = 0;
+  WriteManifest(dir, m);
+  EXPECT_THROW(LoadPolicyFromCheckpoint(dir), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace dtd3::learner

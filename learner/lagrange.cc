@@ -56,8 +56,9 @@ double LagrangeMultiplier::windowed_cost() const {
 }
 
 void LagrangeMultiplier::AddEpisode(double cost) {
-  if (!std::isfinite(cost) || cost < 0) {
-    throw std::invalid_argument("Lagrange: episode cost (" + std::to_string(cost) + ") must be finite and >= 0");
+  if (!std::isfinite(cost) || cost < 0 || cost > kMaxEpisodeCost) {
+    throw std::invalid_argument("Lagrange: episode cost (" + std::to_string(cost) + ") must be finite and in [0, " +
+                                std::to_string(kMaxEpisodeCost) + "]");
   }
   window_sum_ += cost - window_[window_pos_];
   window_[window_pos_] = cost;

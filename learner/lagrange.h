@@ -46,8 +46,14 @@ class LagrangeMultiplier {
   // (the rules of config::ValidateLagrange) for an invalid configuration.
   explicit LagrangeMultiplier(const config::LagrangeConfig& config);
 
+  // Largest episode cost taken: far above any episode's (steps x the
+  // largest step cost), and small enough that window sums and the EMAs stay
+  // finite (window_episodes <= 100000), so the state is always saveable.
+  static constexpr double kMaxEpisodeCost = 1e12;
+
   // One finished episode's undiscounted cost, then one multiplier step.
-  // Throws std::invalid_argument for a negative or non-finite cost.
+  // Throws std::invalid_argument for a cost that is negative, non-finite or
+  // above kMaxEpisodeCost.
   void AddEpisode(double cost);
 
   double lambda() const { return lambda_; }

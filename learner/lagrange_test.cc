@@ -152,6 +152,27 @@ TEST(LagrangeTest, StateRoundTripContinuesBitIdentically) {
   }
 }
 
+// Found by fuzz_episode_report (docs/FUZZING.md): three episodes of cost
+// 1e308 overflowed the window sum and the PID EMAs to inf, which pinned
+// lambda at lambda_max for good and made the state unloadable (SetState
+// refuses non-finite values). Costs above kMaxEpisodeCost are refused; at
+// the bound the state stays finite and round-trips.
+TEST(LagrangeTest, HugeCostsAreRefusedAndTheBoundKeepsTheStateFinite) {
+  for (const auto& config : {Dual(0.02), Pid()}) {
+    LagrangeMultiplier m(config);
+    EXPECT_THROW(m.AddEpisode(1e308), std::invalid_argument);
+    EXPECT_THROW(m.AddEpisode(LagrangeMultiplier::kMaxEpisodeCost * 1.5), std::invalid_argument);
+    EXPECT_EQ(m.episodes(), 0);
+    for (int i = 0; i < 12; ++i) m.AddEpisode(LagrangeMultiplier::kMaxEpisodeCost);
+    for (double v : m.State()) ASSERT_TRUE(std::isfinite(v));
+    EXPECT_EQ(m.lambda(), m.lambda_max());
+    LagrangeMultiplier resumed(config);
+    resumed.SetState(m.State());
+    for (int i = 0; i < 400; ++i) m.AddEpisode(0.0);
+    EXPECT_LT(m.lambda(), m.lambda_max()) << "recovers once the costs are back below the limit";
+  }
+}
+
 TEST(LagrangeTest, SetStateRejectsAStateOfAnotherShape) {
   LagrangeMultiplier pid(Pid());
   LagrangeMultiplier dual(Dual());

@@ -14,6 +14,7 @@
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/dds/status_publisher.h"
+#include "common/dds/wire_checks.h"
 #include "common/env/types.h"
 #include "common/policy/state_dim.h"
 #include "common/util/clock.h"
@@ -134,8 +135,7 @@ class Service {
       }
       episodes_reader_.Take(
           [&](wire::EpisodeReport& e) {
-            if (e.layout_hash() != dds::kEpisodeReportVersion || !std::isfinite(e.episode_cost()) ||
-                e.episode_cost() < 0 || !std::isfinite(e.episode_return())) {
+            if (!dds::EpisodeReportOk(e)) {
               ++rejected_episodes_;
               return;
             }

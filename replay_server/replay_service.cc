@@ -16,6 +16,7 @@
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/dds/status_publisher.h"
+#include "common/dds/wire_checks.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
@@ -144,25 +145,15 @@ class Service {
   }
 
   void Ingest(wire::TransitionBatch& m, std::vector<int32_t>* actor_ids, std::vector<int64_t>* versions) {
-    if (m.layout_hash() != layout_.Hash()) {
-      CountReject(kLayoutHash, "actor " + std::to_string(m.actor_id()) + " layout hash " +
-                                   std::to_string(m.layout_hash()) + " != " + std::to_string(layout_.Hash()));
-      return;
-    }
-    if (m.obs_dim() != layout_.obs_dim || m.act_dim() != layout_.act_dim) {
-      CountReject(kDimensions, "actor " + std::to_string(m.actor_id()) + " dims (" + std::to_string(m.obs_dim()) +
-                                   ", " + std::to_string(m.act_dim()) + ") != (" + std::to_string(layout_.obs_dim) +
-                                   ", " + std::to_string(layout_.act_dim) + ")");
+    const dds::BatchShapeCheck shape = dds::CheckTransitionBatchShape(m, layout_, table_.capacity());
+    if (!shape.ok()) {
+      CountReject(shape.verdict == dds::BatchShape::kLayoutHash   ? kLayoutHash
+                  : shape.verdict == dds::BatchShape::kDimensions ? kDimensions
+                                                                  : kSize,
+                  shape.detail);
       return;
     }
     const size_t n = m.count();
-    if (n == 0 || m.data().size() != n * layout_.floats_per_item() ||
-        m.flags().size() != n * dds::TransitionLayout::kFlagsPerItem || n > static_cast<size_t>(table_.capacity())) {
-      CountReject(kSize, "actor " + std::to_string(m.actor_id()) + " count " + std::to_string(n) + " with " +
-                             std::to_string(m.data().size()) + " floats and " + std::to_string(m.flags().size()) +
-                             " flags");
-      return;
-    }
     // Sequence check after the cheap shape checks but before the data is
     // trusted: an impossible number rejects the batch.
     // The sequence state moves only when the batch is stored (below).
@@ -248,7 +239,7 @@ class Service {
     while (!util::StopRequested()) {
       requests_.Take(
           [&](wire::SampleRequest& r) {
-            if (r.layout_hash() == layout_.Hash()) {
+            if (dds::SampleRequestLayoutOk(r, layout_.Hash())) {
               pending.push_back(r);
               return;
             }
@@ -262,7 +253,7 @@ class Service {
           pending.empty() ? 20ms : 0ms);
       priorities_.Take(
           [&](wire::PriorityUpdate& u) {
-            if (u.layout_hash() != layout_.Hash() || u.keys().size() != u.td_errors().size()) {
+            if (!dds::PriorityUpdateShapeOk(u, layout_.Hash())) {
               bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
               return;
             }
@@ -277,8 +268,9 @@ class Service {
       if (pending.empty() || batches_.matched() == 0) continue;
       const wire::SampleRequest& r = pending.front();
       const int64_t b = r.batch_size();
-      if (b <= 0 || b > 65536) {
-        spdlog::warn("replay: sample request {} with batch_size {} ignored (must be in [1, 65536])", r.request_id(), b);
+      if (!dds::SampleBatchSizeOk(b)) {
+        spdlog::warn("replay: sample request {} with batch_size {} ignored (must be in [1, {}])", r.request_id(), b,
+                     dds::kMaxSampleBatch);
         pending.pop_front();
         continue;
       }

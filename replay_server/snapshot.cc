@@ -63,6 +63,21 @@ uint32_t Crc32(const void* data, uint64_t bytes, uint32_t crc = 0) {
   return static_cast<uint32_t>(c);
 }
 
+// Whether a block's stored checksum is the one computed. A fuzzing build
+// (FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION, set by -DDTD3_FUZZ=ON only)
+// accepts any, so fuzz_snapshot reaches the checks behind the checksums:
+// a crafted file can carry correct checksums, so those checks must hold on
+// their own.
+bool ChecksumMatches(uint32_t computed, uint32_t stored) {
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+  (void)computed;
+  (void)stored;
+  return true;
+#else
+  return computed == stored;
+#endif
+}
+
 Status Errno(const std::string& what, const std::string& path) {
   return Status::Internal(what + " " + path + ": " + std::strerror(errno));
 }
@@ -242,7 +257,7 @@ Status ReadSnapshot(const std::string& dir, const SnapshotExpectation& expect, S
   if (got < header_size) return truncated("the header");
   if (Status s = ReadAll(fd.get(), &header_crc, sizeof header_crc, path, &got); !s.ok()) return s;
   if (got < sizeof header_crc) return truncated("the header checksum");
-  if (Crc32(header.data(), header.size()) != header_crc) {
+  if (!ChecksumMatches(Crc32(header.data(), header.size()), header_crc)) {
     return Status::DataLoss(path + ": header checksum mismatch (corrupt)");
   }
   snapshot::ReplaySnapshotHeader h;
@@ -339,7 +354,7 @@ Status ReadSnapshot(const std::string& dir, const SnapshotExpectation& expect, S
     const uint64_t bytes = h.blocks(i).bytes();
     if (Status s = ReadAll(fd.get(), columns[i].data, bytes, path, &got); !s.ok()) return s;
     if (got < bytes) return truncated(std::string("block '") + columns[i].name + "'");
-    if (Crc32(columns[i].data, bytes) != h.blocks(i).crc32()) {
+    if (!ChecksumMatches(Crc32(columns[i].data, bytes), h.blocks(i).crc32())) {
       return Status::DataLoss(path + ": checksum mismatch in block '" + columns[i].name + "' (corrupt)");
     }
   }

@@ -1,16 +1,18 @@
 # Multi-process tests: real dtd3 processes on per-test DDS domains and
 # namespaces. They run one at a time (RUN_SERIAL) so their timing does not
-# depend on what else ctest runs on the two cores.
+# depend on what else ctest runs on the two cores. Those that start a
+# cluster (or train) carry the label `multiprocess`: the sanitizer build
+# (deploy/sanitize.sh) leaves them out.
 dtd3_library(dtd3_test_harness SOURCES cluster_harness.cc DEPS dtd3_config dtd3_dds GTest::gtest)
 target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
 
-dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env dtd3_nn TIMEOUT 180 SERIAL)
-dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 SERIAL)
+dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env dtd3_nn TIMEOUT 180 SERIAL LABELS multiprocess)
+dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 SERIAL LABELS multiprocess)
 add_dependencies(cluster_test dtd3)
-dtd3_test(restart_test SOURCES restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)
+dtd3_test(restart_test SOURCES restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL LABELS multiprocess)
 add_dependencies(restart_test dtd3)
-dtd3_test(replay_restart_test SOURCES replay_restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 180 SERIAL)
+dtd3_test(replay_restart_test SOURCES replay_restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 180 SERIAL LABELS multiprocess)
 add_dependencies(replay_restart_test dtd3)
 add_dependencies(learning_test dtd3)
 dtd3_test(cli_test SOURCES cli_test.cc DEPS dtd3_test_harness)
@@ -18,11 +20,11 @@ add_dependencies(cli_test dtd3)
 dtd3_test(plot_cli_test SOURCES plot_cli_test.cc DEPS dtd3_plot dtd3_test_harness)
 add_dependencies(plot_cli_test dtd3)
 # `dtd3 bench learner` on tiny sizes (runs the PyTorch reference when python3 has torch).
-dtd3_test(learner_bench_cli_test SOURCES learner_bench_cli_test.cc DEPS dtd3_test_harness TIMEOUT 120)
+dtd3_test(learner_bench_cli_test SOURCES learner_bench_cli_test.cc DEPS dtd3_test_harness TIMEOUT 120 LABELS multiprocess)
 add_dependencies(learner_bench_cli_test dtd3)
 # --metrics-port, a real Prometheus scraping a cluster, dtd3 monitor --once --json.
 dtd3_test(metrics_cluster_test SOURCES metrics_cluster_test.cc
-  DEPS dtd3_test_harness dtd3_supervisor dtd3_metrics_server PkgConfig::HTTPLIB TIMEOUT 240 SERIAL)
+  DEPS dtd3_test_harness dtd3_supervisor dtd3_metrics_server PkgConfig::HTTPLIB TIMEOUT 240 SERIAL LABELS multiprocess)
 add_dependencies(metrics_cluster_test dtd3)
 # ATREM trained online through `dtd3 launch`, the bundle, eval of its checkpoint.
 dtd3_test(perception_cluster_test SOURCES perception_cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)

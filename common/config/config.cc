@@ -133,11 +133,16 @@ Config ParseConfigFile(const std::string& path) {
   if (!in) throw ConfigError("--config " + path + ": cannot open file");
   std::stringstream text;
   text << in.rdbuf();
+  return ParseConfigText(text.str(), path);
+}
+
+Config ParseConfigText(const std::string& text, const std::string& source) {
+  Config config;
   pb::TextFormat::Parser parser;
   FirstErrorCollector errors;
   parser.RecordErrorsTo(&errors);
-  if (!parser.ParseFromString(text.str(), &config)) {
-    throw ConfigError(path + ": " + (errors.error.empty() ? "parse error" : errors.error));
+  if (!parser.ParseFromString(text, &config)) {
+    throw ConfigError(source + ": " + (errors.error.empty() ? "parse error" : errors.error));
   }
   return config;
 }

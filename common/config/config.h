@@ -24,6 +24,9 @@ class ConfigError : public std::runtime_error {
 // Parses `path` (protobuf text format). Empty path = all defaults.
 // Throws ConfigError on unreadable files, syntax errors, unknown fields.
 Config ParseConfigFile(const std::string& path);
+// The same for text already in memory; `source` names it in errors
+// ("<source>: line 3:7: ...").
+Config ParseConfigText(const std::string& text, const std::string& source);
 
 // Applies one "a.b.c=value" override. Repeated fields take a comma-separated
 // list. Throws ConfigError for unknown paths or values of the wrong type.

@@ -1,1 +1,7 @@
-dtd3_library(dtd3_dds SOURCES dds_context.cc qos.cc security.cc DEPS dtd3_wire dtd3_proto dtd3_util dtd3_metrics fastrtps)
+# What a role checks in a message it takes off the network (wire_checks.h):
+# pure functions over the generated types, shared by the services, their
+# tests and the fuzz targets (tests/fuzz/).
+dtd3_library(dtd3_wire_checks SOURCES wire_checks.cc DEPS dtd3_wire)
+dtd3_test(wire_checks_test SOURCES wire_checks_test.cc DEPS dtd3_wire_checks)
+
+dtd3_library(dtd3_dds SOURCES dds_context.cc qos.cc security.cc DEPS dtd3_wire dtd3_wire_checks dtd3_proto dtd3_util dtd3_metrics fastrtps)

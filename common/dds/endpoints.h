@@ -16,6 +16,7 @@
 #include <string>
 #include <thread>
 
+#include "common/dds/checked_type.h"
 #include "common/dds/dds_context.h"
 #include "common/dds/qos.h"
 #include "common/util/shutdown.h"
@@ -31,7 +32,7 @@ class TypedWriter {
  public:
   TypedWriter(DdsContext* ctx, const std::string& topic, Channel channel, int depth = 32) : ctx_(ctx) {
     namespace fdds = eprosima::fastdds::dds;
-    fdds::Topic* t = ctx->GetTopic(topic, fdds::TypeSupport(new PubSubType()));
+    fdds::Topic* t = ctx->GetTopic(topic, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
     writer_ = ctx->publisher()->create_datawriter(t, WriterQos(channel, depth));
     if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
   }
@@ -93,7 +94,7 @@ class TypedReader {
  public:
   TypedReader(DdsContext* ctx, const std::string& topic, Channel channel, int depth = 32) : ctx_(ctx) {
     namespace fdds = eprosima::fastdds::dds;
-    fdds::Topic* t = ctx->GetTopic(topic, fdds::TypeSupport(new PubSubType()));
+    fdds::Topic* t = ctx->GetTopic(topic, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
     reader_ = ctx->subscriber()->create_datareader(t, ReaderQos(channel, depth));
     if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
   }

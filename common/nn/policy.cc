@@ -121,6 +121,16 @@ uint64_t PolicyLayoutHash(const MlpImpl& actor, PolicyHead head) {
 
 const char* PolicyHeadName(PolicyHead head) { return head == PolicyHead::kGaussian ? "gaussian" : "deterministic"; }
 
+uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead head) {
+  if (obs_dim < 1 || act_dim < 1 || hidden < 1) return 0;
+  if (head != PolicyHead::kDeterministic && head != PolicyHead::kGaussian) return 0;
+  // mlp.h's layout, in 128 bits (int inputs: no overflow here).
+  const unsigned __int128 in = static_cast<unsigned>(obs_dim), h = static_cast<unsigned>(hidden);
+  const unsigned __int128 out = static_cast<unsigned>(act_dim) * (head == PolicyHead::kGaussian ? 2u : 1u);
+  const unsigned __int128 n = 2 * in /* obs mean, 1/std */ + (h * in + h) + (h * h + h) + (out * h + out);
+  return n > (static_cast<unsigned __int128>(1) << 62) ? 0 : static_cast<uint64_t>(n);
+}
+
 PolicyHead ParsePolicyHead(const char* name) {
   const std::string s = name ? name : "";
   if (s == "deterministic") return PolicyHead::kDeterministic;

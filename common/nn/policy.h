@@ -55,6 +55,12 @@ const char* PolicyHeadName(PolicyHead head);
 // Inverse of PolicyHeadName; throws std::invalid_argument naming `name`.
 PolicyHead ParsePolicyHead(const char* name);
 
+// PolicyNetwork(obs_dim, act_dim, hidden, seed, head).num_parameters()
+// computed without building it (no allocation): what a checkpoint loader
+// compares with the files before it trusts a manifest's dimensions. 0 when
+// a dimension is < 1, the head is unknown, or the count exceeds 2^62.
+uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead head = PolicyHead::kDeterministic);
+
 class PolicyNetwork {
  public:
   // Throws std::invalid_argument if a dimension is < 1. Initial weights are

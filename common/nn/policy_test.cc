@@ -26,6 +26,24 @@ TEST(PolicyNetworkTest, ParameterCountMatchesArchitecture) {
   EXPECT_EQ(net.FlatParameters().size(), net.num_parameters());
 }
 
+TEST(PolicyNetworkTest, ParameterCountWithoutBuildingMatchesTheNetwork) {
+  for (PolicyHead head : {PolicyHead::kDeterministic, PolicyHead::kGaussian}) {
+    for (int obs : {1, 4, 44}) {
+      for (int hidden : {1, 8, 64}) {
+        EXPECT_EQ(PolicyParameterCount(obs, 2, hidden, head), PolicyNetwork(obs, 2, hidden, 0, head).num_parameters())
+            << obs << " " << hidden;
+      }
+    }
+  }
+  EXPECT_EQ(PolicyParameterCount(0, 2, 8), 0u);
+  EXPECT_EQ(PolicyParameterCount(4, -1, 8), 0u);
+  EXPECT_EQ(PolicyParameterCount(4, 2, 0), 0u);
+  EXPECT_EQ(PolicyParameterCount(4, 2, 8, static_cast<PolicyHead>(7)), 0u);
+  // Large: computed, never allocated; beyond 2^62 floats, 0.
+  EXPECT_EQ(PolicyParameterCount(1, 1, 1 << 20), 1099515822083u);
+  EXPECT_EQ(PolicyParameterCount(1, 1, 2147483647), 0u);
+}
+
 TEST(PolicyNetworkTest, ForwardIsBatchedAndBoundedByTanh) {
   PolicyNetwork net(5, 3, 32, /*seed=*/7);
   const int batch = 16;

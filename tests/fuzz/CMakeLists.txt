@@ -1,0 +1,40 @@
+# libFuzzer targets (docs/FUZZING.md). Included from the top level only with
+# -DDTD3_FUZZ=ON (clang), which compiles every source with
+# -fsanitize=fuzzer-no-link,address,undefined; each target here links
+# -fsanitize=fuzzer. `cmake --build build-fuzz --target fuzz` builds them
+# all and only the libraries they need (deploy/fuzz.sh does that).
+add_custom_target(fuzz)
+
+# dtd3_fuzzer(name SOURCES ... DEPS ...): one libFuzzer executable.
+function(dtd3_fuzzer name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_options(${name} PRIVATE ${DTD3_WARNINGS})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  add_dependencies(fuzz ${name})
+endfunction()
+
+dtd3_fuzzer(fuzz_config SOURCES config_fuzzer.cc DEPS dtd3_config dtd3_replay_core)
+dtd3_fuzzer(fuzz_transition_batch SOURCES transition_batch_fuzzer.cc DEPS dtd3_wire_checks dtd3_replay_core)
+dtd3_fuzzer(fuzz_sample_request SOURCES sample_request_fuzzer.cc DEPS dtd3_wire_checks dtd3_replay_core)
+dtd3_fuzzer(fuzz_priority_update SOURCES priority_update_fuzzer.cc DEPS dtd3_wire_checks dtd3_replay_core)
+dtd3_fuzzer(fuzz_weights SOURCES weights_fuzzer.cc ${PROJECT_SOURCE_DIR}/actor/weights_bundle.cc
+  ${PROJECT_SOURCE_DIR}/actor/weights_version_gate.cc DEPS dtd3_wire)
+# lagrange.cc alone: dtd3_learner would bring every agent (LibTorch).
+dtd3_fuzzer(fuzz_episode_report SOURCES episode_report_fuzzer.cc ${PROJECT_SOURCE_DIR}/learner/lagrange.cc
+  DEPS dtd3_wire_checks dtd3_config)
+dtd3_fuzzer(fuzz_insert_credit SOURCES insert_credit_fuzzer.cc ${PROJECT_SOURCE_DIR}/actor/insert_credit_gate.cc
+  DEPS dtd3_wire_checks)
+dtd3_fuzzer(fuzz_status SOURCES status_fuzzer.cc DEPS dtd3_wire_checks dtd3_monitor_table)
+dtd3_fuzzer(fuzz_snapshot SOURCES snapshot_fuzzer.cc DEPS dtd3_replay_core)
+# The evaluation loader: checkpoint.cc and the PolicyNetwork (LibTorch).
+dtd3_fuzzer(fuzz_checkpoint SOURCES checkpoint_fuzzer.cc ${PROJECT_SOURCE_DIR}/learner/checkpoint.cc
+  DEPS dtd3_nn dtd3_proto)
+
+# Writes the generated seeds (tests/fuzz/corpus/*; see make_seeds.cc).
+add_executable(fuzz_make_seeds make_seeds.cc ${PROJECT_SOURCE_DIR}/learner/checkpoint.cc)
+target_include_directories(fuzz_make_seeds PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(fuzz_make_seeds PRIVATE ${DTD3_WARNINGS})
+target_link_libraries(fuzz_make_seeds PRIVATE dtd3_wire dtd3_replay_core dtd3_nn dtd3_proto)
