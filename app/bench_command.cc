@@ -94,7 +94,8 @@ Command AddBenchCommand(CLI::App* parent) {
   CLI::App* weights = app->add_subcommand("weights", "weights publish-to-applied latency, 1 and 4 subscribers, shm and udp");
   CLI::App* e2e = app->add_subcommand("e2e", "local clusters with 1, 2, 4 actors: env steps/s, updates/s");
   CLI::App* perception = app->add_subcommand(
-      "perception", "per env step on s3d5, K = 1, 16, 64: simulator, PAG-KF pipeline, whole actor tick");
+      "perception", "per env step on s3d5, K = 1, 16, 64: simulator, PAG-KF pipeline, whole actor tick, ATREM forward "
+      "(GFLOP/s against sgemm) and the tick with ATREM on");
   transport->add_flag("--secure", args->secure,
                       "measure the stored case plain and in secure mode (DDS Security from transport.security_dir) "
                       "in the same run, and their ratio");

@@ -24,6 +24,7 @@ PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git
   libfastrtps-dev fastddsgen            # Fast DDS 2.9 + IDL compiler
   libtorch-dev libopenblas0-pthread     # LibTorch 1.13 CPU on a threaded OpenBLAS (18x faster than reference BLAS)
+  libopenblas-dev                       # cblas.h + libopenblas.so: ATREM's torch-free forward calls sgemm directly
   libeigen3-dev                         # PAG-KF
   libprotobuf-dev protobuf-compiler     # configuration and reports
   libspdlog-dev                         # logging

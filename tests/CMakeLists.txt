@@ -27,12 +27,12 @@ dtd3_test(metrics_cluster_test SOURCES metrics_cluster_test.cc
   DEPS dtd3_test_harness dtd3_supervisor dtd3_metrics_server PkgConfig::HTTPLIB TIMEOUT 240 SERIAL LABELS multiprocess)
 add_dependencies(metrics_cluster_test dtd3)
 # ATREM trained online through `dtd3 launch`, the bundle, eval of its checkpoint.
-dtd3_test(perception_cluster_test SOURCES perception_cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)
+dtd3_test(perception_cluster_test SOURCES perception_cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL LABELS multiprocess)
 add_dependencies(perception_cluster_test dtd3)
 # Secure mode: a secure cluster trains; outsiders get nothing in or out; permissions bind.
-dtd3_test(security_cluster_test SOURCES security_cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env TIMEOUT 300 SERIAL)
+dtd3_test(security_cluster_test SOURCES security_cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env TIMEOUT 300 SERIAL LABELS multiprocess)
 add_dependencies(security_cluster_test dtd3)
 # Three network namespaces as hosts, a Fast DDS discovery server, one actor's
 # link down and up (root only; skips otherwise).
-dtd3_test(multihost_test SOURCES multihost_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL)
+dtd3_test(multihost_test SOURCES multihost_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL LABELS multiprocess)
 add_dependencies(multihost_test dtd3)

@@ -50,7 +50,12 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInputCase{"replay --set transport.participant_profile=carrier-pigeon",
                                    "transport.participant_profile (carrier-pigeon)"},
                       BadInputCase{"pretrain-atrem --out /tmp/x --steps 0", "--steps (0) must be >= 1"},
-                      BadInputCase{"eval --set perception.atrem=true", "perception.atrem (true) needs perception.atrem_init"},
+                      BadInputCase{"eval --set perception.atrem=true --set perception.online.train=false",
+                                   "perception.atrem (true) needs perception.atrem_init"},
+                      BadInputCase{"bench transport --secure", "bench transport --secure needs transport.security_dir"},
+                      BadInputCase{"replay --set transport.security_dir=/nonexistent",
+                                   "transport.security_dir (\"/nonexistent\") must be a directory written by "
+                                   "deploy/security/make_pki.sh"},
                       BadInputCase{"no-such-command", "no-such-command"}));
 
 TEST(CliTest, BadConfigFileNamesTheLine) {

@@ -64,9 +64,12 @@ class SecurityClusterTest : public ::testing::Test {
     size_t weights_matched = 0;
   };
   Outsider Intrude(const config::TransportConfig& transport, std::chrono::seconds listen) {
+    // With certificates, each endpoint needs the role that grants it: an
+    // actor's identity for weights and transitions, an observer's for status.
     dds::DdsContext ctx(transport, "outsider", dds::SecurityRole::kActor);
+    dds::DdsContext observer(transport, "outsider-observer", dds::SecurityRole::kObserver);
     dds::TypedReader<wire::Weights, wire::WeightsPubSubType> weights(&ctx, "weights", dds::Channel::kLatest);
-    dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&ctx, "status", dds::Channel::kStatus, 64);
+    dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&observer, "status", dds::Channel::kStatus, 64);
     dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> tx(&ctx, "transitions",
                                                                                 dds::Channel::kStream, 64);
     Outsider o;

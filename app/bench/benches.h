@@ -14,8 +14,9 @@
 //                      learner starts updating (15 is a good value).
 //
 // RunPerceptionBench (single process, no DDS; app/bench/perception_bench.cc)
-// times the simulator, the perception pipeline and a whole actor tick per
-// env step for K = 1, 16, 64 copies on s3d5.
+// times the simulator, the perception pipeline, ATREM's forward (with its
+// FLOP rate against a plain sgemm of the same run) and a whole actor tick,
+// with and without ATREM, per env step for K = 1, 16, 64 copies on s3d5.
 //
 // Each case runs on its own DDS domain and namespace, with children that are
 // fresh processes of this executable: a Run*Bench function started with the

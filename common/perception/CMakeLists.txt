@@ -2,12 +2,19 @@
 dtd3_library(dtd3_perception
   SOURCES
     atrem_data.cc
+    atrem_inference.cc
+    atrem_kernels.cc
     atrem_input.cc
     fusion.cc
     pag_kf.cc
     perception_pipeline.cc
     track_bank.cc
   DEPS dtd3_env dtd3_proto Eigen3::Eigen)
+# AtremInference's GEMMs (cblas.h from libopenblas-dev; the same OpenBLAS
+# LibTorch runs on).
+target_link_libraries(dtd3_perception PRIVATE openblas)
+# The kernels vectorise only with these (atrem_kernels.h).
+set_source_files_properties(atrem_kernels.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
 
 # ATREM, the LibTorch trajectory predictor and its trainer. A separate
 # target so that code that only filters does not link LibTorch; torch is
@@ -27,7 +34,11 @@ dtd3_test(perception_no_alloc_test SOURCES perception_no_alloc_test.cc DEPS dtd3
 
 # Trains ATREM in-process for a bounded number of steps (~20 s on one core).
 dtd3_test(atrem_test SOURCES atrem_test.cc DEPS dtd3_atrem dtd3_nn dtd3_config TIMEOUT 300)
-dtd3_test(atrem_track_predictor_test SOURCES atrem_track_predictor_test.cc DEPS dtd3_atrem dtd3_config)
+# The torch-free fast path against the LibTorch forward.
+dtd3_test(atrem_inference_test SOURCES atrem_inference_test.cc DEPS dtd3_atrem dtd3_nn dtd3_config)
+# Counts every operator new of its binary, so it has one of its own.
+dtd3_test(atrem_no_alloc_test SOURCES atrem_no_alloc_test.cc DEPS dtd3_atrem dtd3_nn dtd3_config)
+dtd3_test(atrem_track_predictor_test SOURCES atrem_track_predictor_test.cc DEPS dtd3_atrem dtd3_nn dtd3_config)
 # Forward time per call for N = 5, 80, 320 tracks (JSON lines).
 add_executable(atrem_bench atrem_bench.cc)
 target_compile_options(atrem_bench PRIVATE ${DTD3_WARNINGS})

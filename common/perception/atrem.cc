@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/env/rng.h"
+#include "common/perception/atrem_inference.h"
 #include "common/perception/atrem_trainer.h"
 
 namespace dtd3::perception {
@@ -109,8 +110,38 @@ struct AtremPredictor::Impl {
     ResetParameters(*net, s.lstm_hidden, generator);
     net->eval();
   }
+  // The fast path's weights, copied from `net` on the first Forward after
+  // they changed (inference_dirty).
+  AtremInference& Inference() {
+    if (inference_dirty) {
+      flat.resize(NumParameters());
+      CopyParameters(flat.data());
+      if (inference) {
+        inference->LoadFlatParameters(flat.data(), flat.size());
+      } else {
+        inference = std::make_unique<AtremInference>(shape, flat);
+      }
+      inference_dirty = false;
+    }
+    return *inference;
+  }
+  size_t NumParameters() const {
+    size_t n = 0;
+    for (const auto& p : net->parameters()) n += static_cast<size_t>(p.numel());
+    return n;
+  }
+  void CopyParameters(float* out) const {
+    for (const auto& p : net->parameters()) {
+      const torch::Tensor c = p.detach().contiguous();
+      std::memcpy(out, c.data_ptr<float>(), sizeof(float) * static_cast<size_t>(c.numel()));
+      out += c.numel();
+    }
+  }
   AtremShape shape;
   AtremNet net;
+  std::unique_ptr<AtremInference> inference;
+  bool inference_dirty = true;  // set by every change of net's parameters
+  std::vector<float> flat;      // Inference's gather buffer
 };
 
 AtremPredictor::AtremPredictor(const AtremShape& shape, uint64_t seed) : impl_(std::make_unique<Impl>(shape, seed)) {}
@@ -123,6 +154,15 @@ void AtremPredictor::Forward(const float* inputs, int n, const AtremOutputs& out
   if (n == 0) return;
   if (!inputs || !out.displacement_m || !out.sigma_m || !out.confidence) {
     throw std::invalid_argument("AtremPredictor::Forward: inputs and every output pointer must be non-null");
+  }
+  impl_->Inference().Forward(inputs, n, out);
+}
+
+void AtremPredictor::TorchForward(const float* inputs, int n, const AtremOutputs& out) {
+  if (n < 0) throw std::invalid_argument("AtremPredictor::TorchForward n (" + std::to_string(n) + ") must be >= 0");
+  if (n == 0) return;
+  if (!inputs || !out.displacement_m || !out.sigma_m || !out.confidence) {
+    throw std::invalid_argument("AtremPredictor::TorchForward: inputs and every output pointer must be non-null");
   }
   c10::InferenceMode inference;
   const AtremShape& s = impl_->shape;
@@ -141,12 +181,7 @@ void AtremPredictor::Forward(const float* inputs, int n, const AtremOutputs& out
 
 std::vector<float> AtremPredictor::FlatParameters() const {
   std::vector<float> flat(num_parameters());
-  float* out = flat.data();
-  for (const auto& p : impl_->net->parameters()) {
-    const torch::Tensor c = p.detach().contiguous();
-    std::memcpy(out, c.data_ptr<float>(), sizeof(float) * static_cast<size_t>(c.numel()));
-    out += c.numel();
-  }
+  impl_->CopyParameters(flat.data());
   return flat;
 }
 
@@ -160,13 +195,10 @@ void AtremPredictor::LoadFlatParameters(const float* flat, size_t n) {
     p.copy_(torch::from_blob(const_cast<float*>(flat), p.sizes(), torch::kFloat32));
     flat += p.numel();
   }
+  impl_->inference_dirty = true;
 }
 
-size_t AtremPredictor::num_parameters() const {
-  size_t n = 0;
-  for (const auto& p : impl_->net->parameters()) n += static_cast<size_t>(p.numel());
-  return n;
-}
+size_t AtremPredictor::num_parameters() const { return impl_->NumParameters(); }
 
 uint64_t AtremPredictor::LayoutHash() const {
   const AtremShape& s = impl_->shape;
@@ -229,6 +261,7 @@ double AtremTrainer::Step(const float* inputs, const float* targets_m, int n) {
   loss.backward();
   torch::nn::utils::clip_grad_norm_(net->parameters(), kClipNorm);
   impl_->optimizer.step();
+  impl_->predictor->impl_->inference_dirty = true;
   net->eval();
   ++steps_;
   return loss.item<double>();

@@ -21,20 +21,28 @@
 // clamped to [kMinLogVar, kMaxLogVar].
 //
 // Flat parameters: every parameter as float32, in the order of
-// ParameterNames() (registration order: embed_fc1, embed_norm, embed_fc2,
-// lstm (weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0, then the same
-// with _reverse), attn_in_proj (q, k, v rows stacked), attn_out_proj, gate,
-// head_fc1, head_fc2; each .weight row-major [out, in], then .bias).
+// ParameterNames(): gate first (the root module's own parameter), then the
+// modules in registration order: embed_fc1, embed_norm, embed_fc2, lstm
+// (weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0, then the same with
+// _reverse), attn_in_proj (q, k, v rows stacked), attn_out_proj, head_fc1,
+// head_fc2; each .weight row-major [out, in], then .bias
+// (AtremInference::ParameterLayout spells it out).
 // LayoutHash covers the shape (sizes, h, dt, the input
 // scales) and every name and tensor shape, so a receiver can reject weights
 // of another layout before loading them.
 //
+// Forward runs the torch-free AtremInference (atrem_inference.h), whose
+// weights are copied from the torch module on the first Forward after they
+// changed (LoadFlatParameters, AtremTrainer::Step); after that warm-up a
+// Forward allocates nothing. TorchForward runs the LibTorch module under
+// c10::InferenceMode, the reference the fast path is tested against.
+// About 0.63 MFLOP per track at the defaults
+// (AtremInference::FlopsPerTrack).
+//
 // Threading: not thread-safe (Forward reuses internal buffers); one
 // instance per thread. The constructor does not touch global thread
 // settings: call nn::SetTorchThreads (common/nn/policy.h) once at process
-// start. Forward runs under c10::InferenceMode and costs about
-// 2 x T x (6d + d^2 + 4 lstm_hidden (d + lstm_hidden) x 2 + 4 E^2) + 4 T^2 E
-// FLOPs per track (~0.7 MFLOP at the defaults).
+// start (it sets OpenBLAS's threads too, which the fast path uses).
 #ifndef DTD3_COMMON_PERCEPTION_ATREM_H_
 #define DTD3_COMMON_PERCEPTION_ATREM_H_
 
@@ -74,6 +82,9 @@ class AtremPredictor {
   // place. Every pointer of `out` must be non-null. n == 0 is a no-op; n < 0
   // or a null pointer throws std::invalid_argument.
   void Forward(const float* inputs, int n, const AtremOutputs& out);
+  // The same through the LibTorch module (same contract; allocates). Equal
+  // to Forward up to float32 rounding (atrem_inference_test.cc).
+  void TorchForward(const float* inputs, int n, const AtremOutputs& out);
 
   std::vector<float> FlatParameters() const;
   // Throws std::invalid_argument if n != num_parameters() (weights unchanged).

@@ -16,8 +16,9 @@
 // A copy keeps at most TrackBank::kCapacity histories; a new track id in a
 // full copy replaces the history updated least recently. Buffers grow with
 // the largest call and the number of copies seen; after that Predict
-// allocates nothing of its own (LibTorch's forward allocates its
-// temporaries). Not thread-safe.
+// allocates nothing (the network's forward is AtremInference's, which
+// allocates only when a call is larger than every earlier one, or after the
+// weights changed; atrem_no_alloc_test.cc). Not thread-safe.
 #ifndef DTD3_COMMON_PERCEPTION_ATREM_TRACK_PREDICTOR_H_
 #define DTD3_COMMON_PERCEPTION_ATREM_TRACK_PREDICTOR_H_
 
