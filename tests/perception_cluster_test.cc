@@ -19,15 +19,17 @@ namespace {
 
 using namespace std::chrono_literals;
 
-class PerceptionClusterTest : public ::testing::Test {
+// Parameter: the agent kind, with the extra settings it needs.
+class PerceptionClusterTest : public ::testing::TestWithParam<std::vector<std::string>> {
  protected:
   void TearDown() override { sup_.Stop("", 10s); }
   app::Supervisor sup_;
 };
 
-TEST_F(PerceptionClusterTest, OnlineAtremTrainsBesideThePolicyAndReachesTheActors) {
+TEST_P(PerceptionClusterTest, OnlineAtremTrainsBesideThePolicyAndReachesTheActors) {
   TestRun run("atrem");
   std::vector<std::string> sets = FastClusterSettings();
+  sets.insert(sets.end(), GetParam().begin(), GetParam().end());
   sets.insert(sets.end(), {"perception.pag_kf=true", "perception.atrem=true", "perception.online.sample_fraction=0.5",
                            "perception.online.batch_samples=32", "perception.online.min_samples=200",
                            "perception.online.train_every_updates=4", "perception.predictor.batch_size=32",
@@ -57,6 +59,14 @@ TEST_F(PerceptionClusterTest, OnlineAtremTrainsBesideThePolicyAndReachesTheActor
   const Result eval = RunDtd3("eval --config " + config + " --checkpoint " + run.dir + "/checkpoint --episodes 2");
   EXPECT_EQ(eval.status, 0) << eval.output;
 }
+
+INSTANTIATE_TEST_SUITE_P(Kinds, PerceptionClusterTest,
+                         ::testing::Values(std::vector<std::string>{"agent.kind=TD3"},
+                                           std::vector<std::string>{"agent.kind=DYNAMIC_TD3",
+                                                                    "replay.sampler=PRIORITIZED"}),
+                         [](const ::testing::TestParamInfo<std::vector<std::string>>& info) {
+                           return info.param[0].substr(info.param[0].find('=') + 1);
+                         });
 
 }  // namespace
 }  // namespace dtd3::testing

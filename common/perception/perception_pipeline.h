@@ -17,8 +17,9 @@
 // TrackPredictor is the seam where ATREM enters: one call per tick over all
 // K x (threats) tracks. With pag_kf on its prediction is fused with the
 // filter (FusePrediction, paper eq. 11-12); with pag_kf off it is used
-// directly. config::Validate rejects perception.atrem until ATREM exists;
-// the seam is exercised by a test predictor.
+// directly. ATREM itself enters through AtremTrackPredictor
+// (atrem_track_predictor.h, built by front_end.h); the tests exercise the
+// seam with a test predictor too.
 //
 // Per-copy state (a TrackBank of kDynamicSlots filters, ~12 KB) is created
 // the first time a copy id appears; a copy's first row must start an

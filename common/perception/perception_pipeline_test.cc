@@ -306,8 +306,7 @@ class FixedOffsetPredictor : public TrackPredictor {
   int last_n = 0;
 };
 
-// config::Validate rejects perception.atrem until ATREM exists, so the
-// configurations are switched on after loading.
+// A test predictor stands in for ATREM; the switches are set after loading.
 TEST(PerceptionPipelineTest, APredictorEntersThroughOneCallPerTickAndIsFused) {
   for (const bool pag_kf : {true, false}) {
     config::Config c = S3d5Config();
