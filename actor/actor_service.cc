@@ -12,9 +12,9 @@
 
 #include "actor/atrem_sample_collector.h"
 #include "actor/insert_credit_gate.h"
+#include "actor/rollout_worker.h"
 #include "actor/weights_bundle.h"
 #include "actor/weights_version_gate.h"
-#include "actor/rollout_worker.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/wire_checks.h"

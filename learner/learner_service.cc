@@ -441,13 +441,17 @@ class Service {
     const double fraction = last_report_s_ > 0 ? (busy_s - last_atrem_busy_s_) / (now_s - last_report_s_) : 0.0;
     last_report_s_ = now_s;
     last_atrem_busy_s_ = busy_s;
+    // JSON has no NaN: a diverged loss shows as a huge number, not as text
+    // that breaks the status line.
+    auto finite = [](double x) { return std::isfinite(x) ? x : 1e300; };
+    const double loss = finite(atrem_->last_loss());
     char buf[512];
     std::snprintf(buf, sizeof buf,
                   ",\"atrem_steps\":%lld,\"atrem_samples\":%lld,\"atrem_buffered\":%d,\"atrem_loss\":%.5g,"
                   "\"atrem_rmse_m\":%.4g,\"atrem_cv_rmse_m\":%.4g,\"atrem_validated\":%lld,"
                   "\"atrem_time_fraction\":%.4f,\"rejected_atrem_samples\":%llu",
                   static_cast<long long>(atrem_->steps()), static_cast<long long>(atrem_->samples_added()),
-                  atrem_->buffered(), atrem_->last_loss(), last_validation_.atrem_rmse_m, last_validation_.cv_rmse_m,
+                  atrem_->buffered(), loss, finite(last_validation_.atrem_rmse_m), finite(last_validation_.cv_rmse_m),
                   static_cast<long long>(last_validation_.samples), fraction,
                   static_cast<unsigned long long>(rejected_atrem_samples_));
     json->insert(json->size() - 1, buf);
