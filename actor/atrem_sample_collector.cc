@@ -4,20 +4,10 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "common/env/vec_env.h"
 #include "common/perception/pag_kf.h"
 
 namespace dtd3::actor {
-namespace {
-
-double Uniform01(uint64_t* state) {
-  uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return ((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
-}
-
-}  // namespace
-
 AtremSampleCollector::AtremSampleCollector(const config::Config& config, int num_envs, uint64_t seed, int capacity)
     : input_floats_(perception::AtremShape::FromConfig(config.perception(), config.env()).input_floats()),
       fraction_(config.perception().online().sample_fraction()),
@@ -45,7 +35,7 @@ void AtremSampleCollector::Observe(const env::VecEnv& envs, const env::StepResul
     labelers_[i].Step(envs.env(i).sensor(), envs.env(i).threats(), &scratch_);
     labelled_ += scratch_.size();
     for (int s = 0; s < scratch_.size(); ++s) {
-      if (Uniform01(&rng_) < fraction_) Keep(scratch_, s);
+      if (rng_.Uniform() < fraction_) Keep(scratch_, s);
     }
   }
 }

@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/env/rng.h"
 #include "common/env/vec_env.h"
 #include "common/perception/atrem_data.h"
 #include "idl/config.pb.h"
@@ -59,7 +60,7 @@ class AtremSampleCollector {
   const int capacity_;
   std::vector<float> inputs_, targets_, baselines_;
   int head_ = 0, count_ = 0;
-  uint64_t rng_;
+  env::Rng rng_;  // the subsample's draws
   int64_t labelled_ = 0, kept_ = 0, dropped_ = 0;
 };
 

@@ -15,13 +15,6 @@ using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
 
-uint64_t Next(uint64_t* state) {
-  uint64_t z = (*state += 0x9e3779b97f4a7c15ull);
-  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-  return z ^ (z >> 31);
-}
-
 }  // namespace
 
 AtremOnline::AtremOnline(const config::Config& config, const std::string& init_dir)
@@ -94,7 +87,7 @@ bool AtremOnline::AfterPolicyUpdate(int64_t updates) {
   if (count_ < min_samples_ || updates % every_ != 0) return false;
   const auto t0 = Clock::now();
   for (int b = 0; b < batch_; ++b) {
-    const int slot = (head_ + static_cast<int>(Next(&rng_) % static_cast<uint64_t>(count_))) % capacity_;
+    const int slot = (head_ + static_cast<int>(rng_.NextU64() % static_cast<uint64_t>(count_))) % capacity_;
     std::memcpy(batch_in_.data() + static_cast<size_t>(b) * input_floats_,
                 inputs_.data() + static_cast<size_t>(slot) * input_floats_, sizeof(float) * input_floats_);
     std::memcpy(batch_out_.data() + 2 * b, targets_.data() + 2 * slot, 2 * sizeof(float));

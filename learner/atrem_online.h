@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "common/env/rng.h"
 #include "common/perception/atrem.h"
 #include "common/perception/atrem_trainer.h"
 #include "idl/config.pb.h"
@@ -77,7 +78,7 @@ class AtremOnline {
   std::vector<float> batch_in_, batch_out_;   // one training batch
   std::vector<float> disp_, sigma_, conf_;    // validation forward outputs
   int head_ = 0, count_ = 0;
-  uint64_t rng_;
+  env::Rng rng_;  // draws the training batches
   int64_t added_ = 0;
   double last_loss_ = 0;
   double validate_s_ = 0, train_s_ = 0;

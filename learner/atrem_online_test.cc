@@ -78,8 +78,8 @@ TEST(AtremOnlineTest, TrainsOnlyOnceEnoughSamplesAreBufferedAndOnlyEveryKthUpdat
 // 300 steps of 256 it is better than constant velocity on episodes it has
 // never seen. Measured (one thread): before training 2.920 m against
 // constant velocity's 2.919 m on the streamed training episodes; after 300
-// steps 2.487 m against 2.547 m on 50 unseen episodes (ratio 0.976); NLL
-// 0.05 -> -0.60; 27 ms per step of 256, ~44 us per validated sample.
+// steps 2.489 m against 2.547 m on 50 unseen episodes (ratio 0.977); NLL
+// 0.10 -> -0.60; 27 ms per step of 256.
 TEST(AtremOnlineTest, ProgressiveValidationShowsItLearnsBeyondConstantVelocity) {
   nn::SetTorchThreads(1);
   const config::Config c = S3d5({"perception.online.min_samples=1000", "perception.online.train_every_updates=1"});
