@@ -1,5 +1,6 @@
 #include "learner/atrem_online.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstring>
@@ -79,8 +80,40 @@ std::string AtremOnline::Add(const float* inputs, const float* targets_m, const 
       head_ = (head_ + 1) % capacity_;
     }
   }
+  const size_t probe_rows = probe_in_.size() / input_floats_;
+  if (probe_rows < kProbeSamples) {
+    const size_t take = std::min<size_t>(kProbeSamples - probe_rows, n);
+    probe_in_.insert(probe_in_.end(), inputs, inputs + take * input_floats_);
+  }
   added_ += n;
   return "";
+}
+
+AtremDrift AtremOnline::ProbeDrift() {
+  AtremDrift d;
+  if (probe_in_.size() < static_cast<size_t>(kProbeSamples) * input_floats_) return d;
+  const auto t0 = Clock::now();
+  probe_now_.resize(2 * kProbeSamples);
+  sigma_.resize(kProbeSamples);
+  conf_.resize(kProbeSamples);
+  network_->Forward(probe_in_.data(), kProbeSamples, {probe_now_.data(), sigma_.data(), conf_.data()});
+  auto rms = [&](const std::vector<float>& then) {
+    double sq = 0;
+    for (int i = 0; i < kProbeSamples; ++i) {
+      const double dx = probe_now_[2 * i] - then[2 * i], dy = probe_now_[2 * i + 1] - then[2 * i + 1];
+      sq += dx * dx + dy * dy;
+    }
+    return std::sqrt(sq / kProbeSamples);
+  };
+  if (probe_first_.empty()) {
+    probe_first_ = probe_last_ = probe_now_;
+  } else {
+    d.since_last_m = rms(probe_last_);
+    d.since_first_m = rms(probe_first_);
+    probe_last_.swap(probe_now_);
+  }
+  validate_s_ += Seconds(t0);
+  return d;
 }
 
 bool AtremOnline::AfterPolicyUpdate(int64_t updates) {

@@ -21,6 +21,7 @@
 #ifndef DTD3_LEARNER_ATREM_ONLINE_H_
 #define DTD3_LEARNER_ATREM_ONLINE_H_
 
+#include <cmath>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -42,6 +43,17 @@ struct AtremValidation {
   double cv_rmse_m = 0;
 };
 
+// How far ATREM's predictions move as it trains, on a fixed probe: the
+// first kProbeSamples samples this learner received (docs/PERCEPTION.md,
+// "Stale fused states in replay"). RMS distance (m) between the predicted
+// displacements now and at the previous ProbeDrift call, and now and at
+// the first call; NaN until the probe is full (the first call only
+// records).
+struct AtremDrift {
+  double since_last_m = std::nan("");
+  double since_first_m = std::nan("");
+};
+
 class AtremOnline {
  public:
   // `config` must have passed config::Validate, with perception.atrem on.
@@ -57,7 +69,10 @@ class AtremOnline {
 
   perception::AtremPredictor& network() { return *network_; }
   const perception::AtremPredictor& network() const { return *network_; }
-  int64_t steps() const { return trainer_->steps(); }
+  // Training steps, counting those of the run it resumed (ResumeSteps).
+  int64_t steps() const { return resumed_steps_ + trainer_->steps(); }
+  // The network came from a checkpoint after `steps` steps of training.
+  void ResumeSteps(int64_t steps) { resumed_steps_ = steps; }
   int64_t samples_added() const { return added_; }
   int buffered() const { return count_; }
   double last_loss() const { return last_loss_; }
@@ -65,6 +80,9 @@ class AtremOnline {
   double validate_seconds() const { return validate_s_; }
   double train_seconds() const { return train_s_; }
   AtremValidation TakeValidation();
+  // One forward over the probe (kProbeSamples rows); counts as validation time.
+  AtremDrift ProbeDrift();
+  static constexpr int kProbeSamples = 256;
 
  private:
   const int input_floats_;
@@ -74,6 +92,7 @@ class AtremOnline {
   const int batch_;
   std::unique_ptr<perception::AtremPredictor> network_;
   std::unique_ptr<perception::AtremTrainer> trainer_;
+  int64_t resumed_steps_ = 0;
   std::vector<float> inputs_, targets_;       // ring: [capacity, input_floats], [capacity, 2]
   std::vector<float> batch_in_, batch_out_;   // one training batch
   std::vector<float> disp_, sigma_, conf_;    // validation forward outputs
@@ -84,6 +103,8 @@ class AtremOnline {
   double validate_s_ = 0, train_s_ = 0;
   double sq_atrem_ = 0, sq_cv_ = 0;
   int64_t validated_ = 0;
+  std::vector<float> probe_in_;                            // [kProbeSamples, input_floats], filled once
+  std::vector<float> probe_first_, probe_last_, probe_now_;  // [kProbeSamples, 2] displacements
 };
 
 }  // namespace dtd3::learner

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <limits>
 #include <string>
@@ -70,6 +71,38 @@ TEST(AtremOnlineTest, TrainsOnlyOnceEnoughSamplesAreBufferedAndOnlyEveryKthUpdat
   EXPECT_EQ(steps, 10);
   EXPECT_EQ(online.steps(), 10);
   EXPECT_GT(online.train_seconds(), 0);
+  online.ResumeSteps(1000);  // a learner that resumed a checkpoint after 1000 steps
+  EXPECT_EQ(online.steps(), 1010);
+}
+
+// The drift probe: nothing until it holds kProbeSamples samples, then the
+// first call records; without training nothing moves, and training moves
+// the predictions (since the first call at least as far as since the last).
+TEST(AtremOnlineTest, TheDriftProbeMeasuresHowFarPredictionsMoveAsItTrains) {
+  nn::SetTorchThreads(1);
+  const config::Config c = S3d5({"perception.online.min_samples=300", "perception.online.train_every_updates=1",
+                                 "perception.predictor.batch_size=64"});
+  const perception::AtremDataset data = perception::GenerateAtremDataset(c, {8, 1});
+  ASSERT_GT(data.size(), 600);
+  AtremOnline online(c, "");
+  perception::AtremDataset first;
+  first.input_floats = data.input_floats;
+  for (int i = 0; i < AtremOnline::kProbeSamples - 1; ++i) first.AppendFrom(data, i);
+  Stream(first, &online);
+  EXPECT_TRUE(std::isnan(online.ProbeDrift().since_last_m)) << "one sample short of the probe";
+  Stream(data, &online);
+  EXPECT_TRUE(std::isnan(online.ProbeDrift().since_last_m)) << "the first full call only records";
+  const AtremDrift still = online.ProbeDrift();
+  EXPECT_EQ(still.since_last_m, 0.0);
+  EXPECT_EQ(still.since_first_m, 0.0);
+  for (int u = 1; u <= 20; ++u) ASSERT_TRUE(online.AfterPolicyUpdate(u));
+  const AtremDrift moved = online.ProbeDrift();
+  EXPECT_GT(moved.since_last_m, 1e-4);
+  EXPECT_NEAR(moved.since_first_m, moved.since_last_m, 1e-9) << "one move since the first call";
+  for (int u = 21; u <= 40; ++u) ASSERT_TRUE(online.AfterPolicyUpdate(u));
+  const AtremDrift again = online.ProbeDrift();
+  EXPECT_GT(again.since_last_m, 1e-4);
+  EXPECT_GT(again.since_first_m, 0.0);
 }
 
 // Online training on streamed hindsight labels, judged by progressive

@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <deque>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -21,8 +23,8 @@
 #include "common/util/logging.h"
 #include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
-#include "idl/dds/wirePubSubTypes.h"
 #include "common/perception/atrem_model.h"
+#include "idl/dds/wirePubSubTypes.h"
 #include "learner/agent.h"
 #include "learner/atrem_online.h"
 #include "learner/checkpoint.h"
@@ -32,6 +34,9 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+
+// Beside the ATREM model in a checkpoint: its online training step count.
+constexpr const char* kAtremStepsFile = "online_steps.txt";
 
 // Running means over the last `window` episodes.
 class EpisodeWindow {
@@ -184,6 +189,12 @@ class Service {
       if (std::filesystem::exists(dir + "/atrem_manifest.txt")) {
         init = dir;
         from = "checkpoint " + dir;
+        std::ifstream in(dir + "/" + kAtremStepsFile);
+        if (!(in >> resumed_atrem_steps_) || resumed_atrem_steps_ < 0) {
+          spdlog::warn("learner: {}/{} is missing or unreadable; ATREM's step count restarts at 0", dir,
+                       kAtremStepsFile);
+          resumed_atrem_steps_ = 0;
+        }
       } else {
         spdlog::warn("learner: checkpoint {} has no ATREM model; ATREM starts from {}", checkpoint_dir_, from);
       }
@@ -191,6 +202,7 @@ class Service {
       // No checkpoint: a fresh run.
     }
     atrem_ = std::make_unique<AtremOnline>(config_, init);
+    atrem_->ResumeSteps(resumed_atrem_steps_);
     spdlog::info(
         "learner: training ATREM online from {} ({} parameters): one step of {} samples after every {} policy "
         "updates once {} samples are buffered",
@@ -353,6 +365,15 @@ class Service {
         perception::SaveAtremModel(checkpoint_dir_ + "/atrem", atrem_->network(),
                                    "online training: " + std::to_string(atrem_->steps()) + " steps, learner update " +
                                        std::to_string(agent_->updates()));
+        // Its step count, so a resumed learner's bundles go on counting.
+        const std::string steps_file = checkpoint_dir_ + "/atrem/" + kAtremStepsFile;
+        {
+          std::ofstream out(steps_file + ".tmp", std::ios::trunc);
+          out << atrem_->steps() << "\n";
+          out.close();
+          if (!out) throw std::runtime_error("cannot write " + steps_file + ".tmp");
+        }
+        fs::rename(steps_file + ".tmp", steps_file);
       }
       const std::string copy = checkpoint_dir_ + "-" + std::to_string(agent_->updates());
       fs::remove_all(copy);
@@ -445,20 +466,26 @@ class Service {
     // that breaks the status line.
     auto finite = [](double x) { return std::isfinite(x) ? x : 1e300; };
     const double loss = finite(atrem_->last_loss());
-    char buf[512];
+    const AtremDrift drift = atrem_->ProbeDrift();
+    if (std::isfinite(drift.since_last_m)) last_drift_ = drift;
+    char buf[640];
     std::snprintf(buf, sizeof buf,
                   ",\"atrem_steps\":%lld,\"atrem_samples\":%lld,\"atrem_buffered\":%d,\"atrem_loss\":%.5g,"
                   "\"atrem_rmse_m\":%.4g,\"atrem_cv_rmse_m\":%.4g,\"atrem_validated\":%lld,"
-                  "\"atrem_time_fraction\":%.4f,\"rejected_atrem_samples\":%llu",
+                  "\"atrem_time_fraction\":%.4f,\"rejected_atrem_samples\":%llu,\"atrem_drift_m\":%.4g,"
+                  "\"atrem_drift_total_m\":%.4g",
                   static_cast<long long>(atrem_->steps()), static_cast<long long>(atrem_->samples_added()),
                   atrem_->buffered(), loss, finite(last_validation_.atrem_rmse_m), finite(last_validation_.cv_rmse_m),
                   static_cast<long long>(last_validation_.samples), fraction,
-                  static_cast<unsigned long long>(rejected_atrem_samples_));
+                  static_cast<unsigned long long>(rejected_atrem_samples_),
+                  std::isfinite(last_drift_.since_last_m) ? last_drift_.since_last_m : 0.0,
+                  std::isfinite(last_drift_.since_first_m) ? last_drift_.since_first_m : 0.0);
     json->insert(json->size() - 1, buf);
     char text[256];
-    std::snprintf(text, sizeof text, " atrem steps %lld rmse %.2f m (cv %.2f m) time %.2f",
+    std::snprintf(text, sizeof text, " atrem steps %lld rmse %.2f m (cv %.2f m) time %.2f drift %.3f m (total %.2f m)",
                   static_cast<long long>(atrem_->steps()), last_validation_.atrem_rmse_m, last_validation_.cv_rmse_m,
-                  fraction);
+                  fraction, std::isfinite(last_drift_.since_last_m) ? last_drift_.since_last_m : 0.0,
+                  std::isfinite(last_drift_.since_first_m) ? last_drift_.since_first_m : 0.0);
     *line += text;
   }
 
@@ -482,6 +509,8 @@ class Service {
   EpisodeWindow episodes_;
   std::unique_ptr<AtremSamplesReader> atrem_samples_;  // perception.atrem with online training only
   std::unique_ptr<AtremOnline> atrem_;
+  int64_t resumed_atrem_steps_ = 0;  // ATREM steps of the checkpoint it resumed
+  AtremDrift last_drift_;             // the latest probe drift with a value
   AtremValidation last_validation_;
   double last_report_s_ = 0, last_atrem_busy_s_ = 0;
   uint64_t rejected_atrem_samples_ = 0;

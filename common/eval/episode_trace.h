@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/env/track_estimate.h"
 #include "common/env/types.h"
 
 namespace dtd3::eval {
@@ -17,6 +18,10 @@ struct EpisodeTrace {
   double threat_radius_m = 0.0;
   std::vector<env::Vec2> uav;                   // true positions, reset state first
   std::vector<std::vector<env::Vec2>> threats;  // [threat][step]
+  // What the policy's perception front end believed, when it has one
+  // (BatchPolicy::TrackEstimates): estimates[t] are the tracks after the
+  // frame of step t (the frame uav[t] was observed in); empty otherwise.
+  std::vector<std::vector<env::TrackEstimate>> estimates;
   env::EpisodeMetrics metrics;
 };
 

@@ -59,6 +59,7 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
   std::vector<float> obs(k * obs_dim), batch_obs(k * obs_dim), actions(k * env::kActDim);
   std::vector<int> live;
   std::vector<const env::SensorFrame*> frames(k);
+  std::vector<env::TrackEstimate> estimates(env::kDynamicSlots);
   const GroundTruthAttachment attachment(policy, envs);
   int next_episode = 0;
   std::chrono::steady_clock::duration policy_time{0};
@@ -91,6 +92,13 @@ EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* po
     policy->ActCopies(batch_obs.data(), live.data(), static_cast<int>(live.size()), actions.data());
     policy_time += std::chrono::steady_clock::now() - t0;
     result.decisions += static_cast<int64_t>(live.size());
+    for (size_t j = 0; j < live.size(); ++j) {
+      const int e = episode_of[live[j]];
+      if (e >= static_cast<int>(result.traces.size())) continue;
+      const int n = policy->TrackEstimates(live[j], estimates.data(), static_cast<int>(estimates.size()));
+      auto& kept = result.traces[e].estimates;
+      if (n > 0 || !kept.empty()) kept.emplace_back(estimates.begin(), estimates.begin() + n);
+    }
     for (size_t j = 0; j < live.size(); ++j) {
       const int i = live[j];
       const env::StepResult r = envs[i].Step(actions.data() + j * env::kActDim, obs.data() + i * obs_dim);

@@ -7,7 +7,9 @@
 // ActCopies with the copies' ids), preceded by ObserveSensorFrames with the
 // sensor frames of those rows; BeginEpisode(copy) follows every reset;
 // AttachGroundTruth gets the copies before the first episode and is detached
-// (nullptr, 0) before Evaluate returns. The wall-clock time of the policy
+// (nullptr, 0) before Evaluate returns. A traced episode also records what
+// the policy's perception front end believes after each act call
+// (TrackEstimates, outside the timed section). The wall-clock time of the policy
 // calls is measured (steady clock) and reported per decision.
 #ifndef DTD3_COMMON_EVAL_EVALUATOR_H_
 #define DTD3_COMMON_EVAL_EVALUATOR_H_

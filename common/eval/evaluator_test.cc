@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <string>
 
 #include "common/config/config.h"
 #include "common/env/uav_env.h"
@@ -243,6 +245,48 @@ TEST(EvaluatorTest, FeedsAPipelinePolicyTheSensorFramesAndEpisodeStarts) {
   // A mismatched inner policy is refused.
   StateRecordingPolicy wrong(d);
   EXPECT_THROW(policy::PipelinePolicy(perception::MakeObservationPipeline(c), &wrong), std::invalid_argument);
+}
+
+// Traced episodes of a perception policy carry what its front end believed
+// at every decision (one entry per step, every threat), close to the truth;
+// a policy without a front end leaves them empty.
+TEST(EvaluatorTest, TracesOfAPerceptionPolicyCarryItsTrackEstimates) {
+  const config::Config c = config::LoadConfig(std::string(DTD3_SOURCE_DIR) + "/deploy/configs/s3d5.textproto",
+                                              {"perception.pag_kf=true"});
+  StateRecordingPolicy inner(policy::PolicyStateDim(c));
+  policy::PipelinePolicy policy(perception::MakeObservationPipeline(c, 2), &inner);
+  EvalOptions options;
+  options.episodes = 3;
+  options.num_envs = 2;
+  options.trace_episodes = 2;
+  const EvalResult r = Evaluate(c.env(), &policy, options);
+  ASSERT_EQ(r.traces.size(), 2u);
+  double squared = 0;
+  int points = 0, predictions = 0;
+  for (const auto& t : r.traces) {
+    ASSERT_EQ(t.estimates.size() + 1, t.uav.size());  // a decision at every position but the last
+    for (size_t step = 0; step < t.estimates.size(); ++step) {
+      ASSERT_EQ(t.estimates[step].size(), t.threats.size());
+      for (const env::TrackEstimate& e : t.estimates[step]) {
+        ASSERT_GE(e.track_id, 0);
+        ASSERT_LT(e.track_id, static_cast<int>(t.threats.size()));
+        const env::Vec2 err = e.estimate - t.threats[e.track_id][step];
+        squared += err.x * err.x + err.y * err.y;
+        ++points;
+        predictions += e.has_prediction && e.confidence > 0.0 && e.confidence <= 1.0;
+      }
+    }
+  }
+  ASSERT_GT(points, 100);
+  EXPECT_EQ(predictions, points);
+  // The filter's RMSE on s3d5 tracks is ~1.3 m (raw reports ~2.4 m); a
+  // trace off by a step or built from another copy would be far worse.
+  EXPECT_LT(std::sqrt(squared / points), 2.0);
+
+  planners::ApfPlanner apf(c.env());
+  const EvalResult plain = Evaluate(c.env(), &apf, options);
+  ASSERT_EQ(plain.traces.size(), 2u);
+  EXPECT_TRUE(plain.traces[0].estimates.empty());
 }
 
 }  // namespace

@@ -29,6 +29,7 @@
 #include <algorithm>
 #include <cstdint>
 
+#include "common/env/track_estimate.h"
 #include "common/env/types.h"
 
 namespace dtd3::perception {
@@ -49,6 +50,10 @@ class ObservationPipeline {
   virtual int state_dim() const = 0;
   // See the header comment; `states` is [rows.n, state_dim()].
   virtual void Process(const PipelineRows& rows, float* states) = 0;
+  // What the pipeline believes about copy `copy`'s tracks after its latest
+  // row: writes up to `capacity` entries to `out`, returns how many. 0 for a
+  // pipeline that keeps no per-track state, or a copy never seen.
+  virtual int TrackEstimates(int /*copy*/, env::TrackEstimate* /*out*/, int /*capacity*/) const { return 0; }
 };
 
 // The baselines' pipeline: the state is the raw observation (both

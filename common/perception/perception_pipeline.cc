@@ -52,6 +52,9 @@ void PerceptionPipeline::EnsureCopy(int copy) {
     banks_.emplace_back(filter_params_);
     started_.push_back(0);
     in_call_.push_back(0);
+    kept_.emplace_back();
+    kept_valid_.emplace_back();
+    kept_valid_.back().fill(0);
   }
 }
 
@@ -111,7 +114,8 @@ void PerceptionPipeline::WriteFiltered(const TrackBank& bank, const env::SensorF
 }
 
 void PerceptionPipeline::WriteFuture(const TrackBank& bank, const env::SensorFrame& frame, const RowScratch& row,
-                                     float* state) const {
+                                     float* state, std::array<TrackPrediction, kSlots>* kept,
+                                     std::array<uint8_t, kSlots>* kept_valid) const {
   float* positions = state + layout_.future_positions_offset();
   float* confidences = state + layout_.future_confidences_offset();
   for (int k = 0; k < kSlots; ++k) {
@@ -138,6 +142,8 @@ void PerceptionPipeline::WriteFuture(const TrackBank& bank, const env::SensorFra
         confidence = p.confidence;
       }
     }
+    (*kept)[row.slot[k]] = {future, confidence};
+    (*kept_valid)[row.slot[k]] = 1;
     const env::Vec2 r = future - frame.uav_pos;
     positions[2 * k] = static_cast<float>(r.x * inv_arena_);
     positions[2 * k + 1] = static_cast<float>(r.y * inv_arena_);
@@ -154,6 +160,7 @@ void PerceptionPipeline::Process(const PipelineRows& rows, float* states) {
     EnsureCopy(copy);
     DTD3_CHECK(!in_call_[copy]) << "copy " << copy << " appears twice in one Process call";
     in_call_[copy] = 1;
+    kept_valid_[copy].fill(0);
     if (rows.episode_start[j]) {
       banks_[copy].Reset();
       started_[copy] = 1;
@@ -191,8 +198,25 @@ void PerceptionPipeline::Process(const PipelineRows& rows, float* states) {
     predictor_->Predict(predictor_tracks_.data(), total, predictions_.data());
   }
   for (int j = 0; j < rows.n; ++j) {
-    WriteFuture(banks_[rows.copies[j]], *rows.frames[j], rows_[j], states + static_cast<size_t>(j) * sd);
+    const int copy = rows.copies[j];
+    WriteFuture(banks_[copy], *rows.frames[j], rows_[j], states + static_cast<size_t>(j) * sd, &kept_[copy],
+                &kept_valid_[copy]);
   }
+}
+
+int PerceptionPipeline::TrackEstimates(int copy, env::TrackEstimate* out, int capacity) const {
+  if (copy < 0 || copy >= static_cast<int>(banks_.size()) || !started_[copy]) return 0;
+  const TrackBank& bank = banks_[copy];
+  const int n = std::min(bank.size(), capacity);
+  for (int s = 0; s < n; ++s) {
+    env::TrackEstimate& e = out[s];
+    e.track_id = bank.track_id(s);
+    e.estimate = bank.filter(s).position();
+    e.has_prediction = kept_valid_[copy][s] != 0;
+    e.predicted = e.has_prediction ? kept_[copy][s].position : env::Vec2{};
+    e.confidence = e.has_prediction ? kept_[copy][s].confidence : 0.0;
+  }
+  return n;
 }
 
 std::unique_ptr<ObservationPipeline> MakeObservationPipeline(const config::Config& config, int expected_copies,

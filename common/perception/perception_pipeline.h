@@ -77,6 +77,10 @@ class PerceptionPipeline : public ObservationPipeline {
   int obs_dim() const override { return layout_.obs_dim; }
   int state_dim() const override { return layout_.size(); }
   void Process(const PipelineRows& rows, float* states) override;
+  // One entry per track seen since the copy's episode start (bank slot
+  // order): the filter's position and, when the layout has the future block
+  // and the track was in the copy's latest state, its fused prediction.
+  int TrackEstimates(int copy, env::TrackEstimate* out, int capacity) const override;
 
   const policy::PolicyStateLayout& layout() const { return layout_; }
   // The filters of copy `copy` (for tests and the renderer); check failure
@@ -94,7 +98,9 @@ class PerceptionPipeline : public ObservationPipeline {
   void EnsureCopy(int copy);
   void OrderTracks(const TrackBank& bank, const env::SensorFrame& frame, RowScratch* row) const;
   void WriteFiltered(const TrackBank& bank, const env::SensorFrame& frame, const RowScratch& row, float* state) const;
-  void WriteFuture(const TrackBank& bank, const env::SensorFrame& frame, const RowScratch& row, float* state) const;
+  // Also keeps each slot's prediction in `kept` (for TrackEstimates).
+  void WriteFuture(const TrackBank& bank, const env::SensorFrame& frame, const RowScratch& row, float* state,
+                   std::array<TrackPrediction, kSlots>* kept, std::array<uint8_t, kSlots>* kept_valid) const;
 
   policy::PolicyStateLayout layout_;
   PagKfParams filter_params_;
@@ -105,6 +111,8 @@ class PerceptionPipeline : public ObservationPipeline {
   std::vector<TrackBank> banks_;  // by copy id
   std::vector<uint8_t> started_;  // by copy id
   std::vector<uint8_t> in_call_;  // by copy id: scratch of one Process
+  std::vector<std::array<TrackPrediction, kSlots>> kept_;  // by copy id, bank slot: latest prediction
+  std::vector<std::array<uint8_t, kSlots>> kept_valid_;    // by copy id, bank slot
   std::vector<RowScratch> rows_;  // by row: scratch of one Process
   std::vector<PredictorTrack> predictor_tracks_;
   std::vector<TrackPrediction> predictions_;

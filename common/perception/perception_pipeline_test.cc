@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <numeric>
@@ -137,6 +138,22 @@ TEST(PerceptionPipelineTest, PagKfStateLayoutIsExactlyAsDocumented) {
             ASSERT_EQ(state[d + 10 + k], 0.0f);
           }
         }
+        // What the renderer draws is what the state was built from: each
+        // track's filter position and its extrapolation, by track.
+        std::array<env::TrackEstimate, 5> beliefs;
+        ASSERT_EQ(pipeline.TrackEstimates(0, beliefs.data(), 5), 3);
+        for (int s = 0; s < 3; ++s) {
+          const Extrapolation e = FilterExtrapolation(reference.filter(s), fusion);
+          ASSERT_EQ(beliefs[s].track_id, reference.track_id(s));
+          ASSERT_NEAR(beliefs[s].estimate.x, reference.filter(s).position().x, 1e-9);
+          ASSERT_NEAR(beliefs[s].estimate.y, reference.filter(s).position().y, 1e-9);
+          ASSERT_TRUE(beliefs[s].has_prediction);
+          ASSERT_NEAR(beliefs[s].predicted.x, e.position.x, 1e-9);
+          ASSERT_NEAR(beliefs[s].predicted.y, e.position.y, 1e-9);
+          ASSERT_NEAR(beliefs[s].confidence, e.confidence, 1e-9);
+        }
+        ASSERT_EQ(pipeline.TrackEstimates(0, beliefs.data(), 2), 2);
+        ASSERT_EQ(pipeline.TrackEstimates(1, beliefs.data(), 5), 0);  // never seen
         ++rows;
       }
     }

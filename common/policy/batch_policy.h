@@ -21,6 +21,9 @@
 // deterministic (evaluation) action. Every other policy keeps the defaults
 // (false; Sample throws), and actors add their Gaussian noise to Act.
 //
+// Policies with a perception front end can say what it believes about each
+// track (TrackEstimates), for pictures; the default says nothing.
+//
 // Oracle policies (upper bounds for a results table, never deployable) may
 // also read the simulator's ground truth through AttachGroundTruth; every
 // other policy must ignore it (the default does).
@@ -35,6 +38,7 @@
 namespace dtd3::env {
 class UavEnv;
 struct SensorFrame;
+struct TrackEstimate;
 }  // namespace dtd3::env
 
 namespace dtd3::policy {
@@ -74,6 +78,11 @@ class BatchPolicy {
   // reflecting the state the next rows were observed in) until the next
   // call; (nullptr, 0) detaches. Only oracle policies may read it.
   virtual void AttachGroundTruth(const env::UavEnv* /*copies*/, int /*num_copies*/) {}
+
+  // What a perception front end believes about copy `copy`'s tracks after
+  // its latest act call (ObservationPipeline::TrackEstimates): up to
+  // `capacity` entries, returns how many. Default: none.
+  virtual int TrackEstimates(int /*copy*/, env::TrackEstimate* /*out*/, int /*capacity*/) const { return 0; }
 };
 
 }  // namespace dtd3::policy

@@ -84,6 +84,10 @@ class PipelinePolicy : public BatchPolicy {
     frames_n_ = n;
   }
 
+  int TrackEstimates(int copy, env::TrackEstimate* out, int capacity) const override {
+    return pipeline_->TrackEstimates(copy, out, capacity);
+  }
+
  private:
   std::unique_ptr<perception::ObservationPipeline> pipeline_;
   BatchPolicy* inner_;

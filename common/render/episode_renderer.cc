@@ -2,6 +2,7 @@
 
 #include <cairo.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -11,6 +12,8 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kMarginPx = 40.0;  // room for the title
+constexpr int kPredictionEvery = 10;  // steps between drawn predictions
+constexpr double kUncertainRingM = 6.0;  // ring radius added at confidence 0
 
 struct Palette {
   double r, g, b;
@@ -68,6 +71,57 @@ void RenderEpisodePng(const eval::EpisodeTrace& trace, double arena_size_m, doub
     cairo_arc(cr, x, y, std::max(trace.threat_radius_m * scale, 2.0), 0, 2 * kPi);
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
     cairo_fill(cr);
+  }
+  // The perception front end's beliefs: each track's estimated path
+  // (dashed) and, every kPredictionEvery steps, the predicted position h
+  // steps ahead as a ring joined to the estimate it was made from; a
+  // confident prediction is small and dark, an unsure one wide and faint.
+  if (!trace.estimates.empty()) {
+    const double dashes[] = {4.0, 3.0};
+    cairo_set_line_width(cr, 1.0);
+    for (int id = 0; id < env::kDynamicSlots; ++id) {
+      const Palette c = kThreatColours[id % 5];
+      cairo_set_source_rgba(cr, c.r * 0.6, c.g * 0.6, c.b * 0.6, 0.9);
+      cairo_set_dash(cr, dashes, 2, 0);
+      bool drawing = false;
+      for (const auto& step : trace.estimates) {
+        const env::TrackEstimate* e = nullptr;
+        for (const auto& candidate : step) {
+          if (candidate.track_id == id) e = &candidate;
+        }
+        if (e == nullptr) {
+          drawing = false;
+          continue;
+        }
+        const auto [x, y] = px(e->estimate);
+        drawing ? cairo_line_to(cr, x, y) : cairo_move_to(cr, x, y);
+        drawing = true;
+      }
+      cairo_stroke(cr);
+      cairo_set_dash(cr, nullptr, 0, 0);
+      for (size_t t = 0; t < trace.estimates.size(); t += kPredictionEvery) {
+        for (const auto& e : trace.estimates[t]) {
+          if (e.track_id != id || !e.has_prediction) continue;
+          const double conf = std::clamp(e.confidence, 0.0, 1.0);
+          const auto [ex, ey] = px(e.estimate);
+          const auto [qx, qy] = px(e.predicted);
+          cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.25 + 0.6 * conf);
+          cairo_move_to(cr, ex, ey);
+          cairo_line_to(cr, qx, qy);
+          cairo_stroke(cr);
+          const double ring_m = trace.threat_radius_m + (1.0 - conf) * kUncertainRingM;
+          cairo_arc(cr, qx, qy, std::max(ring_m * scale, 2.0), 0, 2 * kPi);
+          cairo_stroke(cr);
+        }
+      }
+    }
+    cairo_set_source_rgb(cr, 0.25, 0.25, 0.25);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 11);
+    cairo_move_to(cr, 10, kMarginPx - 2);
+    cairo_show_text(cr,
+                    "dashed: filter estimate; rings: predicted position (small and dark = confident), "
+                    "every 10 steps");
   }
   {  // goal
     const auto [x, y] = px(trace.goal);

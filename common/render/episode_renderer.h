@@ -1,6 +1,8 @@
 // Renders one evaluated episode to a PNG with Cairo: the arena, static
 // obstacles, each threat's path (ending in its final disc), the UAV's path,
-// start and goal, and the outcome in the title. One call per picture; safe
+// start and goal, and the outcome in the title; when the trace has a
+// perception front end's estimates, each track's estimated path and its
+// predicted positions with their confidence. One call per picture; safe
 // to call from one thread at a time.
 #ifndef DTD3_COMMON_RENDER_EPISODE_RENDERER_H_
 #define DTD3_COMMON_RENDER_EPISODE_RENDERER_H_
