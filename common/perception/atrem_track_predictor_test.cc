@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -173,6 +174,23 @@ TEST(PerceptionFrontEndTest, AtremOnRunsTheLoadedNetworkInThePipeline) {
   }();
   EXPECT_GT(differing, 0);
   EXPECT_LE(differing, 15);  // only the 5 future positions (x, y) and 5 confidences
+  // The front end hands out the fused predictions it wrote (what --render
+  // draws): each track's, nearest slot first in the state.
+  std::array<env::TrackEstimate, 5> beliefs;
+  ASSERT_EQ(with_atrem->TrackEstimates(0, beliefs.data(), 5), 5);
+  const int d = env.obs_dim();
+  const double arena = on.env().arena_size_m();
+  int matched = 0;
+  for (const env::TrackEstimate& e : beliefs) {
+    ASSERT_TRUE(e.has_prediction);
+    for (int k = 0; k < 5; ++k) {
+      const bool same = std::abs((e.predicted.x - frame->uav_pos.x) / arena - a[d + 2 * k]) < 1e-6 &&
+                        std::abs((e.predicted.y - frame->uav_pos.y) / arena - a[d + 2 * k + 1]) < 1e-6 &&
+                        std::abs(e.confidence - a[d + 10 + k]) < 1e-6;
+      matched += same;
+    }
+  }
+  EXPECT_EQ(matched, 5);
   std::filesystem::remove_all(dir);
 }
 

@@ -21,6 +21,9 @@ class AtremFrontEnd final : public ObservationPipeline {
   int obs_dim() const override { return pipeline_->obs_dim(); }
   int state_dim() const override { return pipeline_->state_dim(); }
   void Process(const PipelineRows& rows, float* states) override { pipeline_->Process(rows, states); }
+  int TrackEstimates(int copy, env::TrackEstimate* out, int capacity) const override {
+    return pipeline_->TrackEstimates(copy, out, capacity);
+  }
   AtremPredictor* network() { return &predictor_->network(); }
 
  private:
