@@ -224,11 +224,9 @@ TEST_F(ClusterTest, RestartedLearnerResumesAndReachesRunningActorsWithinASecond)
   TestRun run("relearn");
   std::vector<std::string> overrides = kFast;
   overrides.push_back("learner.checkpoint_every_s=1");
-  // Over UDP: with the shared-memory transport a SIGKILLed learner has been
-  // seen to leave the replay server hung (Fast DDS 2.9's SHM ports are not
-  // robust against a peer killed mid-write; issue notes), which is the
-  // restarts work's to fix, not this test's subject.
-  overrides.push_back("transport.participant_profile=udp");
+  // The default shared-memory profile: a SIGKILLed learner must not hang
+  // the replay server there (data-sharing is off on every endpoint,
+  // docs/QOS.md "Data-sharing"). restart_test.cc kills one over UDP.
   const std::string config = run.WriteConfig("s1d1", overrides);
   StatusWatcher status(run.config.transport());
   sup_.Start("replay", true, Role("replay", config));

@@ -73,7 +73,8 @@ INSTANTIATE_TEST_SUITE_P(Kinds, PerceptionClusterTest,
 // The learner SIGKILLed and restarted from its checkpoint: ATREM resumes
 // from the checkpoint's model with its step count, and the running actor
 // applies the restarted learner's first bundle (a new incarnation, policy
-// and ATREM together) within a second. Over UDP, as restart_test.cc.
+// and ATREM together) within a second. Over UDP, as restart_test.cc (the
+// learner is SIGKILLed under shm in cluster_test.cc).
 // Lost: the policy updates and ATREM steps since the last checkpoint (every
 // second here) and ATREM's optimiser moments.
 class PerceptionRestartTest : public ::testing::Test {

@@ -34,7 +34,10 @@ int CountInFile(const std::string& path, const std::string& text) {
   return n;
 }
 
-class ReplayRestartClusterTest : public ::testing::Test {
+// Parameter: the participant profile. `shm` is the default a user runs;
+// SIGKILL must not hang a peer there either (data-sharing is off on every
+// endpoint, docs/QOS.md "Data-sharing").
+class ReplayRestartClusterTest : public ::testing::TestWithParam<std::string> {
  protected:
   void TearDown() override { sup_.Stop("", 10s); }
   std::vector<std::string> Role(const std::string& role, const std::string& config) {
@@ -43,16 +46,14 @@ class ReplayRestartClusterTest : public ::testing::Test {
   app::Supervisor sup_;
 };
 
-TEST_F(ReplayRestartClusterTest, KilledReplayServerRestoresItsSnapshotAndTrainingContinues) {
-  TestRun run("replay_restart");
+TEST_P(ReplayRestartClusterTest, KilledReplayServerRestoresItsSnapshotAndTrainingContinues) {
+  TestRun run("replay_restart_" + GetParam());
   const std::vector<std::string> overrides = {
       "run.status_period_s=0.2", "run.budget_env_steps=0", "replay.min_size_to_sample=300",
       "actor.warmup_steps=200", "actor.num_envs=4", "actor.batch_transitions=32",
       "actor.max_env_steps_per_s=1500", "agent.hidden=64", "learner.publish_every_updates=20",
       "learner.checkpoint_every_s=600", "replay.snapshot_every_s=1",
-      // Over UDP: a SIGKILLed peer can leave Fast DDS's shared-memory ports
-      // hung (see the learner restart test in cluster_test.cc).
-      "transport.participant_profile=udp"};
+      "transport.participant_profile=" + GetParam()};
   const std::string config = run.WriteConfig("s1d1", overrides);
   const std::string replay_log = run.dir + "/logs/replay-0.log";
   const std::string learner_log = run.dir + "/logs/learner-0.log";
@@ -131,6 +132,9 @@ TEST_F(ReplayRestartClusterTest, KilledReplayServerRestoresItsSnapshotAndTrainin
   EXPECT_TRUE(sup_.children()[1].running) << "learner died";
   EXPECT_TRUE(sup_.children()[2].running) << "actor died";
 }
+
+INSTANTIATE_TEST_SUITE_P(Profiles, ReplayRestartClusterTest, ::testing::Values("shm", "udp"),
+                         [](const ::testing::TestParamInfo<std::string>& info) { return info.param; });
 
 }  // namespace
 }  // namespace dtd3::testing

@@ -3,9 +3,9 @@
 // exhausted, and two actors with one --actor-id are two senders. Each test
 // has its own DDS domain and namespace; every wait is bounded.
 //
-// The kill tests run over UDP: with the shared-memory transport a SIGKILLed
-// peer has been seen to leave a Fast DDS 2.9 participant hung (its SHM ports
-// are not robust against a peer killed mid-write).
+// These kill tests run over UDP, the profile between hosts; the SIGKILLs
+// under the default shared-memory profile are in cluster_test.cc (learner)
+// and replay_restart_test.cc (replay server, both profiles).
 #include <gtest/gtest.h>
 #include <signal.h>
 
@@ -25,7 +25,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-// The fast cluster settings over UDP (a SIGKILLed peer must not hang the others).
+// The fast cluster settings over UDP.
 const std::vector<std::string> kFast = [] {
   std::vector<std::string> s = FastClusterSettings();
   s.push_back("transport.participant_profile=udp");

@@ -4,10 +4,16 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cstdint>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <memory>
 #include <stdexcept>
+#include <string>
 
 namespace dtd3::dds {
 
@@ -67,6 +73,40 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
 // data flows between the participants directly (unicast UDP). The
 // transient-local `weights` and `status` topics still hand a client that
 // (re)joins late the current weights and statuses once it is matched.
+// Fast DDS 2.9 hands a SIGKILLed participant's participant id, and with it
+// its shared-memory ports, to the next participant that asks for one; that
+// one finds the ports left by a dead owner and removes their segments,
+// which the live peers still write into: the restarted process is matched
+// but never receives (seen in 4 of 9 learner restarts; eProsima/Fast-DDS
+// PR 4728, fixed after 2.9). Fast DDS marks a port's listener with an
+// flock()ed file /dev/shm/fastrtps_port<N>_el, removed on a clean close and
+// left behind, unlocked, by a killed process. So a participant of the shm
+// profile takes an id both of whose unicast ports (7400 + 250 domain + 10 +
+// 2 id, and + 1) have no such file: neither a live participant's nor a dead
+// one's. The search starts at an id derived from the pid (and a count of
+// this process's participants), so processes rarely probe the same ids.
+bool ShmPortUnused(int port) {
+  const std::string lock_file = "/dev/shm/fastrtps_port" + std::to_string(port) + "_el";
+  return ::access(lock_file.c_str(), F_OK) != 0;
+}
+
+fdds::DomainParticipant* CreateWithUnusedShmPorts(fdds::DomainParticipantFactory* factory, int domain_id,
+                                                  fdds::DomainParticipantQos* qos) {
+  const int base = 7400 + 250 * domain_id + 10;
+  const int max_ids = std::clamp((65535 - base - 1) / 2, 1, 120);  // ports stay below 65536
+  static std::atomic<int> participants_in_process{0};
+  const uint64_t h = static_cast<uint64_t>(::getpid()) * 0x9E3779B97F4A7C15ull;
+  const int start = static_cast<int>(((h >> 32) + participants_in_process++) % static_cast<uint64_t>(max_ids));
+  for (int k = 0; k < max_ids; ++k) {
+    const int id = (start + k) % max_ids;
+    if (!ShmPortUnused(base + 2 * id) || !ShmPortUnused(base + 2 * id + 1)) continue;
+    qos->wire_protocol().participant_id = id;
+    if (auto* p = factory->create_participant(domain_id, *qos)) return p;
+  }
+  qos->wire_protocol().participant_id = -1;  // every id taken or left behind: Fast DDS's own choice
+  return factory->create_participant(domain_id, *qos);
+}
+
 void UseDiscoveryServers(const std::string& servers, fdds::DomainParticipantQos* qos) {
   if (servers.empty()) return;
   auto& d = qos->wire_protocol().builtin.discovery_config;
@@ -111,7 +151,11 @@ DdsContext::DdsContext(const config::TransportConfig& transport, const std::stri
     fdds::DomainParticipantQos qos = BuiltinProfile(profile_, participant_name);
     if (secure_) ApplySecurity(transport.security_dir(), role, &qos);
     UseDiscoveryServers(transport.discovery_server(), &qos);
-    participant_ = factory->create_participant(transport.domain_id(), qos);
+    if (profile_ == "shm") {
+      participant_ = CreateWithUnusedShmPorts(factory, transport.domain_id(), &qos);
+    } else {
+      participant_ = factory->create_participant(transport.domain_id(), qos);
+    }
   }
   if (!transport.discovery_server().empty()) profile_ += ", discovery server " + transport.discovery_server();
   if (secure_) profile_ += std::string(", secure as ") + SecurityRoleName(role);
