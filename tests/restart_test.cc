@@ -146,6 +146,9 @@ TEST_F(RestartClusterTest, LaunchRestartsAKilledLearnerThatResumesFromItsCheckpo
       },
       90s))
       << "learner: " << status.Latest("learner", 0) << "\nactor: " << status.Latest("actor", 0);
+  // Kill at a (seeded) random moment within the next second.
+  std::mt19937 rng(11);
+  std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 1000)(rng)));
   const ProcessIdentity old = status.Identity("learner", 0);
   ASSERT_EQ(kill(static_cast<pid_t>(old.pid), SIGKILL), 0);
   const double checkpointed_updates = LastNumberAfter(manifest, "updates ");
