@@ -63,16 +63,6 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
   return qos;
 }
 
-// transport.discovery_server set: this participant is a discovery-server
-// CLIENT instead of announcing itself by multicast (docs/MULTIHOST.md). The
-// list is parsed by Fast DDS's own ROS_DISCOVERY_SERVER parser, so entry i
-// is the server with GUID prefix 44.53.<i>.5f.45.50.52.4f.53.49.4d.41, the
-// one `fastdds discovery -i <i>` starts. CLIENT (not SUPER_CLIENT): the
-// server sends a client only the endpoints that match its own, which is all
-// any role or the monitor needs. The servers relay discovery only; user
-// data flows between the participants directly (unicast UDP). The
-// transient-local `weights` and `status` topics still hand a client that
-// (re)joins late the current weights and statuses once it is matched.
 // Fast DDS 2.9 hands a SIGKILLed participant's participant id, and with it
 // its shared-memory ports, to the next participant that asks for one; that
 // one finds the ports left by a dead owner and removes their segments,
@@ -107,6 +97,16 @@ fdds::DomainParticipant* CreateWithUnusedShmPorts(fdds::DomainParticipantFactory
   return factory->create_participant(domain_id, *qos);
 }
 
+// transport.discovery_server set: this participant is a discovery-server
+// CLIENT instead of announcing itself by multicast (docs/MULTIHOST.md). The
+// list is parsed by Fast DDS's own ROS_DISCOVERY_SERVER parser, so entry i
+// is the server with GUID prefix 44.53.<i>.5f.45.50.52.4f.53.49.4d.41, the
+// one `fastdds discovery -i <i>` starts. CLIENT (not SUPER_CLIENT): the
+// server sends a client only the endpoints that match its own, which is all
+// any role or the monitor needs. The servers relay discovery only; user
+// data flows between the participants directly (unicast UDP). The
+// transient-local `weights` and `status` topics still hand a client that
+// (re)joins late the current weights and statuses once it is matched.
 void UseDiscoveryServers(const std::string& servers, fdds::DomainParticipantQos* qos) {
   if (servers.empty()) return;
   auto& d = qos->wire_protocol().builtin.discovery_config;
