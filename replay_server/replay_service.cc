@@ -158,9 +158,9 @@ class Service {
     // trusted: an impossible number rejects the batch.
     // The sequence state moves only when the batch is stored (below).
     const auto seq = sequences_.Check(m.actor_id(), m.incarnation(), m.seq_no());
-    if (seq.verdict == SequenceTracker::Verdict::kImpossible) {
-      CountReject(kSequence, "actor " + std::to_string(m.actor_id()) + " seq_no " + std::to_string(m.seq_no()) +
-                                 " is not after the last one seen");
+    if (seq.verdict == SequenceTracker::Verdict::kDuplicate) {
+      // Already stored (a resend after a rematch) or forged: dropped, not a reject.
+      duplicate_batches_.fetch_add(1, std::memory_order_relaxed);
       return;
     }
     if (seq.verdict == SequenceTracker::Verdict::kImplausible) {
@@ -445,14 +445,15 @@ class Service {
         "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,"
         "\"inserts_per_s\":%.1f,"
         "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
-        "\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
+        "\"duplicate_batches\":%llu,\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
         "\"unsent_batches\":%llu,\"beta\":%.4f,\"priority_updates\":%lld,\"restored_items\":%lld,"
         "\"snapshots\":%llu,\"failed_snapshots\":%llu,\"last_snapshot_items\":%lld,\"last_snapshot_ms\":%.1f,"
         "\"last_snapshot_stall_ms\":%.3f,\"max_snapshot_stall_ms\":%.3f,\"last_snapshot_unix_ns\":%llu}",
         by_actor.c_str(), static_cast<long long>(s.size), static_cast<long long>(s.inserts),
         static_cast<long long>(s.samples), static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
         static_cast<unsigned long long>(rejected), by_reason.c_str(),
-        static_cast<unsigned long long>(gap_batches_.load()), static_cast<unsigned long long>(senders_.load()),
+        static_cast<unsigned long long>(gap_batches_.load()),
+        static_cast<unsigned long long>(duplicate_batches_.load()), static_cast<unsigned long long>(senders_.load()),
         static_cast<long long>(s.stale_priority_updates), static_cast<unsigned long long>(bad_priority_updates_.load()),
         static_cast<unsigned long long>(bad_requests_.load()), static_cast<unsigned long long>(unsent_batches_.load()),
         s.beta, static_cast<long long>(s.priority_updates), static_cast<long long>(restored_items_),
@@ -461,8 +462,9 @@ class Service {
         static_cast<unsigned long long>(sc.last_unix_ns));
     spdlog::info(
         "replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
-        "gaps {}",
-        s.size, inserts_per_s, samples_per_s, s.inserts, s.samples, s.evictions, rejected, gap_batches_.load());
+        "gaps {} duplicates {}",
+        s.size, inserts_per_s, samples_per_s, s.inserts, s.samples, s.evictions, rejected, gap_batches_.load(),
+        duplicate_batches_.load());
     std::string status_json(json);
     status_json.insert(status_json.size() - 1, ",\"senders_seen\":" + std::to_string(senders_seen) +
                                                    ",\"inserts_by_sender\":{" + by_sender + "}");
@@ -493,6 +495,7 @@ class Service {
   std::atomic<uint64_t> rejects_[kNumRejects] = {};
   util::RateLimitedLog reject_log_[kNumRejects];  // ingest thread only
   std::atomic<uint64_t> gap_batches_{0};
+  std::atomic<uint64_t> duplicate_batches_{0};  // seq_no at or below the sender's last stored one: dropped
   std::atomic<uint64_t> bad_priority_updates_{0};
   std::atomic<uint64_t> bad_requests_{0};
   util::RateLimitedLog request_log_;  // sampling thread only

@@ -12,7 +12,7 @@ SequenceTracker::Result SequenceTracker::Check(uint32_t actor_id, uint64_t incar
     if (seq_no > 0) return {Verdict::kGap, seq_no};
     return {};
   }
-  if (seq_no <= it->second) return {Verdict::kImpossible, 0};
+  if (seq_no <= it->second) return {Verdict::kDuplicate, 0};
   if (seq_no - it->second > kMaxJump) return {Verdict::kImplausible, 0};
   if (seq_no > it->second + 1) return {Verdict::kGap, seq_no - it->second - 1};
   return {};

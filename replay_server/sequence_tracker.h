@@ -1,11 +1,13 @@
 // SequenceTracker: per-sender sequence accounting for incoming batches.
 // A sender is (actor_id, incarnation); its batches carry seq_no 0, 1, 2, ...
-// A jump forward is a gap (batches lost in between: counted, batch kept);
-// a number at or below the last one seen is impossible on a reliable
-// stream (a duplicate or a forged batch: rejected), and so is a jump of
-// more than kMaxJump batches past the last one (a forged or confused
+// A jump forward is a gap (batches lost in between: counted, batch kept).
+// A number at or below the last one stored is a duplicate: the batch is
+// already in the table (Fast DDS resends a writer's history to a reader it
+// rematches, e.g. after an outage longer than the lease), or it is forged;
+// either way it is dropped, and counted apart from the rejects. A jump of
+// more than kMaxJump batches past the last one is a forged or confused
 // number: rejected, so it cannot move the sender's state far ahead and
-// lock its genuine batches out).
+// lock its genuine batches out.
 //
 // Two steps, so that only stored batches move the state: Check classifies
 // a batch without changing anything; Commit records a batch that was then
@@ -28,11 +30,12 @@ class SequenceTracker {
   // stream is that long.
   static constexpr uint64_t kMaxJump = uint64_t{1} << 20;
 
-  enum class Verdict { kOk, kGap, kImpossible, kImplausible };
+  enum class Verdict { kOk, kGap, kDuplicate, kImplausible };
   struct Result {
     Verdict verdict = Verdict::kOk;
     uint64_t missing = 0;  // batches skipped, for kGap
-    bool rejected() const { return verdict == Verdict::kImpossible || verdict == Verdict::kImplausible; }
+    // Not to be stored (kDuplicate or kImplausible).
+    bool rejected() const { return verdict == Verdict::kDuplicate || verdict == Verdict::kImplausible; }
   };
 
   // O(log senders). Changes nothing. A sender's first batch is kOk at 0 and

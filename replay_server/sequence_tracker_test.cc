@@ -30,12 +30,12 @@ TEST(SequenceTrackerTest, JumpIsAGapOfTheMissingCount) {
   EXPECT_EQ(t.gaps(), 4u);
 }
 
-TEST(SequenceTrackerTest, DuplicateOrBackwardsIsImpossible) {
+TEST(SequenceTrackerTest, DuplicateOrBackwardsIsADuplicate) {
   SequenceTracker t;
   Store(&t, 1, 7, 0);
   Store(&t, 1, 7, 1);
-  EXPECT_EQ(Store(&t, 1, 7, 1).verdict, V::kImpossible);
-  EXPECT_EQ(Store(&t, 1, 7, 0).verdict, V::kImpossible);
+  EXPECT_EQ(Store(&t, 1, 7, 1).verdict, V::kDuplicate);
+  EXPECT_EQ(Store(&t, 1, 7, 0).verdict, V::kDuplicate);
   EXPECT_EQ(Store(&t, 1, 7, 2).verdict, V::kOk);  // state not disturbed
 }
 

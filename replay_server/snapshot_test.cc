@@ -387,7 +387,7 @@ TEST(SequenceTrackerSnapshotTest, ExportRestoreContinuesTheSequences) {
   EXPECT_EQ(b.gaps(), 4u);
   EXPECT_EQ(b.senders(), 2u);
   EXPECT_EQ(b.Check(1, 7, 2).verdict, SequenceTracker::Verdict::kOk);
-  EXPECT_EQ(b.Check(1, 7, 1).verdict, SequenceTracker::Verdict::kImpossible);
+  EXPECT_EQ(b.Check(1, 7, 1).verdict, SequenceTracker::Verdict::kDuplicate);
   const SequenceTracker::Result gap = b.Check(2, 9, 8);  // 5, 6, 7 lost while down
   EXPECT_EQ(gap.verdict, SequenceTracker::Verdict::kGap);
   EXPECT_EQ(gap.missing, 3u);

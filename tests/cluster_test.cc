@@ -345,7 +345,7 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   wire::TransitionBatch size = batch(4);
   size.count(9);
   ASSERT_TRUE(tx.Write(size));
-  wire::TransitionBatch replayed = batch(0);  // seq_no 0 again
+  wire::TransitionBatch replayed = batch(0);  // seq_no 0 again: a duplicate, dropped and counted as one
   ASSERT_TRUE(tx.Write(replayed));
   // Well-formed but numbered far ahead: rejected, and it must not move the
   // sender's state, or its next genuine batch would be refused.
@@ -391,7 +391,8 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
       [&] {
         return rogue_weights_rejected() && status.Number("replay", 0, "invalid_value") >= 1 && status.Number("replay", 0, "dimensions") >= 1 &&
                status.Number("replay", 0, "layout_hash") >= 1 && status.Number("replay", 0, "size") >= 1 &&
-               status.Number("replay", 0, "sequence") >= 2 && status.Number("replay", 0, "bad_requests") >= 1;
+               status.Number("replay", 0, "sequence") >= 1 && status.Number("replay", 0, "duplicate_batches") >= 1 &&
+               status.Number("replay", 0, "bad_requests") >= 1;
       },
       20s);
   EXPECT_TRUE(counted) << "replay: " << status.Latest("replay", 0) << "\nactor: " << status.Latest("actor", 0);

@@ -49,6 +49,8 @@ constexpr FieldSpec kSpecs[] = {
     {"replay", "rejected_by_reason", "rejected_total", kC, "Transition batches rejected, by reason.", "reason"},
     {"replay", "inserts_by_actor", "actor_inserted_total", kC, "Transitions stored, by actor id.", "actor"},
     {"replay", "gap_batches", "gap_batches_total", kC, "Transition batches missing in the senders' sequences."},
+    {"replay", "duplicate_batches", "duplicate_batches_total", kC,
+     "Transition batches dropped as already stored (a resend after a rematch) or numbered at or below the last one."},
     {"replay", "senders", "senders", kG, "Actors sending transitions now."},
     {"replay", "senders_seen", "senders_seen_total", kC, "Actor incarnations that sent transitions since start."},
     {"replay", "priority_updates", "priority_updates_total", kC, "Priority updates applied."},
