@@ -343,7 +343,7 @@ class Service {
     if (atrem_ != nullptr) {
       parts[1].name("atrem");
       parts[1].layout_hash(atrem_->network().LayoutHash());
-      parts[1].params(atrem_->network().FlatParameters());
+      atrem_->network().FlatParametersInto(&parts[1].params());  // reuses the message's buffer
       weights_msg_.atrem_step(static_cast<uint64_t>(atrem_->steps()));
     }
     weights_msg_.publish_time_ns(util::WallNanos());

@@ -32,13 +32,35 @@ TestRun::TestRun(const std::string& name) {
   run_namespace = "t" + std::to_string(getpid()) + "_" + name;
 }
 
+namespace {
+
+// Directories of passed runs, removed when the test program exits: a
+// fixture stops its processes in TearDown, after the test body's TestRun is
+// gone, and their stop-time checkpoint and snapshot would recreate a
+// directory removed at once.
+std::vector<std::string>& DirsToRemove() {
+  static auto* dirs = new std::vector<std::string>;
+  static const bool registered = [] {
+    std::atexit([] {
+      for (const std::string& d : DirsToRemove()) {
+        std::error_code ec;
+        std::filesystem::remove_all(d, ec);
+      }
+    });
+    return true;
+  }();
+  (void)registered;
+  return *dirs;
+}
+
+}  // namespace
+
 TestRun::~TestRun() {
   if (::testing::Test::HasFailure()) {
     std::fprintf(stderr, "test run kept for diagnosis: %s\n", dir.c_str());
     return;
   }
-  std::error_code ec;
-  std::filesystem::remove_all(dir, ec);
+  DirsToRemove().push_back(dir);
 }
 
 std::string TestRun::WriteConfig(const std::string& preset, const std::vector<std::string>& overrides) {

@@ -30,7 +30,8 @@ namespace dtd3::testing {
 // A fresh temporary directory, a unique domain id and namespace.
 struct TestRun {
   explicit TestRun(const std::string& name);
-  // Removes the directory unless the test failed (then its logs stay).
+  // The directory is removed when the test program exits (its processes
+  // are stopped by then), unless the test failed (then its logs stay).
   ~TestRun();
   std::string dir;
   int domain_id = 0;

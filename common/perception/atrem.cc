@@ -180,9 +180,14 @@ void AtremPredictor::TorchForward(const float* inputs, int n, const AtremOutputs
 }
 
 std::vector<float> AtremPredictor::FlatParameters() const {
-  std::vector<float> flat(num_parameters());
-  impl_->CopyParameters(flat.data());
+  std::vector<float> flat;
+  FlatParametersInto(&flat);
   return flat;
+}
+
+void AtremPredictor::FlatParametersInto(std::vector<float>* out) const {
+  out->resize(num_parameters());
+  impl_->CopyParameters(out->data());
 }
 
 void AtremPredictor::LoadFlatParameters(const float* flat, size_t n) {

@@ -87,6 +87,8 @@ class AtremPredictor {
   void TorchForward(const float* inputs, int n, const AtremOutputs& out);
 
   std::vector<float> FlatParameters() const;
+  // The same into *out (resized; no allocation once it has the capacity).
+  void FlatParametersInto(std::vector<float>* out) const;
   // Throws std::invalid_argument if n != num_parameters() (weights unchanged).
   void LoadFlatParameters(const float* flat, size_t n);
   void LoadFlatParameters(const std::vector<float>& flat) { LoadFlatParameters(flat.data(), flat.size()); }
