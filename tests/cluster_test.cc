@@ -225,8 +225,9 @@ TEST_F(ClusterTest, RestartedLearnerResumesAndReachesRunningActorsWithinASecond)
   std::vector<std::string> overrides = kFast;
   overrides.push_back("learner.checkpoint_every_s=1");
   // The default shared-memory profile: a SIGKILLed learner must not hang
-  // the replay server there (data-sharing is off on every endpoint,
-  // docs/QOS.md "Data-sharing"). restart_test.cc kills one over UDP.
+  // the replay server, nor leave its restart deaf (docs/QOS.md
+  // "Data-sharing", "Shared-memory ports of a killed process").
+  // restart_test.cc kills one over UDP.
   const std::string config = run.WriteConfig("s1d1", overrides);
   StatusWatcher status(run.config.transport());
   sup_.Start("replay", true, Role("replay", config));

@@ -36,7 +36,8 @@ int CountInFile(const std::string& path, const std::string& text) {
 
 // Parameter: the participant profile. `shm` is the default a user runs;
 // SIGKILL must not hang a peer there either (data-sharing is off on every
-// endpoint, docs/QOS.md "Data-sharing").
+// endpoint, and a restarted process takes shared-memory ports no killed one
+// left: docs/QOS.md "Data-sharing", "Shared-memory ports of a killed process").
 class ReplayRestartClusterTest : public ::testing::TestWithParam<std::string> {
  protected:
   void TearDown() override { sup_.Stop("", 10s); }
