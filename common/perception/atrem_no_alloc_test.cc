@@ -61,24 +61,12 @@ TEST(AtremNoAllocTest, PipelineWithAtremDoesNotAllocateAfterWarmUp) {
   env::VecEnv vec(c.env(), k, 5);
   AtremTrackPredictor predictor(AtremShape::FromConfig(c.perception(), c.env()), 1);
   PerceptionPipeline pipeline(with_atrem, k, &predictor);
-  const int sd = pipeline.state_dim();
-  VecEnvPipelineDriver driver(&vec, &pipeline);
-  std::vector<float> actions(k * env::kActDim, 0.6f);
-  driver.Reset();
-  long before = 0;
-  int restarts_total = 0;
-  double sink = 0.0;
-  for (int step = 0; step < 1500; ++step) {
-    if (step == 200) before = dtd3::testing::Allocations();  // after warm-up
-    for (int i = 0; i < k; ++i) actions[2 * i + 1] = static_cast<float>(std::sin(0.1 * step + i));
-    driver.Step(actions.data());
-    restarts_total += driver.Process();
-    sink += driver.states()[sd - 1];
-  }
-  EXPECT_EQ(dtd3::testing::Allocations() - before, 0);
-  EXPECT_GT(restarts_total, k);  // episodes ended and restarted
+  const testing::DriveResult r =
+      testing::DriveAsTheRolloutWorker(&vec, &pipeline, 1500, [] { return dtd3::testing::Allocations(); });
+  EXPECT_EQ(r.allocations, 0);
+  EXPECT_GT(r.restarts, k);  // episodes ended and restarted
   EXPECT_GT(predictor.forward_calls(), 1000);
-  EXPECT_TRUE(std::isfinite(sink));
+  EXPECT_TRUE(std::isfinite(r.sink));
 }
 
 }  // namespace

@@ -56,23 +56,11 @@ TEST(PerceptionNoAllocTest, PipelineProcessDoesNotAllocateAfterWarmUp) {
   constexpr int k = 8;
   env::VecEnv vec(c.env(), k, 5);
   PerceptionPipeline pipeline(c, k);
-  const int sd = pipeline.state_dim();
-  VecEnvPipelineDriver driver(&vec, &pipeline);
-  std::vector<float> actions(k * env::kActDim, 0.6f);
-  driver.Reset();
-  long before = 0;
-  int restarts_total = 0;
-  double sink = 0.0;
-  for (int step = 0; step < 3000; ++step) {
-    if (step == 200) before = dtd3::testing::Allocations();  // after warm-up
-    for (int i = 0; i < k; ++i) actions[2 * i + 1] = static_cast<float>(std::sin(0.1 * step + i));
-    driver.Step(actions.data());
-    restarts_total += driver.Process();
-    sink += driver.states()[sd - 1];
-  }
-  EXPECT_EQ(dtd3::testing::Allocations() - before, 0);
-  EXPECT_GT(restarts_total, k);  // episodes ended and restarted
-  EXPECT_TRUE(std::isfinite(sink));
+  const testing::DriveResult r =
+      testing::DriveAsTheRolloutWorker(&vec, &pipeline, 3000, [] { return dtd3::testing::Allocations(); });
+  EXPECT_EQ(r.allocations, 0);
+  EXPECT_GT(r.restarts, k);  // episodes ended and restarted
+  EXPECT_TRUE(std::isfinite(r.sink));
 }
 
 }  // namespace

@@ -20,6 +20,9 @@
 #include "common/env/rng.h"
 #include "common/env/sensor.h"
 #include "common/env/uav_env.h"
+#include "common/env/vec_env.h"
+#include "common/perception/observation_pipeline.h"
+#include "common/perception/vec_env_pipeline_driver.h"
 
 namespace dtd3::perception::testing {
 
@@ -84,6 +87,39 @@ std::vector<env::SensorFrame> Resample(const RecordedEpisode& episode, ParamsAt 
 inline double SquaredError(env::Vec2 a, env::Vec2 b) {
   const env::Vec2 d = a - b;
   return d.x * d.x + d.y * d.y;
+}
+
+// What DriveAsTheRolloutWorker saw.
+struct DriveResult {
+  long allocations = 0;  // from tick kWarmUpTicks on
+  int restarts = 0;      // episodes that ended and restarted
+  double sink = 0.0;     // sum of every tick's last state value (keeps the work observable)
+};
+
+// Drives `pipeline` over `vec` for `ticks` ticks as the rollout worker does
+// (VecEnvPipelineDriver: every copy, final frames, then restarts), with
+// weaving actions, and counts what `allocations()` (an allocation counter)
+// grows by after the first kWarmUpTicks ticks.
+inline constexpr int kWarmUpTicks = 200;
+template <class AllocationCount>
+DriveResult DriveAsTheRolloutWorker(env::VecEnv* vec, ObservationPipeline* pipeline, int ticks,
+                                    AllocationCount allocations) {
+  const int k = vec->size();
+  const int sd = pipeline->state_dim();
+  VecEnvPipelineDriver driver(vec, pipeline);
+  std::vector<float> actions(k * env::kActDim, 0.6f);
+  driver.Reset();
+  DriveResult r;
+  long before = 0;
+  for (int step = 0; step < ticks; ++step) {
+    if (step == kWarmUpTicks) before = allocations();
+    for (int i = 0; i < k; ++i) actions[2 * i + 1] = static_cast<float>(std::sin(0.1 * step + i));
+    driver.Step(actions.data());
+    r.restarts += driver.Process();
+    r.sink += driver.states()[sd - 1];
+  }
+  r.allocations = allocations() - before;
+  return r;
 }
 
 }  // namespace dtd3::perception::testing
