@@ -63,6 +63,18 @@ TestRun::~TestRun() {
   DirsToRemove().push_back(dir);
 }
 
+double WaitForNewLearnerIncarnation(const StatusWatcher& status, double old_incarnation,
+                                    std::chrono::milliseconds timeout) {
+  double incarnation = -1;
+  const bool newer = StatusWatcher::WaitFor(
+      [&] {
+        incarnation = status.Number("learner", 0, "weights_incarnation");
+        return incarnation > old_incarnation && status.Number("learner", 0, "weights_version") >= 1;
+      },
+      timeout);
+  return newer ? incarnation : -1;
+}
+
 std::string TestRun::WriteConfig(const std::string& preset, const std::vector<std::string>& overrides) {
   std::vector<std::string> all = {"transport.domain_id=" + std::to_string(domain_id),
                                   "transport.run_namespace=" + run_namespace, "run.run_dir=" + dir};

@@ -72,6 +72,12 @@ class StatusWatcher {
   std::thread thread_;
 };
 
+// Waits until learner 0 publishes bundles of an incarnation newer than
+// `old_incarnation` (a restarted learner's first one); returns that
+// incarnation, or -1 when `timeout` passes first.
+double WaitForNewLearnerIncarnation(const StatusWatcher& status, double old_incarnation,
+                                    std::chrono::milliseconds timeout);
+
 // The dtd3 executable of this build, and the source tree.
 std::string DtdBin();
 std::string SourceDir();

@@ -251,14 +251,8 @@ TEST_F(ClusterTest, RestartedLearnerResumesAndReachesRunningActorsWithinASecond)
   ASSERT_GT(checkpointed_updates, 0);
 
   sup_.Start("learner-restarted", false, Role("learner", config));
-  double new_incarnation = -1;
-  ASSERT_TRUE(StatusWatcher::WaitFor(
-      [&] {
-        new_incarnation = status.Number("learner", 0, "weights_incarnation");
-        return new_incarnation > old_incarnation && status.Number("learner", 0, "weights_version") >= 1;
-      },
-      60s))
-      << status.Latest("learner", 0);
+  const double new_incarnation = WaitForNewLearnerIncarnation(status, old_incarnation, 60s);
+  ASSERT_GT(new_incarnation, old_incarnation) << status.Latest("learner", 0);
   // It resumed where its checkpoint was, not at update 0.
   EXPECT_GE(status.Number("learner", 0, "updates"), checkpointed_updates) << status.Latest("learner", 0);
   // Within 1 s of the new learner's first publish the actor runs it; the

@@ -122,14 +122,8 @@ TEST_F(PerceptionRestartTest, ARestartedLearnerResumesAtremAndTheActorTakesItsBu
   ASSERT_GE(checkpointed_steps, 1);
 
   sup_.Start("learner-restarted", false, Role("learner", config));
-  double new_incarnation = -1;
-  ASSERT_TRUE(StatusWatcher::WaitFor(
-      [&] {
-        new_incarnation = status.Number("learner", 0, "weights_incarnation");
-        return new_incarnation > old_incarnation && status.Number("learner", 0, "weights_version") >= 1;
-      },
-      60s))
-      << status.Latest("learner", 0);
+  const double new_incarnation = WaitForNewLearnerIncarnation(status, old_incarnation, 60s);
+  ASSERT_GT(new_incarnation, old_incarnation) << status.Latest("learner", 0);
   // ATREM resumed from the checkpoint: its step count goes on from there.
   EXPECT_GE(status.Number("learner", 0, "atrem_steps"), checkpointed_steps) << status.Latest("learner", 0);
   // Within 1 s of the first publish the actor runs the new bundle, whose
