@@ -40,7 +40,14 @@ int NearestK(int n, PosFn pos, Vec2 origin, int* idx) {
 }  // namespace
 
 int ObservationDim(const config::EnvConfig& config) {
-  return config.observation() == config::EnvConfig::WITH_HEADING_AND_RADII ? kObsDimWithHeadingAndRadii : kObsDim;
+  switch (config.observation()) {
+    case config::EnvConfig::WITH_HEADING_AND_RADII:
+      return kObsDimWithHeadingAndRadii;
+    case config::EnvConfig::EGOCENTRIC:
+      return kObsDimEgocentric;
+    default:
+      return kObsDim;
+  }
 }
 
 void ObservationHistory::Reset(int num_tracks) {
@@ -70,7 +77,14 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
   obs[kObsGoalDir + 0] = static_cast<float>(to_goal.x * inv_goal_dist);
   obs[kObsGoalDir + 1] = static_cast<float>(to_goal.y * inv_goal_dist);
 
-  const bool extended = config.observation() == config::EnvConfig::WITH_HEADING_AND_RADII;
+  const bool egocentric = config.observation() == config::EnvConfig::EGOCENTRIC;
+  const bool extended = egocentric || config.observation() == config::EnvConfig::WITH_HEADING_AND_RADII;
+  // World -> body frame: x along the heading, y to its left.
+  const double cos_h = std::cos(frame.uav_heading_rad), sin_h = std::sin(frame.uav_heading_rad);
+  auto to_body = [&](Vec2 w, float* out) {
+    out[0] = static_cast<float>(cos_h * w.x + sin_h * w.y);
+    out[1] = static_cast<float>(-sin_h * w.x + cos_h * w.y);
+  };
   int idx[std::max(kStaticSlots, kDynamicSlots)];
   const int n_static = NearestK<kStaticSlots>(
       static_cast<int>(frame.static_pos.size()), [&](int i) { return frame.static_pos[i]; }, p, idx);
@@ -86,10 +100,22 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
     if (extended) {
       obs[kObsStaticRadius + k] = k < n_static ? static_cast<float>(frame.static_radius_m[idx[k]] * inv_arena) : 0.0f;
     }
+    if (egocentric) {
+      float* ego = obs + kObsEgoStatic + 2 * k;
+      if (k < n_static) {
+        to_body(inv_arena * (frame.static_pos[idx[k]] - p), ego);
+      } else {
+        ego[0] = ego[1] = sentinel;
+      }
+    }
   }
   if (extended) {
     obs[kObsHeading + 0] = static_cast<float>(std::cos(frame.uav_heading_rad));
     obs[kObsHeading + 1] = static_cast<float>(std::sin(frame.uav_heading_rad));
+  }
+  if (egocentric) {
+    to_body(inv_goal_dist * to_goal, obs + kObsEgoGoalDir);
+    to_body(inv_vmax * frame.uav_vel, obs + kObsEgoVel);
   }
 
   if (history != nullptr) {
@@ -113,6 +139,29 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
       slot[1] = static_cast<float>(r.y * inv_arena);
     } else {
       slot[0] = slot[1] = sentinel;
+    }
+    if (egocentric) {
+      float* ego = obs + kObsEgoDynamic + 2 * k;
+      float* ego_vel = obs + kObsEgoDynamicVel + 2 * k;
+      if (k < n_dyn) {
+        to_body(inv_arena * (frame.tracks[idx[k]].pos - p), ego);
+        // The track's velocity over its last two steps (one while it has
+        // only two reports), relative to the UAV's own; 0 until known.
+        Vec2 rel_vel;
+        if (history != nullptr) {
+          const int id = frame.tracks[idx[k]].track_id;
+          const int n = history->count[id];
+          if (n >= 2) {
+            const Vec2 track_vel = n >= 3 ? (0.5 / config.dt_s()) * (history->last_pos[id] - history->prev2_pos[id])
+                                          : (1.0 / config.dt_s()) * (history->last_pos[id] - history->prev_pos[id]);
+            rel_vel = inv_vmax * (track_vel - frame.uav_vel);
+          }
+        }
+        to_body(rel_vel, ego_vel);
+      } else {
+        ego[0] = ego[1] = sentinel;
+        ego_vel[0] = ego_vel[1] = 0.0f;
+      }
     }
   }
 

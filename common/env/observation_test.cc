@@ -62,6 +62,100 @@ TEST(ObservationTest, HeadingAndRadiiVariantAppendsToThePaperLayout) {
   EXPECT_EQ(b[kObsStaticRadius + 2], 0.0f);  // empty slot
 }
 
+// EGOCENTRIC: the 34 values of WITH_HEADING_AND_RADII unchanged, then the
+// scene in the body frame. Turning the whole scene about the UAV changes the
+// world-frame values but not the body-frame block; a track's velocity is the
+// difference of its reports over two steps, relative to the UAV's velocity.
+TEST(ObservationTest, EgocentricVariantSeesTheSceneFromTheUavsHeading) {
+  config::EnvConfig ext_cfg = ArenaConfig(2, 2);
+  ext_cfg.set_observation(config::EnvConfig::WITH_HEADING_AND_RADII);
+  config::EnvConfig ego_cfg = ext_cfg;
+  ego_cfg.set_observation(config::EnvConfig::EGOCENTRIC);
+  ASSERT_EQ(ObservationDim(ego_cfg), kObsDimEgocentric);
+  const double dt = ego_cfg.dt_s();
+
+  // The UAV at (50, 50) flying 2 m/s along `heading`; everything else placed
+  // at fixed body-frame offsets: a static 10 m ahead, one 20 m to the left,
+  // a threat 8 m ahead closing at 1 m/s, one 15 m to the right at rest, the
+  // goal 40 m ahead.
+  auto scene = [&](double heading, int step) {
+    const Vec2 c{50.0, 50.0};
+    auto world = [&](double fwd, double left) {
+      return Vec2{c.x + std::cos(heading) * fwd - std::sin(heading) * left,
+                  c.y + std::sin(heading) * fwd + std::cos(heading) * left};
+    };
+    SensorFrame f;
+    f.uav_pos = c;
+    f.uav_vel = {2.0 * std::cos(heading), 2.0 * std::sin(heading)};
+    f.uav_heading_rad = heading;
+    f.static_pos = {world(10.0, 0.0), world(0.0, 20.0)};
+    f.static_radius_m = {4.0, 6.0};
+    // The UAV stays put in this frame sequence; the tracks move in the world.
+    const double t = step * dt;
+    f.tracks = {{0, world(8.0 - 1.0 * t, 0.0)}, {1, world(0.0, -15.0)}};
+    return f;
+  };
+  const Vec2 goal_offset{40.0, 0.0};
+  for (const double heading : {0.0, 0.7, 2.5, -2.0}) {
+    const Vec2 goal{50.0 + std::cos(heading) * goal_offset.x, 50.0 + std::sin(heading) * goal_offset.x};
+    ObservationHistory h_ext, h_ego;
+    h_ext.Reset(2);
+    h_ego.Reset(2);
+    float ext[kObsDimWithHeadingAndRadii], ego[kObsDimEgocentric];
+    for (int step = 0; step < 3; ++step) {
+      BuildObservation(ext_cfg, goal, scene(heading, step), &h_ext, ext);
+      BuildObservation(ego_cfg, goal, scene(heading, step), &h_ego, ego);
+    }
+    for (int i = 0; i < kObsDimWithHeadingAndRadii; ++i) EXPECT_EQ(ego[i], ext[i]) << "index " << i;
+    const float inv_vmax = static_cast<float>(1.0 / ego_cfg.v_max_mps());
+    EXPECT_NEAR(ego[kObsEgoGoalDir + 0], 1.0f, 1e-6) << heading;
+    EXPECT_NEAR(ego[kObsEgoGoalDir + 1], 0.0f, 1e-6) << heading;
+    EXPECT_NEAR(ego[kObsEgoVel + 0], 2.0f * inv_vmax, 1e-6) << heading;
+    EXPECT_NEAR(ego[kObsEgoVel + 1], 0.0f, 1e-6) << heading;
+    EXPECT_NEAR(ego[kObsEgoStatic + 0], 0.10f, 1e-6) << heading;  // ahead
+    EXPECT_NEAR(ego[kObsEgoStatic + 1], 0.0f, 1e-6) << heading;
+    EXPECT_NEAR(ego[kObsEgoStatic + 2], 0.0f, 1e-6) << heading;  // to the left
+    EXPECT_NEAR(ego[kObsEgoStatic + 3], 0.20f, 1e-6) << heading;
+    EXPECT_EQ(ego[kObsEgoStatic + 4], 2.0f);  // empty slot: sentinel
+    EXPECT_EQ(ego[kObsEgoStatic + 5], 2.0f);
+    // Threat slots, nearest first: the closing one (now 8 - 2 dt m ahead),
+    // then the one to the right.
+    EXPECT_NEAR(ego[kObsEgoDynamic + 0], (8.0 - 2.0 * dt) / 100.0, 1e-6) << heading;
+    EXPECT_NEAR(ego[kObsEgoDynamic + 1], 0.0f, 1e-6) << heading;
+    EXPECT_NEAR(ego[kObsEgoDynamic + 2], 0.0f, 1e-6) << heading;
+    EXPECT_NEAR(ego[kObsEgoDynamic + 3], -0.15f, 1e-6) << heading;
+    for (int k = 2; k < kDynamicSlots; ++k) {
+      EXPECT_EQ(ego[kObsEgoDynamic + 2 * k], 2.0f);
+      EXPECT_EQ(ego[kObsEgoDynamicVel + 2 * k], 0.0f);
+    }
+    // Velocities relative to the UAV's 2 m/s forward: the closing track
+    // moves -1 m/s in the world, so -3 m/s; the resting one -2 m/s.
+    EXPECT_NEAR(ego[kObsEgoDynamicVel + 0], -3.0f * inv_vmax, 1e-5) << heading;
+    EXPECT_NEAR(ego[kObsEgoDynamicVel + 1], 0.0f, 1e-5) << heading;
+    EXPECT_NEAR(ego[kObsEgoDynamicVel + 2], -2.0f * inv_vmax, 1e-5) << heading;
+    EXPECT_NEAR(ego[kObsEgoDynamicVel + 3], 0.0f, 1e-5) << heading;
+  }
+}
+
+// A track seen once has no velocity yet: 0 in its slot.
+TEST(ObservationTest, EgocentricVelocityIsZeroUntilATrackHasTwoReports) {
+  config::EnvConfig cfg = ArenaConfig(0, 1);
+  cfg.set_observation(config::EnvConfig::EGOCENTRIC);
+  SensorFrame f;
+  f.uav_pos = {50.0, 50.0};
+  f.uav_vel = {1.0, 0.0};
+  f.tracks = {{0, {60.0, 50.0}}};
+  ObservationHistory h;
+  h.Reset(1);
+  float obs[kObsDimEgocentric];
+  BuildObservation(cfg, {90.0, 50.0}, f, &h, obs);
+  EXPECT_EQ(obs[kObsEgoDynamicVel + 0], 0.0f);
+  EXPECT_EQ(obs[kObsEgoDynamicVel + 1], 0.0f);
+  f.tracks[0].pos = {59.0, 50.0};
+  BuildObservation(cfg, {90.0, 50.0}, f, &h, obs);
+  EXPECT_NEAR(obs[kObsEgoDynamicVel + 0], (-1.0 / cfg.dt_s() - 1.0) / cfg.v_max_mps(), 1e-5);
+}
+
 // The curriculum hook: presence 0 places no threat, 1 places them all and
 // leaves the episode bit-identical to one without the hook.
 TEST(ObservationTest, ThreatPresenceControlsHowManyThreatsAnEpisodeHas) {

@@ -29,7 +29,15 @@ inline constexpr int kObsNearestVelAcc = 25;  // vx, vy / v_max; ax, ay / u_max
 inline constexpr int kObsHeading = 29;       // 2, cos and sin of the UAV's heading
 inline constexpr int kObsStaticRadius = 31;  // 3, / arena, in static-slot order (0 = empty)
 inline constexpr int kObsDimWithHeadingAndRadii = 34;
-inline constexpr int kMaxObsDim = kObsDimWithHeadingAndRadii;
+// env.observation EGOCENTRIC appends, after those 34, the same scene in the
+// UAV's body frame (x along the heading, y to its left), docs/TRAINING.md:
+inline constexpr int kObsEgoGoalDir = 34;      // 2, unit vector to the goal
+inline constexpr int kObsEgoVel = 36;          // 2, the UAV's velocity / v_max
+inline constexpr int kObsEgoStatic = 38;       // 3 x 2, static slots' relative positions / arena (sentinel if empty)
+inline constexpr int kObsEgoDynamic = 44;      // 5 x 2, threat slots' relative positions / arena (sentinel if empty)
+inline constexpr int kObsEgoDynamicVel = 54;   // 5 x 2, each slot's track velocity minus the UAV's / v_max (0 if unknown)
+inline constexpr int kObsDimEgocentric = 64;
+inline constexpr int kMaxObsDim = kObsDimEgocentric;
 
 struct Vec2 {
   double x = 0.0;

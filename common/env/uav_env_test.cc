@@ -384,7 +384,7 @@ TEST(UavEnvDeterminismTest, ResetForgetsThePreviousEpisode) {
   const float a[2] = {1, 0.5f};
   for (int i = 0; i < 20 && !env.done(); ++i) env.Step(a, obs);
   env.Reset(5, again);
-  EXPECT_EQ(std::memcmp(first, again, sizeof(first)), 0);
+  EXPECT_EQ(std::memcmp(first, again, sizeof(float) * ObservationDim(config)), 0);
   EXPECT_EQ(env.step_count(), 0);
   EXPECT_EQ(env.metrics().trajectory_m, 0.0);
 }

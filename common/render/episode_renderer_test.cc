@@ -21,14 +21,15 @@ eval::EpisodeTrace StraightTrace(bool with_estimates) {
   t.threat_radius_m = 1.0;
   t.threats.resize(1);
   for (int s = 0; s <= 60; ++s) {
-    t.uav.push_back({50, 10 + s});
-    t.threats[0].push_back({10 + s, 50});
+    const double x = s;
+    t.uav.push_back({50, 10 + x});
+    t.threats[0].push_back({10 + x, 50});
     if (with_estimates && s < 60) {
       env::TrackEstimate e;
       e.track_id = 0;
-      e.estimate = {10 + s + 0.5, 50.5};
+      e.estimate = {10 + x + 0.5, 50.5};
       e.has_prediction = true;
-      e.predicted = {30 + s, 50};  // 20 m ahead
+      e.predicted = {30 + x, 50};  // 20 m ahead
       e.confidence = s < 30 ? 0.9 : 0.1;
       t.estimates.push_back({e});
     }
