@@ -85,6 +85,14 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
     out[0] = static_cast<float>(cos_h * w.x + sin_h * w.y);
     out[1] = static_cast<float>(-sin_h * w.x + cos_h * w.y);
   };
+  // Unit bearing of `r` in the body frame and the proximity of a surface
+  // `radius_m` around its end (the UAV's own radius included).
+  auto ego_slot = [&](Vec2 r, double radius_m, float* out) {
+    const double d = Length(r);
+    to_body(d > 0.0 ? (1.0 / d) * r : Vec2{}, out);
+    const double gap = std::max(d - radius_m - config.uav_radius_m(), 0.0);
+    out[2] = static_cast<float>(std::exp(-gap / kEgoProximityScaleM));
+  };
   int idx[std::max(kStaticSlots, kDynamicSlots)];
   const int n_static = NearestK<kStaticSlots>(
       static_cast<int>(frame.static_pos.size()), [&](int i) { return frame.static_pos[i]; }, p, idx);
@@ -101,11 +109,11 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
       obs[kObsStaticRadius + k] = k < n_static ? static_cast<float>(frame.static_radius_m[idx[k]] * inv_arena) : 0.0f;
     }
     if (egocentric) {
-      float* ego = obs + kObsEgoStatic + 2 * k;
+      float* ego = obs + kObsEgoStatic + kEgoStaticStride * k;
       if (k < n_static) {
-        to_body(inv_arena * (frame.static_pos[idx[k]] - p), ego);
+        ego_slot(frame.static_pos[idx[k]] - p, frame.static_radius_m[idx[k]], ego);
       } else {
-        ego[0] = ego[1] = sentinel;
+        ego[0] = ego[1] = ego[2] = 0.0f;
       }
     }
   }
@@ -141,10 +149,9 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
       slot[0] = slot[1] = sentinel;
     }
     if (egocentric) {
-      float* ego = obs + kObsEgoDynamic + 2 * k;
-      float* ego_vel = obs + kObsEgoDynamicVel + 2 * k;
+      float* ego = obs + kObsEgoDynamic + kEgoDynamicStride * k;
       if (k < n_dyn) {
-        to_body(inv_arena * (frame.tracks[idx[k]].pos - p), ego);
+        ego_slot(frame.tracks[idx[k]].pos - p, config.threat().radius_m(), ego);
         // The track's velocity over its last two steps (one while it has
         // only two reports), relative to the UAV's own; 0 until known.
         Vec2 rel_vel;
@@ -157,10 +164,9 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
             rel_vel = inv_vmax * (track_vel - frame.uav_vel);
           }
         }
-        to_body(rel_vel, ego_vel);
+        to_body(rel_vel, ego + 3);
       } else {
-        ego[0] = ego[1] = sentinel;
-        ego_vel[0] = ego_vel[1] = 0.0f;
+        for (int i = 0; i < kEgoDynamicStride; ++i) ego[i] = 0.0f;
       }
     }
   }

@@ -64,8 +64,9 @@ TEST(ObservationTest, HeadingAndRadiiVariantAppendsToThePaperLayout) {
 
 // EGOCENTRIC: the 34 values of WITH_HEADING_AND_RADII unchanged, then the
 // scene in the body frame. Turning the whole scene about the UAV changes the
-// world-frame values but not the body-frame block; a track's velocity is the
-// difference of its reports over two steps, relative to the UAV's velocity.
+// world-frame values but not the body-frame block; nearness is a proximity
+// of the obstacle's surface; a track's velocity is the difference of its
+// reports over two steps, relative to the UAV's velocity.
 TEST(ObservationTest, EgocentricVariantSeesTheSceneFromTheUavsHeading) {
   config::EnvConfig ext_cfg = ArenaConfig(2, 2);
   ext_cfg.set_observation(config::EnvConfig::WITH_HEADING_AND_RADII);
@@ -108,32 +109,41 @@ TEST(ObservationTest, EgocentricVariantSeesTheSceneFromTheUavsHeading) {
     }
     for (int i = 0; i < kObsDimWithHeadingAndRadii; ++i) EXPECT_EQ(ego[i], ext[i]) << "index " << i;
     const float inv_vmax = static_cast<float>(1.0 / ego_cfg.v_max_mps());
+    auto proximity = [](double gap_m) { return static_cast<float>(std::exp(-gap_m / kEgoProximityScaleM)); };
     EXPECT_NEAR(ego[kObsEgoGoalDir + 0], 1.0f, 1e-6) << heading;
     EXPECT_NEAR(ego[kObsEgoGoalDir + 1], 0.0f, 1e-6) << heading;
     EXPECT_NEAR(ego[kObsEgoVel + 0], 2.0f * inv_vmax, 1e-6) << heading;
     EXPECT_NEAR(ego[kObsEgoVel + 1], 0.0f, 1e-6) << heading;
-    EXPECT_NEAR(ego[kObsEgoStatic + 0], 0.10f, 1e-6) << heading;  // ahead
-    EXPECT_NEAR(ego[kObsEgoStatic + 1], 0.0f, 1e-6) << heading;
-    EXPECT_NEAR(ego[kObsEgoStatic + 2], 0.0f, 1e-6) << heading;  // to the left
-    EXPECT_NEAR(ego[kObsEgoStatic + 3], 0.20f, 1e-6) << heading;
-    EXPECT_EQ(ego[kObsEgoStatic + 4], 2.0f);  // empty slot: sentinel
-    EXPECT_EQ(ego[kObsEgoStatic + 5], 2.0f);
-    // Threat slots, nearest first: the closing one (now 8 - 2 dt m ahead),
-    // then the one to the right.
-    EXPECT_NEAR(ego[kObsEgoDynamic + 0], (8.0 - 2.0 * dt) / 100.0, 1e-6) << heading;
-    EXPECT_NEAR(ego[kObsEgoDynamic + 1], 0.0f, 1e-6) << heading;
-    EXPECT_NEAR(ego[kObsEgoDynamic + 2], 0.0f, 1e-6) << heading;
-    EXPECT_NEAR(ego[kObsEgoDynamic + 3], -0.15f, 1e-6) << heading;
+    // Statics, nearest first: bearing, then the proximity of the surface
+    // (centre distance - its radius - the UAV's 0.5 m).
+    const float* st = ego + kObsEgoStatic;
+    EXPECT_NEAR(st[0], 1.0f, 1e-6) << heading;  // ahead
+    EXPECT_NEAR(st[1], 0.0f, 1e-6) << heading;
+    EXPECT_NEAR(st[2], proximity(10.0 - 4.0 - 0.5), 1e-6) << heading;
+    st += kEgoStaticStride;
+    EXPECT_NEAR(st[0], 0.0f, 1e-6) << heading;  // to the left
+    EXPECT_NEAR(st[1], 1.0f, 1e-6) << heading;
+    EXPECT_NEAR(st[2], proximity(20.0 - 6.0 - 0.5), 1e-6) << heading;
+    st += kEgoStaticStride;
+    for (int i = 0; i < kEgoStaticStride; ++i) EXPECT_EQ(st[i], 0.0f);  // empty slot: nothing near
+    // Threat slots, nearest first: the closing one (now 8 - 2 dt m ahead,
+    // moving -1 m/s in the world against the UAV's +2: -3 m/s relative),
+    // then the resting one to the right (-2 m/s relative).
+    const float* th = ego + kObsEgoDynamic;
+    EXPECT_NEAR(th[0], 1.0f, 1e-6) << heading;
+    EXPECT_NEAR(th[1], 0.0f, 1e-6) << heading;
+    EXPECT_NEAR(th[2], proximity(8.0 - 2.0 * dt - 1.5 - 0.5), 1e-6) << heading;
+    EXPECT_NEAR(th[3], -3.0f * inv_vmax, 1e-5) << heading;
+    EXPECT_NEAR(th[4], 0.0f, 1e-5) << heading;
+    th += kEgoDynamicStride;
+    EXPECT_NEAR(th[0], 0.0f, 1e-6) << heading;
+    EXPECT_NEAR(th[1], -1.0f, 1e-6) << heading;
+    EXPECT_NEAR(th[2], proximity(15.0 - 1.5 - 0.5), 1e-6) << heading;
+    EXPECT_NEAR(th[3], -2.0f * inv_vmax, 1e-5) << heading;
+    EXPECT_NEAR(th[4], 0.0f, 1e-5) << heading;
     for (int k = 2; k < kDynamicSlots; ++k) {
-      EXPECT_EQ(ego[kObsEgoDynamic + 2 * k], 2.0f);
-      EXPECT_EQ(ego[kObsEgoDynamicVel + 2 * k], 0.0f);
+      for (int i = 0; i < kEgoDynamicStride; ++i) EXPECT_EQ(ego[kObsEgoDynamic + kEgoDynamicStride * k + i], 0.0f);
     }
-    // Velocities relative to the UAV's 2 m/s forward: the closing track
-    // moves -1 m/s in the world, so -3 m/s; the resting one -2 m/s.
-    EXPECT_NEAR(ego[kObsEgoDynamicVel + 0], -3.0f * inv_vmax, 1e-5) << heading;
-    EXPECT_NEAR(ego[kObsEgoDynamicVel + 1], 0.0f, 1e-5) << heading;
-    EXPECT_NEAR(ego[kObsEgoDynamicVel + 2], -2.0f * inv_vmax, 1e-5) << heading;
-    EXPECT_NEAR(ego[kObsEgoDynamicVel + 3], 0.0f, 1e-5) << heading;
   }
 }
 
@@ -149,11 +159,12 @@ TEST(ObservationTest, EgocentricVelocityIsZeroUntilATrackHasTwoReports) {
   h.Reset(1);
   float obs[kObsDimEgocentric];
   BuildObservation(cfg, {90.0, 50.0}, f, &h, obs);
-  EXPECT_EQ(obs[kObsEgoDynamicVel + 0], 0.0f);
-  EXPECT_EQ(obs[kObsEgoDynamicVel + 1], 0.0f);
+  EXPECT_GT(obs[kObsEgoDynamic + 2], 0.0f);  // seen...
+  EXPECT_EQ(obs[kObsEgoDynamic + 3], 0.0f);  // ...but not yet its velocity
+  EXPECT_EQ(obs[kObsEgoDynamic + 4], 0.0f);
   f.tracks[0].pos = {59.0, 50.0};
   BuildObservation(cfg, {90.0, 50.0}, f, &h, obs);
-  EXPECT_NEAR(obs[kObsEgoDynamicVel + 0], (-1.0 / cfg.dt_s() - 1.0) / cfg.v_max_mps(), 1e-5);
+  EXPECT_NEAR(obs[kObsEgoDynamic + 3], (-1.0 / cfg.dt_s() - 1.0) / cfg.v_max_mps(), 1e-5);
 }
 
 // The curriculum hook: presence 0 places no threat, 1 places them all and

@@ -29,14 +29,18 @@ inline constexpr int kObsNearestVelAcc = 25;  // vx, vy / v_max; ax, ay / u_max
 inline constexpr int kObsHeading = 29;       // 2, cos and sin of the UAV's heading
 inline constexpr int kObsStaticRadius = 31;  // 3, / arena, in static-slot order (0 = empty)
 inline constexpr int kObsDimWithHeadingAndRadii = 34;
-// env.observation EGOCENTRIC appends, after those 34, the same scene in the
-// UAV's body frame (x along the heading, y to its left), docs/TRAINING.md:
-inline constexpr int kObsEgoGoalDir = 34;      // 2, unit vector to the goal
-inline constexpr int kObsEgoVel = 36;          // 2, the UAV's velocity / v_max
-inline constexpr int kObsEgoStatic = 38;       // 3 x 2, static slots' relative positions / arena (sentinel if empty)
-inline constexpr int kObsEgoDynamic = 44;      // 5 x 2, threat slots' relative positions / arena (sentinel if empty)
-inline constexpr int kObsEgoDynamicVel = 54;   // 5 x 2, each slot's track velocity minus the UAV's / v_max (0 if unknown)
-inline constexpr int kObsDimEgocentric = 64;
+// env.observation EGOCENTRIC appends, after those 34, the scene as the UAV
+// sees it: directions in its body frame (x along the heading, y to its left)
+// and nearness as a proximity exp(-gap / kEgoProximityScaleM), 1 at contact,
+// 0 for an empty slot (docs/TRAINING.md):
+inline constexpr int kObsEgoGoalDir = 34;     // 2, unit vector to the goal
+inline constexpr int kObsEgoVel = 36;         // 2, the UAV's velocity / v_max
+inline constexpr int kObsEgoStatic = 38;      // 3 x kEgoStaticStride: unit bearing (2), proximity of the surface
+inline constexpr int kEgoStaticStride = 3;
+inline constexpr int kObsEgoDynamic = 47;     // 5 x kEgoDynamicStride: unit bearing (2), proximity of the
+inline constexpr int kEgoDynamicStride = 5;   //   threat's surface, its velocity minus the UAV's / v_max (2)
+inline constexpr int kObsDimEgocentric = 72;
+inline constexpr double kEgoProximityScaleM = 10.0;
 inline constexpr int kMaxObsDim = kObsDimEgocentric;
 
 struct Vec2 {

@@ -76,7 +76,7 @@ struct ObservationHistory {
 };
 
 // Values per observation for `config.observation()`: kObsDim (29, the
-// paper's), kObsDimWithHeadingAndRadii (34) or kObsDimEgocentric (64).
+// paper's), kObsDimWithHeadingAndRadii (34) or kObsDimEgocentric (72).
 int ObservationDim(const config::EnvConfig& config);
 
 // Writes ObservationDim(config) floats to `obs` (layout: kObs* offsets in types.h), all from

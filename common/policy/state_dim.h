@@ -3,7 +3,7 @@
 // ablation (filter without predictor, ...) can be configured for any agent:
 //   pag_kf off, atrem off: the raw observation, D = env::ObservationDim
 //                          values (29 with env.observation PAPER, 34 with
-//                          WITH_HEADING_AND_RADII, 64 with EGOCENTRIC);
+//                          WITH_HEADING_AND_RADII, 72 with EGOCENTRIC);
 //   pag_kf on:             D values with the dynamic-obstacle fields taken
 //                          from the filters, then kFusedExtraDim (15) more:
 //                          5 future positions (10) and their confidences (5);
