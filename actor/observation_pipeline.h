@@ -1,7 +1,7 @@
 // ObservationPipeline: turns the environment's observations into the
 // policy's state, per environment copy. The baselines use the identity
-// (the raw observation: the paper's 29 values, or 34 with env.observation
-// WITH_HEADING_AND_RADII); Dynamic-TD3 plugs in PAG-KF + ATREM fusion here (44
+// (the raw observation: env::ObservationDim values, 29 to 72 by
+// env.observation); Dynamic-TD3 plugs in PAG-KF + ATREM fusion here (15 more
 // values) without the rollout worker changing.
 #ifndef DTD3_ACTOR_OBSERVATION_PIPELINE_H_
 #define DTD3_ACTOR_OBSERVATION_PIPELINE_H_
