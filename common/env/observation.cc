@@ -118,8 +118,8 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
     }
   }
   if (extended) {
-    obs[kObsHeading + 0] = static_cast<float>(std::cos(frame.uav_heading_rad));
-    obs[kObsHeading + 1] = static_cast<float>(std::sin(frame.uav_heading_rad));
+    obs[kObsHeading + 0] = static_cast<float>(cos_h);
+    obs[kObsHeading + 1] = static_cast<float>(sin_h);
   }
   if (egocentric) {
     to_body(inv_goal_dist * to_goal, obs + kObsEgoGoalDir);
