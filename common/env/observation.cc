@@ -2,6 +2,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/env/body_frame.h"
 #include "common/env/geometry.h"
 #include "common/env/uav_env.h"
 #include "common/util/check.h"
@@ -79,20 +80,7 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
 
   const bool egocentric = config.observation() == config::EnvConfig::EGOCENTRIC;
   const bool extended = egocentric || config.observation() == config::EnvConfig::WITH_HEADING_AND_RADII;
-  // World -> body frame: x along the heading, y to its left.
-  const double cos_h = std::cos(frame.uav_heading_rad), sin_h = std::sin(frame.uav_heading_rad);
-  auto to_body = [&](Vec2 w, float* out) {
-    out[0] = static_cast<float>(cos_h * w.x + sin_h * w.y);
-    out[1] = static_cast<float>(-sin_h * w.x + cos_h * w.y);
-  };
-  // Unit bearing of `r` in the body frame and the proximity of a surface
-  // `radius_m` around its end (the UAV's own radius included).
-  auto ego_slot = [&](Vec2 r, double radius_m, float* out) {
-    const double d = Length(r);
-    to_body(d > 0.0 ? (1.0 / d) * r : Vec2{}, out);
-    const double gap = std::max(d - radius_m - config.uav_radius_m(), 0.0);
-    out[2] = static_cast<float>(std::exp(-gap / kEgoProximityScaleM));
-  };
+  const BodyFrame body(frame.uav_heading_rad);
   int idx[std::max(kStaticSlots, kDynamicSlots)];
   const int n_static = NearestK<kStaticSlots>(
       static_cast<int>(frame.static_pos.size()), [&](int i) { return frame.static_pos[i]; }, p, idx);
@@ -111,19 +99,20 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
     if (egocentric) {
       float* ego = obs + kObsEgoStatic + kEgoStaticStride * k;
       if (k < n_static) {
-        ego_slot(frame.static_pos[idx[k]] - p, frame.static_radius_m[idx[k]], ego);
+        WriteEgoBearingProximity(body, frame.static_pos[idx[k]] - p, frame.static_radius_m[idx[k]],
+                                 config.uav_radius_m(), ego);
       } else {
         ego[0] = ego[1] = ego[2] = 0.0f;
       }
     }
   }
   if (extended) {
-    obs[kObsHeading + 0] = static_cast<float>(cos_h);
-    obs[kObsHeading + 1] = static_cast<float>(sin_h);
+    obs[kObsHeading + 0] = static_cast<float>(body.cos_h);
+    obs[kObsHeading + 1] = static_cast<float>(body.sin_h);
   }
   if (egocentric) {
-    to_body(inv_goal_dist * to_goal, obs + kObsEgoGoalDir);
-    to_body(inv_vmax * frame.uav_vel, obs + kObsEgoVel);
+    body.Rotate(inv_goal_dist * to_goal, obs + kObsEgoGoalDir);
+    body.Rotate(inv_vmax * frame.uav_vel, obs + kObsEgoVel);
   }
 
   if (history != nullptr) {
@@ -151,7 +140,6 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
     if (egocentric) {
       float* ego = obs + kObsEgoDynamic + kEgoDynamicStride * k;
       if (k < n_dyn) {
-        ego_slot(frame.tracks[idx[k]].pos - p, config.threat().radius_m(), ego);
         // The track's velocity over its last two steps (one while it has
         // only two reports), relative to the UAV's own; 0 until known.
         Vec2 rel_vel;
@@ -161,10 +149,11 @@ void BuildObservation(const config::EnvConfig& config, Vec2 goal, const SensorFr
           if (n >= 2) {
             const Vec2 track_vel = n >= 3 ? (0.5 / config.dt_s()) * (history->last_pos[id] - history->prev2_pos[id])
                                           : (1.0 / config.dt_s()) * (history->last_pos[id] - history->prev_pos[id]);
-            rel_vel = inv_vmax * (track_vel - frame.uav_vel);
+            rel_vel = track_vel - frame.uav_vel;
           }
         }
-        to_body(rel_vel, ego + 3);
+        WriteEgoThreatSlot(body, frame.tracks[idx[k]].pos - p, rel_vel, config.threat().radius_m(),
+                           config.uav_radius_m(), inv_vmax, ego);
       } else {
         for (int i = 0; i < kEgoDynamicStride; ++i) ego[i] = 0.0f;
       }

@@ -4,6 +4,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "common/env/body_frame.h"
 #include "common/util/check.h"
 
 namespace dtd3::perception {
@@ -32,7 +33,10 @@ PerceptionPipeline::PerceptionPipeline(const config::Config& config, int expecte
       inv_arena_(1.0 / config.env().arena_size_m()),
       inv_vmax_(1.0 / config.env().v_max_mps()),
       inv_umax_(1.0 / config.env().u_max_mps2()),
-      sentinel_(static_cast<float>(config.env().sentinel())) {
+      sentinel_(static_cast<float>(config.env().sentinel())),
+      egocentric_(config.env().observation() == config::EnvConfig::EGOCENTRIC),
+      uav_radius_m_(config.env().uav_radius_m()),
+      threat_radius_m_(config.env().threat().radius_m()) {
   if (config.perception().atrem() && predictor_ == nullptr) {
     throw std::invalid_argument(
         "perception.atrem (true) needs a track predictor: ATREM is not built yet; set perception.atrem: false");
@@ -100,6 +104,22 @@ void PerceptionPipeline::WriteFiltered(const TrackBank& bank, const env::SensorF
       slot[1] = static_cast<float>(r.y * inv_arena_);
     } else {
       slot[0] = slot[1] = sentinel_;
+    }
+  }
+  if (egocentric_) {
+    // The body-frame threat slots from the same estimates, in the same
+    // order: bearing and proximity of the filter's position, the filter's
+    // velocity minus the UAV's; all 0 for an empty slot, as in the raw block.
+    const env::BodyFrame body(frame.uav_heading_rad);
+    for (int k = 0; k < kSlots; ++k) {
+      float* ego = state + env::kObsEgoDynamic + env::kEgoDynamicStride * k;
+      if (k < row.count) {
+        const PagKalmanFilter& f = bank.filter(row.slot[k]);
+        env::WriteEgoThreatSlot(body, f.position() - frame.uav_pos, f.velocity() - frame.uav_vel, threat_radius_m_,
+                                uav_radius_m_, inv_vmax_, ego);
+      } else {
+        std::fill(ego, ego + env::kEgoDynamicStride, 0.0f);
+      }
     }
   }
   env::Vec2 vel, acc;  // 0 without a track, as in the raw observation

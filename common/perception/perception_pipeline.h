@@ -5,8 +5,9 @@
 //   for each row: episode start -> TrackBank::Reset; the frame's reports ->
 //   TrackBank::Step (one PAG-KF per track id, predict-only for a missed one)
 //   -> the row's state: the raw observation, with (pag_kf on) the threat
-//   positions and the nearest threat's velocity and acceleration replaced by
-//   the filters' estimates, threats ordered by estimated distance
+//   positions, the nearest threat's velocity and acceleration and (EGOCENTRIC
+//   layout) the body-frame threat slots replaced by the filters' estimates,
+//   threats ordered by estimated distance
 //   -> (future block on) every track of every row in one list -> one
 //   TrackPredictor::Predict call for all of them (atrem on), or the filter's
 //   own extrapolation and confidence (fusion.h, atrem off) -> the 5 future
@@ -108,6 +109,8 @@ class PerceptionPipeline : public ObservationPipeline {
   TrackPredictor* predictor_;
   double inv_arena_, inv_vmax_, inv_umax_;
   float sentinel_;
+  bool egocentric_;  // env.observation EGOCENTRIC: the body-frame threat slots come from the filters too
+  double uav_radius_m_, threat_radius_m_;
   std::vector<TrackBank> banks_;  // by copy id
   std::vector<uint8_t> started_;  // by copy id
   std::vector<uint8_t> in_call_;  // by copy id: scratch of one Process

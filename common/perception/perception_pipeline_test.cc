@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numeric>
+#include <string>
 #include <vector>
 
 #include "common/env/rng.h"
@@ -72,7 +73,7 @@ TEST(PerceptionPipelineTest, BothSwitchesOffGiveTheRawObservation) {
 // from a TrackBank of our own fed the same frames. Three threats, so two
 // slots are empty.
 TEST(PerceptionPipelineTest, PagKfStateLayoutIsExactlyAsDocumented) {
-  for (const auto observation : {"PAPER", "WITH_HEADING_AND_RADII"}) {
+  for (const auto observation : {"PAPER", "WITH_HEADING_AND_RADII", "EGOCENTRIC"}) {
     const config::Config c = S3d5Config(
         {std::string("env.observation=") + observation, "env.dynamic_obstacles=3", "perception.pag_kf=true"});
     const int d = env::ObservationDim(c.env());
@@ -120,8 +121,34 @@ TEST(PerceptionPipelineTest, PagKfStateLayoutIsExactlyAsDocumented) {
         ASSERT_NEAR(state[26], nearest.velocity().y / c.env().v_max_mps(), 1e-6);
         ASSERT_NEAR(state[27], nearest.acceleration().x / c.env().u_max_mps2(), 1e-6);
         ASSERT_NEAR(state[28], nearest.acceleration().y / c.env().u_max_mps2(), 1e-6);
-        // [29, D): unchanged.
-        for (int i = env::kObsHeading; i < d; ++i) ASSERT_EQ(state[i], obs[i]) << i;
+        // [29, D): unchanged, except EGOCENTRIC's body-frame threat slots
+        // [47, 72): the same filters, in the same order, seen from the UAV's
+        // heading: unit bearing, proximity of the surface, filtered velocity
+        // minus the UAV's / v_max; all 0 for an empty slot.
+        const bool ego = std::string(observation) == "EGOCENTRIC";
+        const int unchanged_end = ego ? env::kObsEgoDynamic : d;
+        for (int i = env::kObsHeading; i < unchanged_end; ++i) ASSERT_EQ(state[i], obs[i]) << i;
+        if (ego) {
+          const double ch = std::cos(frame.uav_heading_rad), sh = std::sin(frame.uav_heading_rad);
+          const auto body = [&](env::Vec2 w) { return env::Vec2{ch * w.x + sh * w.y, -sh * w.x + ch * w.y}; };
+          for (int k = 0; k < 5; ++k) {
+            const float* slot = &state[env::kObsEgoDynamic + 5 * k];
+            if (k >= 3) {
+              for (int i = 0; i < 5; ++i) ASSERT_EQ(slot[i], 0.0f) << k;
+              continue;
+            }
+            const PagKalmanFilter& f = reference.filter(order[k]);
+            const env::Vec2 r = f.position() - frame.uav_pos;
+            const env::Vec2 bearing = body((1.0 / env::Norm(r)) * r);
+            const double gap = std::max(env::Norm(r) - c.env().threat().radius_m() - c.env().uav_radius_m(), 0.0);
+            const env::Vec2 rel_vel = body((1.0 / c.env().v_max_mps()) * (f.velocity() - frame.uav_vel));
+            ASSERT_NEAR(slot[0], bearing.x, 1e-6) << k;
+            ASSERT_NEAR(slot[1], bearing.y, 1e-6) << k;
+            ASSERT_NEAR(slot[2], std::exp(-gap / 10.0), 1e-6) << k;
+            ASSERT_NEAR(slot[3], rel_vel.x, 1e-6) << k;
+            ASSERT_NEAR(slot[4], rel_vel.y, 1e-6) << k;
+          }
+        }
         // [D, D + 10): the filter's extrapolation h steps ahead, relative to
         // the UAV now / arena; [D + 10, D + 15): its confidence.
         for (int k = 0; k < 5; ++k) {

@@ -28,7 +28,8 @@ inline constexpr int kFusedExtraDim = kFuturePositionsDim + kFutureConfidencesDi
 struct PolicyStateLayout {
   int obs_dim = env::kObsDim;  // D: the raw observation's size
   // Offsets [kObsDynamic, kObsHeading) (threat positions, nearest threat's
-  // velocity and acceleration) come from the PAG-KF estimates.
+  // velocity and acceleration) and, with EGOCENTRIC, the body-frame threat
+  // slots [kObsEgoDynamic, D) come from the PAG-KF estimates.
   bool filtered = false;
   // The 15 future-position values follow the D observation values.
   bool future = false;
