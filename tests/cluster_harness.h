@@ -1,7 +1,7 @@
 // Helpers for multi-process tests: real `dtd3` processes on a DDS domain and
 // namespace unique to the test, watched through their status topic.
 // Every wait is bounded; every child is stopped and reaped by the
-// Supervisor's owner (ClusterFixture) even when an assertion fails.
+// Supervisor's owner (ClusterFixture, below) even when an assertion fails.
 #ifndef DTD3_TESTS_CLUSTER_HARNESS_H_
 #define DTD3_TESTS_CLUSTER_HARNESS_H_
 
@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "app/supervisor.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::dds {
@@ -114,6 +115,20 @@ inline const std::vector<std::string>& FastClusterSettings() {
       "learner.checkpoint_every_s=600"};
   return settings;
 }
+
+// The base of a multi-process test's fixture: it owns the Supervisor of the
+// test's processes and stops them (10 s of grace, then SIGKILL) after every
+// test, failed or not. `Base` is ::testing::Test or a TestWithParam<T>.
+template <typename Base = ::testing::Test>
+class ClusterFixture : public Base {
+ protected:
+  void TearDown() override { sup_.Stop("", std::chrono::seconds(10)); }
+  // The command line of `dtd3 <role> --config <config>`.
+  static std::vector<std::string> Role(const std::string& role, const std::string& config) {
+    return {DtdBin(), role, "--config", config};
+  }
+  app::Supervisor sup_;
+};
 
 }  // namespace dtd3::testing
 

@@ -29,14 +29,7 @@ using namespace std::chrono_literals;
 
 const std::vector<std::string>& kFast = FastClusterSettings();
 
-class ClusterTest : public ::testing::Test {
- protected:
-  void TearDown() override { sup_.Stop("", 10s); }
-  std::vector<std::string> Role(const std::string& role, const std::string& config) {
-    return {DtdBin(), role, "--config", config};
-  }
-  app::Supervisor sup_;
-};
+class ClusterTest : public ClusterFixture<> {};
 
 TEST_F(ClusterTest, LaunchTrainsFromTwoActorsWithoutLossAndStopsOnSigint) {
   TestRun run("launch");

@@ -69,14 +69,13 @@ double FirstQueryValue(const std::string& answer) {
 }
 
 
-class MetricsClusterTest : public ::testing::Test {
+class MetricsClusterTest : public ClusterFixture<> {
  protected:
-  void TearDown() override { sup_.Stop("", 10s); }
-  std::vector<std::string> Role(const std::string& role, const std::string& config, int metrics_port) {
+  // `dtd3 <role>` serving its metrics on 127.0.0.1:`metrics_port`.
+  static std::vector<std::string> Role(const std::string& role, const std::string& config, int metrics_port) {
     return {DtdBin(),          role, "--config", config, "--metrics-port", std::to_string(metrics_port),
             "--metrics-address", "127.0.0.1"};
   }
-  app::Supervisor sup_;
 };
 
 TEST_F(MetricsClusterTest, ReplayServesItsStatusCountersOnMetricsPort) {

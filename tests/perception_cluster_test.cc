@@ -22,11 +22,7 @@ namespace {
 using namespace std::chrono_literals;
 
 // Parameter: the agent kind, with the extra settings it needs.
-class PerceptionClusterTest : public ::testing::TestWithParam<std::vector<std::string>> {
- protected:
-  void TearDown() override { sup_.Stop("", 10s); }
-  app::Supervisor sup_;
-};
+class PerceptionClusterTest : public ClusterFixture<::testing::TestWithParam<std::vector<std::string>>> {};
 
 TEST_P(PerceptionClusterTest, OnlineAtremTrainsBesideThePolicyAndReachesTheActors) {
   TestRun run("atrem");
@@ -77,14 +73,7 @@ INSTANTIATE_TEST_SUITE_P(Kinds, PerceptionClusterTest,
 // learner is SIGKILLed under shm in cluster_test.cc).
 // Lost: the policy updates and ATREM steps since the last checkpoint (every
 // second here) and ATREM's optimiser moments.
-class PerceptionRestartTest : public ::testing::Test {
- protected:
-  void TearDown() override { sup_.Stop("", 10s); }
-  std::vector<std::string> Role(const std::string& role, const std::string& config) {
-    return {DtdBin(), role, "--config", config};
-  }
-  app::Supervisor sup_;
-};
+class PerceptionRestartTest : public ClusterFixture<> {};
 
 double AtremStepsIn(const std::string& checkpoint) {
   std::ifstream in(checkpoint + "/atrem/online_steps.txt");

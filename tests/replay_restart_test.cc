@@ -38,14 +38,7 @@ int CountInFile(const std::string& path, const std::string& text) {
 // SIGKILL must not hang a peer there either (data-sharing is off on every
 // endpoint, and a restarted process takes shared-memory ports no killed one
 // left: docs/QOS.md "Data-sharing", "Shared-memory ports of a killed process").
-class ReplayRestartClusterTest : public ::testing::TestWithParam<std::string> {
- protected:
-  void TearDown() override { sup_.Stop("", 10s); }
-  std::vector<std::string> Role(const std::string& role, const std::string& config) {
-    return {DtdBin(), role, "--config", config};
-  }
-  app::Supervisor sup_;
-};
+class ReplayRestartClusterTest : public ClusterFixture<::testing::TestWithParam<std::string>> {};
 
 TEST_P(ReplayRestartClusterTest, KilledReplayServerRestoresItsSnapshotAndTrainingContinues) {
   TestRun run("replay_restart_" + GetParam());

@@ -39,14 +39,7 @@ std::string ReadFile(const std::string& path) {
   return ss.str();
 }
 
-class RestartClusterTest : public ::testing::Test {
- protected:
-  void TearDown() override { sup_.Stop("", 10s); }
-  std::vector<std::string> Role(const std::string& role, const std::string& config) {
-    return {DtdBin(), role, "--config", config};
-  }
-  app::Supervisor sup_;
-};
+class RestartClusterTest : public ClusterFixture<> {};
 
 // SIGKILL one of two actors at a (seeded) random moment: launch starts it
 // again after its back-off as a new incarnation, whose batches the replay

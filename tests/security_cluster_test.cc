@@ -30,9 +30,8 @@ std::string MakePki(const std::string& dir) {
   return dir;
 }
 
-class SecurityClusterTest : public ::testing::Test {
+class SecurityClusterTest : public ClusterFixture<> {
  protected:
-  void TearDown() override { sup_.Stop("", 10s); }
   // A secure one-actor cluster on its own domain, trained until the actor
   // runs the learner's weights.
   void StartSecureCluster(TestRun* run, StatusWatcher** status) {
@@ -95,7 +94,6 @@ class SecurityClusterTest : public ::testing::Test {
     return o;
   }
 
-  app::Supervisor sup_;
   std::unique_ptr<StatusWatcher> watcher_;
   std::string pki_, config_;
   dds::TransitionLayout layout_;
