@@ -21,6 +21,7 @@
 #include "common/util/logging.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
+#include "replay_server/batch_span.h"
 #include "replay_server/sender_registry.h"
 #include "replay_server/sequence_tracker.h"
 #include "replay_server/snapshot.h"
@@ -171,20 +172,7 @@ class Service {
     }
     actor_ids->assign(n, static_cast<int32_t>(m.actor_id()));
     versions->assign(n, static_cast<int64_t>(m.policy_version()));
-    const float* d = m.data().data();
-    const uint8_t* f = m.flags().data();
-    TransitionSpan span;
-    span.size = static_cast<int64_t>(n);
-    span.shape = table_.shape();
-    span.obs = d + layout_.obs(n);
-    span.action = d + layout_.act(n);
-    span.reward = d + layout_.reward(n);
-    span.cost = d + layout_.cost(n);
-    span.next_obs = d + layout_.next_obs(n);
-    span.terminated = f + layout_.terminated(n);
-    span.truncated = f + layout_.truncated(n);
-    span.actor_id = actor_ids->data();
-    span.policy_version = versions->data();
+    const TransitionSpan span = SpanOfBatch(m, layout_, table_.shape(), actor_ids->data(), versions->data());
     // Inserts never wait for the rate limiter: blocking this thread would
     // fill the DDS reader and turn reliable backpressure into a resend storm
     // (measured: half a core per actor). Actors pace themselves instead

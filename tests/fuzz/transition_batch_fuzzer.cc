@@ -10,6 +10,7 @@
 
 #include "common/dds/wire_checks.h"
 #include "idl/dds/wirePubSubTypes.h"
+#include "replay_server/batch_span.h"
 #include "replay_server/sequence_tracker.h"
 #include "replay_server/table.h"
 #include "tests/fuzz/fuzz_common.h"
@@ -36,20 +37,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   replay::Table table(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED), replay::TransitionShape{4, 2});
   std::vector<int32_t> actor_ids(n, static_cast<int32_t>(m.actor_id()));
   std::vector<int64_t> versions(n, static_cast<int64_t>(m.policy_version()));
-  const float* d = m.data().data();
-  const uint8_t* f = m.flags().data();
-  replay::TransitionSpan span;
-  span.size = static_cast<int64_t>(n);
-  span.shape = table.shape();
-  span.obs = d + layout.obs(n);
-  span.action = d + layout.act(n);
-  span.reward = d + layout.reward(n);
-  span.cost = d + layout.cost(n);
-  span.next_obs = d + layout.next_obs(n);
-  span.terminated = f + layout.terminated(n);
-  span.truncated = f + layout.truncated(n);
-  span.actor_id = actor_ids.data();
-  span.policy_version = versions.data();
+  const replay::TransitionSpan span =
+      replay::SpanOfBatch(m, layout, table.shape(), actor_ids.data(), versions.data());
   bool committed = false;
   const replay::Status s = table.InsertBatch(span, nullptr, std::chrono::nanoseconds(0), nullptr, [&] {
     sequences.Commit(m.actor_id(), m.incarnation(), m.seq_no());
