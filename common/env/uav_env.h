@@ -63,8 +63,9 @@ namespace dtd3::env {
 // Random spread of the initial heading around the direction to the goal.
 inline constexpr double kHeadingJitterRad = 0.5235987755982988;  // 30 degrees
 
-// Builds the 29-d observation from a sensor frame (used by UavEnv and by the
-// perception pipeline, which substitutes filtered track positions).
+// Builds the observation (29, 34 or 72 values, env.observation) from a
+// sensor frame (used by UavEnv; the perception pipeline then substitutes
+// the filters' estimates for the threat fields).
 // The finite-difference velocity/acceleration of the nearest track needs the
 // track's past reports, kept by the caller in an `ObservationHistory`.
 struct ObservationHistory {
