@@ -76,7 +76,7 @@ Command AddBenchCommand(CLI::App* parent) {
   auto args = std::make_shared<BenchArgs>();
   CLI::App* app = parent->add_subcommand("bench", "benchmarks, one JSON line per case");
   app->require_subcommand(1);
-  CLI::App* env = app->add_subcommand("env", "raw simulator steps/s on s3d5 (1 env and K = 16)");
+  CLI::App* env = app->add_subcommand("env", "raw simulator steps/s on s3d5 (1 env and K = 16), default observation against the paper's 29 values in the same run");
   env->add_option("--seconds", args->seconds, "seconds per case")->check(CLI::PositiveNumber)->capture_default_str();
   CLI::App* replay = app->add_subcommand(
       "replay", "replay table insert/sample rates against memcpy of the same bytes; snapshot stall at 1M items");

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "common/env/rng.h"
@@ -13,11 +14,21 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-void PrintLine(std::ostream& out, const char* name, double value) {
-  char buf[160];
+void PrintLine(std::ostream& out, const char* name, const char* observation, double value) {
+  char buf[200];
   std::snprintf(buf, sizeof(buf),
-                "{\"bench\": \"env\", \"metric\": \"steps_per_s\", \"case\": \"%s\", "
+                "{\"bench\": \"env\", \"metric\": \"steps_per_s\", \"case\": \"%s\", \"observation\": \"%s\", "
                 "\"value\": %.0f, \"unit\": \"steps/s\"}",
+                name, observation, value);
+  out << buf << '\n';
+  out.flush();
+}
+
+void PrintRatio(std::ostream& out, const char* name, double value) {
+  char buf[200];
+  std::snprintf(buf, sizeof(buf),
+                "{\"bench\": \"env\", \"metric\": \"ratio_to_paper_observation\", \"case\": \"%s\", "
+                "\"value\": %.3f}",
                 name, value);
   out << buf << '\n';
   out.flush();
@@ -37,43 +48,62 @@ double Measure(double seconds, int chunk, StepFn step) {
   return static_cast<double>(steps) / elapsed;
 }
 
-}  // namespace
+// Steps/s of one UavEnv and of a 16-copy VecEnv on `env_config`.
+struct Rates {
+  double single = 0.0, vec16 = 0.0;
+};
 
-void RunEnvBench(std::ostream& out, double seconds_per_case) {
-  const config::EnvConfig config;  // s3d5 defaults
+Rates MeasureLayout(const config::EnvConfig& env_config, double seconds_per_case) {
   Rng action_rng(12345);
-
+  Rates rates;
   {
-    UavEnv env(config);
+    UavEnv env(env_config);
     float obs[kMaxObsDim];
     float action[kActDim];
     uint64_t episode = 0;
     env.Reset(episode, obs);
-    const double rate = Measure(seconds_per_case, 4096, [&] {
+    rates.single = Measure(seconds_per_case, 4096, [&] {
       action[0] = static_cast<float>(2.0 * action_rng.Uniform() - 1.0);
       action[1] = static_cast<float>(2.0 * action_rng.Uniform() - 1.0);
       env.Step(action, obs);
       if (env.done()) env.Reset(++episode, obs);
       return 1;
     });
-    PrintLine(out, "single", rate);
   }
-
   {
     constexpr int kEnvs = 16;
-    VecEnv vec(config, kEnvs, 1);
+    VecEnv vec(env_config, kEnvs, 1);
     std::vector<float> obs(kEnvs * vec.obs_dim()), final_obs(kEnvs * vec.obs_dim());
     std::vector<float> actions(kEnvs * kActDim);
     std::vector<StepResult> results(kEnvs);
     std::vector<EpisodeMetrics> metrics(kEnvs);
     vec.Reset(obs.data());
-    const double rate = Measure(seconds_per_case, 256, [&] {
+    rates.vec16 = Measure(seconds_per_case, 256, [&] {
       for (float& a : actions) a = static_cast<float>(2.0 * action_rng.Uniform() - 1.0);
       vec.Step(actions.data(), obs.data(), final_obs.data(), results.data(), metrics.data());
       return kEnvs;
     });
-    PrintLine(out, "vec16", rate);
   }
+  return rates;
+}
+
+}  // namespace
+
+void RunEnvBench(std::ostream& out, double seconds_per_case) {
+  const config::EnvConfig defaults;  // s3d5 defaults, the default observation
+  const std::string name = config::EnvConfig::ObservationLayout_Name(defaults.observation());
+  const Rates rates = MeasureLayout(defaults, seconds_per_case);
+  PrintLine(out, "single", name.c_str(), rates.single);
+  PrintLine(out, "vec16", name.c_str(), rates.vec16);
+  if (defaults.observation() == config::EnvConfig::PAPER) return;
+  // The reference in the same run: the same scenario with the paper's 29 values.
+  config::EnvConfig paper = defaults;
+  paper.set_observation(config::EnvConfig::PAPER);
+  const Rates reference = MeasureLayout(paper, seconds_per_case);
+  PrintLine(out, "single", "PAPER", reference.single);
+  PrintLine(out, "vec16", "PAPER", reference.vec16);
+  PrintRatio(out, "single", rates.single / reference.single);
+  PrintRatio(out, "vec16", rates.vec16 / reference.vec16);
 }
 
 }  // namespace dtd3::env
