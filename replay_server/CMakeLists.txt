@@ -24,7 +24,7 @@ dtd3_test(replay_selectors_test
   SOURCES selectors/uniform_selector_test.cc selectors/prioritized_selector_test.cc
   DEPS dtd3_replay_core)
 dtd3_test(replay_rate_limiter_test SOURCES rate_limiter_test.cc DEPS dtd3_replay_core)
-dtd3_test(replay_table_test SOURCES table_test.cc replay_config_test.cc DEPS dtd3_replay_core)
+dtd3_test(replay_table_test SOURCES table_test.cc replay_config_test.cc zeroed_allocator_test.cc DEPS dtd3_replay_core)
 
 
 dtd3_test(replay_sequence_tracker_test SOURCES sequence_tracker_test.cc DEPS dtd3_replay_core)

@@ -70,6 +70,7 @@
 #include "replay_server/selectors/selector.h"
 #include "replay_server/status.h"
 #include "replay_server/transition.h"
+#include "replay_server/zeroed_allocator.h"
 
 namespace dtd3::replay {
 
@@ -244,10 +245,12 @@ class Table {
   std::vector<double> weight_scratch_;      // guarded by mu_; grows to the largest batch
 
   // The ring, struct of arrays; slot s of obs is obs_[s * obs_dim, ...).
-  std::vector<float> obs_, action_, reward_, cost_, next_obs_;  // guarded by mu_
-  std::vector<uint8_t> terminated_, truncated_;                 // guarded by mu_
-  std::vector<int32_t> actor_id_;                               // guarded by mu_
-  std::vector<int64_t> policy_version_;                         // guarded by mu_
+  // Zero pages until written (zeroed_allocator.h): a large empty table
+  // starts at once and takes memory as it fills.
+  ZeroedVector<float> obs_, action_, reward_, cost_, next_obs_;  // guarded by mu_
+  ZeroedVector<uint8_t> terminated_, truncated_;                 // guarded by mu_
+  ZeroedVector<int32_t> actor_id_;                               // guarded by mu_
+  ZeroedVector<int64_t> policy_version_;                         // guarded by mu_
 
   Key key_base_;         // guarded by mu_; key of slot 0's first item
   Key next_key_;         // guarded by mu_

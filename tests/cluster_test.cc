@@ -199,7 +199,13 @@ TEST_F(ClusterTest, LateActorGetsTheCurrentWeightsWithinASecond) {
   StatusWatcher status(run.config.transport());
   sup_.Start("replay", true, Role("replay", config));
   sup_.Start("learner", true, Role("learner", config));
-  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "weights_version") >= 1; }, 30s));
+  // The cluster is running: the learner has published and the replay server
+  // serves (an actor starts sending once it finds one; allocating the
+  // 1M-transition table takes the server a second or more on a loaded machine).
+  ASSERT_TRUE(StatusWatcher::WaitFor(
+      [&] { return status.Number("learner", 0, "weights_version") >= 1 && status.Number("replay", 0, "size") >= 0; },
+      30s))
+      << "learner: " << status.Latest("learner", 0) << "\nreplay: " << status.Latest("replay", 0);
   const double version = status.Number("learner", 0, "weights_version");
   auto actor = Role("actor", config);
   actor.insert(actor.end(), {"--actor-id", "7"});
