@@ -200,8 +200,8 @@ TEST_F(ClusterTest, LateActorGetsTheCurrentWeightsWithinASecond) {
   sup_.Start("replay", true, Role("replay", config));
   sup_.Start("learner", true, Role("learner", config));
   // The cluster is running: the learner has published and the replay server
-  // serves (an actor starts sending once it finds one; allocating the
-  // 1M-transition table takes the server a second or more on a loaded machine).
+  // serves (an actor applies weights and sends once it has found one; the
+  // server can take a second or more to start on a loaded machine).
   ASSERT_TRUE(StatusWatcher::WaitFor(
       [&] { return status.Number("learner", 0, "weights_version") >= 1 && status.Number("replay", 0, "size") >= 0; },
       30s))
