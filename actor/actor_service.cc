@@ -48,8 +48,11 @@ class Service {
         policy_(&network_, "actor"),
         front_(perception::BuildPerceptionFrontEnd(config, config.actor().num_envs())),
         warmup_(MakeWarmupPolicy(config)),
+        teacher_(config.actor().teacher_fraction() > 0
+                     ? std::make_unique<planners::MpcPlanner>(config.env(), config.mpc())
+                     : nullptr),
         worker_(config.env(), WorkerConfig(config, actor_id), &policy_, front_.pipeline.get(), config.agent().n_step(),
-                config.agent().gamma(), warmup_.get()),
+                config.agent().gamma(), warmup_.get(), teacher_.get()),
         layout_(worker_.layout()),
         dds_(config.transport(), "actor-" + std::to_string(actor_id), dds::SecurityRole::kActor),
         transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
@@ -379,6 +382,7 @@ class Service {
   // planner bypasses it and acts on the raw observations.
   perception::PerceptionFrontEnd front_;
   std::unique_ptr<policy::BatchPolicy> warmup_;  // null: uniform random warm-up actions
+  std::unique_ptr<policy::BatchPolicy> teacher_;  // the MPC labelling copies (actor.teacher_fraction), or null
   RolloutWorker worker_;
   const dds::TransitionLayout layout_;
   dds::DdsContext dds_;

@@ -21,13 +21,15 @@ double Uniform01(uint64_t* state) { return (SplitMix(state) >> 11) * 0x1.0p-53; 
 
 RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor,
                              policy::BatchPolicy* policy, perception::ObservationPipeline* pipeline, int n_step,
-                             double gamma, policy::BatchPolicy* warmup)
+                             double gamma, policy::BatchPolicy* warmup, policy::BatchPolicy* teacher)
     : actor_(actor),
       vec_(env, actor.num_envs(), actor.seed()),
       policy_(policy),
       pipeline_(pipeline),
       warmup_(warmup),
+      teacher_(teacher),
       k_(actor.num_envs()),
+      labelled_(static_cast<int>(std::lround(actor.teacher_fraction() * actor.num_envs()))),
       policy_samples_(policy->samples_exploration()),
       rng_state_(env::MixSeed(actor.seed(), 0x5eedull)),
       n_step_(n_step),
@@ -43,7 +45,20 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
                                 ") does not match the environment's observation (" + std::to_string(vec_.obs_dim()) +
                                 ")");
   }
+  if (actor.teacher_fraction() > 0 && teacher_ == nullptr) {
+    throw std::invalid_argument("actor.teacher_fraction (" + std::to_string(actor.teacher_fraction()) +
+                                ") > 0 needs a teacher policy");
+  }
+  if (teacher_ != nullptr && (teacher_->obs_dim() != vec_.obs_dim() || teacher_->act_dim() != env::kActDim)) {
+    throw std::invalid_argument("teacher " + teacher_->name() + " dimensions (" +
+                                std::to_string(teacher_->obs_dim()) + ", " + std::to_string(teacher_->act_dim()) +
+                                ") do not match the environment's (" + std::to_string(vec_.obs_dim()) + ", " +
+                                std::to_string(env::kActDim) + ")");
+  }
   layout_ = {pipeline_->state_dim(), env::kActDim, n_step_, gamma_};
+  layout_.expert_dim = dds::ExpertDim(actor.teacher_fraction() > 0, env::kActDim);
+  if (actor.teacher_fraction() <= 0) labelled_ = 0;
+  teacher_actions_.resize(static_cast<size_t>(labelled_) * env::kActDim);
   const int sd = layout_.obs_dim;
   const int od = vec_.obs_dim();
   final_frames_.resize(k_);
@@ -78,6 +93,7 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
     row_frames_[i] = &vec_.env(i).sensor();
     final_frames_[i] = vec_.env(i).sensor();  // sizes the vectors once
     if (warmup_ != nullptr) warmup_->BeginEpisode(i);
+    if (i < labelled_) teacher_->BeginEpisode(i);
   }
   pipeline_->Process({k_, row_copies_.data(), obs_.data(), row_frames_.data(), all_starts_.data()}, state_.data());
 }
@@ -108,9 +124,13 @@ void RolloutWorker::Tick() {
       for (float& a : actions_) a = static_cast<float>(std::clamp(a + sigma * Gaussian(), -1.0, 1.0));
     }
   }
+  // The teacher's answer on the raw observation of the state each labelled
+  // copy is in (copies 0..labelled_-1); never executed.
+  if (labelled_ > 0) teacher_->Act(obs_.data(), labelled_, teacher_actions_.data());
   if (actor_.threat_curriculum_steps() > 0) {
     vec_.set_threat_presence(std::min(1.0, static_cast<double>(env_steps_) / actor_.threat_curriculum_steps()));
   }
+  if (labelled_ > 0) teacher_->ObserveExecutedActions(actions_.data(), labelled_);
   vec_.Step(actions_.data(), next_obs_.data(), final_obs_.data(), results_.data(), finished_.data(),
             final_frames_.data());
   env_steps_ += k_;
@@ -140,7 +160,8 @@ void RolloutWorker::Tick() {
         restart_states_.data());
   }
 
-  const int r_at = sd + env::kActDim;  // reward, cost follow s a
+  const int ad = env::kActDim;
+  const int r_at = sd + layout_.action_width();  // reward, cost follow s, the action row
   if (static_cast<size_t>(pending_ + k_ * n_step_) * record_stride() > records_.size()) {
     records_.resize(static_cast<size_t>(pending_ + k_ * n_step_) * record_stride());  // only if the service fell behind
   }
@@ -149,7 +170,13 @@ void RolloutWorker::Tick() {
     const bool done = r.terminated || r.truncated;
     float* slot = WindowSlot(i, (head_[i] + count_[i]) % n_step_);
     std::memcpy(slot, state_.data() + i * sd, sd * sizeof(float));
-    std::memcpy(slot + sd, actions_.data() + i * env::kActDim, env::kActDim * sizeof(float));
+    std::memcpy(slot + sd, actions_.data() + i * ad, ad * sizeof(float));
+    if (layout_.expert_dim > 0) {  // the teacher block: a_e and labelled, or zeros
+      float* block = slot + sd + ad;
+      const bool labelled = i < labelled_;
+      for (int k = 0; k < ad; ++k) block[k] = labelled ? teacher_actions_[i * ad + k] : 0.0f;
+      block[ad] = labelled ? 1.0f : 0.0f;
+    }
     slot[r_at] = r.reward;
     slot[r_at + 1] = r.cost;
     ++count_[i];
@@ -160,6 +187,7 @@ void RolloutWorker::Tick() {
       ++episodes_;
       std::memcpy(state_.data() + i * sd, restart_states_.data() + restart_row_[i] * sd, sd * sizeof(float));
       if (warmup_ != nullptr) warmup_->BeginEpisode(i);  // stateful planners restart their tracks
+      if (i < labelled_) teacher_->BeginEpisode(i);
     } else {
       if (count_[i] == n_step_) EmitOldest(i, next, false, false);
       std::memcpy(state_.data() + i * sd, next, sd * sizeof(float));
@@ -170,7 +198,7 @@ void RolloutWorker::Tick() {
 
 void RolloutWorker::EmitOldest(int i, const float* next_state, bool terminated, bool truncated) {
   const int sd = layout_.obs_dim;
-  const int r_at = sd + env::kActDim;
+  const int r_at = sd + layout_.action_width();
   const float* first = WindowSlot(i, head_[i]);
   double reward = 0.0, cost = 0.0, discount = 1.0;
   for (int k = 0; k < count_[i]; ++k) {
@@ -195,7 +223,7 @@ int RolloutWorker::TakeBatch(int max_count, std::vector<float>* data, std::vecto
   const int n = std::min(max_count, pending_);
   const int stride = record_stride();
   const int sd = layout_.obs_dim;
-  const int ad = layout_.act_dim;
+  const int ad = layout_.action_width();  // the action row, with the teacher block if any
   data->resize(static_cast<size_t>(n) * layout_.floats_per_item());
   flags->resize(static_cast<size_t>(n) * dds::TransitionLayout::kFlagsPerItem);
   float* d = data->data();

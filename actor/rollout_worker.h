@@ -53,9 +53,13 @@ class RolloutWorker {
   // `warmup` (borrowed, may be null = uniform random actions) acts during
   // the first actor.warmup_steps env steps, on the raw observations; it is
   // told BeginEpisode(copy) whenever a copy starts an episode.
+  // `teacher` (borrowed; required iff actor.teacher_fraction > 0) is run on
+  // the raw observations of copies 0..round(fraction K)-1 every tick (DAgger
+  // labelling); its actions go into each record's teacher block (layout's
+  // expert_dim), never to the environment. Told BeginEpisode like `warmup`.
   RolloutWorker(const config::EnvConfig& env, const config::ActorConfig& actor, policy::BatchPolicy* policy,
                 perception::ObservationPipeline* pipeline, int n_step = 1, double gamma = 0.99,
-                policy::BatchPolicy* warmup = nullptr);
+                policy::BatchPolicy* warmup = nullptr, policy::BatchPolicy* teacher = nullptr);
 
   // One step of every copy. Costs one policy call and K env steps.
   void Tick();
@@ -85,15 +89,18 @@ class RolloutWorker {
   // from `next_state`, and drops it from the window.
   void EmitOldest(int i, const float* next_state, bool terminated, bool truncated);
   float* WindowSlot(int i, int k) { return window_.data() + (static_cast<size_t>(i) * n_step_ + k) * window_stride(); }
-  int window_stride() const { return layout_.obs_dim + env::kActDim + 2; }  // s a r c
+  int window_stride() const { return layout_.obs_dim + layout_.action_width() + 2; }  // s a(+teacher) r c
 
   config::ActorConfig actor_;
   env::VecEnv vec_;
   policy::BatchPolicy* policy_;
   perception::ObservationPipeline* pipeline_;
   policy::BatchPolicy* warmup_;
+  policy::BatchPolicy* teacher_;  // null: no teacher
   dds::TransitionLayout layout_;
   int k_;
+  int labelled_;                          // copies 0..labelled_-1 get the teacher's action
+  std::vector<float> teacher_actions_;    // [labelled_, kActDim]
   std::vector<float> obs_, next_obs_, final_obs_;  // [K, env::ObservationDim]
   std::vector<float> state_, next_state_;          // [K, state_dim]
   std::vector<env::SensorFrame> final_frames_;     // [K], rows of ended episodes

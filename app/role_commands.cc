@@ -82,7 +82,7 @@ Command AddReplayCommand(CLI::App* parent) {
             metrics::Registry registry;
             const auto server = StartMetrics(*args, &registry);
             util::InstallStopSignalHandlers();
-            return replay::RunReplayService(c, policy::PolicyStateDim(c), *options, &registry);
+            return replay::RunReplayService(c, policy::TransitionLayoutFor(c), *options, &registry);
           }};
 }
 

@@ -48,6 +48,10 @@ struct Batch {
   // [B] importance-sampling weights of prioritized replay, scaling each
   // item's critic loss; null means all ones (uniform replay).
   const float* is_weights = nullptr;
+  // [B * act_dim] the teacher's action for each item (actor.teacher_fraction),
+  // a row of NaN where no teacher labelled it; null: no item is labelled.
+  // Read only by the TD3 family's teacher term (agent.teacher_bc_weight).
+  const float* expert_act = nullptr;
 };
 
 // One finished episode as an actor measured it (raw, unscaled units).

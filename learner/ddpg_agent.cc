@@ -48,9 +48,10 @@ struct DdpgAgent::Impl {
       torch::Tensor td = WrapVector(stats.td_errors.data(), n);
       torch::abs_out(td, d);
     }
-    stats.actor_loss = core.StepActor([](const torch::Tensor& q1) { return -q1.mean(); });
+    stats.actor_loss = core.StepActor([](const torch::Tensor& q1) { return q1.select(1, 0); }, b);
     stats.actor_updated = true;
     core.UpdateTargets();
+    core.AddActorMetrics(&stats);
     ++core.updates;
     return stats;
   }

@@ -37,7 +37,7 @@ struct DynamicTd3Agent::Impl {
     torch::Tensor task = torch::min(t1.select(1, kTask), t2.select(1, kTask)).mul_(bootstrap);
     torch::Tensor cost = torch::max(t1.select(1, kCost), t2.select(1, kCost)).mul_(bootstrap);
     task.add_(core.ScaledReward(b));
-    cost.add_(WrapVector(b.cost, b.size));
+    cost.add_(core.ScaledCost(b));
     return torch::stack({task, cost}, 1);
   }
 
@@ -81,14 +81,16 @@ struct DynamicTd3Agent::Impl {
 
     if (core.ActorDue()) {
       const double lambda = lagrange.lambda();
+      // (Qtask - lambda Qcost) / (1 + lambda) by default (docs/AGENTS.md).
+      const double norm = core.config.lagrange().normalize_actor_loss() ? 1.0 / (1.0 + lambda) : 1.0;
       stats.actor_loss = core.StepActor(
-          [lambda](const torch::Tensor& q1) { return -(q1.select(1, kTask) - lambda * q1.select(1, kCost)).mean(); });
+          [lambda, norm](const torch::Tensor& q1) {
+            return (q1.select(1, kTask) - lambda * q1.select(1, kCost)).mul(norm);
+          },
+          b);
       stats.actor_updated = true;
       core.UpdateTargets();
-      if (core.config.bc_weight() > 0) {
-        stats.metrics.Add("bc_weight", core.BcWeight());
-        stats.metrics.Add("bc_mse", core.last_bc_mse);
-      }
+      core.AddActorMetrics(&stats);
     }
     ++core.updates;
     stats.metrics.Add("lambda", lagrange.lambda());

@@ -69,7 +69,8 @@ TEST(DynamicTd3AgentTest, TargetsAreTaskMinAndCostMaxOverHandSetTwins) {
   config::AgentConfig c = DynamicConfig(/*hidden=*/2);
   c.set_target_noise(0.0);
   c.set_gamma(0.9);
-  c.set_reward_scale(0.5);  // scales the reward, never the cost
+  c.set_reward_scale(0.5);  // scales the reward
+  c.set_cost_scale(0.25);   // and this the cost
   DynamicTd3Agent agent(c, 1, 1);
   //                         fc1.w        fc1.b      fc2.w        fc2.b   fc3.w           fc3.b
   agent.SetNetworkParameters("actor_target", {0, 0, 0.5f, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0});
@@ -96,13 +97,13 @@ TEST(DynamicTd3AgentTest, TargetsAreTaskMinAndCostMaxOverHandSetTwins) {
   for (int i = 0; i < 4; ++i) {
     const double s = b.next_obs[i], bootstrap = 0.9 * (1 - b.terminated[i]);
     const double task = 0.5 * b.reward[i] + bootstrap * std::min(task1(s), task2(s));
-    const double cost = b.cost[i] + bootstrap * std::max(cost1(s), cost2(s));
+    const double cost = 0.25 * b.cost[i] + bootstrap * std::max(cost1(s), cost2(s));
     EXPECT_NEAR(y.task[i], task, 1e-6) << i;
     EXPECT_NEAR(y.cost[i], cost, 1e-6) << i;
   }
   // Terminated: no bootstrap at all.
   EXPECT_FLOAT_EQ(y.task[3], 2.0f);
-  EXPECT_FLOAT_EQ(y.cost[3], 1.0f);
+  EXPECT_FLOAT_EQ(y.cost[3], 0.25f);
   EXPECT_GT(y.task[2], y.task[3] + 1);  // the truncated twin of item 3 bootstraps
 }
 
@@ -158,21 +159,27 @@ TEST(DynamicTd3AgentTest, StatsReportBothHeadsLossesPriorityAndMetrics) {
 }
 
 // The first update steps the critics, then the actor against the stepped
-// critic 1: its loss is -mean(Qtask_1 - lambda Qcost_1) at the old policy's
-// actions, which the stepped critics reproduce.
-TEST(DynamicTd3AgentTest, ActorLossIsTaskValueMinusLambdaTimesCostValue) {
+// critic 1: its loss is -mean(Qtask_1 - lambda Qcost_1) / (1 + lambda) at the
+// old policy's actions (which the stepped critics reproduce), and without
+// the normalisation -mean(Qtask_1 - lambda Qcost_1).
+TEST(DynamicTd3AgentTest, ActorLossIsTaskValueMinusLambdaTimesCostValueOverOnePlusLambda) {
   const int n = 32;
   const OwnedBatch b = WithCosts(RandomBatch(n, 5, 2, 5), 3);
-  for (double lambda : {0.0, 2.5}) {
-    DynamicTd3Agent agent(FixedLambda(lambda), 5, 2);
-    std::vector<float> pi(n * 2);
-    agent.Act(b.obs.data(), n, pi.data());
-    const UpdateStats stats = agent.Update(b.view());
-    std::vector<float> t1(n), t2(n), c1(n), c2(n);
-    agent.QValues(b.obs.data(), pi.data(), n, t1.data(), t2.data(), c1.data(), c2.data());
-    double expected = 0;
-    for (int i = 0; i < n; ++i) expected -= (t1[i] - lambda * c1[i]) / n;
-    EXPECT_NEAR(stats.actor_loss, expected, 1e-5) << "lambda " << lambda;
+  for (bool normalize : {true, false}) {
+    for (double lambda : {0.0, 2.5, 9.0}) {
+      config::AgentConfig c = FixedLambda(lambda);
+      c.mutable_lagrange()->set_normalize_actor_loss(normalize);
+      DynamicTd3Agent agent(c, 5, 2);
+      std::vector<float> pi(n * 2);
+      agent.Act(b.obs.data(), n, pi.data());
+      const UpdateStats stats = agent.Update(b.view());
+      std::vector<float> t1(n), t2(n), c1(n), c2(n);
+      agent.QValues(b.obs.data(), pi.data(), n, t1.data(), t2.data(), c1.data(), c2.data());
+      double expected = 0;
+      for (int i = 0; i < n; ++i) expected -= (t1[i] - lambda * c1[i]) / n;
+      if (normalize) expected /= 1.0 + lambda;
+      EXPECT_NEAR(stats.actor_loss, expected, 1e-5) << "lambda " << lambda << " normalize " << normalize;
+    }
   }
 }
 
@@ -215,6 +222,35 @@ TEST(DynamicTd3AgentTest, EpisodeReportsDriveLambda) {
   EpisodeReport bad;
   bad.cost = -1;
   EXPECT_THROW(agent.OnEpisode(bad), std::invalid_argument);
+}
+
+// With the default PID multiplier: lambda climbs while the measured episode
+// cost stays above the limit and comes back to 0 once it is met.
+TEST(DynamicTd3AgentTest, LambdaRisesWhileTheCostIsAboveTheLimitAndFallsBackOnceItIsMet) {
+  config::AgentConfig c = DynamicConfig();
+  c.mutable_lagrange()->set_cost_limit(3.0);
+  DynamicTd3Agent agent(c, 5, 2);
+  EpisodeReport e;
+  e.cost = 6.0;
+  double previous = agent.lagrange().lambda();
+  EXPECT_EQ(previous, 0.0);
+  for (int i = 0; i < 400; ++i) {
+    agent.OnEpisode(e);
+    if (i % 50 == 49) {
+      EXPECT_GT(agent.lagrange().lambda(), previous) << "episode " << i;
+      previous = agent.lagrange().lambda();
+    }
+  }
+  const double peak = agent.lagrange().lambda();
+  EXPECT_GT(peak, 1.0);  // ki 0.001 x 3 x 400 = 1.2 of integral, plus kp's 0.03
+  e.cost = 1.0;
+  int back_at_zero = -1;
+  for (int i = 0; i < 2000 && back_at_zero < 0; ++i) {
+    agent.OnEpisode(e);
+    if (agent.lagrange().lambda() == 0.0) back_at_zero = i;
+  }
+  EXPECT_GT(back_at_zero, 0) << "lambda still " << agent.lagrange().lambda();
+  EXPECT_LT(back_at_zero, 1000);  // the integral falls 0.002 per episode
 }
 
 TEST(DynamicTd3AgentTest, RejectsBatchesWithoutCostsAndBadLagrangeSettings) {

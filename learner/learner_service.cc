@@ -26,6 +26,7 @@
 #include "common/perception/atrem_model.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "learner/agent.h"
+#include "learner/teacher_block.h"
 #include "learner/atrem_online.h"
 #include "learner/checkpoint.h"
 
@@ -87,7 +88,7 @@ class Service {
   Service(const config::Config& config, int learner_id, metrics::Registry* metrics)
       : config_(config),
         learner_id_(learner_id),
-        layout_{policy::PolicyStateDim(config), env::kActDim, config.agent().n_step(), config.agent().gamma()},
+        layout_(policy::TransitionLayoutFor(config)),
         agent_(MakeAgent(config.agent(), layout_.obs_dim, layout_.act_dim)),
         checkpoint_dir_((std::filesystem::path(config.run().run_dir()) / "checkpoint").string()),
         dds_(config.transport(), "learner-" + std::to_string(learner_id), dds::SecurityRole::kLearner),
@@ -297,6 +298,11 @@ class Service {
     batch.act_dim = layout_.act_dim;
     batch.obs = d + layout_.obs(n);
     batch.act = d + layout_.act(n);
+    if (layout_.expert_dim > 0) {  // [a, a_e, labelled] rows: the agent takes a and a_e apart
+      SplitTeacherBlock(layout_, d + layout_.act(n), n, &actions_, &expert_);
+      batch.act = actions_.data();
+      batch.expert_act = expert_.data();
+    }
     batch.reward = d + layout_.reward(n);  // raw: the agent applies agent.reward_scale
     batch.cost = d + layout_.cost(n);
     batch.next_obs = d + layout_.next_obs(n);
@@ -523,6 +529,7 @@ class Service {
   std::deque<std::string> kept_;  // numbered checkpoint copies, oldest first
   uint64_t next_request_id_ = 1;
   std::vector<float> terminated_;
+  std::vector<float> actions_, expert_;  // [n, act_dim] each, with a teacher block
   float min_is_weight_ = 1.0f;  // of the last prioritized batch trained on
   std::vector<std::pair<std::string, double>> agent_metrics_;  // name, latest value
   wire::Weights weights_msg_;

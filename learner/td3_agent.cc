@@ -92,13 +92,10 @@ struct Td3Agent::Impl {
     }
 
     if (core.ActorDue()) {
-      stats.actor_loss = core.StepActor([](const torch::Tensor& q1) { return -q1.mean(); });
+      stats.actor_loss = core.StepActor([](const torch::Tensor& q1) { return q1.select(1, 0); }, b);
       stats.actor_updated = true;
       core.UpdateTargets();
-      if (core.config.bc_weight() > 0) {
-        stats.metrics.Add("bc_weight", core.BcWeight());
-        stats.metrics.Add("bc_mse", core.last_bc_mse);
-      }
+      core.AddActorMetrics(&stats);
     }
     if (bonus) {
       stats.metrics.Add("ee_beta", beta);

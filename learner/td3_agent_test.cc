@@ -240,6 +240,113 @@ TEST(Td3AgentTest, BehaviourCloningWeightDecaysLinearlyToZero) {
   }
 }
 
+// ------------------------------------------------------ teacher guidance
+
+// Teacher actions uniform in [-1, 1], every fourth row unlabelled (NaN).
+OwnedBatch WithTeacher(OwnedBatch b, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> uniform(-1.0f, 1.0f);
+  b.expert.resize(b.act.size());
+  for (float& x : b.expert) x = uniform(rng);
+  for (int i = 0; i < b.size; i += 4) {
+    for (int k = 0; k < b.act_dim; ++k) b.expert[i * b.act_dim + k] = std::nanf("");
+  }
+  return b;
+}
+
+double Metric(const UpdateStats& s, const char* name) {
+  const double* v = s.metrics.Find(name);
+  EXPECT_NE(v, nullptr) << "no metric " << name;
+  return v ? *v : std::nan("");
+}
+
+// The Q-filter imitates exactly the labelled items where Q1(s, a_e) >
+// Q1(s, pi(s)). The learning rates are tiny, so the critic the actor step
+// reads is the one measured before the update (to float rounding: one item
+// may sit on the boundary).
+TEST(Td3AgentTest, TeacherQFilterKeepsOnlyItemsWhereTheCriticPrefersTheTeachersAction) {
+  for (bool q_filter : {true, false}) {
+    config::AgentConfig c = SmallConfig(/*hidden=*/32, /*seed=*/3);
+    c.set_policy_delay(1);
+    c.set_actor_lr(1e-12);
+    c.set_critic_lr(1e-12);
+    c.set_teacher_bc_weight(1.0);
+    c.set_teacher_q_filter(q_filter);
+    Td3Agent agent(c, 5, 2);
+    const int n = 64;
+    const OwnedBatch b = WithTeacher(RandomBatch(n, 5, 2, 21), 22);
+    const std::vector<float> pi = Actions(agent, b.obs);
+    std::vector<float> e(b.expert);
+    for (float& x : e) x = std::isnan(x) ? 0.0f : x;
+    std::vector<float> q_pi(n), q_e(n), unused(n);
+    agent.QValues(b.obs.data(), pi.data(), n, q_pi.data(), unused.data());
+    agent.QValues(b.obs.data(), e.data(), n, q_e.data(), unused.data());
+    int labelled = 0, preferred = 0;
+    for (int i = 0; i < n; ++i) {
+      if (std::isnan(b.expert[2 * i])) continue;
+      ++labelled;
+      preferred += q_e[i] > q_pi[i];
+    }
+    ASSERT_EQ(labelled, 48);
+    ASSERT_GT(preferred, 4);  // the filter has something to keep and something to drop
+    ASSERT_LT(preferred, 44);
+    const UpdateStats stats = agent.Update(b.view());
+    EXPECT_DOUBLE_EQ(Metric(stats, "teacher_labelled"), 48.0 / n);
+    const double kept = Metric(stats, "teacher_kept") * n;
+    EXPECT_NEAR(kept, q_filter ? preferred : labelled, q_filter ? 1.0 : 0.0) << "q_filter " << q_filter;
+  }
+}
+
+// Mean squared distance of the policy to a teacher a_e = (0.6, -0.4) s[0:2]
+// after 300 updates (no Q-filter: the term alone pulls).
+double TeacherError(double weight) {
+  config::AgentConfig c = SmallConfig(/*hidden=*/64, /*seed=*/4);
+  c.set_actor_lr(1e-3);
+  c.set_policy_delay(1);
+  c.set_teacher_bc_weight(weight);
+  c.set_teacher_q_filter(false);
+  Td3Agent agent(c, 5, 2);
+  OwnedBatch b = RandomBatch(64, 5, 2, 11);
+  b.expert.resize(b.act.size());
+  for (int i = 0; i < b.size; ++i) {
+    b.expert[2 * i] = std::clamp(0.6f * b.obs[5 * i], -1.0f, 1.0f);
+    b.expert[2 * i + 1] = std::clamp(-0.4f * b.obs[5 * i + 1], -1.0f, 1.0f);
+  }
+  for (int i = 0; i < 300; ++i) agent.Update(b.view());
+  const std::vector<float> a = Actions(agent, b.obs);
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += (a[i] - b.expert[i]) * (a[i] - b.expert[i]);
+  return sum / b.size;
+}
+
+TEST(Td3AgentTest, TeacherTermPullsThePolicyToTheTeachersActions) {
+  const double plain = TeacherError(0.0), guided = TeacherError(10.0);
+  EXPECT_LT(guided, 0.05) << "plain " << plain;
+  EXPECT_GT(plain, 4 * guided);
+}
+
+// With teacher_bc_weight 0 a batch's teacher block changes nothing, bit for bit.
+TEST(Td3AgentTest, WithGuidanceOffTheTeacherBlockChangesNothing) {
+  config::AgentConfig c = SmallConfig(/*hidden=*/32, /*seed=*/5);
+  c.set_policy_delay(1);
+  Td3Agent with(c, 5, 2), without(c, 5, 2);
+  const OwnedBatch plain = RandomBatch(32, 5, 2, 31);
+  const OwnedBatch labelled = WithTeacher(plain, 32);
+  for (int i = 0; i < 5; ++i) {
+    with.Update(labelled.view());
+    without.Update(plain.view());
+  }
+  std::vector<float> a, b;
+  with.ActorParameters(&a);
+  without.ActorParameters(&b);
+  EXPECT_EQ(a, b);
+  std::vector<float> q1a(32), q2a(32), q1b(32), q2b(32);
+  with.QValues(plain.obs.data(), plain.act.data(), 32, q1a.data(), q2a.data());
+  without.QValues(plain.obs.data(), plain.act.data(), 32, q1b.data(), q2b.data());
+  EXPECT_EQ(q1a, q1b);
+  EXPECT_EQ(q2a, q2b);
+}
+
 TEST(Td3AgentTest, ZeroImportanceWeightRemovesAnItem) {
   const int n = 8, last = n - 1;
   const OwnedBatch base = RandomBatch(n, 5, 2, 6);

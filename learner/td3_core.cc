@@ -162,6 +162,7 @@ void Td3Core::PrepareBatch(const Batch& b, bool update_statistics) {
     obs_n = torch::empty({batch, obs_dim});
     next_obs_n = torch::empty({batch, obs_dim});
     scaled_reward = torch::empty({batch});
+    scaled_cost = torch::empty({batch});
   }
   if (update_statistics && config.obs_norm()) normalizer.Update(b.obs, b.size);
   normalizer.Apply(b.obs, b.size, obs_n.data_ptr<float>());
@@ -184,6 +185,32 @@ const torch::Tensor& Td3Core::TargetInputs(bool smoothed) {
   }
   torch::cat_out(next_sa, {next_obs_n, next_act}, 1);
   return next_sa;
+}
+
+torch::Tensor Td3Core::ScaledCost(const Batch& b) {
+  const torch::Tensor raw = WrapVector(b.cost, b.size);
+  if (config.cost_scale() == 1.0) return raw;
+  return torch::mul_out(scaled_cost, raw, static_cast<float>(config.cost_scale()));
+}
+
+double Td3Core::TeacherBcWeight() const {
+  const double w = config.teacher_bc_weight();
+  const int64_t t_end = config.teacher_bc_decay_updates();
+  if (w <= 0 || t_end == 0) return w;
+  return updates >= t_end ? 0.0 : w * (1.0 - static_cast<double>(updates) / static_cast<double>(t_end));
+}
+
+void Td3Core::AddActorMetrics(UpdateStats* stats) const {
+  if (config.bc_weight() > 0) {
+    stats->metrics.Add("bc_weight", BcWeight());
+    stats->metrics.Add("bc_mse", last_bc_mse);
+  }
+  if (config.teacher_bc_weight() > 0) {
+    stats->metrics.Add("teacher_weight", TeacherBcWeight());
+    stats->metrics.Add("teacher_labelled", last_teacher_labelled);
+    stats->metrics.Add("teacher_kept", last_teacher_kept);
+    stats->metrics.Add("teacher_mse", last_teacher_mse);
+  }
 }
 
 double Td3Core::BcWeight() const {

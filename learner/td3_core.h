@@ -111,6 +111,8 @@ struct Td3Core {
   void PrepareBatch(const Batch& b, bool update_statistics);
   // r * agent.reward_scale as a [B] tensor (b's memory itself when the scale is 1).
   torch::Tensor ScaledReward(const Batch& b);
+  // c * agent.cost_scale, likewise.
+  torch::Tensor ScaledCost(const Batch& b);
   // Fills next_sa = [s', a~] with a~ = clip(pi'(s') + clip(N(0, target_noise),
   // -c, c), -1, 1), the noise drawn from the generator; with `smoothed` false
   // (DDPG) a~ = pi'(s') and no noise is drawn. No autograd.
@@ -122,28 +124,70 @@ struct Td3Core {
   bool ActorDue() const { return updates % config.policy_delay() == 0; }
   // w_t of agent.bc_weight / bc_decay_updates at the current update count.
   double BcWeight() const;
-  // One actor step minimising objective(Q1(s, pi(s))) (Q1's outputs
-  // [B, critic_outputs] -> scalar loss), Q1's weights frozen, plus the
-  // behaviour-cloning term w_t mean|Q1[:, 0]| ||pi(s) - a||^2 when w_t > 0
-  // (a from sa: call OnlineInputs for this batch first). Returns the loss;
-  // last_bc_mse holds the batch's mean ||pi(s) - a||^2 (0 without the term).
-  template <typename Objective>
-  float StepActor(const Objective& objective) {
+  // w_t of agent.teacher_bc_weight / teacher_bc_decay_updates.
+  double TeacherBcWeight() const;
+  // One actor step minimising -mean_j value(Q1(s_j, pi(s_j))) (value: Q1's
+  // outputs [B, critic_outputs] -> the actor's objective per item [B]), Q1's
+  // weights frozen, plus
+  // - the behaviour-cloning term w_t mean|Q1[:, 0]| ||pi(s) - a||^2 when
+  //   w_t > 0 (a from sa: call OnlineInputs for this batch first);
+  // - the teacher term of agent.teacher_bc_weight (config.proto) over the
+  //   items of `b` whose expert action is finite, Q-filtered with the same
+  //   `value` at (s, a_e) when agent.teacher_q_filter.
+  // Returns the loss; last_bc_mse holds the batch's mean ||pi(s) - a||^2 and
+  // last_teacher_* the teacher term's diagnostics (0 without the terms).
+  template <typename Value>
+  float StepActor(const Value& value, const Batch& b) {
     FrozenParameters frozen(critic1_params);
     const torch::Tensor pi = torch::tanh(actor->forward(obs_n));
     const torch::Tensor q = critic1->forward(torch::cat({obs_n, pi}, 1));
-    torch::Tensor loss = objective(q);
+    const torch::Tensor v = value(q);
+    torch::Tensor loss = -v.mean();
     last_bc_mse = 0;
     if (const double w = BcWeight(); w > 0) {
       const torch::Tensor mse = (pi - sa.narrow(1, obs_dim, act_dim)).square().sum(1).mean();
       loss = loss + w * q.select(1, 0).abs().mean().detach() * mse;
       last_bc_mse = mse.item<double>();
     }
+    last_teacher_labelled = last_teacher_kept = last_teacher_mse = 0;
+    if (const double w = TeacherBcWeight(); w > 0 && b.expert_act != nullptr) {
+      torch::Tensor mask, expert;
+      {
+        torch::NoGradGuard no_grad;
+        TeacherMask(b, v, value, &mask, &expert);
+      }
+      const torch::Tensor per_item = (pi - expert).square().sum(1);
+      const torch::Tensor mse = (per_item * mask).sum() / static_cast<double>(b.size);
+      loss = loss + w * v.abs().mean().detach() * mse;
+      const double kept = mask.sum().item<double>();
+      last_teacher_mse = kept > 0 ? mse.item<double>() * b.size / kept : 0.0;
+    }
     actor_optimizer->ZeroGrad();
     loss.backward();
     actor_optimizer->Step();
     return loss.item<float>();
   }
+  // The teacher term's mask [B] (1 = imitate) and the expert actions [B, A]
+  // (NaN rows replaced by 0): labelled rows, Q-filtered when configured.
+  // `v_pi` is value(Q1(s, pi(s))). Sets last_teacher_labelled / _kept.
+  template <typename Value>
+  void TeacherMask(const Batch& b, const torch::Tensor& v_pi, const Value& value, torch::Tensor* mask,
+                   torch::Tensor* expert) {
+    const torch::Tensor raw = nn::WrapRows(b.expert_act, b.size, act_dim);
+    const torch::Tensor labelled = raw.isfinite().all(1);
+    *expert = torch::where(labelled.unsqueeze(1), raw, torch::zeros_like(raw));
+    torch::Tensor keep = labelled;
+    if (config.teacher_q_filter()) {
+      const torch::Tensor v_e = value(critic1->forward(torch::cat({obs_n, *expert}, 1)));
+      keep = keep.logical_and(v_e > v_pi.detach());
+    }
+    *mask = keep.to(torch::kFloat32);
+    last_teacher_labelled = labelled.sum().item<double>() / b.size;
+    last_teacher_kept = keep.sum().item<double>() / b.size;
+  }
+  // Adds bc_weight / bc_mse and the teacher_* metrics of the last actor
+  // step to `stats` when their terms are on.
+  void AddActorMetrics(UpdateStats* stats) const;
   // theta' <- (1 - tau) theta' + tau theta for the actor and the critics.
   void UpdateTargets();
 
@@ -182,8 +226,12 @@ struct Td3Core {
   const double gamma_n;  // gamma^n_step: the bootstrap discount of an n-step transition
   int64_t updates = 0;
   double last_bc_mse = 0;
+  // The teacher term of the last actor step: fractions of the batch that
+  // carry an expert action and that the term imitated, and its mean squared
+  // distance over the imitated items.
+  double last_teacher_labelled = 0, last_teacher_kept = 0, last_teacher_mse = 0;
   // Scratch, [B, ...].
-  torch::Tensor noise, sa, next_sa, obs_n, next_obs_n, scaled_reward;
+  torch::Tensor noise, sa, next_sa, obs_n, next_obs_n, scaled_reward, scaled_cost;
 };
 
 }  // namespace dtd3::learner::internal

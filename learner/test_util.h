@@ -26,6 +26,7 @@ inline config::AgentConfig SmallConfig(int hidden = 32, uint64_t seed = 1) {
   c.set_obs_norm(false);
   c.set_n_step(1);          // one-step targets: y = r + gamma (1 - d) min Q'
   c.set_reward_scale(1.0);  // raw rewards; the scale has its own test
+  c.set_cost_scale(1.0);    // raw costs, likewise
   return c;
 }
 
@@ -33,6 +34,7 @@ inline config::AgentConfig SmallConfig(int hidden = 32, uint64_t seed = 1) {
 struct OwnedBatch {
   int size = 0, obs_dim = 0, act_dim = 0;
   std::vector<float> obs, act, reward, cost, next_obs, terminated, is_weights;
+  std::vector<float> expert;  // [size * act_dim] teacher actions (NaN rows: unlabelled); empty: none
 
   Batch view(bool with_weights = true) const {
     Batch b;
@@ -46,6 +48,7 @@ struct OwnedBatch {
     b.next_obs = next_obs.data();
     b.terminated = terminated.data();
     b.is_weights = with_weights ? is_weights.data() : nullptr;
+    b.expert_act = expert.empty() ? nullptr : expert.data();
     return b;
   }
 };

@@ -49,14 +49,16 @@ struct SnapshotCounters {
 
 class Service {
  public:
-  Service(const config::Config& config, int obs_dim, const ReplayServiceOptions& options, metrics::Registry* metrics)
+  Service(const config::Config& config, const dds::TransitionLayout& layout, const ReplayServiceOptions& options,
+          metrics::Registry* metrics)
       : config_(config),
         options_(options),
         snapshot_dir_(SnapshotDir(config)),
-        layout_{obs_dim, 2, config.agent().n_step(), config.agent().gamma()},
+        layout_(layout),
         // Keys start at wall-clock nanoseconds so a restarted server never
         // reissues a key a learner may still hold (its updates count stale).
-        table_(config.replay(), TransitionShape{obs_dim, 2}, TableOptions{false, util::WallNanos()}),
+        table_(config.replay(), TransitionShape{layout.obs_dim, layout.action_width()},
+               TableOptions{false, util::WallNanos()}),
         dds_(config.transport(), "replay", dds::SecurityRole::kReplay),
         // Shared by every actor: deep enough that writers and the ingest thread
         // overlap instead of taking turns (measured +8-57% stored/s).
@@ -499,9 +501,10 @@ std::string SnapshotDir(const config::Config& config) {
   return (std::filesystem::path(config.run().run_dir()) / "replay_snapshot").string();
 }
 
-int RunReplayService(const config::Config& config, int obs_dim, const ReplayServiceOptions& options,
+int RunReplayService(const config::Config& config, const dds::TransitionLayout& layout,
+                     const ReplayServiceOptions& options,
                      metrics::Registry* metrics) {
-  Service service(config, obs_dim, options, metrics);
+  Service service(config, layout, options, metrics);
   return service.Run();
 }
 

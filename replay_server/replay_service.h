@@ -24,6 +24,7 @@
 
 #include <string>
 
+#include "common/dds/layout.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::metrics {
@@ -43,10 +44,11 @@ std::string SnapshotDir(const config::Config& config);
 
 // Serves until util::StopRequested(). Returns a process exit status: 0, or
 // 2 when the snapshot cannot be restored (see above).
-// `obs_dim` is the transition observation size this run stores.
+// `layout` is the transition layout this run stores (policy::TransitionLayoutFor:
+// the table's rows are obs_dim and action_width() values wide).
 // `metrics` (may be null): receives every status's numbers (--metrics-port).
-int RunReplayService(const config::Config& config, int obs_dim, const ReplayServiceOptions& options = {},
-                     metrics::Registry* metrics = nullptr);
+int RunReplayService(const config::Config& config, const dds::TransitionLayout& layout,
+                     const ReplayServiceOptions& options = {}, metrics::Registry* metrics = nullptr);
 
 }  // namespace dtd3::replay
 

@@ -36,3 +36,5 @@ add_dependencies(security_cluster_test dtd3)
 # link down and up (root only; skips otherwise).
 dtd3_test(multihost_test SOURCES multihost_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 240 SERIAL LABELS multiprocess)
 add_dependencies(multihost_test dtd3)
+# The teacher's action from the rollout worker through a replay table to the learner's batch.
+dtd3_test(teacher_block_test SOURCES teacher_block_test.cc DEPS dtd3_actor_core dtd3_perception dtd3_replay_core)

@@ -189,6 +189,10 @@ void ValidateAgent(const AgentConfig& a, const std::string& p) {
   Require(ee.embed_dim() >= 1 && ee.embed_dim() <= 4096, ep + ".embed_dim", ee.embed_dim(), "must be in [1, 4096]");
   NonNegative(p + ".bc_weight", a.bc_weight());
   Require(a.bc_decay_updates() >= 0, p + ".bc_decay_updates", a.bc_decay_updates(), "must be >= 0");
+  Positive(p + ".cost_scale", a.cost_scale());
+  NonNegative(p + ".teacher_bc_weight", a.teacher_bc_weight());
+  Require(a.teacher_bc_decay_updates() >= 0, p + ".teacher_bc_decay_updates", a.teacher_bc_decay_updates(),
+          "must be >= 0");
 }
 
 void ValidateActor(const ActorConfig& a, const std::string& p) {
@@ -201,6 +205,7 @@ void ValidateActor(const ActorConfig& a, const std::string& p) {
   NonNegative(p + ".max_env_steps_per_s", a.max_env_steps_per_s());
   Require(a.threat_curriculum_steps() >= 0, p + ".threat_curriculum_steps", a.threat_curriculum_steps(),
           "must be >= 0");
+  Probability(p + ".teacher_fraction", a.teacher_fraction());
 }
 
 void ValidateLearner(const LearnerConfig& l, const std::string& p) {

@@ -18,16 +18,25 @@ struct TransitionLayout {
   // replay server instead of training the learner on wrong returns.
   int n_step = 1;
   double gamma = 0.99;
+  // The teacher block (actor.teacher_fraction > 0): each action row is
+  // followed by the teacher's action (act_dim values) and a labelled flag
+  // (1: the teacher acted on this state, 0: it did not, and its action
+  // values are 0), so expert_dim is 0 or act_dim + 1. The replay server
+  // stores and samples the action row of action_width() values as one.
+  int expert_dim = 0;
 
+  // Floats of one action row: the action, then the teacher block.
+  int action_width() const { return act_dim + expert_dim; }
   // Floats per transition in `data`, and octets in `flags`.
-  int floats_per_item() const { return 2 * obs_dim + act_dim + 2; }
+  int floats_per_item() const { return 2 * obs_dim + action_width() + 2; }
   static constexpr int kFlagsPerItem = 2;
-  // Block offsets into `data` for a batch of `count`.
+  // Block offsets into `data` for a batch of `count`; `act` holds
+  // count * action_width() values, row by row.
   size_t obs(size_t) const { return 0; }
   size_t act(size_t count) const { return count * obs_dim; }
-  size_t reward(size_t count) const { return count * (obs_dim + act_dim); }
-  size_t cost(size_t count) const { return count * (obs_dim + act_dim + 1); }
-  size_t next_obs(size_t count) const { return count * (obs_dim + act_dim + 2); }
+  size_t reward(size_t count) const { return count * (obs_dim + action_width()); }
+  size_t cost(size_t count) const { return count * (obs_dim + action_width() + 1); }
+  size_t next_obs(size_t count) const { return count * (obs_dim + action_width() + 2); }
   // Offsets into `flags`.
   size_t terminated(size_t) const { return 0; }
   size_t truncated(size_t count) const { return count; }
@@ -42,15 +51,22 @@ struct TransitionLayout {
     const uint64_t parts[] = {0x647464337472616eull /* "dtd3tran" */, 3 /* layout version: SoA, n-step */,
                               static_cast<uint64_t>(obs_dim), static_cast<uint64_t>(act_dim),
                               static_cast<uint64_t>(n_step), gamma_bits};
-    for (uint64_t p : parts) {
+    auto mix = [&h](uint64_t p) {
       for (int i = 0; i < 8; ++i) {
         h ^= (p >> (8 * i)) & 0xff;
         h *= 1099511628211ull;
       }
-    }
+    };
+    for (uint64_t p : parts) mix(p);
+    // Only a layout with a teacher block mixes it in, so the hash of one
+    // without it is the one every earlier build computed.
+    if (expert_dim != 0) mix(0x6578706572740000ull /* "expert" */ + static_cast<uint64_t>(expert_dim));
     return h;
   }
 };
+
+// The teacher block's size for `act_dim` when a teacher labels (0 when not).
+inline int ExpertDim(bool teacher, int act_dim) { return teacher ? act_dim + 1 : 0; }
 
 // Version tag of the EpisodeReport fields; a receiver ignores (and counts)
 // reports of another version.

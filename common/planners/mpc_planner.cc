@@ -82,6 +82,7 @@ MpcPlanner::CopyState& MpcPlanner::Copy(int copy) {
 void MpcPlanner::BeginEpisode(int copy) {
   CopyState& s = Copy(copy);
   s.fresh = true;
+  s.decided = false;
   s.steps = 0;
   s.speed_mps = 0.0;
   s.turned_rad = 0.0;
@@ -262,10 +263,24 @@ void MpcPlanner::ActOne(const float* obs, int copy, float* action) {
     Observe(obs, &s, &w);
   }
   Plan(w, &s, action);
-  // Dead reckoning of the action just chosen (env eq. 1).
-  s.speed_mps = std::clamp(s.speed_mps + static_cast<double>(action[0]) * u_max_ * dt_, v_min_, v_max_);
-  s.turned_rad += static_cast<double>(action[1]) * w_max_ * dt_;
+  s.speed_before = s.speed_mps;
+  s.turned_before = s.turned_rad;
+  s.decided = true;
+  DeadReckon(action, &s);
   ++s.steps;
+}
+
+void MpcPlanner::DeadReckon(const float* action, CopyState* s) const {
+  // Env eq. 1, from the state before the last decision.
+  s->speed_mps = std::clamp(s->speed_before + static_cast<double>(action[0]) * u_max_ * dt_, v_min_, v_max_);
+  s->turned_rad = s->turned_before + static_cast<double>(action[1]) * w_max_ * dt_;
+}
+
+void MpcPlanner::ObserveExecutedActions(const float* actions, int n) {
+  for (int i = 0; i < n; ++i) {
+    CopyState& s = Copy(i);
+    if (s.decided) DeadReckon(actions + i * env::kActDim, &s);
+  }
 }
 
 void MpcPlanner::HeadingCandidate(const World& w, double offset_rad, bool flee, double fx, double fy,

@@ -97,6 +97,9 @@ class MpcPlanner : public policy::BatchPolicy {
   void Act(const float* obs, int n, float* actions) override;
   void ActCopies(const float* obs, const int* copies, int n, float* actions) override;
   void BeginEpisode(int copy) override;
+  // Redoes the dead reckoning of the last decision of copies 0..n-1 with
+  // the executed actions (the MPC as a teacher of another policy).
+  void ObserveExecutedActions(const float* actions, int n) override;
   void AttachGroundTruth(const env::UavEnv* copies, int num_copies) override;
 
   MpcCopyEstimate estimate(int copy) const;
@@ -125,6 +128,8 @@ class MpcPlanner : public policy::BatchPolicy {
     float goal[2] = {0, 0};
     double speed_mps = 0.0;
     double turned_rad = 0.0;              // sum of commanded turns since the start
+    double speed_before = 0.0, turned_before = 0.0;  // both before the last decision's dead reckoning
+    bool decided = false;                            // a decision since the episode began
     double prior_c = 0.0, prior_s = 0.0;  // psi0 prior (weighted unit vector)
     double ev_c = 0.0, ev_s = 0.0;        // psi0 evidence (forgetting)
     env::Vec2 pos;
@@ -142,6 +147,8 @@ class MpcPlanner : public policy::BatchPolicy {
   void ObserveTruth(const env::UavEnv& truth, World* w);
   void Plan(const World& w, CopyState* s, float* action);
   void ActOne(const float* obs, int copy, float* action);
+  // speed_mps and turned_rad from speed_before / turned_before and `action`.
+  void DeadReckon(const float* action, CopyState* s) const;
   // Fills candidate `k` (a [horizon, 2] sequence) by following a heading
   // (goal bearing + offset, or away from a point) at full acceleration.
   void HeadingCandidate(const World& w, double offset_rad, bool flee, double fx, double fy, float* seq) const;

@@ -70,6 +70,12 @@ class BatchPolicy {
   // of a new episode.
   virtual void BeginEpisode(int /*copy*/) {}
 
+  // The actions actually executed for rows 0..n-1 of the last Act call
+  // ([n, act_dim]), when they differ from this policy's own (a teacher that
+  // labels states another policy acts in). Planners that dead-reckon their
+  // own commands replace them with these. Default: ignored.
+  virtual void ObserveExecutedActions(const float* /*actions*/, int /*n*/) {}
+
   // frames[i] is the sensor frame row i of the next Act / ActCopies call was
   // built from; valid until that call returns. Default: ignored.
   virtual void ObserveSensorFrames(const env::SensorFrame* const* /*frames*/, int /*n*/) {}

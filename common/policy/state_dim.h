@@ -15,6 +15,7 @@
 #ifndef DTD3_COMMON_POLICY_STATE_DIM_H_
 #define DTD3_COMMON_POLICY_STATE_DIM_H_
 
+#include "common/dds/layout.h"
 #include "common/env/types.h"
 #include "common/env/uav_env.h"
 #include "idl/config.pb.h"
@@ -49,6 +50,15 @@ inline PolicyStateLayout PolicyStateLayoutFor(const config::Config& config) {
 }
 
 inline int PolicyStateDim(const config::Config& config) { return PolicyStateLayoutFor(config).size(); }
+
+// The transition layout every role of a run derives from its configuration:
+// the policy's state, env::kActDim, the n-step return's n and gamma, and the
+// teacher block when actor.teacher_fraction > 0.
+inline dds::TransitionLayout TransitionLayoutFor(const config::Config& config) {
+  dds::TransitionLayout layout{PolicyStateDim(config), env::kActDim, config.agent().n_step(), config.agent().gamma()};
+  layout.expert_dim = dds::ExpertDim(config.actor().teacher_fraction() > 0, env::kActDim);
+  return layout;
+}
 
 }  // namespace dtd3::policy
 
