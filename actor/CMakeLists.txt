@@ -1,5 +1,5 @@
 # Actor: transport-free rollout worker + the DDS actor service.
-dtd3_library(dtd3_actor_core SOURCES rollout_worker.cc insert_credit_gate.cc atrem_sample_collector.cc weights_bundle.cc
+dtd3_library(dtd3_actor_core SOURCES rollout_worker.cc scenario_sampler.cc insert_credit_gate.cc atrem_sample_collector.cc weights_bundle.cc
   weights_version_gate.cc DEPS dtd3_env dtd3_proto dtd3_perception dtd3_wire)
 # The perception front end is linked by whoever builds the pipeline (service, tests).
 dtd3_test(rollout_worker_test SOURCES rollout_worker_test.cc DEPS dtd3_actor_core dtd3_perception dtd3_planners dtd3_nn)
@@ -9,3 +9,4 @@ dtd3_library(dtd3_actor_service SOURCES actor_service.cc DEPS dtd3_actor_core dt
 dtd3_test(weights_bundle_test SOURCES weights_bundle_test.cc DEPS dtd3_actor_core)
 dtd3_test(atrem_sample_collector_test SOURCES atrem_sample_collector_test.cc DEPS dtd3_actor_core dtd3_config)
 dtd3_test(weights_version_gate_test SOURCES weights_version_gate_test.cc DEPS dtd3_actor_core)
+dtd3_test(scenario_sampler_test SOURCES scenario_sampler_test.cc DEPS dtd3_actor_core dtd3_perception)

@@ -359,6 +359,7 @@ class Service {
         "weights rejected {} waited for insert credit {:.1f} s",
         actor_id_, steps_per_s, worker_.env_steps(), worker_.episodes(), sent_transitions_, version_, learner_step_,
         rejected_weights_, credit_wait_s_);
+    if (!worker_.mixture().empty()) spdlog::info("actor {}: mixture {}", actor_id_, worker_.mixture().Summary());
     std::string status_json(json);
     if (collector_ != nullptr) {
       char extra[256];

@@ -30,6 +30,7 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
       teacher_(teacher),
       k_(actor.num_envs()),
       labelled_(static_cast<int>(std::lround(actor.teacher_fraction() * actor.num_envs()))),
+      mixture_(actor, env::MixSeed(actor.seed(), 0x6d6978ull /* "mix" */)),
       policy_samples_(policy->samples_exploration()),
       rng_state_(env::MixSeed(actor.seed(), 0x5eedull)),
       n_step_(n_step),
@@ -88,7 +89,17 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
   window_.resize(static_cast<size_t>(k_) * n_step_ * window_stride());
   head_.assign(k_, 0);
   count_.assign(k_, 0);
+  if (!mixture_.empty()) {
+    scenario_.resize(k_);
+    next_scenario_.resize(k_);
+    for (int i = 0; i < k_; ++i) {
+      scenario_[i] = mixture_.Draw();
+      const config::MixtureScenario& s = mixture_.scenario(scenario_[i]);
+      vec_.set_obstacle_counts(i, s.static_obstacles(), s.dynamic_obstacles());
+    }
+  }
   vec_.Reset(obs_.data());
+  for (int i = 0; i < static_cast<int>(next_scenario_.size()); ++i) DrawNextScenario(i);
   for (int i = 0; i < k_; ++i) {
     row_frames_[i] = &vec_.env(i).sensor();
     final_frames_[i] = vec_.env(i).sensor();  // sizes the vectors once
@@ -185,6 +196,11 @@ void RolloutWorker::Tick() {
       while (count_[i] > 0) EmitOldest(i, next, r.terminated, r.truncated);
       episodes_out_.push_back(finished_[i]);
       ++episodes_;
+      if (!mixture_.empty()) {
+        mixture_.Record(scenario_[i], finished_[i].outcome == env::Outcome::kGoal);
+        scenario_[i] = next_scenario_[i];  // the episode VecEnv has just started
+        DrawNextScenario(i);
+      }
       std::memcpy(state_.data() + i * sd, restart_states_.data() + restart_row_[i] * sd, sd * sizeof(float));
       if (warmup_ != nullptr) warmup_->BeginEpisode(i);  // stateful planners restart their tracks
       if (i < labelled_) teacher_->BeginEpisode(i);
@@ -194,6 +210,12 @@ void RolloutWorker::Tick() {
     }
   }
   obs_.swap(next_obs_);
+}
+
+void RolloutWorker::DrawNextScenario(int i) {
+  next_scenario_[i] = mixture_.Draw();
+  const config::MixtureScenario& s = mixture_.scenario(next_scenario_[i]);
+  vec_.set_obstacle_counts(i, s.static_obstacles(), s.dynamic_obstacles());
 }
 
 void RolloutWorker::EmitOldest(int i, const float* next_state, bool terminated, bool truncated) {

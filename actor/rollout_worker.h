@@ -20,6 +20,9 @@
 //      terminated, truncated) appended to the outgoing buffer
 //   -> finished episodes' metrics queued.
 // With n = 1 a record is the plain one-step transition.
+// Mixture (actor.mixture non-empty): every episode of every copy plays one
+// scenario's obstacle counts, drawn by the ScenarioSampler, which hears
+// every finished episode's outcome.
 // Curriculum (actor.threat_curriculum_steps = X > 0): an episode that starts
 // after this worker's first s env steps has each configured threat with
 // probability min(1, s / X), so the policy first learns to reach the goal
@@ -36,6 +39,7 @@
 #include <memory>
 #include <vector>
 
+#include "actor/scenario_sampler.h"
 #include "common/dds/layout.h"
 #include "common/env/vec_env.h"
 #include "common/perception/observation_pipeline.h"
@@ -79,6 +83,11 @@ class RolloutWorker {
   const env::VecEnv& envs() const { return vec_; }
   const env::StepResult* last_results() const { return results_.data(); }
 
+  // The scenario mixture (actor.mixture; empty without one).
+  const ScenarioSampler& mixture() const { return mixture_; }
+  // The mixture scenario copy i's current episode plays (-1 without a mixture).
+  int scenario(int i) const { return mixture_.empty() ? -1 : scenario_[i]; }
+
   int64_t env_steps() const { return env_steps_; }
   int64_t episodes() const { return episodes_; }
   int num_envs() const { return vec_.size(); }
@@ -101,6 +110,12 @@ class RolloutWorker {
   int k_;
   int labelled_;                          // copies 0..labelled_-1 get the teacher's action
   std::vector<float> teacher_actions_;    // [labelled_, kActDim]
+  // Mixture: each copy's current and next episode's scenario. A copy's
+  // next counts are set as soon as its episode starts, because VecEnv
+  // resets a finished copy inside Step.
+  ScenarioSampler mixture_;
+  std::vector<int> scenario_, next_scenario_;
+  void DrawNextScenario(int i);
   std::vector<float> obs_, next_obs_, final_obs_;  // [K, env::ObservationDim]
   std::vector<float> state_, next_state_;          // [K, state_dim]
   std::vector<env::SensorFrame> final_frames_;     // [K], rows of ended episodes

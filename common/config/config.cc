@@ -183,9 +183,17 @@ void ApplyOverride(const std::string& assignment, Config* config) {
   }
 }
 
+void ResolveDefaults(Config* config) {
+  const auto kind = config->agent().kind();
+  if (!config->replay().has_sampler() && (kind == AgentConfig::ITD3 || kind == AgentConfig::DYNAMIC_TD3)) {
+    config->mutable_replay()->set_sampler(ReplayConfig::PRIORITIZED);  // the kind's own sampler
+  }
+}
+
 Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides) {
   Config config = ParseConfigFile(path);
   for (const auto& o : overrides) ApplyOverride(o, &config);
+  ResolveDefaults(&config);
   Validate(config);
   return config;
 }

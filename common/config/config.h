@@ -32,7 +32,12 @@ Config ParseConfigText(const std::string& text, const std::string& source);
 // list. Throws ConfigError for unknown paths or values of the wrong type.
 void ApplyOverride(const std::string& assignment, Config* config);
 
-// ParseConfigFile + every override + Validate.
+// Settings whose default depends on others, filled in where unset:
+// replay.sampler is PRIORITIZED for agent.kind ITD3 and DYNAMIC_TD3 (the
+// SumTree PER is part of those methods), UNIFORM otherwise.
+void ResolveDefaults(Config* config);
+
+// ParseConfigFile + every override + ResolveDefaults + Validate.
 Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides);
 
 // Throws ConfigError naming the first invalid field ("env.dt_s (0) must be > 0").

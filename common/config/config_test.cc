@@ -193,7 +193,21 @@ INSTANTIATE_TEST_SUITE_P(
                      "perception.online.min_samples (200000) must be in [1, perception.online.buffer_samples (100000)]"},
         BadValueCase{"perception.online.train_every_updates=0",
                      "perception.online.train_every_updates (0) must be >= 1"},
-        BadValueCase{"agent.kind=ITD3", "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
+        BadValueCase{"actor.teacher_fraction=1.5", "actor.teacher_fraction (1.5) must be in [0, 1]"},
+        BadValueCase{"agent.teacher_bc_weight=-1", "agent.teacher_bc_weight (-1) must be >= 0"},
+        BadValueCase{"agent.cost_scale=0", "agent.cost_scale (0) must be > 0"}));
+
+// ITD3 and DYNAMIC_TD3 bring their prioritized sampler unless one is set;
+// an explicit UNIFORM for them is refused by name.
+TEST(ConfigTest, Itd3AndDynamicTd3BringTheirSamplerUnlessOneIsSet) {
+  for (const char* kind : {"agent.kind=ITD3", "agent.kind=DYNAMIC_TD3"}) {
+    EXPECT_EQ(LoadError("", {kind}), "") << kind;
+    EXPECT_NE(LoadError("", {kind, "replay.sampler=UNIFORM"}).find("replay.sampler (UNIFORM) must be PRIORITIZED"),
+              std::string::npos)
+        << kind;
+  }
+  EXPECT_EQ(LoadError("", {"agent.kind=TD3"}), "");
+}
 
 TEST(ConfigTest, AtremNeedsAModelOrOnlineTraining) {
   EXPECT_EQ(LoadError("", {"perception.pag_kf=true", "perception.atrem=true"}), "");  // trained online

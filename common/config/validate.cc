@@ -206,6 +206,21 @@ void ValidateActor(const ActorConfig& a, const std::string& p) {
   Require(a.threat_curriculum_steps() >= 0, p + ".threat_curriculum_steps", a.threat_curriculum_steps(),
           "must be >= 0");
   Probability(p + ".teacher_fraction", a.teacher_fraction());
+  double mixture_weight = 0;
+  for (int i = 0; i < a.mixture_size(); ++i) {
+    const auto& m = a.mixture(i);
+    const std::string mp = p + ".mixture[" + std::to_string(i) + "]";
+    Require(m.static_obstacles() >= 0 && m.static_obstacles() <= 64, mp + ".static_obstacles", m.static_obstacles(),
+            "must be in [0, 64]");
+    Require(m.dynamic_obstacles() >= 0 && m.dynamic_obstacles() <= 64, mp + ".dynamic_obstacles",
+            m.dynamic_obstacles(), "must be in [0, 64]");
+    NonNegative(mp + ".weight", m.weight());
+    mixture_weight += m.weight();
+  }
+  if (a.mixture_size() > 0) {
+    Require(mixture_weight > 0, p + ".mixture", mixture_weight, "weights must not all be 0");
+  }
+  NonNegative(p + ".mixture_failure_floor", a.mixture_failure_floor());
 }
 
 void ValidateLearner(const LearnerConfig& l, const std::string& p) {

@@ -71,7 +71,7 @@ void UavEnv::PlaceWorld() {
 
   const double clearance = config_.static_clearance_m();
   const double r_min = config_.static_radius_min_m(), r_max = config_.static_radius_max_m();
-  statics_.resize(config_.static_obstacles());
+  statics_.resize(statics_override_ >= 0 ? statics_override_ : config_.static_obstacles());
   for (size_t i = 0; i < statics_.size(); ++i) {
     bool placed = false;
     for (int attempt = 0; attempt < kPlacementAttempts && !placed; ++attempt) {
@@ -95,7 +95,7 @@ void UavEnv::PlaceWorld() {
   const double rt = threat_params_.radius_m;
   const double spawn_min = config_.threat().spawn_min_distance_m();
   const ThreatContext ctx = MakeThreatContext();
-  int num_threats = config_.dynamic_obstacles();
+  int num_threats = threats_override_ >= 0 ? threats_override_ : config_.dynamic_obstacles();
   if (threat_presence_ < 1.0) {  // training curriculum: no draws (and identical episodes) at 1
     int present = 0;
     for (int i = 0; i < num_threats; ++i) present += rng_.Uniform() < threat_presence_;

@@ -120,6 +120,15 @@ class UavEnv {
   // them and draws nothing extra, so evaluation episodes are unchanged).
   void set_threat_presence(double p) { threat_presence_ = p; }
 
+  // Training on a mixture of scenarios: from the next Reset on, place
+  // `statics` static obstacles and `threats` threats instead of the config's
+  // counts (-1: the config's). Counts up to the largest one seen allocate
+  // nothing once that many have been placed.
+  void set_obstacle_counts(int statics, int threats) {
+    statics_override_ = statics;
+    threats_override_ = threats;
+  }
+
   // Test hooks: place the world by hand after Reset, then call
   // RefreshObservation to take a fresh sensor frame of the current state
   // (same regime) and rebuild `obs`. It restarts the track history (the hand
@@ -161,6 +170,7 @@ class UavEnv {
   int steps_ = 0;
   int obs_dim_ = kObsDim;
   double threat_presence_ = 1.0;
+  int statics_override_ = -1, threats_override_ = -1;
   bool done_ = true;
 };
 

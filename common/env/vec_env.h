@@ -50,6 +50,8 @@ class VecEnv {
   void set_threat_presence(double p) {
     for (UavEnv& e : envs_) e.set_threat_presence(p);
   }
+  // UavEnv::set_obstacle_counts on copy i (takes effect at its next reset).
+  void set_obstacle_counts(int i, int statics, int threats) { envs_[i].set_obstacle_counts(statics, threats); }
   // Episodes started so far by copy i, minus one (the current episode index).
   uint64_t episode_index(int i) const { return episode_index_[i]; }
 

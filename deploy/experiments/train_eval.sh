@@ -50,7 +50,7 @@ python3 - "$RUN" "$NAME" "$SCENARIO" "$SEED" "$BUDGET" "$COMMIT" "$rc" "$wall" "
 import json, re, sys
 run, name, scenario, seed, budget, commit, rc, wall, sets = sys.argv[1:]
 cfg = open(f"{run}/config.textproto").read() if rc == "0" else ""
-kind = re.search(r"kind:\s*(\w+)", cfg)
+kind = re.search(r"kind:\s*(\w+)", cfg) or re.search(r"optional Kind kind = 1 \[default = (\w+)\]", open("idl/config.proto").read())
 limit = re.search(r"cost_limit:\s*([0-9.eE+-]+)", cfg)
 row = [name, scenario, seed, budget, commit, kind.group(1) if kind else "", ]
 if rc == "0":
