@@ -46,10 +46,6 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
                                 ") does not match the environment's observation (" + std::to_string(vec_.obs_dim()) +
                                 ")");
   }
-  if (actor.teacher_fraction() > 0 && teacher_ == nullptr) {
-    throw std::invalid_argument("actor.teacher_fraction (" + std::to_string(actor.teacher_fraction()) +
-                                ") > 0 needs a teacher policy");
-  }
   if (teacher_ != nullptr && (teacher_->obs_dim() != vec_.obs_dim() || teacher_->act_dim() != env::kActDim)) {
     throw std::invalid_argument("teacher " + teacher_->name() + " dimensions (" +
                                 std::to_string(teacher_->obs_dim()) + ", " + std::to_string(teacher_->act_dim()) +
@@ -57,8 +53,9 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
                                 std::to_string(env::kActDim) + ")");
   }
   layout_ = {pipeline_->state_dim(), env::kActDim, n_step_, gamma_};
-  layout_.expert_dim = dds::ExpertDim(actor.teacher_fraction() > 0, env::kActDim);
-  if (actor.teacher_fraction() <= 0) labelled_ = 0;
+  const bool labels = teacher_ != nullptr && actor.teacher_fraction() > 0;
+  layout_.expert_dim = dds::ExpertDim(labels, env::kActDim);
+  if (!labels) labelled_ = 0;
   teacher_actions_.resize(static_cast<size_t>(labelled_) * env::kActDim);
   const int sd = layout_.obs_dim;
   const int od = vec_.obs_dim();

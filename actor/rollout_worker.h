@@ -57,7 +57,9 @@ class RolloutWorker {
   // `warmup` (borrowed, may be null = uniform random actions) acts during
   // the first actor.warmup_steps env steps, on the raw observations; it is
   // told BeginEpisode(copy) whenever a copy starts an episode.
-  // `teacher` (borrowed; required iff actor.teacher_fraction > 0) is run on
+  // `teacher` (borrowed; null: no labelling, and the layout has no teacher
+  // block whatever actor.teacher_fraction says; the actor service passes
+  // one iff the fraction is > 0, as policy::TransitionLayoutFor expects) is run on
   // the raw observations of copies 0..round(fraction K)-1 every tick (DAgger
   // labelling); its actions go into each record's teacher block (layout's
   // expert_dim), never to the environment. Told BeginEpisode like `warmup`.

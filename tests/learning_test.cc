@@ -1,13 +1,14 @@
-// Learning happens through the distributed path: TD3 trained by separate
-// actor, replay and learner processes over DDS, judged by the same
-// `dtd3 eval` as every other policy, on fixed evaluation seeds.
+// Learning happens through the distributed path: the default agent
+// (idl/config.proto) trained by separate actor, replay and learner
+// processes over DDS, judged by the same `dtd3 eval` as every other policy,
+// on fixed evaluation seeds.
 //
 // - easy arena (no threats, no obstacles, noise off): at least 80% success
 //   after 40,000 updates, in one attempt (no retry).
 // - s1d1 (one static obstacle, one hunting threat, sensor noise on), with
-//   every learning default of idl/config.proto and 50,000 updates (about
-//   3 minutes on two cores): at least 50% success. An untrained policy scores 0 here; the potential-
-//   field planner 76.5% (runs of 8 minutes and more reach it: README).
+//   every learning default and 50,000 updates (about 3 minutes on two
+//   cores): above the potential-field planner on the same 100 episodes
+//   (0.76-0.77 on 200 episodes; an untrained policy scores 0 here).
 // Every attempt's report is printed.
 #include <gtest/gtest.h>
 
@@ -24,6 +25,22 @@
 namespace dtd3::testing {
 namespace {
 
+// `dtd3 eval` of `policy_args` (--checkpoint DIR or --policy NAME) on
+// `episodes` episodes of --seed 11 of `preset`; the success rate or -1.
+double Evaluate(const std::string& preset, const std::vector<std::string>& policy_args, int episodes,
+                const std::string& report) {
+  std::vector<std::string> cmd = {DtdBin(), "eval", "--config", SourceDir() + "/deploy/configs/" + preset + ".textproto",
+                                  "--episodes", std::to_string(episodes), "--seed", "11", "--report", report};
+  cmd.insert(cmd.end(), policy_args.begin(), policy_args.end());
+  const int eval = RunCommand(cmd, 120);
+  EXPECT_EQ(eval, 0);
+  std::stringstream text;
+  text << std::ifstream(report).rdbuf();
+  const double success = util::JsonNumber(text.str(), "success_rate", -1);
+  std::printf("%s: success_rate %.3f\n%s\n", report.c_str(), success, text.str().c_str());
+  return success;
+}
+
 // Trains on `preset` with `seed` and the extra settings, evaluates the
 // checkpoint on `episodes` fixed-seed episodes; the success rate or -1.
 double TrainAndEvaluate(const std::string& preset, int seed, const std::vector<std::string>& settings, int episodes) {
@@ -35,23 +52,18 @@ double TrainAndEvaluate(const std::string& preset, int seed, const std::vector<s
   const int launch = RunCommand({DtdBin(), "launch", "--actors", "2", "--config", config}, 480);
   EXPECT_EQ(launch, 0) << "see " << run.dir << "/logs";
   if (launch != 0) return -1;
-  const std::string report = run.dir + "/eval.json";
-  const int eval = RunCommand(
-      {DtdBin(), "eval", "--config", SourceDir() + "/deploy/configs/" + preset + ".textproto", "--checkpoint",
-       run.dir + "/checkpoint", "--episodes", std::to_string(episodes), "--seed", "11", "--report", report},
-      120);
-  EXPECT_EQ(eval, 0);
-  std::stringstream text;
-  text << std::ifstream(report).rdbuf();
-  const double success = util::JsonNumber(text.str(), "success_rate", -1);
-  std::printf("%s, seed %d: success_rate %.3f\n%s\n", preset.c_str(), seed, success, text.str().c_str());
-  return success;
+  std::printf("%s, seed %d\n", preset.c_str(), seed);
+  return Evaluate(preset, {"--checkpoint", run.dir + "/checkpoint"}, episodes, run.dir + "/eval.json");
 }
 
-TEST(LearningTest, Td3ReachesTheGoalThroughTheDistributedPath) { EXPECT_GE(TrainAndEvaluate("easy", 1, {}, 100), 0.8); }
+TEST(LearningTest, TheDefaultAgentReachesTheGoalThroughTheDistributedPath) {
+  EXPECT_GE(TrainAndEvaluate("easy", 1, {}, 100), 0.8);
+}
 
-TEST(LearningTest, Td3LearnsToFlyPastAHuntingThreatOnS1d1) {
-  EXPECT_GE(TrainAndEvaluate("s1d1", 1, {"run.budget_updates=50000"}, 100), 0.5);
+TEST(LearningTest, TheDefaultAgentFliesPastAHuntingThreatOnS1d1BetterThanThePotentialField) {
+  const double apf = Evaluate("s1d1", {"--policy", "apf"}, 100, ::testing::TempDir() + "/learning_apf_s1d1.json");
+  ASSERT_GT(apf, 0.5);  // the reference itself works on these episodes
+  EXPECT_GT(TrainAndEvaluate("s1d1", 1, {"run.budget_updates=50000"}, 100), apf);
 }
 
 }  // namespace

@@ -143,13 +143,15 @@ TEST(TeacherBlockTest, WithoutATeacherTheLayoutIsTheOneOfEveryEarlierBuild) {
   EXPECT_EQ(l.expert_dim, 0);
   EXPECT_EQ(l.floats_per_item(), 2 * l.obs_dim + l.act_dim + 2);
   EXPECT_EQ(l.Hash(), (dds::TransitionLayout{l.obs_dim, l.act_dim, 1, 0.99}.Hash()));
-  // A fraction with no teacher is refused by name.
-  try {
-    actor::RolloutWorker bad(PaperEnv(), TeacherActor(0.25), &policy, &pipeline, 1, 0.99);
-    ADD_FAILURE() << "accepted teacher_fraction 0.25 without a teacher";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("actor.teacher_fraction"), std::string::npos) << e.what();
-  }
+  // A fraction with no teacher labels nothing, and says so in its layout.
+  actor::RolloutWorker unlabelled(PaperEnv(), TeacherActor(0.25), &policy, &pipeline, 1, 0.99);
+  EXPECT_EQ(unlabelled.layout().expert_dim, 0);
+  // With a teacher and fraction 0 there is no block either.
+  PositionTeacher teacher;
+  actor::RolloutWorker off(PaperEnv(), TeacherActor(0.0), &policy, &pipeline, 1, 0.99, nullptr, &teacher);
+  EXPECT_EQ(off.layout().expert_dim, 0);
+  for (int t = 0; t < 3; ++t) off.Tick();
+  EXPECT_EQ(teacher.last_n, 0);  // never asked
 }
 
 }  // namespace

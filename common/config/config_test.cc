@@ -40,6 +40,11 @@ TEST(ConfigTest, DefaultsAreValidAndMatchDesign) {
   EXPECT_DOUBLE_EQ(c.env().sensor().outlier_prob(), 0.03);
   EXPECT_DOUBLE_EQ(c.agent().lagrange().cost_limit(), 10.0);
   EXPECT_EQ(c.agent().batch_size(), 64);
+  // The paper's agent with its sampler and the MPC teacher.
+  EXPECT_EQ(c.agent().kind(), AgentConfig::DYNAMIC_TD3);
+  EXPECT_EQ(c.replay().sampler(), ReplayConfig::PRIORITIZED);
+  EXPECT_DOUBLE_EQ(c.actor().teacher_fraction(), 1.0);
+  EXPECT_DOUBLE_EQ(c.agent().teacher_bc_weight(), 3.0);
   // Perception is off until the pipeline uses it; the paper's gate and window.
   EXPECT_FALSE(c.perception().pag_kf());
   EXPECT_FALSE(c.perception().atrem());

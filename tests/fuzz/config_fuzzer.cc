@@ -29,6 +29,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     while (std::getline(lines, line)) {
       if (line.rfind("#set ", 0) == 0) config::ApplyOverride(line.substr(5), &c);
     }
+    config::ResolveDefaults(&c);  // as LoadConfig does
     config::Validate(c);
   } catch (const config::ConfigError& e) {
     DTD3_FUZZ_ASSERT(e.what()[0] != '\0');
