@@ -195,6 +195,19 @@ INSTANTIATE_TEST_SUITE_P(
                      "perception.online.train_every_updates (0) must be >= 1"},
         BadValueCase{"agent.kind=ITD3", "replay.sampler (UNIFORM) must be PRIORITIZED for agent.kind ITD3"}));
 
+TEST(ConfigTest, SetEncoderNeedsTheEgocentricObservation) {
+  EXPECT_EQ(LoadError("", {"agent.network=SET_ENCODER"}), "");  // EGOCENTRIC is the default
+  EXPECT_EQ(LoadError("", {"agent.network=SET_ENCODER", "perception.pag_kf=true"}), "");
+  for (const char* layout : {"PAPER", "WITH_HEADING_AND_RADII"}) {
+    const std::string e = LoadError("", {"agent.network=SET_ENCODER", std::string("env.observation=") + layout});
+    EXPECT_NE(e.find(std::string("env.observation (") + layout +
+                     ") must be EGOCENTRIC for agent.network SET_ENCODER (the encoder reads the body-frame slot fields)"),
+              std::string::npos)
+        << "message: " << e;
+    EXPECT_EQ(LoadError("", {std::string("env.observation=") + layout}), "");  // MLP takes any layout
+  }
+}
+
 TEST(ConfigTest, AtremNeedsAModelOrOnlineTraining) {
   EXPECT_EQ(LoadError("", {"perception.pag_kf=true", "perception.atrem=true"}), "");  // trained online
   EXPECT_NE(LoadError("", {"perception.atrem=true", "perception.online.train=false"})

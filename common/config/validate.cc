@@ -371,6 +371,13 @@ void ValidateAgentAndReplay(const Config& c) {
             ReplayConfig::Sampler_Name(c.replay().sampler()),
             "must be PRIORITIZED for agent.kind " + AgentConfig::Kind_Name(kind) + " (SumTree PER is part of it)");
   }
+  // The set encoder reads each slot's body-frame fields (bearing, proximity,
+  // relative velocity), which only the EGOCENTRIC layout has.
+  if (c.agent().network() == AgentConfig::SET_ENCODER) {
+    Require(c.env().observation() == EnvConfig::EGOCENTRIC, "env.observation",
+            EnvConfig::ObservationLayout_Name(c.env().observation()),
+            "must be EGOCENTRIC for agent.network SET_ENCODER (the encoder reads the body-frame slot fields)");
+  }
 }
 
 }  // namespace
