@@ -12,7 +12,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/env/types.h"
 #include "common/nn/mlp.h"
+#include "common/nn/network.h"
 #include "common/nn/obs_normalizer.h"
 
 namespace dtd3::nn {
@@ -121,13 +123,38 @@ uint64_t PolicyLayoutHash(const MlpImpl& actor, PolicyHead head) {
 
 const char* PolicyHeadName(PolicyHead head) { return head == PolicyHead::kGaussian ? "gaussian" : "deterministic"; }
 
-uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead head) {
+const char* NetworkKindName(NetworkKind network) {
+  return network == NetworkKind::kSetEncoder ? "set_encoder" : "mlp";
+}
+
+NetworkKind ParseNetworkKind(const char* name) {
+  const std::string s = name ? name : "";
+  if (s == "mlp") return NetworkKind::kMlp;
+  if (s == "set_encoder") return NetworkKind::kSetEncoder;
+  throw std::invalid_argument("network (" + s + ") must be mlp or set_encoder");
+}
+
+bool SetEncoderTakesStateDim(int state_dim) {
+  return state_dim == env::kObsDimEgocentric || state_dim == env::kObsDimEgocentric + kSetEncoderFusedExtraDim;
+}
+
+uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead head, NetworkKind network) {
   if (obs_dim < 1 || act_dim < 1 || hidden < 1) return 0;
   if (head != PolicyHead::kDeterministic && head != PolicyHead::kGaussian) return 0;
-  // mlp.h's layout, in 128 bits (int inputs: no overflow here).
+  // mlp.h's (network.h's) layout, in 128 bits (int inputs: no overflow here).
   const unsigned __int128 in = static_cast<unsigned>(obs_dim), h = static_cast<unsigned>(hidden);
   const unsigned __int128 out = static_cast<unsigned>(act_dim) * (head == PolicyHead::kGaussian ? 2u : 1u);
-  const unsigned __int128 n = 2 * in /* obs mean, 1/std */ + (h * in + h) + (h * h + h) + (out * h + out);
+  unsigned __int128 n = 0;
+  if (network == NetworkKind::kMlp) {
+    n = 2 * in /* obs mean, 1/std */ + (h * in + h) + (h * h + h) + (out * h + out);
+  } else if (network == NetworkKind::kSetEncoder) {
+    if (out > (1u << 30)) return 0;
+    const unsigned __int128 body = SetEncoderParameterCount(obs_dim, 0, hidden, static_cast<int>(out));
+    if (body == 0) return 0;
+    n = 2 * in + body;
+  } else {
+    return 0;
+  }
   return n > (static_cast<unsigned __int128>(1) << 62) ? 0 : static_cast<uint64_t>(n);
 }
 
@@ -151,30 +178,32 @@ int HeadOutputs(int act_dim, PolicyHead head) {
 }  // namespace
 
 struct PolicyNetwork::Impl {
-  Impl(int obs_dim, int act_dim_, int hidden, uint64_t seed, PolicyHead head_)
-      : mlp(obs_dim, hidden, HeadOutputs(act_dim_, head_)),
+  Impl(int obs_dim, int act_dim_, int hidden, uint64_t seed, PolicyHead head_, NetworkKind network)
+      : net(network, obs_dim, /*act_in=*/0, hidden, HeadOutputs(act_dim_, head_)),
         act_dim(act_dim_),
         head(head_),
         obs_mean(torch::zeros({1, obs_dim})),
         obs_inv_std(torch::ones({1, obs_dim})) {
     at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(seed);
-    ResetParameters(*mlp, generator);
-    mlp->eval();
+    ResetParameters(net, generator);
+    net->eval();
   }
-  // The network's raw output y [batch, out] on normalised observations.
+  // The network's raw output y [batch, out] on normalised observations
+  // (and, for the set encoder's entity features, the raw ones).
   torch::Tensor Output(const float* obs, int batch) {
-    const torch::Tensor x =
-        (WrapRows(obs, batch, mlp->in_dim()) - obs_mean).mul_(obs_inv_std).clamp_(-kObsNormClip, kObsNormClip);
-    return mlp->forward(x);
+    const torch::Tensor raw = WrapRows(obs, batch, net.state_dim());
+    const torch::Tensor x = (raw - obs_mean).mul_(obs_inv_std).clamp_(-kObsNormClip, kObsNormClip);
+    return net.forward(x, raw);
   }
-  Mlp mlp;
+  Network net;
   int act_dim;
   PolicyHead head;
   torch::Tensor obs_mean, obs_inv_std;  // [1, obs_dim]
 };
 
-PolicyNetwork::PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed, PolicyHead head)
-    : impl_(std::make_unique<Impl>(obs_dim, act_dim, hidden, seed, head)) {}
+PolicyNetwork::PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed, PolicyHead head,
+                             NetworkKind network)
+    : impl_(std::make_unique<Impl>(obs_dim, act_dim, hidden, seed, head, network)) {}
 PolicyNetwork::~PolicyNetwork() = default;
 PolicyNetwork::PolicyNetwork(PolicyNetwork&&) noexcept = default;
 PolicyNetwork& PolicyNetwork::operator=(PolicyNetwork&&) noexcept = default;
@@ -206,31 +235,32 @@ void PolicyNetwork::Sample(const float* obs, int batch, const float* standard_no
 }
 
 std::vector<float> PolicyNetwork::FlatParameters() const {
-  const int64_t d = impl_->mlp->in_dim();
+  const int64_t d = impl_->net.state_dim();
   std::vector<float> flat(num_parameters());
   std::memcpy(flat.data(), impl_->obs_mean.data_ptr<float>(), d * sizeof(float));
   std::memcpy(flat.data() + d, impl_->obs_inv_std.data_ptr<float>(), d * sizeof(float));
-  FlattenParameters(*impl_->mlp, flat.data() + 2 * d);
+  FlattenParameters(impl_->net, flat.data() + 2 * d);
   return flat;
 }
 
 void PolicyNetwork::LoadFlatParameters(const float* flat, size_t n) {
-  const size_t d = static_cast<size_t>(impl_->mlp->in_dim());
+  const size_t d = static_cast<size_t>(impl_->net.state_dim());
   if (n != num_parameters()) {
     throw std::invalid_argument("flat parameter vector has " + std::to_string(n) + " floats, the policy needs " +
                                 std::to_string(num_parameters()));
   }
-  nn::LoadFlatParameters(*impl_->mlp, flat + 2 * d, n - 2 * d);
+  nn::LoadFlatParameters(impl_->net, flat + 2 * d, n - 2 * d);
   std::memcpy(impl_->obs_mean.data_ptr<float>(), flat, d * sizeof(float));
   std::memcpy(impl_->obs_inv_std.data_ptr<float>(), flat + d, d * sizeof(float));
 }
 
-size_t PolicyNetwork::num_parameters() const { return PolicyParameterCount(*impl_->mlp); }
-uint64_t PolicyNetwork::LayoutHash() const { return PolicyLayoutHash(*impl_->mlp, impl_->head); }
-int PolicyNetwork::obs_dim() const { return impl_->mlp->in_dim(); }
+size_t PolicyNetwork::num_parameters() const { return PolicyParameterCount(impl_->net); }
+uint64_t PolicyNetwork::LayoutHash() const { return PolicyLayoutHash(impl_->net, impl_->head); }
+int PolicyNetwork::obs_dim() const { return impl_->net.state_dim(); }
 int PolicyNetwork::act_dim() const { return impl_->act_dim; }
 PolicyHead PolicyNetwork::head() const { return impl_->head; }
-int PolicyNetwork::hidden() const { return impl_->mlp->hidden(); }
+NetworkKind PolicyNetwork::network() const { return impl_->net.kind(); }
+int PolicyNetwork::hidden() const { return impl_->net.hidden(); }
 
 void SetTorchThreads(int n) {
   if (n < 1) {

@@ -4,6 +4,12 @@
 //   clip((obs - mean) / std) - Linear(obs, h) - ReLU - Linear(h, h) - ReLU
 //   - Linear(h, out) - head
 //
+// That is the MLP network (NetworkKind::kMlp, the default). The set encoder
+// (kSetEncoder, docs/AGENTS.md "Networks", common/nn/network.h) replaces the
+// MLP with a permutation-invariant encoder of the state's obstacle and
+// threat slots ahead of the same three-layer head; it takes the EGOCENTRIC
+// state (72 values, or 87 with the 15 fused perception values).
+//
 // Two heads (PolicyHead):
 //   kDeterministic (TD3, DDPG, ...): out = act, action = tanh(y).
 //   kGaussian (SAC): out = 2 act, y = [mean, log_std]; log_std is clamped to
@@ -55,19 +61,36 @@ const char* PolicyHeadName(PolicyHead head);
 // Inverse of PolicyHeadName; throws std::invalid_argument naming `name`.
 PolicyHead ParsePolicyHead(const char* name);
 
-// PolicyNetwork(obs_dim, act_dim, hidden, seed, head).num_parameters()
+// The network between the normalised state and the head (agent.network).
+enum class NetworkKind {
+  kMlp = 0,         // Linear-ReLU-Linear-ReLU-Linear over the whole state
+  kSetEncoder = 1,  // per-entity encoders, masked pooling, then that head MLP
+};
+// "mlp" / "set_encoder" (the checkpoint manifest's network).
+const char* NetworkKindName(NetworkKind network);
+// Inverse of NetworkKindName; throws std::invalid_argument naming `name`.
+NetworkKind ParseNetworkKind(const char* name);
+// The state sizes the set encoder takes: the EGOCENTRIC observation (72)
+// and that plus the 15 fused perception values (87).
+bool SetEncoderTakesStateDim(int state_dim);
+
+// PolicyNetwork(obs_dim, act_dim, hidden, seed, head, network).num_parameters()
 // computed without building it (no allocation): what a checkpoint loader
 // compares with the files before it trusts a manifest's dimensions. 0 when
-// a dimension is < 1, the head is unknown, or the count exceeds 2^62.
-uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead head = PolicyHead::kDeterministic);
+// a dimension is < 1, the head or network is unknown, the set encoder does
+// not take obs_dim, or the count exceeds 2^62.
+uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead head = PolicyHead::kDeterministic,
+                              NetworkKind network = NetworkKind::kMlp);
 
 class PolicyNetwork {
  public:
-  // Throws std::invalid_argument if a dimension is < 1. Initial weights are
+  // Throws std::invalid_argument if a dimension is < 1 or the set encoder
+  // does not take obs_dim. Initial weights are
   // PyTorch's default Linear init drawn from a private generator seeded with
   // `seed`, with the identity normalisation (mean 0, 1/std 1); they are
   // normally overwritten by LoadFlatParameters.
-  PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed = 0, PolicyHead head = PolicyHead::kDeterministic);
+  PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed = 0, PolicyHead head = PolicyHead::kDeterministic,
+                NetworkKind network = NetworkKind::kMlp);
   ~PolicyNetwork();
   PolicyNetwork(PolicyNetwork&&) noexcept;
   PolicyNetwork& operator=(PolicyNetwork&&) noexcept;
@@ -87,14 +110,16 @@ class PolicyNetwork {
   // as Forward; throws std::logic_error for the deterministic head.
   void Sample(const float* obs, int batch, const float* standard_normals, float* actions_out) const;
 
-  // All parameters in the fixed order above; size num_parameters().
+  // All parameters in the fixed order above (the set encoder's: the
+  // statistics, then its modules in network.h's order); size num_parameters().
   std::vector<float> FlatParameters() const;
   // Throws std::invalid_argument if n != num_parameters() (weights unchanged).
   void LoadFlatParameters(const float* flat, size_t n);
   void LoadFlatParameters(const std::vector<float>& flat) { LoadFlatParameters(flat.data(), flat.size()); }
 
   size_t num_parameters() const;
-  // Hash of (head, obs_dim, act_dim, hidden, parameter names and shapes).
+  // Hash of (network, head, obs_dim, act_dim, hidden, parameter names and
+  // shapes); the MLP's is the one every build before the set encoder computed.
   // Equal hashes mean a flat vector from one network loads into the other
   // and means the same policy. The deterministic head's hash is the one
   // every build before the Gaussian head computed.
@@ -104,6 +129,7 @@ class PolicyNetwork {
   int act_dim() const;  // the action's size (not the Gaussian head's 2 act_dim outputs)
   int hidden() const;
   PolicyHead head() const;
+  NetworkKind network() const;
 
  private:
   struct Impl;
