@@ -1,7 +1,7 @@
 # dtd3_learner: off-policy agents behind the torch-free Agent interface
 # (agent.h), the Lagrange multiplier, checkpoints, and the learner
 # benchmark. LibTorch is linked PRIVATE and included only by the agents'
-# .cc files (td3_core.h, via common/nn/mlp.h).
+# .cc files (td3_core.h, via common/nn/network.h and mlp.h).
 dtd3_library(dtd3_learner
   SOURCES agent.cc td3_core.cc td3_agent.cc ddpg_agent.cc entropy_bonus.cc dynamic_td3_agent.cc lagrange.cc checkpoint.cc fused_adam.cc
           learner_bench.cc sac_agent.cc
@@ -12,6 +12,7 @@ set_source_files_properties(fused_adam.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-m
 
 dtd3_test(learner_test
   SOURCES td3_agent_test.cc ddpg_agent_test.cc td3_ee_agent_test.cc dynamic_td3_agent_test.cc checkpoint_test.cc
+          set_encoder_agent_test.cc
   DEPS dtd3_learner dtd3_proto)
 dtd3_test(entropy_bonus_test SOURCES entropy_bonus_test.cc DEPS dtd3_learner)
 dtd3_test(sac_agent_test SOURCES sac_agent_test.cc DEPS dtd3_learner dtd3_proto)

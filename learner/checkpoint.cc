@@ -83,6 +83,7 @@ void WriteManifest(const std::string& checkpoint_dir, const CheckpointManifest& 
        << "act_dim " << m.act_dim << "\n"
        << "hidden " << m.hidden << "\n"
        << "policy_head " << nn::PolicyHeadName(m.policy_head) << "\n"
+       << "network " << nn::NetworkKindName(m.network) << "\n"
        << "policy_layout_hash " << m.policy_layout_hash << "\n"
        << "policy_floats " << m.policy_floats << "\n"
        << "updates " << m.updates << "\n";
@@ -112,10 +113,12 @@ CheckpointManifest ReadManifest(const std::string& checkpoint_dir) {
     m.hidden = std::stoi(get("hidden"));
     const auto head = values.find("policy_head");  // absent before the Gaussian head: deterministic
     if (head != values.end()) m.policy_head = nn::ParsePolicyHead(head->second.c_str());
+    const auto network = values.find("network");  // absent before the set encoder: mlp
+    if (network != values.end()) m.network = nn::ParseNetworkKind(network->second.c_str());
     m.policy_layout_hash = std::stoull(get("policy_layout_hash"));
     m.policy_floats = std::stoull(get("policy_floats"));
     m.updates = std::stoll(get("updates"));
-  } catch (const std::logic_error& e) {  // stoi & co., ParsePolicyHead: invalid_argument / out_of_range
+  } catch (const std::logic_error& e) {  // stoi & co., Parse*: invalid_argument / out_of_range
     Fail(path + ": malformed value (" + e.what() + ")");
   }
   return m;
@@ -154,6 +157,9 @@ void CheckManifestMatches(const std::string& dir, const CheckpointManifest& save
   if (saved.policy_head != expected.policy_head) {
     mismatch("policy_head", nn::PolicyHeadName(saved.policy_head), nn::PolicyHeadName(expected.policy_head));
   }
+  if (saved.network != expected.network) {
+    mismatch("network", nn::NetworkKindName(saved.network), nn::NetworkKindName(expected.network));
+  }
 }
 
 std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& dir) {
@@ -166,17 +172,18 @@ std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& d
   // The manifest's dimensions are trusted only once they agree with
   // policy.f32, so a corrupt manifest cannot make us build (allocate) a
   // network larger than the file (found by fuzz_checkpoint, docs/FUZZING.md).
-  const uint64_t floats = nn::PolicyParameterCount(m.obs_dim, m.act_dim, m.hidden, m.policy_head);
+  const uint64_t floats = nn::PolicyParameterCount(m.obs_dim, m.act_dim, m.hidden, m.policy_head, m.network);
   if (floats == 0) {
     Fail(resolved + ": bad dimensions in manifest (obs_dim " + std::to_string(m.obs_dim) + ", act_dim " +
-         std::to_string(m.act_dim) + ", hidden " + std::to_string(m.hidden) + ")");
+         std::to_string(m.act_dim) + ", hidden " + std::to_string(m.hidden) + ", network " +
+         nn::NetworkKindName(m.network) + ")");
   }
   if (bytes != floats * sizeof(float) || m.policy_floats != floats) {
     Fail(path + " holds " + std::to_string(bytes) + " bytes, expected " + std::to_string(floats * sizeof(float)));
   }
   std::unique_ptr<nn::PolicyNetwork> policy;
   try {
-    policy = std::make_unique<nn::PolicyNetwork>(m.obs_dim, m.act_dim, m.hidden, /*seed=*/0, m.policy_head);
+    policy = std::make_unique<nn::PolicyNetwork>(m.obs_dim, m.act_dim, m.hidden, /*seed=*/0, m.policy_head, m.network);
   } catch (const std::invalid_argument& e) {
     Fail(resolved + ": bad dimensions in manifest (" + e.what() + ")");
   }

@@ -3,10 +3,12 @@
 //
 // A checkpoint is a directory:
 //   manifest.txt           "key value" lines: format, kind, obs_dim, act_dim,
-//                          hidden, policy_head, policy_layout_hash,
-//                          policy_floats, updates (policy_head is
-//                          optional: a manifest without it, from a build
-//                          before the Gaussian head, is deterministic)
+//                          hidden, policy_head, network, policy_layout_hash,
+//                          policy_floats, updates (policy_head and network
+//                          are optional: a manifest without policy_head,
+//                          from a build before the Gaussian head, is
+//                          deterministic; one without network, from a build
+//                          before the set encoder, is mlp)
 //   agent_config.textproto the AgentConfig the agent was built with
 //   state.pt               agent-specific torch archive (networks, targets,
 //                          optimizers, RNG state)
@@ -38,6 +40,8 @@ struct CheckpointManifest {
   int hidden = 0;
   // The actor's head: deterministic (TD3 family, DDPG) or gaussian (SAC).
   nn::PolicyHead policy_head = nn::PolicyHead::kDeterministic;
+  // The actor's and critics' network (agent.network): mlp or set_encoder.
+  nn::NetworkKind network = nn::NetworkKind::kMlp;
   uint64_t policy_layout_hash = 0;
   uint64_t policy_floats = 0;
   int64_t updates = 0;
@@ -66,13 +70,13 @@ void FinishCheckpoint(const std::string& tmp, const std::string& dir, const std:
                       const std::string& agent_config_text, CheckpointManifest manifest);
 
 // Throws std::runtime_error ("checkpoint DIR: FIELD (saved) does not match
-// the agent (expected)") unless `saved`'s kind, obs_dim, act_dim, hidden and
-// policy_head are `expected`'s.
+// the agent (expected)") unless `saved`'s kind, obs_dim, act_dim, hidden,
+// policy_head and network are `expected`'s.
 void CheckManifestMatches(const std::string& dir, const CheckpointManifest& saved,
                           const CheckpointManifest& expected);
 
-// Evaluation loader: a PolicyNetwork with the checkpoint's dims, head and
-// actor weights (from manifest.txt + policy.f32; no optimizer state, no
+// Evaluation loader: a PolicyNetwork with the checkpoint's dims, head,
+// network and actor weights (from manifest.txt + policy.f32; no optimizer state, no
 // torch archive). Its Forward is the deterministic policy for either head.
 // Throws std::runtime_error if the checkpoint is missing, its policy file
 // has the wrong size, or its layout hash does not match.

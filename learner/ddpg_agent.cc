@@ -22,7 +22,7 @@ struct DdpgAgent::Impl {
   torch::Tensor Targets(const Batch& b) {
     const torch::Tensor& next_sa = core.TargetInputs(/*smoothed=*/false);
     torch::NoGradGuard no_grad;
-    torch::Tensor next_q = core.critic1_target->forward(next_sa).view(-1);
+    torch::Tensor next_q = core.critic1_target.forward(next_sa, core.next_obs_raw).view(-1);
     return next_q.mul_(1.0 - WrapVector(b.terminated, b.size)).mul_(core.gamma_n).add_(core.ScaledReward(b));
   }
 
@@ -34,7 +34,7 @@ struct DdpgAgent::Impl {
 
     UpdateStats stats;
     {
-      const torch::Tensor q = core.critic1->forward(core.OnlineInputs(b)).view(-1);
+      const torch::Tensor q = core.critic1.forward(core.OnlineInputs(b), core.obs_raw).view(-1);
       const torch::Tensor d = q - y;
       const torch::Tensor loss = b.is_weights ? (WrapVector(b.is_weights, n) * d.square()).mean() : d.square().mean();
       core.critic_optimizer->ZeroGrad();

@@ -31,8 +31,8 @@ struct DynamicTd3Agent::Impl {
   torch::Tensor Targets(const Batch& b) {
     const torch::Tensor& next_sa = core.TargetInputs();
     torch::NoGradGuard no_grad;
-    const torch::Tensor t1 = core.critic1_target->forward(next_sa);
-    const torch::Tensor t2 = core.critic2_target->forward(next_sa);
+    const torch::Tensor t1 = core.critic1_target.forward(next_sa, core.next_obs_raw);
+    const torch::Tensor t2 = core.critic2_target.forward(next_sa, core.next_obs_raw);
     const torch::Tensor bootstrap = (1.0 - WrapVector(b.terminated, b.size)).mul_(core.gamma_n);
     torch::Tensor task = torch::min(t1.select(1, kTask), t2.select(1, kTask)).mul_(bootstrap);
     torch::Tensor cost = torch::max(t1.select(1, kCost), t2.select(1, kCost)).mul_(bootstrap);
@@ -50,8 +50,8 @@ struct DynamicTd3Agent::Impl {
     UpdateStats stats;
     {
       const torch::Tensor& sa = core.OnlineInputs(b);
-      const torch::Tensor q1 = core.critic1->forward(sa);  // [B, 2]
-      const torch::Tensor q2 = core.critic2->forward(sa);
+      const torch::Tensor q1 = core.critic1.forward(sa, core.obs_raw);  // [B, 2]
+      const torch::Tensor q2 = core.critic2.forward(sa, core.obs_raw);
       const torch::Tensor d1 = q1 - y;
       const torch::Tensor d2 = q2 - y;
       // Per head: mean_j w_j d1^2 + mean_j w_j d2^2, so [L_task, L_cost].

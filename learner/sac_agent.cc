@@ -1,6 +1,6 @@
 // The SAC update, its diagnostics and its checkpoint. Shares the building
 // blocks of the TD3 family (ParameterAdam, FrozenParameters, WrapVector from
-// td3_core.h; nn::Mlp; the checkpoint directory of checkpoint.h) but not
+// td3_core.h; nn::Network; the checkpoint directory of checkpoint.h) but not
 // Td3Core itself: SAC has no target actor, a Gaussian actor head and a
 // learned temperature.
 #include "learner/sac_agent.h"
@@ -14,8 +14,9 @@
 #include <string>
 #include <utility>
 
-#include "common/nn/mlp.h"
+#include "common/nn/network.h"
 #include "common/nn/obs_normalizer.h"
+#include "common/policy/policy_head.h"
 #include "idl/config.pb.h"
 #include "learner/checkpoint.h"
 #include "learner/td3_core.h"
@@ -26,7 +27,7 @@ namespace {
 using internal::FrozenParameters;
 using internal::ParameterAdam;
 using internal::WrapVector;
-using nn::Mlp;
+using nn::Network;
 using nn::WrapRows;
 
 constexpr char kKind[] = "SAC";
@@ -37,11 +38,12 @@ const config::AgentConfig& Checked(const config::AgentConfig& c, int obs_dim, in
                                 std::to_string(act_dim) + ") must be >= 1");
   }
   if (c.hidden() < 1) throw std::invalid_argument("agent.hidden (" + std::to_string(c.hidden()) + ") must be >= 1");
+  internal::CheckNetwork(c, obs_dim, "SAC");
   return c;
 }
 
-void Append(const Mlp& mlp, std::vector<torch::Tensor>* out) {
-  for (const auto& p : mlp->parameters()) out->push_back(p);
+void Append(const Network& net, std::vector<torch::Tensor>* out) {
+  for (const auto& p : net->parameters()) out->push_back(p);
 }
 
 // A reparameterised draw from the tanh-Gaussian with head output y [B, 2A]
@@ -70,20 +72,20 @@ struct SacAgent::Impl {
         obs_dim(obs),
         act_dim(act),
         generator(at::make_generator<at::CPUGeneratorImpl>(cfg.seed())),
-        actor(obs, cfg.hidden(), 2 * act),
-        critic1(obs + act, cfg.hidden(), 1),
-        critic2(obs + act, cfg.hidden(), 1),
-        critic1_target(obs + act, cfg.hidden(), 1),
-        critic2_target(obs + act, cfg.hidden(), 1),
+        actor(policy::NetworkKindFor(cfg), obs, 0, cfg.hidden(), 2 * act),
+        critic1(policy::NetworkKindFor(cfg), obs, act, cfg.hidden(), 1),
+        critic2(policy::NetworkKindFor(cfg), obs, act, cfg.hidden(), 1),
+        critic1_target(policy::NetworkKindFor(cfg), obs, act, cfg.hidden(), 1),
+        critic2_target(policy::NetworkKindFor(cfg), obs, act, cfg.hidden(), 1),
         log_alpha(torch::full({1}, std::log(kSacInitialAlpha), torch::kFloat32).requires_grad_(true)),
         normalizer(obs),
         gamma_n(std::pow(cfg.gamma(), cfg.n_step())),
         target_entropy(-static_cast<double>(act)) {
-    nn::ResetParameters(*actor, generator);
-    nn::ResetParameters(*critic1, generator);
-    nn::ResetParameters(*critic2, generator);
-    nn::CopyParameters(*critic1, *critic1_target);
-    nn::CopyParameters(*critic2, *critic2_target);
+    nn::ResetParameters(actor, generator);
+    nn::ResetParameters(critic1, generator);
+    nn::ResetParameters(critic2, generator);
+    nn::CopyParameters(critic1, critic1_target);
+    nn::CopyParameters(critic2, critic2_target);
     Append(critic1, &critic_params);
     Append(critic2, &critic_params);
     Append(critic1_target, &target_params);
@@ -111,7 +113,7 @@ struct SacAgent::Impl {
   }
 
   // Sizes the scratch for b.size, folds b.obs into the statistics (if
-  // asked and agent.obs_norm), and normalises s and s'.
+  // asked and agent.obs_norm), normalises s and s' and wraps the raw ones.
   void PrepareBatch(const Batch& b, bool update_statistics) {
     const int64_t n = b.size;
     if (!obs_n.defined() || obs_n.size(0) != n) {
@@ -126,15 +128,18 @@ struct SacAgent::Impl {
     if (update_statistics && config.obs_norm()) normalizer.Update(b.obs, b.size);
     normalizer.Apply(b.obs, b.size, obs_n.data_ptr<float>());
     normalizer.Apply(b.next_obs, b.size, next_obs_n.data_ptr<float>());
+    obs_raw = WrapRows(b.obs, b.size, obs_dim);
+    next_obs_raw = WrapRows(b.next_obs, b.size, obs_dim);
   }
 
   // y = k r + g^n (1 - terminated) (min_i Q'_i(s', a') - alpha log pi(a'|s')), a' ~ pi(.|s').
   torch::Tensor Targets(const Batch& b, double alpha) {
     torch::NoGradGuard no_grad;
     next_eps.normal_(0.0, 1.0, generator);
-    const Draw next = TanhGaussian(actor->forward(next_obs_n), next_eps);
+    const Draw next = TanhGaussian(actor.forward(next_obs_n, next_obs_raw), next_eps);
     torch::cat_out(next_sa, {next_obs_n, next.action}, 1);
-    torch::Tensor soft_q = torch::min(critic1_target->forward(next_sa), critic2_target->forward(next_sa))
+    torch::Tensor soft_q = torch::min(critic1_target.forward(next_sa, next_obs_raw),
+                                      critic2_target.forward(next_sa, next_obs_raw))
                                .view(-1)
                                .sub_(next.log_prob, alpha);
     torch::Tensor reward = WrapVector(b.reward, b.size);
@@ -154,8 +159,8 @@ struct SacAgent::Impl {
     UpdateStats stats;
     {
       torch::cat_out(sa, {obs_n, WrapRows(b.act, n, act_dim)}, 1);
-      const torch::Tensor q1 = critic1->forward(sa).view(-1);
-      const torch::Tensor q2 = critic2->forward(sa).view(-1);
+      const torch::Tensor q1 = critic1.forward(sa, obs_raw).view(-1);
+      const torch::Tensor q2 = critic2.forward(sa, obs_raw).view(-1);
       const torch::Tensor d1 = q1 - y;
       const torch::Tensor d2 = q2 - y;
       torch::Tensor loss;
@@ -181,9 +186,9 @@ struct SacAgent::Impl {
     {
       FrozenParameters frozen(critic_params);
       eps.normal_(0.0, 1.0, generator);
-      const Draw draw = TanhGaussian(actor->forward(obs_n), eps);
+      const Draw draw = TanhGaussian(actor.forward(obs_n, obs_raw), eps);
       const torch::Tensor sa_pi = torch::cat({obs_n, draw.action}, 1);
-      const torch::Tensor q_pi = torch::min(critic1->forward(sa_pi), critic2->forward(sa_pi)).view(-1);
+      const torch::Tensor q_pi = torch::min(critic1.forward(sa_pi, obs_raw), critic2.forward(sa_pi, obs_raw)).view(-1);
       const torch::Tensor loss = (draw.log_prob * alpha - q_pi).mean();
       actor_optimizer->ZeroGrad();
       loss.backward();
@@ -212,7 +217,7 @@ struct SacAgent::Impl {
   torch::Tensor ActorOutput(const float* obs, int n, std::vector<float>* normalised) {
     normalised->resize(static_cast<size_t>(n) * obs_dim);
     normalizer.Apply(obs, n, normalised->data());
-    return actor->forward(WrapRows(normalised->data(), n, obs_dim));
+    return actor.forward(WrapRows(normalised->data(), n, obs_dim), WrapRows(obs, n, obs_dim));
   }
 
   void Act(const float* obs, int n, float* actions) {
@@ -241,23 +246,24 @@ struct SacAgent::Impl {
     normalizer.Apply(obs, n, normalised.data());
     c10::InferenceMode inference;
     const torch::Tensor input = torch::cat({WrapRows(normalised.data(), n, obs_dim), WrapRows(act, n, act_dim)}, 1);
-    torch::from_blob(q1, {n, 1}, torch::kFloat32).copy_(critic1->forward(input));
-    torch::from_blob(q2, {n, 1}, torch::kFloat32).copy_(critic2->forward(input));
+    const torch::Tensor raw = WrapRows(obs, n, obs_dim);
+    torch::from_blob(q1, {n, 1}, torch::kFloat32).copy_(critic1.forward(input, raw));
+    torch::from_blob(q2, {n, 1}, torch::kFloat32).copy_(critic2.forward(input, raw));
   }
 
   void ActorParameters(std::vector<float>* out) {
-    nn::FlattenPolicy(normalizer.mean(), normalizer.inv_std(), *actor, out);
+    nn::FlattenPolicy(normalizer.mean(), normalizer.inv_std(), actor, out);
   }
-  uint64_t LayoutHash() { return nn::PolicyLayoutHash(*actor, nn::PolicyHead::kGaussian); }
+  uint64_t LayoutHash() { return nn::PolicyLayoutHash(actor, nn::PolicyHead::kGaussian); }
 
   void SetNetworkParameters(const std::string& network, const std::vector<float>& flat) {
-    std::pair<const char*, Mlp> networks[] = {{"actor", actor},
+    std::pair<const char*, Network> networks[] = {{"actor", actor},
                                               {"critic1", critic1},
                                               {"critic2", critic2},
                                               {"critic1_target", critic1_target},
                                               {"critic2_target", critic2_target}};
-    for (auto& [key, mlp] : networks) {
-      if (network == key) return nn::LoadFlatParameters(*mlp, flat.data(), flat.size());
+    for (auto& [key, net] : networks) {
+      if (network == key) return nn::LoadFlatParameters(net, flat.data(), flat.size());
     }
     throw std::invalid_argument("SAC SetNetworkParameters: unknown network '" + network + "'");
   }
@@ -301,6 +307,7 @@ struct SacAgent::Impl {
     manifest.act_dim = act_dim;
     manifest.hidden = config.hidden();
     manifest.policy_head = nn::PolicyHead::kGaussian;
+    manifest.network = actor.kind();
     manifest.policy_layout_hash = LayoutHash();
     manifest.updates = updates;
     return manifest;
@@ -347,7 +354,7 @@ struct SacAgent::Impl {
   const config::AgentConfig config;
   const int obs_dim, act_dim;
   at::Generator generator;
-  Mlp actor, critic1, critic2, critic1_target, critic2_target;
+  Network actor, critic1, critic2, critic1_target, critic2_target;
   std::vector<torch::Tensor> critic_params, target_params;  // matching order, for Polyak
   torch::Tensor log_alpha;                                  // [1], a leaf
   std::unique_ptr<ParameterAdam> actor_optimizer, critic_optimizer, alpha_optimizer;
@@ -357,6 +364,7 @@ struct SacAgent::Impl {
   int64_t updates = 0;
   // Scratch, [B, ...].
   torch::Tensor obs_n, next_obs_n, sa, next_sa, next_eps, eps, scaled_reward;
+  torch::Tensor obs_raw, next_obs_raw;  // the batch's raw s, s' (its memory; valid during its update)
 };
 
 SacAgent::SacAgent(const config::AgentConfig& config, int obs_dim, int act_dim)

@@ -4,7 +4,7 @@
 //
 //   s, s' normalised by the agent's ObsNormalizer (agent.obs_norm; its
 //         statistics are updated from every trained-on batch's s first)
-//   pi(.|s): actor y = Mlp(s) [2 A] = (mean, log_std), log_std clamped to
+//   pi(.|s): actor y = net(s) [2 A] = (mean, log_std), log_std clamped to
 //         [nn::kGaussianLogStdMin, nn::kGaussianLogStdMax] = [-5, 2];
 //         a = tanh(mean + exp(log_std) eps), eps ~ N(0, I) (reparameterised),
 //         log pi(a|s) = sum_j [log N(eps_j; 0, 1) - log_std_j
@@ -23,6 +23,8 @@
 // (k = agent.reward_scale, n = agent.n_step; the critic step comes first,
 // then the actor step against the updated critics, then the temperature.)
 //
+// The actor and the critics are nn::Network of agent.network (the MLP or
+// the set encoder, docs/AGENTS.md "Networks").
 // The policy the actors run is nn::PolicyNetwork with the Gaussian head:
 // ActorParameters() is the normaliser's statistics followed by the actor's
 // parameters (loads bit-exactly), PolicyLayoutHash() is that network's

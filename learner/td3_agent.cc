@@ -47,8 +47,9 @@ struct Td3Agent::Impl {
   torch::Tensor Targets(const Batch& b, bool update_statistics) {
     const torch::Tensor& next_sa = core.TargetInputs();
     torch::NoGradGuard no_grad;
-    torch::Tensor next_q =
-        torch::min(core.critic1_target->forward(next_sa), core.critic2_target->forward(next_sa)).view(-1);
+    torch::Tensor next_q = torch::min(core.critic1_target.forward(next_sa, core.next_obs_raw),
+                                      core.critic2_target.forward(next_sa, core.next_obs_raw))
+                               .view(-1);
     torch::Tensor y = next_q.mul_(1.0 - WrapVector(b.terminated, b.size)).mul_(core.gamma_n).add_(core.ScaledReward(b));
     if (bonus) {
       if (!bonus_values.defined() || bonus_values.size(0) != b.size) bonus_values = torch::empty({b.size});
@@ -68,8 +69,8 @@ struct Td3Agent::Impl {
     UpdateStats stats;
     {
       const torch::Tensor& sa = core.OnlineInputs(b);
-      const torch::Tensor q1 = core.critic1->forward(sa).view(-1);
-      const torch::Tensor q2 = core.critic2->forward(sa).view(-1);
+      const torch::Tensor q1 = core.critic1.forward(sa, core.obs_raw).view(-1);
+      const torch::Tensor q2 = core.critic2.forward(sa, core.obs_raw).view(-1);
       const torch::Tensor d1 = q1 - y;
       const torch::Tensor d2 = q2 - y;
       torch::Tensor loss;

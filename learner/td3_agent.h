@@ -15,7 +15,8 @@
 //
 // The networks, optimisers, normalisation and checkpoint are shared with
 // the other TD3-family agents (learner/td3_core.h).
-// Networks are nn::Mlp (obs -> h -> h -> out); the actor is the same
+// Networks are nn::Network of agent.network: nn::Mlp (obs -> h -> h -> out)
+// or the set encoder (docs/AGENTS.md, "Networks"); the actor is the same
 // module as nn::PolicyNetwork, and ActorParameters() is the normaliser's
 // statistics followed by the actor's parameters, so it loads into
 // nn::PolicyNetwork bit-exactly and the actor normalises as the learner does.

@@ -7,16 +7,17 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/policy/policy_head.h"
 #include "learner/checkpoint.h"
 
 namespace dtd3::learner::internal {
 namespace {
 
-using nn::Mlp;
+using nn::Network;
 using nn::WrapRows;
 
-void AppendParameters(const Mlp& mlp, std::vector<torch::Tensor>* out) {
-  for (const auto& p : mlp->parameters()) out->push_back(p);
+void AppendParameters(const Network& net, std::vector<torch::Tensor>* out) {
+  for (const auto& p : net->parameters()) out->push_back(p);
 }
 
 std::vector<size_t> Sizes(const std::vector<torch::Tensor>& params) {
@@ -38,6 +39,17 @@ void FromTensor(torch::serialize::InputArchive& archive, const char* key, std::v
   std::memcpy(v->data(), t.data_ptr<float>(), v->size() * sizeof(float));
 }
 
+}  // namespace
+
+void CheckNetwork(const config::AgentConfig& c, int obs_dim, const char* name) {
+  if (policy::NetworkKindFor(c) == nn::NetworkKind::kSetEncoder && !nn::SetEncoderTakesStateDim(obs_dim)) {
+    throw std::invalid_argument(std::string(name) + ": agent.network SET_ENCODER takes the EGOCENTRIC state (72 " +
+                                "values, 87 with perception.pag_kf), not obs_dim " + std::to_string(obs_dim));
+  }
+}
+
+namespace {
+
 // The constructor's argument checks, run before any member is built. The
 // full rule set for AgentConfig lives in common/config/validate.cc; these
 // would otherwise be undefined behaviour here.
@@ -54,6 +66,7 @@ const config::AgentConfig& Checked(const config::AgentConfig& c, int obs_dim, in
   if (c.policy_delay() < 1) {
     throw std::invalid_argument("agent.policy_delay (" + std::to_string(c.policy_delay()) + ") must be >= 1");
   }
+  CheckNetwork(c, obs_dim, name);
   return c;
 }
 
@@ -114,19 +127,20 @@ Td3Core::Td3Core(const config::AgentConfig& cfg, int obs, int act, int outputs, 
       critics(num_critics),
       name(agent_name),
       generator(at::make_generator<at::CPUGeneratorImpl>(cfg.seed())),
-      actor(obs, cfg.hidden(), act),
-      critic1(obs + act, cfg.hidden(), outputs),
-      critic2(num_critics == 2 ? Mlp(obs + act, cfg.hidden(), outputs) : Mlp(nullptr)),
-      actor_target(obs, cfg.hidden(), act),
-      critic1_target(obs + act, cfg.hidden(), outputs),
-      critic2_target(num_critics == 2 ? Mlp(obs + act, cfg.hidden(), outputs) : Mlp(nullptr)),
+      actor(policy::NetworkKindFor(cfg), obs, 0, cfg.hidden(), act),
+      critic1(policy::NetworkKindFor(cfg), obs, act, cfg.hidden(), outputs),
+      critic2(num_critics == 2 ? Network(policy::NetworkKindFor(cfg), obs, act, cfg.hidden(), outputs) : Network(nullptr)),
+      actor_target(policy::NetworkKindFor(cfg), obs, 0, cfg.hidden(), act),
+      critic1_target(policy::NetworkKindFor(cfg), obs, act, cfg.hidden(), outputs),
+      critic2_target(num_critics == 2 ? Network(policy::NetworkKindFor(cfg), obs, act, cfg.hidden(), outputs)
+                                      : Network(nullptr)),
       normalizer(obs),
       gamma_n(std::pow(cfg.gamma(), cfg.n_step())) {
-  Mlp online[] = {actor, critic1, critic2};
-  Mlp targets[] = {actor_target, critic1_target, critic2_target};
+  Network online[] = {actor, critic1, critic2};
+  Network targets[] = {actor_target, critic1_target, critic2_target};
   for (int i = 0; i < 1 + critics; ++i) {
-    nn::ResetParameters(*online[i], generator);
-    nn::CopyParameters(*online[i], *targets[i]);
+    nn::ResetParameters(online[i], generator);
+    nn::CopyParameters(online[i], targets[i]);
     AppendParameters(online[i], &online_params);
     AppendParameters(targets[i], &target_params);
   }
@@ -167,6 +181,8 @@ void Td3Core::PrepareBatch(const Batch& b, bool update_statistics) {
   if (update_statistics && config.obs_norm()) normalizer.Update(b.obs, b.size);
   normalizer.Apply(b.obs, b.size, obs_n.data_ptr<float>());
   normalizer.Apply(b.next_obs, b.size, next_obs_n.data_ptr<float>());
+  obs_raw = WrapRows(b.obs, b.size, obs_dim);
+  next_obs_raw = WrapRows(b.next_obs, b.size, obs_dim);
 }
 
 torch::Tensor Td3Core::ScaledReward(const Batch& b) {
@@ -177,7 +193,7 @@ torch::Tensor Td3Core::ScaledReward(const Batch& b) {
 
 const torch::Tensor& Td3Core::TargetInputs(bool smoothed) {
   torch::NoGradGuard no_grad;
-  torch::Tensor next_act = torch::tanh(actor_target->forward(next_obs_n));
+  torch::Tensor next_act = torch::tanh(actor_target.forward(next_obs_n, next_obs_raw));
   if (smoothed) {
     const double clip = config.target_noise_clip();
     noise.normal_(0.0, config.target_noise(), generator).clamp_(-clip, clip);
@@ -239,7 +255,7 @@ void Td3Core::Act(const float* obs, int n, float* actions) {
   normalizer.Apply(obs, n, normalised.data());
   c10::InferenceMode inference;
   torch::Tensor out = torch::from_blob(actions, {n, act_dim}, torch::kFloat32);
-  torch::tanh_out(out, actor->forward(WrapRows(normalised.data(), n, obs_dim)));
+  torch::tanh_out(out, actor.forward(WrapRows(normalised.data(), n, obs_dim), WrapRows(obs, n, obs_dim)));
 }
 
 void Td3Core::CriticValues(const float* obs, const float* act, int n, float* q1, float* q2) {
@@ -249,26 +265,27 @@ void Td3Core::CriticValues(const float* obs, const float* act, int n, float* q1,
   normalizer.Apply(obs, n, normalised.data());
   c10::InferenceMode inference;
   const torch::Tensor input = torch::cat({WrapRows(normalised.data(), n, obs_dim), WrapRows(act, n, act_dim)}, 1);
-  torch::from_blob(q1, {n, critic_outputs}, torch::kFloat32).copy_(critic1->forward(input));
-  torch::from_blob(q2, {n, critic_outputs}, torch::kFloat32).copy_(critics == 2 ? critic2->forward(input)
+  const torch::Tensor raw = WrapRows(obs, n, obs_dim);
+  torch::from_blob(q1, {n, critic_outputs}, torch::kFloat32).copy_(critic1.forward(input, raw));
+  torch::from_blob(q2, {n, critic_outputs}, torch::kFloat32).copy_(critics == 2 ? critic2.forward(input, raw)
                                                                                 : torch::from_blob(q1, {n, critic_outputs}));
 }
 
 void Td3Core::ActorParameters(std::vector<float>* out) {
-  nn::FlattenPolicy(normalizer.mean(), normalizer.inv_std(), *actor, out);
+  nn::FlattenPolicy(normalizer.mean(), normalizer.inv_std(), actor, out);
 }
 
-uint64_t Td3Core::PolicyLayoutHash() { return nn::PolicyLayoutHash(*actor); }
+uint64_t Td3Core::PolicyLayoutHash() { return nn::PolicyLayoutHash(actor); }
 
 void Td3Core::SetNetworkParameters(const std::string& network, const std::vector<float>& flat) {
-  std::pair<const char*, Mlp> networks[] = {{"actor", actor},
+  std::pair<const char*, Network> networks[] = {{"actor", actor},
                                             {"critic1", critic1},
                                             {"critic2", critic2},
                                             {"actor_target", actor_target},
                                             {"critic1_target", critic1_target},
                                             {"critic2_target", critic2_target}};
-  for (auto& [key, mlp] : networks) {
-    if (network == key && !mlp.is_empty()) return nn::LoadFlatParameters(*mlp, flat.data(), flat.size());
+  for (auto& [key, net] : networks) {
+    if (network == key && !net.is_empty()) return nn::LoadFlatParameters(net, flat.data(), flat.size());
   }
   throw std::invalid_argument(name + " SetNetworkParameters: unknown network '" + network + "'");
 }
@@ -313,6 +330,7 @@ CheckpointManifest Td3Core::Manifest() {
   manifest.obs_dim = obs_dim;
   manifest.act_dim = act_dim;
   manifest.hidden = config.hidden();
+  manifest.network = actor.kind();
   manifest.policy_layout_hash = PolicyLayoutHash();
   manifest.updates = updates;
   return manifest;

@@ -13,6 +13,9 @@
 // and the per-batch scratch tensors (reallocated only when the batch size
 // changes). It writes and reads the checkpoint directory; an agent adds its
 // own archive entries through the Save/Load hooks.
+// The networks are nn::Network of agent.network (network.h): every call
+// passes the normalised input (obs_n, or sa = [obs_n, a]) and the raw rows
+// (obs_raw / next_obs_raw), which only the set encoder reads.
 //
 // Not thread-safe (see agent.h). The read-only calls (Act, CriticValues,
 // ActorParameters, Save) are not const because torch modules' forward is
@@ -28,7 +31,7 @@
 #include <string>
 #include <vector>
 
-#include "common/nn/mlp.h"
+#include "common/nn/network.h"
 #include "common/nn/obs_normalizer.h"
 #include "learner/checkpoint.h"
 #include "idl/config.pb.h"
@@ -93,10 +96,16 @@ class ParameterAdam {
 // run is plain TD3, and its checkpoint loads as one).
 std::string CheckpointKind(const config::AgentConfig& config);
 
+// Throws std::invalid_argument ("<name>: agent.network SET_ENCODER takes
+// ...") if the configured set encoder does not take obs_dim (every agent
+// checks before it builds a network).
+void CheckNetwork(const config::AgentConfig& config, int obs_dim, const char* name);
+
 struct Td3Core {
   // `name` prefixes error messages ("TD3", "Dynamic-TD3"). `critics` is 2
   // (twin critics) or 1 (DDPG). Throws std::invalid_argument for dims < 1,
-  // hidden < 1, policy_delay < 1 or critics not in {1, 2}.
+  // hidden < 1, policy_delay < 1, critics not in {1, 2}, or a set encoder
+  // (agent.network) that does not take obs_dim.
   Td3Core(const config::AgentConfig& config, int obs_dim, int act_dim, int critic_outputs, const char* name,
           int critics = 2);
 
@@ -106,8 +115,9 @@ struct Td3Core {
   void CheckBatch(const Batch& b, bool needs_cost) const;
 
   // Sizes the scratch for b.size, folds b.obs into the normaliser's
-  // statistics (if `update_statistics` and agent.obs_norm), and writes the
-  // normalised s and s' into obs_n / next_obs_n.
+  // statistics (if `update_statistics` and agent.obs_norm), writes the
+  // normalised s and s' into obs_n / next_obs_n and wraps the raw ones as
+  // obs_raw / next_obs_raw.
   void PrepareBatch(const Batch& b, bool update_statistics);
   // r * agent.reward_scale as a [B] tensor (b's memory itself when the scale is 1).
   torch::Tensor ScaledReward(const Batch& b);
@@ -139,8 +149,8 @@ struct Td3Core {
   template <typename Value>
   float StepActor(const Value& value, const Batch& b) {
     FrozenParameters frozen(critic1_params);
-    const torch::Tensor pi = torch::tanh(actor->forward(obs_n));
-    const torch::Tensor q = critic1->forward(torch::cat({obs_n, pi}, 1));
+    const torch::Tensor pi = torch::tanh(actor.forward(obs_n, obs_raw));
+    const torch::Tensor q = critic1.forward(torch::cat({obs_n, pi}, 1), obs_raw);
     const torch::Tensor v = value(q);
     torch::Tensor loss = -v.mean();
     last_bc_mse = 0;
@@ -178,7 +188,7 @@ struct Td3Core {
     *expert = torch::where(labelled.unsqueeze(1), raw, torch::zeros_like(raw));
     torch::Tensor keep = labelled;
     if (config.teacher_q_filter()) {
-      const torch::Tensor v_e = value(critic1->forward(torch::cat({obs_n, *expert}, 1)));
+      const torch::Tensor v_e = value(critic1.forward(torch::cat({obs_n, *expert}, 1), obs_raw));
       keep = keep.logical_and(v_e > v_pi.detach());
     }
     *mask = keep.to(torch::kFloat32);
@@ -218,7 +228,7 @@ struct Td3Core {
   const int obs_dim, act_dim, critic_outputs, critics;
   const std::string name;
   at::Generator generator;
-  nn::Mlp actor, critic1, critic2, actor_target, critic1_target, critic2_target;
+  nn::Network actor, critic1, critic2, actor_target, critic1_target, critic2_target;
   std::vector<torch::Tensor> online_params, target_params;  // matching order, for Polyak
   std::vector<torch::Tensor> critic1_params;
   std::unique_ptr<ParameterAdam> actor_optimizer, critic_optimizer;
@@ -232,6 +242,9 @@ struct Td3Core {
   double last_teacher_labelled = 0, last_teacher_kept = 0, last_teacher_mse = 0;
   // Scratch, [B, ...].
   torch::Tensor noise, sa, next_sa, obs_n, next_obs_n, scaled_reward, scaled_cost;
+  // The batch's raw s and s' (its own memory, wrapped by PrepareBatch; valid
+  // during that batch's update only).
+  torch::Tensor obs_raw, next_obs_raw;
 };
 
 }  // namespace dtd3::learner::internal
