@@ -6,6 +6,6 @@ dtd3_test(rollout_worker_test SOURCES rollout_worker_test.cc DEPS dtd3_actor_cor
 dtd3_test(insert_credit_gate_test SOURCES insert_credit_gate_test.cc DEPS dtd3_actor_core)
 
 dtd3_library(dtd3_actor_service SOURCES actor_service.cc DEPS dtd3_actor_core dtd3_perception dtd3_atrem dtd3_nn dtd3_dds dtd3_util dtd3_planners)
-dtd3_test(weights_bundle_test SOURCES weights_bundle_test.cc DEPS dtd3_actor_core)
+dtd3_test(weights_bundle_test SOURCES weights_bundle_test.cc DEPS dtd3_actor_core dtd3_nn)
 dtd3_test(atrem_sample_collector_test SOURCES atrem_sample_collector_test.cc DEPS dtd3_actor_core dtd3_config)
 dtd3_test(weights_version_gate_test SOURCES weights_version_gate_test.cc DEPS dtd3_actor_core)

@@ -4,7 +4,10 @@
 
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "common/nn/policy.h"
 
 namespace dtd3::actor {
 namespace {
@@ -39,6 +42,25 @@ TEST(WeightsBundleTest, APolicyOnlyBundleIsAppliedByAnActorWithoutAtrem) {
   EXPECT_EQ(CheckWeightsBundle(w, PolicyOnly(), &parts), "");
   EXPECT_EQ(parts.policy, &w.parts()[0]);
   EXPECT_EQ(parts.atrem, nullptr);
+}
+
+// What the actor service expects from its PolicyNetwork (agent.network):
+// weights of the other network are refused by the layout hash.
+TEST(WeightsBundleTest, AnEncoderActorRefusesMlpWeightsAndAnMlpActorEncoderWeights) {
+  const nn::PolicyNetwork enc(72, 2, 32, 0, nn::PolicyHead::kDeterministic, nn::NetworkKind::kSetEncoder);
+  const nn::PolicyNetwork mlp(72, 2, 32);
+  for (const auto& [actor, learner] : {std::pair{&enc, &mlp}, std::pair{&mlp, &enc}}) {
+    BundleExpectation e;
+    e.policy_layout_hash = actor->LayoutHash();
+    e.policy_floats = actor->num_parameters();
+    wire::Weights w;
+    w.parts({Part("policy", learner->LayoutHash(), learner->num_parameters())});
+    BundleParts parts;
+    EXPECT_EQ(CheckWeightsBundle(w, e, &parts), "policy part: layout hash " + std::to_string(learner->LayoutHash()) +
+                                                    " != " + std::to_string(actor->LayoutHash()));
+    w.parts({Part("policy", actor->LayoutHash(), actor->num_parameters())});
+    EXPECT_EQ(CheckWeightsBundle(w, e, &parts), "");
+  }
 }
 
 TEST(WeightsBundleTest, BothPartsAreFoundInAnyOrder) {

@@ -418,7 +418,7 @@ TEST_F(ClusterTest, AnActorLeavesAForgedVersionThatRanAheadForTheLearnersLiveStr
       << status.Latest("learner", 0) << "\nactor: " << status.Latest("actor", 0);
 
   const nn::PolicyNetwork network(policy::PolicyStateDim(run.config), env::kActDim, run.config.agent().hidden(), 0,
-                                  policy::PolicyHeadFor(run.config.agent()));
+                                  policy::PolicyHeadFor(run.config.agent()), policy::NetworkKindFor(run.config.agent()));
   dds::DdsContext rogue(run.config.transport(), "rogue");
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, "weights", dds::Channel::kLatest);
   ASSERT_TRUE(wx.WaitForMatch(1, 10s));

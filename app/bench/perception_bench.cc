@@ -39,6 +39,7 @@
 #include "common/perception/perception_pipeline.h"
 #include "common/perception/vec_env_pipeline_driver.h"
 #include "common/policy/network_policy.h"
+#include "common/policy/policy_head.h"
 #include "common/policy/state_dim.h"
 #include "learner/learner_bench.h"
 
@@ -124,7 +125,8 @@ class TimedAtrem final : public perception::TrackPredictor {
 // `steps`, if given, receives the env steps timed.
 double TickMicros(const config::Config& cfg, int k, double seconds, TimedAtrem* atrem = nullptr,
                   int64_t* steps = nullptr) {
-  nn::PolicyNetwork network(policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().hidden(), 3);
+  nn::PolicyNetwork network(policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().hidden(), 3,
+                            nn::PolicyHead::kDeterministic, policy::NetworkKindFor(cfg.agent()));
   policy::NetworkPolicy policy(&network, "bench");
   const auto pipeline = perception::MakeObservationPipeline(cfg, k, atrem);
   config::ActorConfig actor = cfg.actor();

@@ -30,6 +30,7 @@
 #include "common/dds/endpoints.h"
 #include "common/env/types.h"
 #include "common/nn/policy.h"
+#include "common/policy/policy_head.h"
 #include "common/policy/state_dim.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -43,7 +44,8 @@ using WeightsReader = dds::TypedReader<wire::Weights, wire::WeightsPubSubType>;
 using WeightsWriter = dds::TypedWriter<wire::Weights, wire::WeightsPubSubType>;
 
 nn::PolicyNetwork MakeNetwork(const config::Config& cfg) {
-  return nn::PolicyNetwork(policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().hidden(), 1);
+  return nn::PolicyNetwork(policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().hidden(), 1,
+                           nn::PolicyHead::kDeterministic, policy::NetworkKindFor(cfg.agent()));
 }
 
 // Child: one subscriber. Args: config, id, out.
