@@ -51,7 +51,7 @@ std::vector<int> IntList(const std::string& flag, const std::string& text) {
 
 void AddLearnerOptions(CLI::App* learner, BenchArgs* args) {
   bench::LearnerBenchOptions& o = args->learner;
-  learner->add_option("--kinds", args->kinds, "agents, comma-separated: td3, itd3, dynamic_td3, ddpg, sac, td3_ee")
+  learner->add_option("--kinds", args->kinds, "agents, comma-separated: td3, itd3, dynamic_td3, ddpg, sac, td3_ee, td3_set_encoder")
       ->capture_default_str();
   learner->add_option("--obs", args->obs, "state sizes, comma-separated")->capture_default_str();
   learner->add_option("--batch", args->batches, "batch sizes, comma-separated")->capture_default_str();

@@ -129,6 +129,8 @@ double PolicyForwardsPerSecond(int obs_dim, int hidden, int batch, double second
 }
 
 std::optional<FlopCount> UpdateFlops(const config::AgentConfig& config, int obs_dim, int act_dim, int batch) {
+  // The model counts MLP layers; the set encoder's per-entity layers are not in it.
+  if (config.network() != config::AgentConfig::MLP) return std::nullopt;
   const double b = batch, o = obs_dim, a = act_dim, h = config.hidden();
   const double delay = config.policy_delay() > 0 ? config.policy_delay() : 1;
   FlopCount f;

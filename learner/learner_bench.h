@@ -66,7 +66,8 @@ struct FlopCount {
   // the agent once it lands.
   std::string basis;
 };
-// nullopt for a kind without a model (TD3_EE).
+// nullopt for a kind without a model (TD3_EE) and for agent.network
+// SET_ENCODER (the model counts MLP layers only).
 std::optional<FlopCount> UpdateFlops(const config::AgentConfig& config, int obs_dim, int act_dim, int batch);
 
 }  // namespace dtd3::learner

@@ -36,13 +36,17 @@ using Kind = config::AgentConfig::Kind;
 struct KindName {
   const char* name;
   Kind kind;
+  config::AgentConfig::Network network = config::AgentConfig::MLP;
 };
+// td3_set_encoder: TD3 with agent.network SET_ENCODER, timed only at the
+// state sizes the encoder takes (72, 87), next to td3 (the MLP).
 constexpr KindName kKinds[] = {{"td3", config::AgentConfig::TD3},
                                {"itd3", config::AgentConfig::ITD3},
                                {"dynamic_td3", config::AgentConfig::DYNAMIC_TD3},
                                {"ddpg", config::AgentConfig::DDPG},
                                {"sac", config::AgentConfig::SAC},
-                               {"td3_ee", config::AgentConfig::TD3_EE}};
+                               {"td3_ee", config::AgentConfig::TD3_EE},
+                               {"td3_set_encoder", config::AgentConfig::TD3, config::AgentConfig::SET_ENCODER}};
 constexpr char kReferenceName[] = "td3_update_reference.py";
 constexpr int kPolicyForwardBatches[] = {16, 64};
 // Targets of the issue, judged on the mean over repetitions.
@@ -50,9 +54,9 @@ constexpr double kTargetTd3VsReference = 3.0;  // at batch 64
 constexpr double kTargetDynamicCost = 1.3;
 constexpr double kTargetSgemmFraction = 0.8;  // at batch 256
 
-std::optional<Kind> KindOf(const std::string& name) {
+std::optional<KindName> KindOf(const std::string& name) {
   for (const KindName& k : kKinds) {
-    if (name == k.name) return k.kind;
+    if (name == k.name) return k;
   }
   return std::nullopt;
 }
@@ -271,7 +275,9 @@ void Validate(const LearnerBenchOptions& o) {
   auto fail = [](const std::string& what) { throw std::invalid_argument(what); };
   if (o.kinds.empty()) fail("--kinds must name at least one agent");
   for (const auto& k : o.kinds) {
-    if (!KindOf(k)) fail("--kinds (" + k + ") must be among td3, itd3, dynamic_td3, ddpg, sac, td3_ee");
+    if (!KindOf(k)) {
+      fail("--kinds (" + k + ") must be among td3, itd3, dynamic_td3, ddpg, sac, td3_ee, td3_set_encoder");
+    }
   }
   if (o.obs.empty() || o.batches.empty()) fail("--obs and --batch must name at least one size");
   for (int v : o.obs) {
@@ -353,7 +359,20 @@ int RunLearnerBench(const LearnerBenchOptions& o, std::ostream& out) {
         for (const std::string& name : kinds) {
           if (dropped.count(name) != 0) continue;
           config::AgentConfig c;
-          c.set_kind(*KindOf(name));
+          c.set_kind(KindOf(name)->kind);
+          c.set_network(KindOf(name)->network);
+          if (c.network() == config::AgentConfig::SET_ENCODER && !nn::SetEncoderTakesStateDim(obs)) {
+            if (rep == 0) {
+              JsonLine("learner", "updates_per_s", NAN, "updates/s")
+                  .Str("agent", name)
+                  .Str("status", "skipped")
+                  .Str("reason", "the set encoder takes 72 or 87 state values (env.observation EGOCENTRIC)")
+                  .Int("obs", obs)
+                  .Int("batch", batch)
+                  .Emit(out);
+            }
+            continue;
+          }
           learner::UpdateTiming t;
           std::string failure;
           bool not_implemented = false;
@@ -469,6 +488,16 @@ int RunLearnerBench(const LearnerBenchOptions& o, std::ostream& out) {
           line.Str("what", "C++ td3 updates/s / PyTorch eager reference updates/s");
           add_cpu(&line, cpu);
           if (batch == 64) line.Str("target", ">= 3").Bool("met", s.mean >= kTargetTd3VsReference);
+          line.Emit(out);
+        }
+      }
+      if (rate.count("td3") != 0 && rate.count("td3_set_encoder") != 0) {
+        std::vector<double> cpu;
+        const std::vector<double> v = paired(rate["td3"], rate["td3_set_encoder"], &cpu);
+        if (!v.empty()) {
+          JsonLine line = SummaryLine("set_encoder_cost_vs_mlp", SpreadOf(v), "ratio", obs, batch, o.threads);
+          line.Str("what", "time per td3_set_encoder update / time per td3 (MLP) update");
+          add_cpu(&line, cpu);
           line.Emit(out);
         }
       }
