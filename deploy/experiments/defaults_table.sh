@@ -6,7 +6,7 @@
 #
 # Every run's full row goes to docs/results/runs.csv; the short row
 # (agent,scenario,seed,budget_updates,commit,success,collision,mean_cost,
-# cost_limit) to ${TABLE_CSV:-docs/results/dynamic_td3_defaults.csv}.
+# cost_limit,run,note) to ${TABLE_CSV:-docs/results/dynamic_td3_defaults.csv}.
 # Runs are sequential; start two of these with disjoint scenarios to use
 # both cores.
 set -euo pipefail
@@ -23,7 +23,7 @@ while [ $# -gt 0 ]; do
   esac
 done
 TABLE=${TABLE_CSV:-docs/results/dynamic_td3_defaults.csv}
-[ -f "$TABLE" ] || echo "agent,scenario,seed,budget_updates,commit,success,collision,mean_cost,cost_limit" > "$TABLE"
+[ -f "$TABLE" ] || echo "agent,scenario,seed,budget_updates,commit,success,collision,mean_cost,cost_limit,run,note" > "$TABLE"
 for s in $SCENARIOS; do
   for seed in $SEEDS; do
     name="${TABLE_PREFIX:-D}_${s}_${seed}"
@@ -35,7 +35,7 @@ rows = [r for r in csv.DictReader(open("docs/results/runs.csv")) if r["name"] ==
 r = rows[-1]
 with open(table, "a") as f:
     f.write(",".join([r["agent"].lower(), r["scenario"], r["seed"], r["budget_updates"], r["commit"], r["success"],
-                      r["collision"], r["mean_cost"], r["cost_limit"]]) + "\n")
+                      r["collision"], r["mean_cost"], r["cost_limit"], name, '"the defaults"']) + "\n")
 PY
   done
 done
