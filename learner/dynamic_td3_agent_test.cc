@@ -27,6 +27,7 @@ using testing::ScopedTestDir;
 
 using testing::OwnedBatch;
 using testing::RandomBatch;
+using testing::MetricValue;
 using testing::SmallConfig;
 
 config::AgentConfig DynamicConfig(int hidden = 32, uint64_t seed = 1) {
@@ -49,12 +50,6 @@ OwnedBatch WithCosts(OwnedBatch b, uint32_t seed) {
   std::bernoulli_distribution costly(0.3);
   for (float& c : b.cost) c = costly(rng) ? 1.0f : 0.0f;
   return b;
-}
-
-double MetricValue(const UpdateStats& s, const char* name) {
-  const double* v = s.metrics.Find(name);
-  EXPECT_NE(v, nullptr) << "no metric " << name;
-  return v ? *v : std::nan("");
 }
 
 // ------------------------------------------------------------------ targets

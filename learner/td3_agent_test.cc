@@ -18,6 +18,7 @@ namespace dtd3::learner {
 namespace {
 
 using testing::EvaluateFinalDistance;
+using testing::MetricValue;
 using testing::OwnedBatch;
 using testing::TrainOnPointMass;
 using testing::RandomBatch;
@@ -254,12 +255,6 @@ OwnedBatch WithTeacher(OwnedBatch b, uint32_t seed) {
   return b;
 }
 
-double Metric(const UpdateStats& s, const char* name) {
-  const double* v = s.metrics.Find(name);
-  EXPECT_NE(v, nullptr) << "no metric " << name;
-  return v ? *v : std::nan("");
-}
-
 // The Q-filter imitates exactly the labelled items where Q1(s, a_e) >
 // Q1(s, pi(s)). The learning rates are tiny, so the critic the actor step
 // reads is the one measured before the update (to float rounding: one item
@@ -291,8 +286,8 @@ TEST(Td3AgentTest, TeacherQFilterKeepsOnlyItemsWhereTheCriticPrefersTheTeachersA
     ASSERT_GT(preferred, 4);  // the filter has something to keep and something to drop
     ASSERT_LT(preferred, 44);
     const UpdateStats stats = agent.Update(b.view());
-    EXPECT_DOUBLE_EQ(Metric(stats, "teacher_labelled"), 48.0 / n);
-    const double kept = Metric(stats, "teacher_kept") * n;
+    EXPECT_DOUBLE_EQ(MetricValue(stats, "teacher_labelled"), 48.0 / n);
+    const double kept = MetricValue(stats, "teacher_kept") * n;
     EXPECT_NEAR(kept, q_filter ? preferred : labelled, q_filter ? 1.0 : 0.0) << "q_filter " << q_filter;
   }
 }
@@ -329,6 +324,7 @@ TEST(Td3AgentTest, TeacherTermPullsThePolicyToTheTeachersActions) {
 TEST(Td3AgentTest, WithGuidanceOffTheTeacherBlockChangesNothing) {
   config::AgentConfig c = SmallConfig(/*hidden=*/32, /*seed=*/5);
   c.set_policy_delay(1);
+  c.set_teacher_bc_weight(0.0);  // guidance off (the default is on)
   Td3Agent with(c, 5, 2), without(c, 5, 2);
   const OwnedBatch plain = RandomBatch(32, 5, 2, 31);
   const OwnedBatch labelled = WithTeacher(plain, 32);

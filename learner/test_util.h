@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <random>
 #include <string>
@@ -75,6 +76,13 @@ inline OwnedBatch RandomBatch(int size, int obs_dim, int act_dim, uint32_t seed)
   b.terminated.assign(size, 0.0f);
   b.is_weights.assign(size, 1.0f);
   return b;
+}
+
+// The value of metric `name` in `s` (a test failure and NaN when absent).
+inline double MetricValue(const UpdateStats& s, const char* name) {
+  const double* v = s.metrics.Find(name);
+  EXPECT_NE(v, nullptr) << "no metric " << name;
+  return v ? *v : std::nan("");
 }
 
 // A fresh directory for the running test (tests may run in parallel under

@@ -310,8 +310,7 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
                                                                               dds::Channel::kStream, 64);
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, "weights", dds::Channel::kLatest);
   ASSERT_TRUE(tx.WaitForMatch(1, 10s));
-  const dds::TransitionLayout layout{env::ObservationDim(run.config.env()), env::kActDim, run.config.agent().n_step(),
-                                     run.config.agent().gamma()};
+  const dds::TransitionLayout layout = policy::TransitionLayoutFor(run.config);
   auto batch = [&](uint64_t seq) {
     wire::TransitionBatch b;
     b.layout_hash(layout.Hash());

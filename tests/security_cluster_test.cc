@@ -39,8 +39,7 @@ class SecurityClusterTest : public ClusterFixture<> {
     std::vector<std::string> sets = FastClusterSettings();
     sets.push_back("transport.security_dir=" + pki_);
     config_ = run->WriteConfig("s1d1", sets);
-    layout_ = {policy::PolicyStateDim(run->config), env::kActDim, run->config.agent().n_step(),
-               run->config.agent().gamma()};
+    layout_ = policy::TransitionLayoutFor(run->config);
     watcher_ = std::make_unique<StatusWatcher>(run->config.transport());
     *status = watcher_.get();
     sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "1", "--config", config_});

@@ -98,8 +98,7 @@ int RunWriter(const ChildArgs& a) {
   const config::Config cfg = config::LoadConfig(a.at("config"), {});
   const uint32_t id = static_cast<uint32_t>(std::stoul(a.at("id")));
   uint64_t start_ns = 0, end_ns = 0;
-  const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().n_step(),
-                                     cfg.agent().gamma()};
+  const dds::TransitionLayout layout = policy::TransitionLayoutFor(cfg);
   dds::DdsContext ctx(cfg.transport(), "bench-writer-" + std::to_string(id), dds::SecurityRole::kActor);
   dds::TypedWriter<Batch, BatchType> writer(&ctx, "transitions", dds::Channel::kStream, kDepth);
   Batch msg = MakeBatch(layout, cfg.actor().batch_transitions(), id, WallNanos() ^ (uint64_t(getpid()) << 40));
@@ -164,8 +163,7 @@ int RunSampler(const ChildArgs& a) {
   util::InstallStopSignalHandlers();
   const config::Config cfg = config::LoadConfig(a.at("config"), {});
   uint64_t start_ns = 0, end_ns = 0;
-  const dds::TransitionLayout layout{policy::PolicyStateDim(cfg), env::kActDim, cfg.agent().n_step(),
-                                     cfg.agent().gamma()};
+  const dds::TransitionLayout layout = policy::TransitionLayoutFor(cfg);
   constexpr int kInFlight = 4, kBatch = 64;
   dds::DdsContext ctx(cfg.transport(), "bench-sampler", dds::SecurityRole::kLearner);
   dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests(&ctx, "sample_requests",

@@ -59,7 +59,15 @@ if rc == "0":
     row += [f"{r.get('mean_cost', 0):.2f}", limit.group(1) if limit else ""]
 else:
     row += [f"failed rc {rc}", "", "", "", "", ""]
-row += [wall, '"' + sets.replace('--set ', '') + '"']
+# A run stopped before its budget (a signal, a failure) says so in its row.
+note = sets.replace('--set ', '')
+try:
+    done = int(re.search(r"^updates (\d+)", open(f"{run}/checkpoint/manifest.txt").read(), re.M).group(1))
+    if done < int(budget):
+        note = f"STOPPED at {done} of {budget} updates; " + note
+except (OSError, AttributeError):
+    pass
+row += [wall, '"' + note + '"']
 print(",".join(map(str, row)))
 PY
 tail -1 "$CSV"
