@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/env/types.h"
+#include "common/util/fnv1a.h"
 
 namespace dtd3::nn {
 namespace {
@@ -37,15 +38,6 @@ size_t CountModule(const torch::nn::Module& m) {
   size_t n = 0;
   for (const auto& p : m.parameters()) n += static_cast<size_t>(p.numel());
   return n;
-}
-
-uint64_t Fnv1a(const std::string& s) {
-  uint64_t hash = 14695981039346656037ULL;
-  for (unsigned char c : s) {
-    hash ^= c;
-    hash *= 1099511628211ULL;
-  }
-  return hash;
 }
 
 unsigned __int128 LinearCount(unsigned __int128 in, unsigned __int128 out) { return in * out + out; }
@@ -254,7 +246,7 @@ uint64_t PolicyLayoutHash(const Network& actor, PolicyHead head) {
     for (int64_t d = 0; d < item.value().dim(); ++d) layout += (d ? "x" : "") + std::to_string(item.value().size(d));
     layout += ";";
   }
-  return Fnv1a(layout);
+  return util::Fnv1a(layout);
 }
 
 }  // namespace dtd3::nn

@@ -14,6 +14,7 @@
 
 #include "common/env/types.h"
 #include "common/nn/mlp.h"
+#include "common/util/fnv1a.h"
 #include "common/nn/network.h"
 #include "common/nn/obs_normalizer.h"
 
@@ -111,12 +112,7 @@ uint64_t PolicyLayoutHash(const MlpImpl& actor, PolicyHead head) {
     }
     layout += ";";
   }
-  uint64_t hash = 14695981039346656037ULL;  // FNV-1a 64
-  for (unsigned char c : layout) {
-    hash ^= c;
-    hash *= 1099511628211ULL;
-  }
-  return hash;
+  return util::Fnv1a(layout);
 }
 
 // ------------------------------------------------------------- policy.h

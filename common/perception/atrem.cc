@@ -11,6 +11,7 @@
 #include <string>
 
 #include "common/env/rng.h"
+#include "common/util/fnv1a.h"
 #include "common/perception/atrem_inference.h"
 #include "common/perception/atrem_trainer.h"
 
@@ -89,15 +90,6 @@ void ResetParameters(AtremNetImpl& net, int lstm_hidden, at::Generator& generato
   const double bound = 1.0 / std::sqrt(static_cast<double>(lstm_hidden));
   for (auto& p : net.lstm->parameters()) p.uniform_(-bound, bound, generator);
   net.gate.zero_();
-}
-
-uint64_t Fnv1a(const std::string& s) {
-  uint64_t hash = 14695981039346656037ULL;
-  for (unsigned char c : s) {
-    hash ^= c;
-    hash *= 1099511628211ULL;
-  }
-  return hash;
 }
 
 }  // namespace
@@ -217,7 +209,7 @@ uint64_t AtremPredictor::LayoutHash() const {
     for (int64_t d = 0; d < item.value().dim(); ++d) layout += (d ? "x" : "") + std::to_string(item.value().size(d));
     layout += ";";
   }
-  return Fnv1a(layout);
+  return util::Fnv1a(layout);
 }
 
 std::vector<std::string> AtremPredictor::ParameterNames() const {
