@@ -28,6 +28,7 @@ struct EvalArgs {
   int episodes = 0;   // 0 = eval.episodes of the configuration
   int64_t seed = -1;  // -1 = eval.seed of the configuration
   std::string report_path;
+  std::string episodes_csv_path;
   std::string render_dir;
   int render_episodes = 0;  // 0 = every episode
 };
@@ -133,6 +134,10 @@ int RunEval(const EvalArgs& args) {
     WriteFileAtomically(args.report_path, eval::ReportToJson(report));
     std::printf("report: %s\n", args.report_path.c_str());
   }
+  if (!args.episodes_csv_path.empty()) {
+    WriteFileAtomically(args.episodes_csv_path, eval::EpisodesToCsv(result.episodes));
+    std::printf("episodes: %s\n", args.episodes_csv_path.c_str());
+  }
   if (!args.render_dir.empty()) {
     std::filesystem::create_directories(args.render_dir);
     for (const auto& trace : result.traces) {
@@ -164,6 +169,8 @@ Command AddEvalCommand(CLI::App* parent) {
   app->add_option("--episodes", args->episodes, "episodes (default: eval.episodes)");
   app->add_option("--seed", args->seed, "base seed; episode e uses MixSeed(seed, e) (default: eval.seed)");
   app->add_option("--report", args->report_path, "write the aggregated metrics as JSON to FILE");
+  app->add_option("--episodes-csv", args->episodes_csv_path,
+                  "write one CSV row per episode to FILE (episode, outcome, steps, cost, min gap, return, flight time)");
   app->add_option("--render", args->render_dir, "write one PNG per episode into DIR");
   app->add_option("--render-episodes", args->render_episodes, "with --render: only the first N episodes")
       ->check(CLI::NonNegativeNumber);

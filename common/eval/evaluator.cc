@@ -185,4 +185,16 @@ std::string ReportToMarkdown(const report::EvalReport& r) {
   return buf;
 }
 
+std::string EpisodesToCsv(const std::vector<env::EpisodeMetrics>& episodes) {
+  std::string out = "episode,outcome,steps,cost,min_gap_m,return,flight_time_s\n";
+  char row[256];
+  for (size_t e = 0; e < episodes.size(); ++e) {
+    const env::EpisodeMetrics& m = episodes[e];
+    std::snprintf(row, sizeof row, "%zu,%s,%d,%.0f,%.3f,%.3f,%.2f\n", e, env::OutcomeName(m.outcome), m.steps,
+                  m.episode_cost, m.min_gap_m, m.episode_return, m.flight_time_s);
+    out += row;
+  }
+  return out;
+}
+
 }  // namespace dtd3::eval

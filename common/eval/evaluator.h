@@ -49,6 +49,12 @@ report::EvalReport Aggregate(const std::vector<env::EpisodeMetrics>& episodes);
 std::string ReportToJson(const report::EvalReport& report);
 std::string ReportToMarkdown(const report::EvalReport& report);
 
+// One CSV row per episode, in episode order, with a header line:
+// episode,outcome,steps,cost,min_gap_m,return,flight_time_s. What a mean
+// hides (which outcomes carry the cost, how close the failures came) is read
+// from this (`dtd3 eval --episodes-csv`).
+std::string EpisodesToCsv(const std::vector<env::EpisodeMetrics>& episodes);
+
 }  // namespace dtd3::eval
 
 #endif  // DTD3_COMMON_EVAL_EVALUATOR_H_

@@ -48,6 +48,20 @@ TEST(AggregateTest, NoSuccessGivesZeroEfficiency) {
   EXPECT_DOUBLE_EQ(r.flight_time_s(), 0.0);
 }
 
+TEST(EpisodesToCsvTest, OneRowPerEpisodeInOrderWithItsOutcomeAndCost) {
+  env::EpisodeMetrics a = Episode(env::Outcome::kGoal, 10.5, 20, 1, 0);
+  a.steps = 105;
+  a.min_gap_m = 1.25;
+  a.episode_return = 200.5;
+  env::EpisodeMetrics b = Episode(env::Outcome::kCollision, 4, 9, 1, 7);
+  b.steps = 40;
+  b.min_gap_m = -0.1;
+  const std::string csv = EpisodesToCsv({a, b});
+  EXPECT_EQ(csv, std::string("episode,outcome,steps,cost,min_gap_m,return,flight_time_s\n") + "0," +
+                     env::OutcomeName(env::Outcome::kGoal) + ",105,0,1.250,200.500,10.50\n" + "1," +
+                     env::OutcomeName(env::Outcome::kCollision) + ",40,7,-0.100,0.000,4.00\n");
+}
+
 config::EnvConfig EmptyArena() {
   config::Config c = config::LoadConfig("", {"env.static_obstacles=0", "env.dynamic_obstacles=0"});
   return c.env();
