@@ -56,11 +56,11 @@ class Service {
                 config.agent().gamma(), warmup_.get(), teacher_.get()),
         layout_(worker_.layout()),
         dds_(config.transport(), "actor-" + std::to_string(actor_id), dds::SecurityRole::kActor),
-        transitions_(&dds_, "transitions", dds::Channel::kStream, 64),
-        episodes_(&dds_, "episodes", dds::Channel::kStream, 256),
+        transitions_(&dds_, dds::topics::kTransitions),
+        episodes_(&dds_, dds::topics::kEpisodes),
         status_(&dds_, "actor", actor_id, incarnation_, metrics),
-        weights_(&dds_, "weights", dds::Channel::kLatest),
-        credits_(&dds_, "insert_credits", dds::Channel::kLatest) {
+        weights_(&dds_, dds::topics::kWeights),
+        credits_(&dds_, dds::topics::kInsertCredits) {
     msg_.host(util::HostName());
     msg_.pid(util::ProcessId());
     expected_.policy_layout_hash = network_.LayoutHash();
@@ -75,7 +75,7 @@ class Service {
       collector_ = std::make_unique<AtremSampleCollector>(config, worker_.num_envs(),
                                                           WorkerConfig(config, actor_id).seed(), 8 * batch);
       collector_->Observe(worker_.envs(), nullptr);  // the copies' first frames
-      atrem_writer_ = std::make_unique<AtremSamplesWriter>(&dds_, "atrem_samples", dds::Channel::kStream, 64);
+      atrem_writer_ = std::make_unique<AtremSamplesWriter>(&dds_, dds::topics::kAtremSamples);
       atrem_msg_.layout_hash(expected_.atrem_layout_hash);
       atrem_msg_.actor_id(static_cast<uint32_t>(actor_id));
       atrem_msg_.incarnation(incarnation_);

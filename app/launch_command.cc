@@ -85,7 +85,7 @@ int RunLaunch(const LaunchArgs& args) {
 
   dds::DdsContext dds(cfg.transport(), "launch");
   // Created before any role starts, so it matches every status writer.
-  dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&dds, "status", dds::Channel::kStatus, 64);
+  dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&dds, dds::topics::kStatus);
 
   const std::string exe = SelfExe();
   Supervisor sup;

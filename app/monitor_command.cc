@@ -82,7 +82,7 @@ int RunMonitor(const MonitorArgs& args) {
   const double status_period_s = cfg.run().status_period_s();
   MonitorTable table(status_period_s, args.lost_after);
   dds::DdsContext dds(cfg.transport(), "monitor");
-  dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&dds, "status", dds::Channel::kStatus, 64);
+  dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&dds, dds::topics::kStatus);
   if (!args.json) {
     std::printf("watching domain %d, namespace '%s' (%s)\n", cfg.transport().domain_id(),
                 cfg.transport().run_namespace().c_str(), args.once ? "one snapshot" : "Ctrl-C to stop");

@@ -92,15 +92,15 @@ class Service {
         agent_(MakeAgent(config.agent(), layout_.obs_dim, layout_.act_dim)),
         checkpoint_dir_((std::filesystem::path(config.run().run_dir()) / "checkpoint").string()),
         dds_(config.transport(), "learner-" + std::to_string(learner_id), dds::SecurityRole::kLearner),
-        requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
-        priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
-        weights_(&dds_, "weights", dds::Channel::kLatest),
+        requests_(&dds_, dds::topics::kSampleRequests),
+        priorities_(&dds_, dds::topics::kPriorities),
+        weights_(&dds_, dds::topics::kWeights),
         status_(&dds_, "learner", learner_id, incarnation_, metrics),
-        batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
-        episodes_reader_(&dds_, "episodes", dds::Channel::kStream, 256),
+        batches_(&dds_, dds::topics::kSampleBatches),
+        episodes_reader_(&dds_, dds::topics::kEpisodes),
         episodes_(100) {
     if (config.perception().atrem() && config.perception().online().train()) {
-      atrem_samples_ = std::make_unique<AtremSamplesReader>(&dds_, "atrem_samples", dds::Channel::kStream, 64);
+      atrem_samples_ = std::make_unique<AtremSamplesReader>(&dds_, dds::topics::kAtremSamples);
     }
   }
 

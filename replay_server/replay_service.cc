@@ -62,11 +62,11 @@ class Service {
         dds_(config.transport(), "replay", dds::SecurityRole::kReplay),
         // Shared by every actor: deep enough that writers and the ingest thread
         // overlap instead of taking turns (measured +8-57% stored/s).
-        transitions_(&dds_, "transitions", dds::Channel::kStream, 256),
-        requests_(&dds_, "sample_requests", dds::Channel::kStream, 64),
-        priorities_(&dds_, "priorities", dds::Channel::kStream, 64),
-        batches_(&dds_, "sample_batches", dds::Channel::kStream, 16),
-        credits_(&dds_, "insert_credits", dds::Channel::kLatest),
+        transitions_(&dds_, dds::topics::kTransitions),
+        requests_(&dds_, dds::topics::kSampleRequests),
+        priorities_(&dds_, dds::topics::kPriorities),
+        batches_(&dds_, dds::topics::kSampleBatches),
+        credits_(&dds_, dds::topics::kInsertCredits),
         status_(&dds_, "replay", 0, util::WallNanos(), metrics) {}
 
   ~Service() {

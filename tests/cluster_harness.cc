@@ -88,7 +88,7 @@ std::string TestRun::WriteConfig(const std::string& preset, const std::vector<st
 StatusWatcher::StatusWatcher(const config::TransportConfig& transport)
     : dds_(std::make_unique<dds::DdsContext>(transport, "test-watcher")) {
   thread_ = std::thread([this] {
-    dds::TypedReader<wire::Status, wire::StatusPubSubType> reader(dds_.get(), "status", dds::Channel::kStatus, 64);
+    dds::TypedReader<wire::Status, wire::StatusPubSubType> reader(dds_.get(), dds::topics::kStatus);
     while (!stop_) {
       reader.Take(
           [&](wire::Status& s) {

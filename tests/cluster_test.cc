@@ -306,9 +306,8 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= 20; }, 60s));
 
   dds::DdsContext rogue(run.config.transport(), "rogue");
-  dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> tx(&rogue, "transitions",
-                                                                              dds::Channel::kStream, 64);
-  dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, "weights", dds::Channel::kLatest);
+  dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> tx(&rogue, dds::topics::kTransitions);
+  dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, dds::topics::kWeights);
   ASSERT_TRUE(tx.WaitForMatch(1, 10s));
   const dds::TransitionLayout layout = policy::TransitionLayoutFor(run.config);
   auto batch = [&](uint64_t seq) {
@@ -348,8 +347,7 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   wire::TransitionBatch genuine = batch(1);
   ASSERT_TRUE(tx.Write(genuine));
 
-  dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> rx(&rogue, "sample_requests",
-                                                                          dds::Channel::kStream, 64);
+  dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> rx(&rogue, dds::topics::kSampleRequests);
   ASSERT_TRUE(rx.WaitForMatch(1, 10s));
   wire::SampleRequest request;
   request.layout_hash(layout.Hash() ^ 2);
@@ -419,7 +417,7 @@ TEST_F(ClusterTest, AnActorLeavesAForgedVersionThatRanAheadForTheLearnersLiveStr
   const nn::PolicyNetwork network(policy::PolicyStateDim(run.config), env::kActDim, run.config.agent().hidden(), 0,
                                   policy::PolicyHeadFor(run.config.agent()), policy::NetworkKindFor(run.config.agent()));
   dds::DdsContext rogue(run.config.transport(), "rogue");
-  dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, "weights", dds::Channel::kLatest);
+  dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, dds::topics::kWeights);
   ASSERT_TRUE(wx.WaitForMatch(1, 10s));
   wire::Weights forged;
   forged.incarnation(uint64_t{1} << 60);

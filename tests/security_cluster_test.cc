@@ -66,10 +66,9 @@ class SecurityClusterTest : public ClusterFixture<> {
     // actor's identity for weights and transitions, an observer's for status.
     dds::DdsContext ctx(transport, "outsider", dds::SecurityRole::kActor);
     dds::DdsContext observer(transport, "outsider-observer", dds::SecurityRole::kObserver);
-    dds::TypedReader<wire::Weights, wire::WeightsPubSubType> weights(&ctx, "weights", dds::Channel::kLatest);
-    dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&observer, "status", dds::Channel::kStatus, 64);
-    dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> tx(&ctx, "transitions",
-                                                                                dds::Channel::kStream, 64);
+    dds::TypedReader<wire::Weights, wire::WeightsPubSubType> weights(&ctx, dds::topics::kWeights);
+    dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&observer, dds::topics::kStatus);
+    dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> tx(&ctx, dds::topics::kTransitions);
     Outsider o;
     const auto until = std::chrono::steady_clock::now() + listen;
     wire::TransitionBatch b;  // well-formed: only the security can keep it out
@@ -137,14 +136,13 @@ TEST_F(SecurityClusterTest, AnActorCertificateCannotCreateAWeightsWriter) {
   dds::DdsContext actor(run.config.transport(), "forger", dds::SecurityRole::kActor);
   // Its own topics: allowed.
   EXPECT_NO_THROW((dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType>(
-      &actor, "transitions", dds::Channel::kStream, 64)));
-  EXPECT_THROW((dds::TypedWriter<wire::Weights, wire::WeightsPubSubType>(&actor, "weights", dds::Channel::kLatest)),
+      &actor, dds::topics::kTransitions)));
+  EXPECT_THROW((dds::TypedWriter<wire::Weights, wire::WeightsPubSubType>(&actor, dds::topics::kWeights)),
                std::runtime_error);
-  EXPECT_THROW((dds::TypedWriter<wire::SampleBatch, wire::SampleBatchPubSubType>(&actor, "sample_batches",
-                                                                                 dds::Channel::kStream, 16)),
+  EXPECT_THROW((dds::TypedWriter<wire::SampleBatch, wire::SampleBatchPubSubType>(&actor, dds::topics::kSampleBatches)),
                std::runtime_error);
   dds::DdsContext observer(run.config.transport(), "watcher", dds::SecurityRole::kObserver);
-  EXPECT_THROW((dds::TypedWriter<wire::Status, wire::StatusPubSubType>(&observer, "status", dds::Channel::kStatus, 8)),
+  EXPECT_THROW((dds::TypedWriter<wire::Status, wire::StatusPubSubType>(&observer, dds::topics::kStatus, 8)),
                std::runtime_error);
 }
 

@@ -59,7 +59,7 @@ bool RunCase(const config::Config& base, int actors, int index, double seconds, 
   const std::string config_path = WriteConfig(cfg, dir);
 
   dds::DdsContext ctx(cfg.transport(), "bench-e2e-monitor");
-  dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&ctx, "status", dds::Channel::kStatus, 64);
+  dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&ctx, dds::topics::kStatus);
   app::Supervisor sup;
   const std::string exe = SelfExe();
   auto argv = [&](const std::string& role) { return std::vector<std::string>{exe, role, "--config", config_path}; };

@@ -100,7 +100,7 @@ int RunWriter(const ChildArgs& a) {
   uint64_t start_ns = 0, end_ns = 0;
   const dds::TransitionLayout layout = policy::TransitionLayoutFor(cfg);
   dds::DdsContext ctx(cfg.transport(), "bench-writer-" + std::to_string(id), dds::SecurityRole::kActor);
-  dds::TypedWriter<Batch, BatchType> writer(&ctx, "transitions", dds::Channel::kStream, kDepth);
+  dds::TypedWriter<Batch, BatchType> writer(&ctx, dds::topics::kTransitions, kDepth);
   Batch msg = MakeBatch(layout, cfg.actor().batch_transitions(), id, WallNanos() ^ (uint64_t(getpid()) << 40));
   std::string result;
   if (!writer.WaitForMatch(1, 30s)) {
@@ -141,7 +141,7 @@ int RunReader(const ChildArgs& a) {
   util::InstallStopSignalHandlers();
   const config::Config cfg = config::LoadConfig(a.at("config"), {});
   dds::DdsContext ctx(cfg.transport(), "bench-reader", dds::SecurityRole::kReplay);
-  dds::TypedReader<Batch, BatchType> reader(&ctx, "transitions", dds::Channel::kStream, kDepth);
+  dds::TypedReader<Batch, BatchType> reader(&ctx, dds::topics::kTransitions, kDepth);
   uint64_t messages = 0, transitions = 0;
   auto count = [&](Batch& m) {
     ++messages;
@@ -166,12 +166,9 @@ int RunSampler(const ChildArgs& a) {
   const dds::TransitionLayout layout = policy::TransitionLayoutFor(cfg);
   constexpr int kInFlight = 4, kBatch = 64;
   dds::DdsContext ctx(cfg.transport(), "bench-sampler", dds::SecurityRole::kLearner);
-  dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests(&ctx, "sample_requests",
-                                                                                dds::Channel::kStream, 64);
-  dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities(&ctx, "priorities",
-                                                                                    dds::Channel::kStream, 64);
-  dds::TypedReader<wire::SampleBatch, wire::SampleBatchPubSubType> batches(&ctx, "sample_batches",
-                                                                           dds::Channel::kStream, 16);
+  dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests(&ctx, dds::topics::kSampleRequests);
+  dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities(&ctx, dds::topics::kPriorities);
+  dds::TypedReader<wire::SampleBatch, wire::SampleBatchPubSubType> batches(&ctx, dds::topics::kSampleBatches);
   if (!requests.WaitForMatch(1, 30s) || !priorities.WaitForMatch(1, 30s)) {
     WriteFileAtomic(a.at("out"), "matched 0\n");
     return 1;
@@ -273,8 +270,7 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
   std::unique_ptr<dds::TypedReader<wire::Status, wire::StatusPubSubType>> status;
   if (!spec.raw()) {
     ctx = std::make_unique<dds::DdsContext>(cfg.transport(), "bench-monitor");
-    status = std::make_unique<dds::TypedReader<wire::Status, wire::StatusPubSubType>>(ctx.get(), "status",
-                                                                                      dds::Channel::kStatus, 64);
+    status = std::make_unique<dds::TypedReader<wire::Status, wire::StatusPubSubType>>(ctx.get(), dds::topics::kStatus);
   }
   std::string replay_json;
   auto poll = [&](std::chrono::milliseconds timeout) {

@@ -55,7 +55,7 @@ int RunSubscriber(const ChildArgs& a) {
   const config::Config cfg = config::LoadConfig(a.at("config"), {});
   nn::PolicyNetwork network = MakeNetwork(cfg);
   dds::DdsContext ctx(cfg.transport(), "bench-weights-sub-" + a.at("id"), dds::SecurityRole::kActor);
-  WeightsReader reader(&ctx, "weights", dds::Channel::kLatest);
+  WeightsReader reader(&ctx, dds::topics::kWeights);
   std::string latencies;
   uint64_t version = 0, rejected = 0;
   actor::BundleExpectation expected;
@@ -97,7 +97,7 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
   policy.layout_hash(network.LayoutHash());
   policy.params(network.FlatParameters());
   dds::DdsContext ctx(cfg.transport(), "bench-weights-pub", dds::SecurityRole::kLearner);
-  WeightsWriter writer(&ctx, "weights", dds::Channel::kLatest);
+  WeightsWriter writer(&ctx, dds::topics::kWeights);
 
   ChildSet kids;
   std::vector<int> subs;

@@ -5,3 +5,5 @@ dtd3_library(dtd3_wire_checks SOURCES wire_checks.cc DEPS dtd3_wire)
 dtd3_test(wire_checks_test SOURCES wire_checks_test.cc DEPS dtd3_wire_checks)
 
 dtd3_library(dtd3_dds SOURCES dds_context.cc qos.cc security.cc DEPS dtd3_wire dtd3_wire_checks dtd3_proto dtd3_util dtd3_metrics fastrtps)
+# The topic table (topics.h) against the grants of secure mode.
+dtd3_test(topics_test SOURCES topics_test.cc DEPS dtd3_dds)

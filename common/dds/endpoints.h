@@ -19,6 +19,7 @@
 #include "common/dds/checked_type.h"
 #include "common/dds/dds_context.h"
 #include "common/dds/qos.h"
+#include "common/dds/topics.h"
 #include "common/util/shutdown.h"
 
 namespace dtd3::dds {
@@ -30,11 +31,15 @@ namespace dtd3::dds {
 template <typename T, typename PubSubType>
 class TypedWriter {
  public:
-  TypedWriter(DdsContext* ctx, const std::string& topic, Channel channel, int depth = 32) : ctx_(ctx) {
+  // On a topic of the table (common/dds/topics.h), with its writer depth
+  // or `depth`.
+  TypedWriter(DdsContext* ctx, const Topic<T, PubSubType>& topic) : TypedWriter(ctx, topic, topic.info.writer_depth) {}
+  TypedWriter(DdsContext* ctx, const Topic<T, PubSubType>& topic, int depth) : ctx_(ctx) {
     namespace fdds = eprosima::fastdds::dds;
-    fdds::Topic* t = ctx->GetTopic(topic, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
-    writer_ = ctx->publisher()->create_datawriter(t, WriterQos(channel, depth));
-    if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on " + topic);
+    const std::string name(topic.info.name);
+    fdds::Topic* t = ctx->GetTopic(name, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
+    writer_ = ctx->publisher()->create_datawriter(t, WriterQos(topic.info.channel, depth));
+    if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on " + name);
   }
   ~TypedWriter() { ctx_->publisher()->delete_datawriter(writer_); }
   TypedWriter(const TypedWriter&) = delete;
@@ -92,11 +97,15 @@ class TypedWriter {
 template <typename T, typename PubSubType>
 class TypedReader {
  public:
-  TypedReader(DdsContext* ctx, const std::string& topic, Channel channel, int depth = 32) : ctx_(ctx) {
+  // On a topic of the table (common/dds/topics.h), with its reader depth
+  // or `depth`.
+  TypedReader(DdsContext* ctx, const Topic<T, PubSubType>& topic) : TypedReader(ctx, topic, topic.info.reader_depth) {}
+  TypedReader(DdsContext* ctx, const Topic<T, PubSubType>& topic, int depth) : ctx_(ctx) {
     namespace fdds = eprosima::fastdds::dds;
-    fdds::Topic* t = ctx->GetTopic(topic, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
-    reader_ = ctx->subscriber()->create_datareader(t, ReaderQos(channel, depth));
-    if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader on " + topic);
+    const std::string name(topic.info.name);
+    fdds::Topic* t = ctx->GetTopic(name, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
+    reader_ = ctx->subscriber()->create_datareader(t, ReaderQos(topic.info.channel, depth));
+    if (reader_ == nullptr) throw std::runtime_error("cannot create DDS reader on " + name);
   }
   ~TypedReader() { ctx_->subscriber()->delete_datareader(reader_); }
   TypedReader(const TypedReader&) = delete;

@@ -26,7 +26,7 @@ class StatusPublisher {
   // status published.
   StatusPublisher(DdsContext* ctx, std::string role, int id, uint64_t incarnation,
                   metrics::Registry* registry = nullptr)
-      : writer_(ctx, "status", Channel::kStatus),
+      : writer_(ctx, topics::kStatus),
         role_(std::move(role)),
         id_(static_cast<uint32_t>(id)),
         incarnation_(incarnation) {
