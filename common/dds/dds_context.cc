@@ -22,8 +22,8 @@ namespace frtps = eprosima::fastdds::rtps;
 
 namespace {
 
-constexpr uint32_t kShmSegmentBytes = 16u << 20;    // notes: 16 MB segment
-constexpr uint32_t kShmMaxMessageBytes = 2u << 20;  // notes: 2 MB message, <= segment
+constexpr uint32_t kShmSegmentBytes = 16u << 20;    // 16 MB segment (docs/QOS.md)
+constexpr uint32_t kShmMaxMessageBytes = 2u << 20;  // 2 MB message, <= segment
 constexpr uint32_t kUdpSocketBufferBytes = 4u << 20;
 
 // Discovery tuned for processes that come and go: announce often at start

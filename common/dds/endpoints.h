@@ -26,7 +26,7 @@ namespace dtd3::dds {
 
 // Writes samples of T. Write() blocks while the readers' queues are full
 // (RELIABLE + KEEP_ALL backpressure) up to `timeout`, and retries the
-// Fast DDS 2.9 spurious `false` (sample never queued; notes trap 2).
+// Fast DDS 2.9 spurious `false` (sample never queued; docs/QOS.md).
 // Thread-compatible: one thread writes.
 template <typename T, typename PubSubType>
 class TypedWriter {
@@ -54,7 +54,7 @@ class TypedWriter {
     // of blocking; back off exponentially so a waiting writer costs no CPU.
     auto backoff = std::chrono::microseconds(50);
     while (true) {
-      if (writer_->write(&sample)) return true;  // bool in 2.9 (notes trap 1)
+      if (writer_->write(&sample)) return true;  // bool in Fast DDS 2.9, not a ReturnCode_t
       retries_.fetch_add(1, std::memory_order_relaxed);
       if (std::chrono::steady_clock::now() >= deadline || util::StopRequested()) return false;
       std::this_thread::sleep_for(backoff);

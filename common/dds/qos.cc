@@ -26,7 +26,7 @@ fdds::DataWriterQos WriterQos(Channel channel, int depth) {
   // long; TypedWriter::Write retries up to its own timeout.
   qos.reliability().max_blocking_time = {0, 500 * 1000 * 1000};
   qos.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
-  // Default acknowledgement timers cap throughput (notes, trap 3).
+  // Default acknowledgement timers cap throughput (docs/QOS.md).
   qos.reliable_writer_qos().times.heartbeatPeriod = {0, 100 * 1000 * 1000};
   qos.reliable_writer_qos().times.nackResponseDelay = {0, 0};
   switch (channel) {

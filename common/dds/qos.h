@@ -1,5 +1,4 @@
-// The QoS of every dtd3 topic, chosen on purpose (docs/QOS.md; measured
-// settings from the project's Fast DDS notes).
+// The QoS of every dtd3 topic, chosen on purpose and measured (docs/QOS.md).
 #ifndef DTD3_COMMON_DDS_QOS_H_
 #define DTD3_COMMON_DDS_QOS_H_
 

@@ -1,11 +1,12 @@
-// MakePerceptionFrontEnd: the observation pipeline a process runs for a
+// BuildPerceptionFrontEnd: the observation pipeline a process runs for a
 // configuration, with everything it needs built and owned inside it — the
 // identity pipeline (both perception switches off), PAG-KF with the
 // filter's extrapolation (pag_kf), or PAG-KF fused with ATREM predictions
 // (atrem; the network is built from perception.predictor and starts from
 // a model directory: the one given, else perception.atrem_init, else the
 // seed's initial weights, which online training replaces with the learner's
-// bundle). Actors and `dtd3 eval` both call it, so they run the same front
+// bundle). Actors and `dtd3 eval` both call it (MakePerceptionFrontEnd is
+// its pipeline alone, for tests), so they run the same front
 // end for the same configuration.
 //
 // In the LibTorch target dtd3_atrem (the header is torch-free).
