@@ -59,6 +59,12 @@ find_program(FASTDDSGEN fastddsgen REQUIRED)
 # Warnings for our own code only (generated and third-party headers are
 # included as SYSTEM).
 set(DTD3_WARNINGS -Wall -Wextra)
+if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  # Locking checked by the compiler: a GUARDED_BY member touched without its
+  # mutex fails the build (common/util/thread_annotations.h). The fuzz build
+  # (deploy/fuzz.sh, in .ci/run) is the clang build.
+  list(APPEND DTD3_WARNINGS -Wthread-safety -Werror=thread-safety)
+endif()
 
 # Every target sees includes relative to the repository root
 # ("common/env/uav_env.h") and to the build tree ("idl/config.pb.h").

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets (clang, ASan + UBSan; build dir build-fuzz)
-# and runs each for a bounded time from its seed corpus. Fails (non-zero)
-# on any crash, leak, sanitizer report or broken contract; what was found
-# is kept under the scratch directory (docs/FUZZING.md, "Reproducing").
+# and the thread_safety target (the libraries with annotated locking, under
+# -Werror=thread-safety), then runs each fuzz target for a bounded time
+# from its seed corpus. Fails (non-zero) on any crash, leak, sanitizer
+# report, broken contract or unguarded access; what was found is kept
+# under the scratch directory (docs/FUZZING.md, "Reproducing").
 #
 #   bash deploy/fuzz.sh                       every target, 30 s each
 #   bash deploy/fuzz.sh --seconds 600         a longer run
@@ -35,7 +37,9 @@ BUILD_DIR=${BUILD_DIR:-build-fuzz}
 if [ "$BUILD" = 1 ]; then
   export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-true} CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
   cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER=clang++ -DDTD3_FUZZ=ON >/dev/null
-  cmake --build "$BUILD_DIR" -j "${FUZZ_JOBS:-$(nproc)}" --target "${TARGETS[@]}"
+  # thread_safety: the libraries with annotated locking, under clang's
+  # -Werror=thread-safety (tests/fuzz/CMakeLists.txt).
+  cmake --build "$BUILD_DIR" -j "${FUZZ_JOBS:-$(nproc)}" --target "${TARGETS[@]}" thread_safety
 fi
 
 WORK=${FUZZ_WORK:-$(mktemp -d /tmp/dtd3-fuzz.XXXXXX)}

@@ -28,7 +28,7 @@ RateLimiter::Params RateLimiter::ParamsFromConfig(const ReplayConfig& config) {
   return p;
 }
 
-RateLimiter::RateLimiter(std::mutex* mu, const Params& params) : mu_(mu), params_(params) {
+RateLimiter::RateLimiter(util::Mutex* mu, const Params& params) : mu_(mu), params_(params) {
   DTD3_CHECK(mu != nullptr);
   DTD3_CHECK(params.min_size_to_sample >= 1) << "min_size_to_sample " << params.min_size_to_sample;
   DTD3_CHECK(params.samples_per_insert >= 0.0) << "samples_per_insert " << params.samples_per_insert;
@@ -63,7 +63,7 @@ bool RateLimiter::CanInsert(const Lock& lock, int64_t n) const {
   return CanInsertLocked(n);
 }
 
-Status RateLimiter::Await(Lock& lock, std::condition_variable& cv, int* waiters, std::chrono::nanoseconds timeout,
+Status RateLimiter::Await(Lock& lock, util::CondVar& cv, int* waiters, std::chrono::nanoseconds timeout,
                           bool (RateLimiter::*can)(int64_t) const, int64_t n, const char* what) {
   CheckLock(lock);
   // Saturate so that a huge timeout ("forever") cannot overflow the clock.
@@ -75,7 +75,7 @@ Status RateLimiter::Await(Lock& lock, std::condition_variable& cv, int* waiters,
                                       std::to_string(n) + " items was acquired");
     }
     ++*waiters;
-    cv.wait_until(lock, deadline);
+    cv.WaitUntil(lock, deadline);
     --*waiters;
   }
   if (cancelled_) return Status::Cancelled("rate limiter: table closed");
@@ -92,8 +92,8 @@ Status RateLimiter::AwaitCanInsert(Lock& lock, int64_t n, std::chrono::nanosecon
 
 void RateLimiter::Notify() {
   // Waiters may wait for different n, so wake them all; each re-checks.
-  if (sample_waiters_ > 0) can_sample_cv_.notify_all();
-  if (insert_waiters_ > 0) can_insert_cv_.notify_all();
+  if (sample_waiters_ > 0) can_sample_cv_.NotifyAll();
+  if (insert_waiters_ > 0) can_insert_cv_.NotifyAll();
 }
 
 void RateLimiter::RecordInserts(const Lock& lock, int64_t n) {
@@ -120,8 +120,8 @@ void RateLimiter::RecordDeletes(const Lock& lock, int64_t n) {
 void RateLimiter::Cancel(const Lock& lock) {
   CheckLock(lock);
   cancelled_ = true;
-  can_sample_cv_.notify_all();
-  can_insert_cv_.notify_all();
+  can_sample_cv_.NotifyAll();
+  can_insert_cv_.NotifyAll();
 }
 
 bool RateLimiter::cancelled(const Lock& lock) const {

@@ -16,7 +16,8 @@
 // Threading: the limiter has no mutex of its own; it is guarded by the
 // table's mutex, given at construction (as in Reverb), so its counters and the
 // table contents change atomically together. Every method takes the caller's
-// lock on that mutex as proof (CHECKed: owned, same mutex).
+// lock on that mutex as proof (CHECKed: owned, same mutex; the counters are
+// GUARDED_BY the mutex for the compiler's analysis).
 // Blocking: AwaitCanSample/AwaitCanInsert wait on condition variables,
 // releasing the lock while waiting, until the condition holds (kOk), the
 // timeout passes (kDeadlineExceeded) or Cancel() is called (kCancelled,
@@ -29,10 +30,9 @@
 #define DTD3_REPLAY_SERVER_RATE_LIMITER_H_
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
-#include <mutex>
 
+#include "common/util/mutex.h"
 #include "replay_server/replay_config.h"
 #include "replay_server/status.h"
 
@@ -40,7 +40,7 @@ namespace dtd3::replay {
 
 class RateLimiter {
  public:
-  using Lock = std::unique_lock<std::mutex>;
+  using Lock = util::UniqueLock;
 
   struct Params {
     double samples_per_insert = 0.0;
@@ -53,7 +53,7 @@ class RateLimiter {
 
   // `mu` is the table's mutex; it must outlive the limiter. CHECKs
   // min_size_to_sample >= 1, samples_per_insert >= 0, min_diff <= max_diff.
-  RateLimiter(std::mutex* mu, const Params& params);
+  RateLimiter(util::Mutex* mu, const Params& params);
 
   bool CanSample(const Lock& lock, int64_t n) const;
   bool CanInsert(const Lock& lock, int64_t n) const;
@@ -96,23 +96,24 @@ class RateLimiter {
   const Params& params() const { return params_; }
 
  private:
-  void CheckLock(const Lock& lock) const;
-  bool CanSampleLocked(int64_t n) const;
-  bool CanInsertLocked(int64_t n) const;
-  Status Await(Lock& lock, std::condition_variable& cv, int* waiters, std::chrono::nanoseconds timeout,
+  // CHECKs that `lock` holds *mu_; the analysis then takes *mu_ as held.
+  void CheckLock(const Lock& lock) const ASSERT_CAPABILITY(mu_);
+  bool CanSampleLocked(int64_t n) const REQUIRES(mu_);
+  bool CanInsertLocked(int64_t n) const REQUIRES(mu_);
+  Status Await(Lock& lock, util::CondVar& cv, int* waiters, std::chrono::nanoseconds timeout,
                bool (RateLimiter::*can)(int64_t) const, int64_t n, const char* what);
-  void Notify();
+  void Notify() REQUIRES(mu_);
 
-  std::mutex* const mu_;
+  util::Mutex* const mu_;
   const Params params_;
-  int64_t inserts_ = 0;     // guarded by *mu_
-  int64_t samples_ = 0;     // guarded by *mu_
-  int64_t deletes_ = 0;     // guarded by *mu_
-  bool cancelled_ = false;  // guarded by *mu_
-  int sample_waiters_ = 0;  // guarded by *mu_
-  int insert_waiters_ = 0;  // guarded by *mu_
-  std::condition_variable can_sample_cv_;
-  std::condition_variable can_insert_cv_;
+  int64_t inserts_ GUARDED_BY(mu_) = 0;
+  int64_t samples_ GUARDED_BY(mu_) = 0;
+  int64_t deletes_ GUARDED_BY(mu_) = 0;
+  bool cancelled_ GUARDED_BY(mu_) = false;
+  int sample_waiters_ GUARDED_BY(mu_) = 0;
+  int insert_waiters_ GUARDED_BY(mu_) = 0;
+  util::CondVar can_sample_cv_;
+  util::CondVar can_insert_cv_;
 };
 
 }  // namespace dtd3::replay

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <future>
 #include <limits>
-#include <mutex>
 #include <thread>
 
 namespace dtd3::replay {
@@ -38,7 +37,7 @@ TEST(RateLimiterTest, ParamsFromConfigFollowReverb) {
 }
 
 TEST(RateLimiterTest, MinSizeIsRespected) {
-  std::mutex mu;
+  util::Mutex mu;
   RateLimiter limiter(&mu, Ratio(0.0, 10, 0.0));
   Lock lock(mu);
   limiter.RecordInserts(lock, 9);
@@ -50,7 +49,7 @@ TEST(RateLimiterTest, MinSizeIsRespected) {
 }
 
 TEST(RateLimiterTest, UnlimitedRatioNeverBlocksInsertsAndAllowsAnySampling) {
-  std::mutex mu;
+  util::Mutex mu;
   RateLimiter limiter(&mu, Ratio(0.0, 1, 0.0));
   Lock lock(mu);
   EXPECT_TRUE(limiter.CanInsert(lock, 1000000));
@@ -62,7 +61,7 @@ TEST(RateLimiterTest, UnlimitedRatioNeverBlocksInsertsAndAllowsAnySampling) {
 
 TEST(RateLimiterTest, SamplesStayWithinTheErrorBufferOfTheRatio) {
   // spi 2, min size 10, buffer 5: min_diff 15, max_diff 25.
-  std::mutex mu;
+  util::Mutex mu;
   RateLimiter limiter(&mu, Ratio(2.0, 10, 5.0));
   Lock lock(mu);
   EXPECT_TRUE(limiter.CanInsert(lock, 10));  // filling up to min size is free
@@ -78,7 +77,7 @@ TEST(RateLimiterTest, SamplesStayWithinTheErrorBufferOfTheRatio) {
 }
 
 TEST(RateLimiterTest, InsertHeadroomIsTheLargestBatchCanInsertAdmits) {
-  std::mutex mu;
+  util::Mutex mu;
   RateLimiter limiter(&mu, Ratio(2.0, 10, 5.0));  // max_diff 25
   Lock lock(mu);
   EXPECT_EQ(limiter.InsertHeadroom(lock), 12);  // 12 * 2 = 24 <= 25, and 12 > the free fill of 10
@@ -94,7 +93,7 @@ TEST(RateLimiterTest, InsertHeadroomIsTheLargestBatchCanInsertAdmits) {
 }
 
 TEST(RateLimiterTest, AwaitCanSampleTimesOutWhenAheadThenSucceedsAfterInserts) {
-  std::mutex mu;
+  util::Mutex mu;
   RateLimiter limiter(&mu, Ratio(1.0, 2, 1.0));  // min_diff 1, max_diff 3
   {
     Lock lock(mu);
@@ -127,7 +126,7 @@ TEST(RateLimiterTest, AwaitCanSampleTimesOutWhenAheadThenSucceedsAfterInserts) {
 }
 
 TEST(RateLimiterTest, AwaitCanInsertBlocksWhenInsertsAreAheadThenSucceedsAfterSamples) {
-  std::mutex mu;
+  util::Mutex mu;
   RateLimiter limiter(&mu, Ratio(1.0, 2, 1.0));  // max_diff 3
   {
     Lock lock(mu);
@@ -148,7 +147,7 @@ TEST(RateLimiterTest, AwaitCanInsertBlocksWhenInsertsAreAheadThenSucceedsAfterSa
 }
 
 TEST(RateLimiterTest, CancelWakesEveryWaiterWithCancelled) {
-  std::mutex mu;
+  util::Mutex mu;
   RateLimiter limiter(&mu, Ratio(1.0, 5, 1.0));  // min_diff 4, max_diff 6
   {
     Lock lock(mu);
@@ -179,7 +178,7 @@ TEST(RateLimiterTest, CancelWakesEveryWaiterWithCancelled) {
 }
 
 TEST(RateLimiterDeathTest, RequiresTheTableMutex) {
-  std::mutex mu, other;
+  util::Mutex mu, other;
   RateLimiter limiter(&mu, Ratio(0.0, 1, 0.0));
   EXPECT_DEATH(
       {
@@ -189,7 +188,8 @@ TEST(RateLimiterDeathTest, RequiresTheTableMutex) {
       "table mutex");
   EXPECT_DEATH(
       {
-        Lock lock(mu, std::defer_lock);
+        Lock lock(mu);
+        lock.unlock();  // a lock on the right mutex that no longer holds it
         limiter.RecordInserts(lock, 1);
       },
       "table mutex");

@@ -19,6 +19,7 @@
 #include "common/dds/wire_checks.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
+#include "common/util/mutex.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "replay_server/batch_span.h"
@@ -120,7 +121,7 @@ class Service {
     credit_.headroom(static_cast<uint64_t>(s.insert_headroom));
     {
       // Live senders only: a killed actor's share goes back to the others.
-      std::lock_guard<std::mutex> lock(by_actor_mu_);
+      util::MutexLock lock(by_actor_mu_);
       senders_.store(registry_.Live(Clock::now()), std::memory_order_relaxed);
     }
     credit_.senders(static_cast<uint32_t>(senders_.load(std::memory_order_relaxed)));
@@ -193,7 +194,7 @@ class Service {
     }
     SenderRegistry::Stored stored;
     {
-      std::lock_guard<std::mutex> lock(by_actor_mu_);
+      util::MutexLock lock(by_actor_mu_);
       stored = registry_.OnStored(m.actor_id(), m.incarnation(), m.host(), m.pid(), n, Clock::now());
     }
     if (stored.new_sender) LogNewSender(m, stored);
@@ -377,7 +378,7 @@ class Service {
     SnapshotWriteStats ws;
     const Status st = WriteSnapshot(snapshot_dir_, c, &ws);
     const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    std::lock_guard<std::mutex> lock(snapshot_mu_);
+    util::MutexLock lock(snapshot_mu_);
     if (!st.ok()) {
       ++snapshot_counters_.failed;
       spdlog::error("replay: {} snapshot failed ({}); the previous one, if any, stays", why, st.ToString());
@@ -408,7 +409,7 @@ class Service {
     std::string by_actor, by_sender;
     uint64_t senders_seen = 0;
     {
-      std::lock_guard<std::mutex> lock(by_actor_mu_);
+      util::MutexLock lock(by_actor_mu_);
       registry_.Forget(Clock::now());
       senders_seen = registry_.seen();
       for (const auto& [id, n] : registry_.inserts_by_actor()) {
@@ -426,7 +427,7 @@ class Service {
     }
     SnapshotCounters sc;
     {
-      std::lock_guard<std::mutex> lock(snapshot_mu_);
+      util::MutexLock lock(snapshot_mu_);
       sc = snapshot_counters_;
     }
     char json[4096];
@@ -479,8 +480,8 @@ class Service {
   SequenceTracker sequences_;
   int64_t restored_items_ = 0;  // set before the threads start
   std::thread snapshot_thread_;
-  std::mutex snapshot_mu_;
-  SnapshotCounters snapshot_counters_;  // guarded by snapshot_mu_
+  util::Mutex snapshot_mu_;
+  SnapshotCounters snapshot_counters_ GUARDED_BY(snapshot_mu_);
   std::atomic<uint64_t> senders_{0};
   std::atomic<uint64_t> rejects_[kNumRejects] = {};
   util::RateLimitedLog reject_log_[kNumRejects];  // ingest thread only
@@ -490,8 +491,8 @@ class Service {
   std::atomic<uint64_t> bad_requests_{0};
   util::RateLimitedLog request_log_;  // sampling thread only
   std::atomic<uint64_t> unsent_batches_{0};
-  std::mutex by_actor_mu_;
-  SenderRegistry registry_;  // guarded by by_actor_mu_
+  util::Mutex by_actor_mu_;
+  SenderRegistry registry_ GUARDED_BY(by_actor_mu_);
 };
 
 }  // namespace

@@ -61,10 +61,10 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
+#include "common/util/mutex.h"
 #include "replay_server/rate_limiter.h"
 #include "replay_server/replay_config.h"
 #include "replay_server/selectors/selector.h"
@@ -148,10 +148,10 @@ struct TableState {
 // What one Export cost the table's users.
 struct ExportStats {
   int64_t items = 0;
-  int64_t lock_holds = 0;          // the instant plus one per chunk
-  int64_t copied_by_writers = 0;   // slots an insert or update copied before changing them
-  double longest_hold_ms = 0.0;    // longest time Export held the table lock
-  double total_hold_ms = 0.0;      // all of them together
+  int64_t lock_holds = 0;         // the instant plus one per chunk
+  int64_t copied_by_writers = 0;  // slots an insert or update copied before changing them
+  double longest_hold_ms = 0.0;   // longest time Export held the table lock
+  double total_hold_ms = 0.0;     // all of them together
   double total_ms = 0.0;
 };
 
@@ -221,49 +221,52 @@ class Table {
   ReplayConfig::Sampler sampler() const { return config_.sampler(); }
 
  private:
-  using Lock = std::unique_lock<std::mutex>;
+  using Lock = util::UniqueLock;
 
-  bool IsLive(const Lock& lock, Key key) const;
-  int64_t SlotOf(Key key) const;
-  double Beta(const Lock& lock) const;
-  void CopyIn(const TransitionSpan& items, int64_t from, int64_t slot, int64_t count);
-  void CopyOut(int64_t slot, const MutableTransitionSpan& out, int64_t index) const;
+  bool IsLive(const Lock& lock, Key key) const REQUIRES(mu_);
+  int64_t SlotOf(Key key) const REQUIRES(mu_);
+  double Beta(const Lock& lock) const REQUIRES(mu_);
+  void CopyIn(const TransitionSpan& items, int64_t from, int64_t slot, int64_t count) REQUIRES(mu_);
+  void CopyOut(int64_t slot, const MutableTransitionSpan& out, int64_t index) const REQUIRES(mu_);
   void CountRejectedInserts(int64_t n);
   // Export's copy-on-write: copies the uncopied slots of [begin, begin +
   // count) into the running export (no-op without one).
-  void PreserveForExport(const Lock& lock, int64_t begin, int64_t count);
+  void PreserveForExport(const Lock& lock, int64_t begin, int64_t count) REQUIRES(mu_);
 
   const ReplayConfig config_;
   const TransitionShape shape_;
   const TableOptions options_;
   const int64_t capacity_;
 
-  mutable std::mutex mu_;
-  RateLimiter limiter_;                     // guarded by mu_ (takes mu_ itself)
-  std::unique_ptr<ItemSelector> selector_;  // guarded by mu_
-  Rng rng_;                                 // guarded by mu_
-  std::vector<double> weight_scratch_;      // guarded by mu_; grows to the largest batch
+  mutable util::Mutex mu_;
+  // Its counters are GUARDED_BY mu_ inside it (it holds a pointer to mu_ and
+  // CHECKs that every lock it is handed holds it); params() is immutable.
+  RateLimiter limiter_;
+  std::unique_ptr<ItemSelector> selector_ GUARDED_BY(mu_);
+  Rng rng_ GUARDED_BY(mu_);
+  std::vector<double> weight_scratch_ GUARDED_BY(mu_);  // grows to the largest batch
 
   // The ring, struct of arrays; slot s of obs is obs_[s * obs_dim, ...).
   // Zero pages until written (zeroed_allocator.h): a large empty table
   // starts at once and takes memory as it fills.
-  ZeroedVector<float> obs_, action_, reward_, cost_, next_obs_;  // guarded by mu_
-  ZeroedVector<uint8_t> terminated_, truncated_;                 // guarded by mu_
-  ZeroedVector<int32_t> actor_id_;                               // guarded by mu_
-  ZeroedVector<int64_t> policy_version_;                         // guarded by mu_
+  ZeroedVector<float> obs_ GUARDED_BY(mu_), action_ GUARDED_BY(mu_), reward_ GUARDED_BY(mu_), cost_ GUARDED_BY(mu_),
+      next_obs_ GUARDED_BY(mu_);
+  ZeroedVector<uint8_t> terminated_ GUARDED_BY(mu_), truncated_ GUARDED_BY(mu_);
+  ZeroedVector<int32_t> actor_id_ GUARDED_BY(mu_);
+  ZeroedVector<int64_t> policy_version_ GUARDED_BY(mu_);
 
-  Key key_base_;         // guarded by mu_; key of slot 0's first item
-  Key next_key_;         // guarded by mu_
-  int64_t head_ = 0;     // guarded by mu_; slot of next_key_
-  int64_t size_ = 0;     // guarded by mu_
-  bool closed_ = false;  // guarded by mu_
-  TableStats counters_;  // guarded by mu_; only the counter fields are used
+  Key key_base_ GUARDED_BY(mu_);  // key of slot 0's first item
+  Key next_key_ GUARDED_BY(mu_);
+  int64_t head_ GUARDED_BY(mu_) = 0;  // slot of next_key_
+  int64_t size_ GUARDED_BY(mu_) = 0;
+  bool closed_ GUARDED_BY(mu_) = false;
+  TableStats counters_ GUARDED_BY(mu_);  // only the counter fields are used
 
   // The running Export, if any.
-  TableState* export_ = nullptr;          // guarded by mu_
-  int64_t export_size_ = 0;               // guarded by mu_; slots [0, export_size_) are copied
-  std::vector<uint8_t> export_copied_;    // guarded by mu_; slot -> 1 once copied
-  int64_t export_copied_by_writers_ = 0;  // guarded by mu_
+  TableState* export_ GUARDED_BY(mu_) = nullptr;
+  int64_t export_size_ GUARDED_BY(mu_) = 0;             // slots [0, export_size_) are copied
+  std::vector<uint8_t> export_copied_ GUARDED_BY(mu_);  // slot -> 1 once copied
+  int64_t export_copied_by_writers_ GUARDED_BY(mu_) = 0;
 };
 
 }  // namespace dtd3::replay

@@ -92,7 +92,7 @@ StatusWatcher::StatusWatcher(const config::TransportConfig& transport)
     while (!stop_) {
       reader.Take(
           [&](wire::Status& s) {
-            std::lock_guard<std::mutex> lock(mu_);
+            util::MutexLock lock(mu_);
             const std::string key = s.role() + "/" + std::to_string(s.id());
             latest_[key] = s.json();
             identity_[key] = ProcessIdentity{s.host(), s.pid(), s.incarnation(), s.seq_no()};
@@ -108,13 +108,13 @@ StatusWatcher::~StatusWatcher() {
 }
 
 std::string StatusWatcher::Latest(const std::string& role, int id) const {
-  std::lock_guard<std::mutex> lock(mu_);
+  util::MutexLock lock(mu_);
   auto it = latest_.find(role + "/" + std::to_string(id));
   return it == latest_.end() ? "" : it->second;
 }
 
 ProcessIdentity StatusWatcher::Identity(const std::string& role, int id) const {
-  std::lock_guard<std::mutex> lock(mu_);
+  util::MutexLock lock(mu_);
   auto it = identity_.find(role + "/" + std::to_string(id));
   return it == identity_.end() ? ProcessIdentity{} : it->second;
 }

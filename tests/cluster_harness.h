@@ -13,13 +13,13 @@
 #include <functional>
 #include <map>
 #include <memory>
-#include <mutex>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "app/supervisor.h"
+#include "common/util/mutex.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::dds {
@@ -67,9 +67,9 @@ class StatusWatcher {
  private:
   std::unique_ptr<dds::DdsContext> dds_;
   std::atomic<bool> stop_{false};
-  mutable std::mutex mu_;
-  std::map<std::string, std::string> latest_;        // guarded by mu_
-  std::map<std::string, ProcessIdentity> identity_;  // guarded by mu_
+  mutable util::Mutex mu_;
+  std::map<std::string, std::string> latest_ GUARDED_BY(mu_);
+  std::map<std::string, ProcessIdentity> identity_ GUARDED_BY(mu_);
   std::thread thread_;
 };
 

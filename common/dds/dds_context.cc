@@ -182,7 +182,7 @@ DdsContext::~DdsContext() {
 }
 
 fdds::Topic* DdsContext::GetTopic(const std::string& name, fdds::TypeSupport type) {
-  std::lock_guard<std::mutex> lock(mu_);
+  util::MutexLock lock(mu_);
   auto it = topics_.find(name);
   if (it != topics_.end()) return it->second;
   if (participant_->find_type(type.get_type_name()).empty()) {

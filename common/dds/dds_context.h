@@ -27,10 +27,10 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
-#include <mutex>
 #include <string>
 
 #include "common/dds/security.h"
+#include "common/util/mutex.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::dds {
@@ -62,8 +62,8 @@ class DdsContext {
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
-  std::mutex mu_;
-  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_;  // guarded by mu_
+  util::Mutex mu_;
+  std::map<std::string, eprosima::fastdds::dds::Topic*> topics_ GUARDED_BY(mu_);
 };
 
 }  // namespace dtd3::dds

@@ -86,7 +86,7 @@ std::string FormatValue(double value) {
 
 void Registry::SetCommonLabels(const Labels& labels) {
   const std::string rendered = RenderLabels(labels);
-  std::lock_guard<std::mutex> lock(mu_);
+  util::MutexLock lock(mu_);
   common_labels_ = rendered;
 }
 
@@ -95,7 +95,7 @@ void Registry::Set(const std::string& name, MetricType type, const std::string& 
   DTD3_CHECK(IsValidMetricName(name)) << "metric name '" << name << "'";
   DTD3_CHECK(type != MetricType::kCounter || EndsWith(name, "_total")) << "counter '" << name << "' needs _total";
   const std::string key = RenderLabels(labels);
-  std::lock_guard<std::mutex> lock(mu_);
+  util::MutexLock lock(mu_);
   auto [it, inserted] = families_.try_emplace(name, Family{type, help, {}});
   DTD3_CHECK(inserted || (it->second.type == type && it->second.help == help))
       << "metric '" << name << "' redeclared with another type or help";
@@ -103,7 +103,7 @@ void Registry::Set(const std::string& name, MetricType type, const std::string& 
 }
 
 std::string Registry::Render() const {
-  std::lock_guard<std::mutex> lock(mu_);
+  util::MutexLock lock(mu_);
   std::string out;
   for (const auto& [name, family] : families_) {
     out += "# HELP " + name + " " + EscapeHelp(family.help) + "\n";

@@ -21,11 +21,12 @@
 #define DTD3_COMMON_METRICS_EXPOSITION_H_
 
 #include <map>
-#include <mutex>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include "common/util/mutex.h"
 
 namespace dtd3::metrics {
 
@@ -45,8 +46,7 @@ class Registry {
 
   // Sets the series (name, labels) to `value`, declaring `name` with `type`
   // and `help` on first use.
-  void Set(const std::string& name, MetricType type, const std::string& help, double value,
-           const Labels& labels = {});
+  void Set(const std::string& name, MetricType type, const std::string& help, double value, const Labels& labels = {});
 
   // Families sorted by name, series by their labels; "" when empty.
   std::string Render() const;
@@ -57,9 +57,9 @@ class Registry {
     std::string help;
     std::map<std::string, double> series;  // rendered extra labels -> value
   };
-  mutable std::mutex mu_;
-  std::string common_labels_;              // guarded by mu_; rendered, no braces
-  std::map<std::string, Family> families_;  // guarded by mu_
+  mutable util::Mutex mu_;
+  std::string common_labels_ GUARDED_BY(mu_);  // rendered, no braces
+  std::map<std::string, Family> families_ GUARDED_BY(mu_);
 };
 
 // Label value escaping: backslash, double quote and newline.

@@ -38,3 +38,9 @@ add_executable(fuzz_make_seeds make_seeds.cc ${PROJECT_SOURCE_DIR}/learner/check
 target_include_directories(fuzz_make_seeds PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(fuzz_make_seeds PRIVATE ${DTD3_WARNINGS})
 target_link_libraries(fuzz_make_seeds PRIVATE dtd3_wire dtd3_replay_core dtd3_nn dtd3_proto)
+
+# Every library with annotated locking (util::Mutex, GUARDED_BY), compiled by
+# clang with -Werror=thread-safety: deploy/fuzz.sh builds it beside the
+# targets. The replay core is already in the fuzz targets above.
+add_custom_target(thread_safety)
+add_dependencies(thread_safety dtd3_replay_core dtd3_replay_service dtd3_dds dtd3_metrics dtd3_test_harness)
