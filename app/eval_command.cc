@@ -13,7 +13,7 @@
 #include "common/planners/apf_planner.h"
 #include "common/planners/mpc_planner.h"
 #include "common/policy/network_policy.h"
-#include "common/policy/pipeline_policy.h"
+#include "common/perception/pipeline_policy.h"
 #include "common/policy/state_dim.h"
 #include "common/render/episode_renderer.h"
 #include "learner/checkpoint.h"
@@ -106,7 +106,7 @@ int RunEval(const EvalArgs& args) {
       } catch (const std::runtime_error& e) {  // the model does not fit the configuration
         throw BadInput{e.what()};
       }
-      policy = std::make_unique<policy::PipelinePolicy>(std::move(front_end), network_policy.get());
+      policy = std::make_unique<perception::PipelinePolicy>(std::move(front_end), network_policy.get());
     }
   } else {
     throw BadInput{"--policy (" + kind + ") must be one of: apf, mpc, mpc-oracle, checkpoint"};

@@ -3,7 +3,7 @@
 # benchmark. LibTorch is linked PRIVATE and included only by the agents'
 # .cc files (td3_core.h, via common/nn/network.h and mlp.h).
 dtd3_library(dtd3_learner
-  SOURCES agent.cc td3_core.cc td3_agent.cc ddpg_agent.cc entropy_bonus.cc dynamic_td3_agent.cc lagrange.cc checkpoint.cc fused_adam.cc
+  SOURCES agent.cc agent_factory.cc td3_core.cc td3_agent.cc ddpg_agent.cc entropy_bonus.cc dynamic_td3_agent.cc lagrange.cc checkpoint.cc fused_adam.cc
           learner_bench.cc sac_agent.cc
   DEPS dtd3_nn dtd3_proto dtd3_config)
 target_link_libraries(dtd3_learner PRIVATE ${TORCH_LIBRARIES})

@@ -1,5 +1,5 @@
 // Agent: the interface every off-policy learner agent implements (TD3 and
-// I-TD3 today; DDPG, SAC, TD3-EE and Dynamic-TD3 plug in through MakeAgent).
+// I-TD3 today; DDPG, SAC, TD3-EE and Dynamic-TD3 plug in through MakeAgent, learner/agent_factory.h).
 //
 // Data path: replay server -> Batch (plain float arrays, no copy) ->
 // Agent::Update -> UpdateStats (losses, per-item |TD error| for priority
@@ -150,15 +150,6 @@ class Agent {
   virtual int obs_dim() const = 0;
   virtual int act_dim() const = 0;
 };
-
-// Builds the agent for config.kind(): TD3 and ITD3 (TD3 trained from
-// prioritized replay; the replay side differs, the agent is the same), and
-// DYNAMIC_TD3 (the constrained agent; with safe_decision off, plain TD3),
-// and SAC (whose actors sample from a tanh-Gaussian: PolicyLayoutHash is
-// that of the Gaussian-head nn::PolicyNetwork).
-// Throws std::invalid_argument naming the kind for kinds not implemented yet
-// and for invalid dimensions or hyperparameters.
-std::unique_ptr<Agent> MakeAgent(const config::AgentConfig& config, int obs_dim, int act_dim);
 
 }  // namespace dtd3::learner
 

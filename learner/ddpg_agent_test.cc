@@ -8,6 +8,7 @@
 
 #include "common/nn/policy.h"
 #include "idl/config.pb.h"
+#include "learner/agent_factory.h"
 #include "learner/checkpoint.h"
 #include "learner/point_mass_test_util.h"
 #include "learner/td3_agent.h"

@@ -15,6 +15,7 @@
 #include "common/nn/policy.h"
 #include "idl/config.pb.h"
 #include "learner/agent.h"
+#include "learner/agent_factory.h"
 #include "learner/checkpoint.h"
 #include "learner/lagrange.h"
 #include "learner/td3_agent.h"

@@ -14,6 +14,7 @@
 #include "common/nn/policy.h"
 #include "idl/config.pb.h"
 #include "learner/agent.h"
+#include "learner/agent_factory.h"
 
 namespace dtd3::learner {
 namespace {

@@ -26,6 +26,7 @@
 #include "common/perception/atrem_model.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "learner/agent.h"
+#include "learner/agent_factory.h"
 #include "learner/teacher_block.h"
 #include "learner/atrem_online.h"
 #include "learner/checkpoint.h"

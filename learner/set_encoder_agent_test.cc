@@ -18,6 +18,7 @@
 #include "common/nn/set_encoder_test_util.h"
 #include "idl/config.pb.h"
 #include "learner/agent.h"
+#include "learner/agent_factory.h"
 #include "learner/checkpoint.h"
 #include "learner/ddpg_agent.h"
 #include "learner/dynamic_td3_agent.h"

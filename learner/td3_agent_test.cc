@@ -11,6 +11,7 @@
 #include "common/nn/policy.h"
 #include "idl/config.pb.h"
 #include "learner/agent.h"
+#include "learner/agent_factory.h"
 #include "learner/point_mass_test_util.h"
 #include "learner/test_util.h"
 

@@ -10,7 +10,7 @@
 #include "common/env/uav_env.h"
 #include "common/perception/perception_pipeline.h"
 #include "common/planners/apf_planner.h"
-#include "common/policy/pipeline_policy.h"
+#include "common/perception/pipeline_policy.h"
 #include "common/policy/state_dim.h"
 
 namespace dtd3::eval {
@@ -239,7 +239,7 @@ TEST(EvaluatorTest, FeedsAPipelinePolicyTheSensorFramesAndEpisodeStarts) {
   StateRecordingPolicy inner(sd);
   auto checking = std::make_unique<CheckingPipeline>(perception::MakeObservationPipeline(c), c.env().arena_size_m());
   CheckingPipeline* pipeline = checking.get();
-  policy::PipelinePolicy policy(std::move(checking), &inner);
+  perception::PipelinePolicy policy(std::move(checking), &inner);
   EXPECT_EQ(policy.obs_dim(), d);
   EvalOptions options;
   options.episodes = 5;
@@ -258,7 +258,7 @@ TEST(EvaluatorTest, FeedsAPipelinePolicyTheSensorFramesAndEpisodeStarts) {
   EXPECT_EQ(with_future, static_cast<int>(inner.rows.size()));
   // A mismatched inner policy is refused.
   StateRecordingPolicy wrong(d);
-  EXPECT_THROW(policy::PipelinePolicy(perception::MakeObservationPipeline(c), &wrong), std::invalid_argument);
+  EXPECT_THROW(perception::PipelinePolicy(perception::MakeObservationPipeline(c), &wrong), std::invalid_argument);
 }
 
 // Traced episodes of a perception policy carry what its front end believed
@@ -268,7 +268,7 @@ TEST(EvaluatorTest, TracesOfAPerceptionPolicyCarryItsTrackEstimates) {
   const config::Config c = config::LoadConfig(std::string(DTD3_SOURCE_DIR) + "/deploy/configs/s3d5.textproto",
                                               {"perception.pag_kf=true"});
   StateRecordingPolicy inner(policy::PolicyStateDim(c));
-  policy::PipelinePolicy policy(perception::MakeObservationPipeline(c, 2), &inner);
+  perception::PipelinePolicy policy(perception::MakeObservationPipeline(c, 2), &inner);
   EvalOptions options;
   options.episodes = 3;
   options.num_envs = 2;

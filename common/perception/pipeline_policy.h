@@ -16,8 +16,8 @@
 // Owns the pipeline, borrows `inner` (must outlive this). Not thread-safe.
 // No allocation per call once the largest batch and every copy have been
 // seen.
-#ifndef DTD3_COMMON_POLICY_PIPELINE_POLICY_H_
-#define DTD3_COMMON_POLICY_PIPELINE_POLICY_H_
+#ifndef DTD3_COMMON_PERCEPTION_PIPELINE_POLICY_H_
+#define DTD3_COMMON_PERCEPTION_PIPELINE_POLICY_H_
 
 #include <cstdint>
 #include <memory>
@@ -30,12 +30,12 @@
 #include "common/policy/batch_policy.h"
 #include "common/util/check.h"
 
-namespace dtd3::policy {
+namespace dtd3::perception {
 
-class PipelinePolicy : public BatchPolicy {
+class PipelinePolicy : public policy::BatchPolicy {
  public:
   // Throws std::invalid_argument when inner->obs_dim() != pipeline->state_dim().
-  PipelinePolicy(std::unique_ptr<perception::ObservationPipeline> pipeline, BatchPolicy* inner)
+  PipelinePolicy(std::unique_ptr<ObservationPipeline> pipeline, policy::BatchPolicy* inner)
       : pipeline_(std::move(pipeline)), inner_(inner) {
     if (inner_->obs_dim() != pipeline_->state_dim()) {
       throw std::invalid_argument("policy " + inner_->name() + " takes " + std::to_string(inner_->obs_dim()) +
@@ -47,7 +47,7 @@ class PipelinePolicy : public BatchPolicy {
   std::string name() const override { return inner_->name(); }
   int obs_dim() const override { return pipeline_->obs_dim(); }
   int act_dim() const override { return inner_->act_dim(); }
-  const perception::ObservationPipeline& pipeline() const { return *pipeline_; }
+  const ObservationPipeline& pipeline() const { return *pipeline_; }
 
   void Act(const float* obs, int n, float* actions) override {
     if (static_cast<int>(identity_.size()) < n) {
@@ -89,8 +89,8 @@ class PipelinePolicy : public BatchPolicy {
   }
 
  private:
-  std::unique_ptr<perception::ObservationPipeline> pipeline_;
-  BatchPolicy* inner_;
+  std::unique_ptr<ObservationPipeline> pipeline_;
+  policy::BatchPolicy* inner_;
   const env::SensorFrame* const* frames_ = nullptr;
   int frames_n_ = 0;
   std::vector<uint8_t> pending_start_;  // by copy: BeginEpisode since its last row
@@ -99,6 +99,6 @@ class PipelinePolicy : public BatchPolicy {
   std::vector<int> identity_;
 };
 
-}  // namespace dtd3::policy
+}  // namespace dtd3::perception
 
-#endif  // DTD3_COMMON_POLICY_PIPELINE_POLICY_H_
+#endif  // DTD3_COMMON_PERCEPTION_PIPELINE_POLICY_H_
