@@ -61,6 +61,8 @@ class Service {
         status_(&dds_, "actor", actor_id, incarnation_, metrics),
         weights_(&dds_, dds::topics::kWeights),
         credits_(&dds_, dds::topics::kInsertCredits) {
+    worker_.set_collision_extra_cost(
+        RolloutWorker::CollisionCostToGo(config.agent().collision_cost_horizon(), config.agent().gamma()));
     msg_.host(util::HostName());
     msg_.pid(util::ProcessId());
     expected_.policy_layout_hash = network_.LayoutHash();

@@ -187,6 +187,9 @@ void RolloutWorker::Tick() {
     }
     slot[r_at] = r.reward;
     slot[r_at + 1] = r.cost;
+    if (r.terminated && finished_[i].outcome == env::Outcome::kCollision) {
+      slot[r_at + 1] += static_cast<float>(collision_extra_cost_);
+    }
     ++count_[i];
     const float* next = next_state_.data() + i * sd;
     if (done) {
@@ -207,6 +210,15 @@ void RolloutWorker::Tick() {
     }
   }
   obs_.swap(next_obs_);
+}
+
+double RolloutWorker::CollisionCostToGo(int horizon, double gamma) {
+  double sum = 0.0, discount = 1.0;
+  for (int k = 1; k < horizon; ++k) {
+    discount *= gamma;
+    sum += discount;
+  }
+  return sum;
 }
 
 void RolloutWorker::DrawNextScenario(int i) {

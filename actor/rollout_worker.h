@@ -70,6 +70,14 @@ class RolloutWorker {
   // One step of every copy. Costs one policy call and K env steps.
   void Tick();
 
+  // What a collision adds to the cost of the step it ends, in the records
+  // (agent.collision_cost_horizon: CollisionCostToGo); 0 by default. Episode
+  // metrics keep the environment's cost.
+  void set_collision_extra_cost(double extra) { collision_extra_cost_ = extra; }
+  // gamma + ... + gamma^(H-1): the cost after the collision step of H unsafe
+  // steps (0 for H <= 1).
+  static double CollisionCostToGo(int horizon, double gamma);
+
   dds::TransitionLayout layout() const { return layout_; }
   // Number of complete records waiting.
   int pending() const { return pending_; }
@@ -142,6 +150,7 @@ class RolloutWorker {
   uint64_t rng_state_;
   // n-step windows: [K, n, s a r c], ring buffers starting at head_[i].
   const int n_step_;
+  double collision_extra_cost_ = 0.0;
   const double gamma_;
   std::vector<float> window_;
   std::vector<int> head_, count_;

@@ -179,6 +179,61 @@ TEST(RolloutWorkerTest, NStepRecordsSumDiscountedRewardsUpToTheEpisodeEnd) {
   EXPECT_NE(l.Hash(), (dds::TransitionLayout{l.obs_dim, l.act_dim, n_step, 0.99}.Hash()));
 }
 
+// agent.collision_cost_horizon: the record a collision ends carries the
+// cost-to-go of an absorbing unsafe state; every other record, and the
+// episode metrics, are those of the same worker without it.
+TEST(RolloutWorkerTest, ACollisionsRecordCarriesTheCostToGoOfAnAbsorbingUnsafeState) {
+  EXPECT_DOUBLE_EQ(RolloutWorker::CollisionCostToGo(0, 0.9), 0.0);
+  EXPECT_DOUBLE_EQ(RolloutWorker::CollisionCostToGo(1, 0.9), 0.0);
+  EXPECT_NEAR(RolloutWorker::CollisionCostToGo(3, 0.9), 0.9 + 0.81, 1e-12);
+  config::EnvConfig env_cfg = ShortEpisodes();
+  env_cfg.set_max_steps(120);
+  env_cfg.set_dynamic_obstacles(5);  // hunting threats catch a UAV flying straight on
+  env_cfg.set_static_obstacles(4);
+  CountingPolicy p1, p2;
+  IdentityPipeline pipe1, pipe2;
+  RolloutWorker plain(env_cfg, Actor(1, 0), &p1, &pipe1, 1, 0.99);
+  RolloutWorker absorbing(env_cfg, Actor(1, 0), &p2, &pipe2, 1, 0.99);
+  const double extra = RolloutWorker::CollisionCostToGo(20, 0.99);
+  absorbing.set_collision_extra_cost(extra);
+  int collisions = 0, other_ends = 0;
+  for (int tick = 0; tick < 3000 && (collisions < 2 || other_ends < 1); ++tick) {
+    plain.Tick();
+    absorbing.Tick();
+    const int pending = plain.pending();
+    if (pending == 0) continue;
+    ASSERT_EQ(absorbing.pending(), pending);
+    std::vector<float> d1, d2;
+    std::vector<uint8_t> f1, f2;
+    ASSERT_EQ(plain.TakeBatch(pending, &d1, &f1), pending);
+    ASSERT_EQ(absorbing.TakeBatch(pending, &d2, &f2), pending);
+    ASSERT_EQ(f1, f2);
+    const std::vector<env::EpisodeMetrics> e1 = plain.TakeEpisodes(), e2 = absorbing.TakeEpisodes();
+    ASSERT_EQ(e1.size(), e2.size());
+    const dds::TransitionLayout l = plain.layout();
+    for (int j = 0; j < pending; ++j) {
+      float expected = d1[l.cost(pending) + j];
+      if (f1[l.terminated(pending) + j] != 0) {
+        ASSERT_EQ(e1.size(), 1u);  // one copy, n_step 1: the record that ends a batch's episode
+        ASSERT_EQ(e2[0].episode_cost, e1[0].episode_cost);  // metrics keep the environment's cost
+        if (e1[0].outcome == env::Outcome::kCollision) {
+          expected += static_cast<float>(extra);
+          ++collisions;
+        } else {
+          ++other_ends;
+        }
+      }
+      EXPECT_FLOAT_EQ(d2[l.cost(pending) + j], expected) << j;
+    }
+    for (size_t k = 0; k < d1.size(); ++k) {
+      if (static_cast<int>(k) >= l.cost(pending) && static_cast<int>(k) < l.cost(pending) + pending) continue;
+      ASSERT_EQ(d1[k], d2[k]) << k;
+    }
+  }
+  EXPECT_GE(collisions, 2);
+  EXPECT_GE(other_ends, 1);
+}
+
 // Curriculum: the first episodes have no threats, later ones all of them.
 TEST(RolloutWorkerTest, ThreatCurriculumAddsThreatsAsTheWorkerGoesOn) {
   CountingPolicy policy;

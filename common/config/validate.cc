@@ -178,6 +178,8 @@ void ValidateAgent(const AgentConfig& a, const std::string& p) {
   Require(a.policy_delay() >= 1, p + ".policy_delay", a.policy_delay(), "must be >= 1");
   Positive(p + ".reward_scale", a.reward_scale());
   Require(a.n_step() >= 1 && a.n_step() <= 20, p + ".n_step", a.n_step(), "must be in [1, 20]");
+  Require(a.collision_cost_horizon() >= 0 && a.collision_cost_horizon() <= 10000, p + ".collision_cost_horizon",
+          a.collision_cost_horizon(), "must be in [0, 10000]");
   ValidateLagrange(a.lagrange(), p + ".lagrange");
   const auto& ee = a.entropy_explorer();
   const std::string ep = p + ".entropy_explorer";
