@@ -14,7 +14,7 @@ dtd3_library(dtd3_replay_core
     sequence_tracker.cc
     snapshot.cc
     replay_bench.cc
-  DEPS dtd3_proto)
+  DEPS dtd3_proto dtd3_config)
 find_package(Threads REQUIRED)
 find_package(ZLIB REQUIRED)  # CRC-32 of snapshot blocks
 target_link_libraries(dtd3_replay_core PUBLIC Threads::Threads PRIVATE ZLIB::ZLIB)

@@ -380,7 +380,7 @@ TEST(TableTest, InvalidConfigThrowsNamingTheField) {
     Table table(config, kShape);
     FAIL() << "expected std::invalid_argument";
   } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "replay.capacity (0) must be in [1, 2147483647]");
+    EXPECT_STREQ(e.what(), "replay.capacity (0) must be in [1, 2^31 - 1]");
   }
   EXPECT_THROW(Table(MakeConfig(ReplayConfig::UNIFORM, 10), TransitionShape{0, 2}), std::invalid_argument);
 }

@@ -45,6 +45,7 @@ void Validate(const Config& config);
 void ValidateEnv(const EnvConfig& env, const std::string& prefix = "env");
 // Also called by learner::LagrangeMultiplier, so the rules have one home.
 void ValidateLagrange(const LagrangeConfig& lagrange, const std::string& prefix = "agent.lagrange");
+void ValidateReplay(const ReplayConfig& replay, const std::string& prefix = "replay");
 
 // The resolved configuration as text format (written into run directories).
 std::string ToText(const Config& config);

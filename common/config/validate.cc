@@ -123,6 +123,10 @@ void ValidateEval(const EvalConfig& v, const std::string& p) {
   Require(v.num_envs() > 0 && v.num_envs() <= 4096, p + ".num_envs", v.num_envs(), "must be in [1, 4096]");
 }
 
+}  // namespace
+
+// The one set of replay rules: the replay server's ValidateReplayConfig
+// returns these as a Status.
 void ValidateReplay(const ReplayConfig& r, const std::string& p) {
   Require(r.capacity() > 0 && r.capacity() < (int64_t{1} << 31), p + ".capacity", r.capacity(),
           "must be in [1, 2^31 - 1]");
@@ -142,11 +146,10 @@ void ValidateReplay(const ReplayConfig& r, const std::string& p) {
     const double min_buffer = (r.samples_per_insert() + 1) / 2;
     Require(r.samples_per_insert_error_buffer() >= min_buffer, p + ".samples_per_insert_error_buffer",
             r.samples_per_insert_error_buffer(),
-            "must be >= (samples_per_insert + 1) / 2 = " + Str(min_buffer) + " when samples_per_insert > 0");
+            "must be >= (" + p + ".samples_per_insert + 1) / 2 = " + Str(min_buffer) +
+                ", or one insert or sample could never proceed");
   }
 }
-
-}  // namespace
 
 void ValidateLagrange(const LagrangeConfig& l, const std::string& p) {
   NonNegative(p + ".lr", l.lr());
