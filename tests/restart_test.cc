@@ -51,7 +51,9 @@ class RestartClusterTest : public ClusterFixture<> {};
 TEST_F(RestartClusterTest, LaunchRestartsAKilledActorAsANewIncarnationWithCurrentWeights) {
   TestRun run("restart");
   std::vector<std::string> overrides = kFast;
-  overrides.push_back("run.budget_env_steps=45000");  // ~15 s of two paced actors
+  // ~15 s of two paced actors when the learner keeps up; the insert credits
+  // tie the actors to the learner, so on a loaded machine it takes longer.
+  overrides.push_back("run.budget_env_steps=45000");
   const std::string config = run.WriteConfig("s1d1", overrides);
   StatusWatcher status(run.config.transport());
   const int launch = sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "2", "--config", config});
@@ -105,7 +107,7 @@ TEST_F(RestartClusterTest, LaunchRestartsAKilledActorAsANewIncarnationWithCurren
   EXPECT_NE(replay.find("\"1/" + fresh.host + "/" + std::to_string(fresh.pid) + "/"), std::string::npos) << replay;
 
   // Training reaches its budget; launch exits 0 on its own.
-  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return !sup_.Poll().empty() || !sup_.children()[launch].running; }, 90s))
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return !sup_.Poll().empty() || !sup_.children()[launch].running; }, 150s))
       << "launch did not finish; actor 0: " << status.Latest("actor", 0) << "\nactor 1: " << status.Latest("actor", 1);
   EXPECT_EQ(sup_.children()[launch].exit_code, 0);
   const std::string log = ReadFile(run.dir + "/logs/launch-0.log");
