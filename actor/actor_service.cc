@@ -215,13 +215,13 @@ class Service {
             return;
           }
           BundleParts parts;
-          const std::string why = CheckWeightsBundle(w, expected_, &parts);
-          if (!why.empty()) {
+          const util::Status why = CheckWeightsBundle(w, expected_, &parts);
+          if (!why.ok()) {
             ++rejected_weights_;
             uint64_t suppressed = 0;
             if (weights_log_.ShouldLog(&suppressed)) {
               spdlog::warn("actor {}: rejected weights version {}: {}; keeping version {} [{} suppressed]", actor_id_,
-                           w.version(), why, version_, suppressed);
+                           w.version(), why.message(), version_, suppressed);
             }
             return;
           }

@@ -1,14 +1,16 @@
 #include "actor/weights_bundle.h"
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 namespace dtd3::actor {
 namespace {
 
 std::string CheckPart(const wire::WeightsPart& part, uint64_t layout_hash, size_t floats) {
   if (part.layout_hash() != layout_hash) {
-    return part.name() + " part: layout hash " + std::to_string(part.layout_hash()) + " != " +
-           std::to_string(layout_hash);
+    return part.name() + " part: layout hash " + std::to_string(part.layout_hash()) +
+           " != " + std::to_string(layout_hash);
   }
   if (part.params().size() != floats) {
     return part.name() + " part: " + std::to_string(part.params().size()) + " parameters != " + std::to_string(floats);
@@ -19,9 +21,7 @@ std::string CheckPart(const wire::WeightsPart& part, uint64_t layout_hash, size_
   return "";
 }
 
-}  // namespace
-
-std::string CheckWeightsBundle(const wire::Weights& bundle, const BundleExpectation& expected, BundleParts* parts) {
+std::string BundleProblem(const wire::Weights& bundle, const BundleExpectation& expected, BundleParts* parts) {
   *parts = BundleParts{};
   for (const wire::WeightsPart& part : bundle.parts()) {
     if (part.name() == kPolicyPart) {
@@ -42,6 +42,13 @@ std::string CheckWeightsBundle(const wire::Weights& bundle, const BundleExpectat
     why = CheckPart(*parts->atrem, expected.atrem_layout_hash, expected.atrem_floats);
   }
   return why;
+}
+
+}  // namespace
+
+util::Status CheckWeightsBundle(const wire::Weights& bundle, const BundleExpectation& expected, BundleParts* parts) {
+  std::string problem = BundleProblem(bundle, expected, parts);
+  return problem.empty() ? util::Status::Ok() : util::Status::InvalidArgument(std::move(problem));
 }
 
 }  // namespace dtd3::actor

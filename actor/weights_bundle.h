@@ -20,6 +20,7 @@
 #include <cstdint>
 #include <string>
 
+#include "common/util/status.h"
 #include "idl/dds/wire.h"
 
 namespace dtd3::actor {
@@ -40,10 +41,10 @@ struct BundleParts {
   const wire::WeightsPart* atrem = nullptr;  // null: keep the ATREM the actor has
 };
 
-// Returns "" and points `parts` into `bundle` when it may be applied, else
-// the reason (e.g. "policy part: layout hash 1 != 2"); `parts` is then
-// unspecified.
-std::string CheckWeightsBundle(const wire::Weights& bundle, const BundleExpectation& expected, BundleParts* parts);
+// Returns ok and points `parts` into `bundle` when it may be applied, else
+// kInvalidArgument with the reason (e.g. "policy part: layout hash 1 !=
+// 2"); `parts` is then unspecified.
+util::Status CheckWeightsBundle(const wire::Weights& bundle, const BundleExpectation& expected, BundleParts* parts);
 
 }  // namespace dtd3::actor
 

@@ -39,7 +39,7 @@ TEST(WeightsBundleTest, APolicyOnlyBundleIsAppliedByAnActorWithoutAtrem) {
   wire::Weights w;
   w.parts({Part("policy", 11, 4)});
   BundleParts parts;
-  EXPECT_EQ(CheckWeightsBundle(w, PolicyOnly(), &parts), "");
+  EXPECT_TRUE(CheckWeightsBundle(w, PolicyOnly(), &parts).ok());
   EXPECT_EQ(parts.policy, &w.parts()[0]);
   EXPECT_EQ(parts.atrem, nullptr);
 }
@@ -56,10 +56,11 @@ TEST(WeightsBundleTest, AnEncoderActorRefusesMlpWeightsAndAnMlpActorEncoderWeigh
     wire::Weights w;
     w.parts({Part("policy", learner->LayoutHash(), learner->num_parameters())});
     BundleParts parts;
-    EXPECT_EQ(CheckWeightsBundle(w, e, &parts), "policy part: layout hash " + std::to_string(learner->LayoutHash()) +
-                                                    " != " + std::to_string(actor->LayoutHash()));
+    EXPECT_EQ(CheckWeightsBundle(w, e, &parts).message(), "policy part: layout hash " +
+                                                              std::to_string(learner->LayoutHash()) +
+                                                              " != " + std::to_string(actor->LayoutHash()));
     w.parts({Part("policy", actor->LayoutHash(), actor->num_parameters())});
-    EXPECT_EQ(CheckWeightsBundle(w, e, &parts), "");
+    EXPECT_TRUE(CheckWeightsBundle(w, e, &parts).ok());
   }
 }
 
@@ -67,7 +68,7 @@ TEST(WeightsBundleTest, BothPartsAreFoundInAnyOrder) {
   wire::Weights w;
   w.parts({Part("atrem", 22, 3), Part("policy", 11, 4)});
   BundleParts parts;
-  EXPECT_EQ(CheckWeightsBundle(w, WithOnlineAtrem(), &parts), "");
+  EXPECT_TRUE(CheckWeightsBundle(w, WithOnlineAtrem(), &parts).ok());
   EXPECT_EQ(parts.policy, &w.parts()[1]);
   EXPECT_EQ(parts.atrem, &w.parts()[0]);
 }
@@ -78,11 +79,11 @@ TEST(WeightsBundleTest, AFixedAtremActorAcceptsABundleWithOrWithoutTheAtremPart)
   wire::Weights policy_only;
   policy_only.parts({Part("policy", 11, 4)});
   BundleParts parts;
-  EXPECT_EQ(CheckWeightsBundle(policy_only, fixed, &parts), "");
+  EXPECT_TRUE(CheckWeightsBundle(policy_only, fixed, &parts).ok());
   EXPECT_EQ(parts.atrem, nullptr);
   wire::Weights both;
   both.parts({Part("policy", 11, 4), Part("atrem", 22, 3)});
-  EXPECT_EQ(CheckWeightsBundle(both, fixed, &parts), "");
+  EXPECT_TRUE(CheckWeightsBundle(both, fixed, &parts).ok());
   EXPECT_NE(parts.atrem, nullptr);
 }
 
@@ -113,7 +114,9 @@ TEST(WeightsBundleTest, EveryDefectIsRefusedByReason) {
     wire::Weights w;
     w.parts(c.parts);
     BundleParts parts;
-    EXPECT_EQ(CheckWeightsBundle(w, c.expected, &parts), c.reason);
+    const util::Status status = CheckWeightsBundle(w, c.expected, &parts);
+    EXPECT_EQ(status.code(), util::StatusCode::kInvalidArgument) << c.reason;
+    EXPECT_EQ(status.message(), c.reason);
   }
 }
 

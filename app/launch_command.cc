@@ -64,7 +64,7 @@ int RunLaunch(const LaunchArgs& args) {
   if (args.actors < 1 || args.actors > 256) {
     throw BadInput{"--actors (" + std::to_string(args.actors) + ") must be in [1, 256]"};
   }
-  if (const std::string problem = ValidateRestartOptions(args.restart); !problem.empty()) throw BadInput{problem};
+  if (const util::Status problem = ValidateRestartOptions(args.restart); !problem.ok()) throw BadInput{problem.message()};
   if (args.metrics_port_base != 0 && args.metrics_port_base + 1 + args.actors > 65535) {
     throw BadInput{"--metrics-port-base (" + std::to_string(args.metrics_port_base) + ") + 1 + --actors (" +
                    std::to_string(args.actors) + ") must be <= 65535"};

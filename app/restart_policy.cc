@@ -7,30 +7,33 @@
 
 namespace dtd3::app {
 
-std::string ValidateRestartOptions(const RestartOptions& o) {
+util::Status ValidateRestartOptions(const RestartOptions& o) {
+  using util::Status;
   auto num = [](double v) {
     std::string s = std::to_string(v);
     s.erase(s.find_last_not_of('0') + 1);
     if (!s.empty() && s.back() == '.') s.pop_back();
     return s;
   };
-  if (o.max_restarts < 0) return "--max-restarts (" + std::to_string(o.max_restarts) + ") must be >= 0";
+  if (o.max_restarts < 0) {
+    return Status::InvalidArgument("--max-restarts (" + std::to_string(o.max_restarts) + ") must be >= 0");
+  }
   if (!(o.window_s > 0) || !std::isfinite(o.window_s)) {
-    return "--restart-window-s (" + num(o.window_s) + ") must be a finite number > 0";
+    return Status::InvalidArgument("--restart-window-s (" + num(o.window_s) + ") must be a finite number > 0");
   }
   if (!(o.first_delay_s >= 0) || !std::isfinite(o.first_delay_s)) {
-    return "--restart-delay-s (" + num(o.first_delay_s) + ") must be a finite number >= 0";
+    return Status::InvalidArgument("--restart-delay-s (" + num(o.first_delay_s) + ") must be a finite number >= 0");
   }
   if (!(o.max_delay_s >= o.first_delay_s) || !std::isfinite(o.max_delay_s)) {
-    return "--restart-max-delay-s (" + num(o.max_delay_s) + ") must be finite and >= --restart-delay-s (" +
-           num(o.first_delay_s) + ")";
+    return Status::InvalidArgument("--restart-max-delay-s (" + num(o.max_delay_s) +
+                                   ") must be finite and >= --restart-delay-s (" + num(o.first_delay_s) + ")");
   }
-  return "";
+  return Status::Ok();
 }
 
 RestartPolicy::RestartPolicy(const RestartOptions& options) : options_(options) {
-  const std::string problem = ValidateRestartOptions(options);
-  DTD3_CHECK(problem.empty()) << "RestartPolicy: " << problem;
+  const util::Status problem = ValidateRestartOptions(options);
+  DTD3_CHECK(problem.ok()) << "RestartPolicy: " << problem.message();
 }
 
 RestartPolicy::Decision RestartPolicy::OnDeath(Clock::time_point now) {

@@ -18,6 +18,8 @@
 #include <deque>
 #include <string>
 
+#include "common/util/status.h"
+
 namespace dtd3::app {
 
 // The defaults of `dtd3 launch --max-restarts, --restart-window-s,
@@ -29,9 +31,9 @@ struct RestartOptions {
   double max_delay_s = 8.0;    // cap of the doubling back-off
 };
 
-// "" if usable, else the first problem, naming the option and its value
-// ("--max-restarts (-1) must be >= 0").
-std::string ValidateRestartOptions(const RestartOptions& options);
+// Ok if usable, else kInvalidArgument with the first problem, naming the
+// option and its value ("--max-restarts (-1) must be >= 0").
+util::Status ValidateRestartOptions(const RestartOptions& options);
 
 class RestartPolicy {
  public:

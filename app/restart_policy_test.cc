@@ -62,11 +62,15 @@ TEST(RestartPolicyTest, ZeroMaxRestartsNeverRestarts) {
 }
 
 TEST(RestartPolicyTest, ValidationNamesTheOptionAndValue) {
-  EXPECT_EQ(ValidateRestartOptions(RestartOptions{}), "");
-  EXPECT_EQ(ValidateRestartOptions(RestartOptions{-1, 60, 0.5, 8}), "--max-restarts (-1) must be >= 0");
-  EXPECT_NE(ValidateRestartOptions(RestartOptions{5, 0, 0.5, 8}).find("--restart-window-s (0)"), std::string::npos);
-  EXPECT_NE(ValidateRestartOptions(RestartOptions{5, 60, -1, 8}).find("--restart-delay-s (-1)"), std::string::npos);
-  EXPECT_NE(ValidateRestartOptions(RestartOptions{5, 60, 2, 1}).find("--restart-max-delay-s (1)"), std::string::npos);
+  EXPECT_TRUE(ValidateRestartOptions(RestartOptions{}).ok());
+  EXPECT_EQ(ValidateRestartOptions(RestartOptions{-1, 60, 0.5, 8}).message(), "--max-restarts (-1) must be >= 0");
+  EXPECT_EQ(ValidateRestartOptions(RestartOptions{-1, 60, 0.5, 8}).code(), util::StatusCode::kInvalidArgument);
+  EXPECT_NE(ValidateRestartOptions(RestartOptions{5, 0, 0.5, 8}).message().find("--restart-window-s (0)"),
+            std::string::npos);
+  EXPECT_NE(ValidateRestartOptions(RestartOptions{5, 60, -1, 8}).message().find("--restart-delay-s (-1)"),
+            std::string::npos);
+  EXPECT_NE(ValidateRestartOptions(RestartOptions{5, 60, 2, 1}).message().find("--restart-max-delay-s (1)"),
+            std::string::npos);
 }
 
 TEST(RestartPolicyDeathTest, InvalidOptionsAreABug) {

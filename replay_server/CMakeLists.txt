@@ -2,7 +2,6 @@
 # tracker, snapshots). The DDS service layer comes on top of dtd3_replay_core.
 dtd3_library(dtd3_replay_core
   SOURCES
-    status.cc
     transition.cc
     sum_tree.cc
     selectors/slot_set.cc

@@ -1,57 +1,14 @@
-// A small status type for the replay core: the result of every call whose
-// input comes from outside the process (actors, the learner, the network) or
-// that may block (rate limiter waits).
-//
-// Broken internal invariants are not statuses; they are DTD3_CHECKs
-// (common/util/check.h). A Status is a plain value: copyable, no allocation when ok.
+// The replay core's names for the project's Status (common/util/status.h).
 #ifndef DTD3_REPLAY_SERVER_STATUS_H_
 #define DTD3_REPLAY_SERVER_STATUS_H_
 
-#include <ostream>
-#include <string>
-#include <utility>
+#include "common/util/status.h"
 
 namespace dtd3::replay {
 
-enum class StatusCode {
-  kOk = 0,
-  kInvalidArgument,   // bad outside input; message names the field and value
-  kDeadlineExceeded,  // a blocking call timed out
-  kCancelled,         // the table / rate limiter was closed
-  kNotFound,          // a file (a snapshot) does not exist
-  kFailedPrecondition,  // a snapshot of another table (layout, size, sampler)
-  kDataLoss,          // a corrupt or truncated file
-  kInternal,          // an I/O call failed; message has the errno text
-};
-
-const char* StatusCodeName(StatusCode code);
-
-class Status {
- public:
-  Status() = default;  // ok
-  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
-
-  static Status Ok() { return {}; }
-  static Status InvalidArgument(std::string m) { return {StatusCode::kInvalidArgument, std::move(m)}; }
-  static Status DeadlineExceeded(std::string m) { return {StatusCode::kDeadlineExceeded, std::move(m)}; }
-  static Status Cancelled(std::string m) { return {StatusCode::kCancelled, std::move(m)}; }
-  static Status NotFound(std::string m) { return {StatusCode::kNotFound, std::move(m)}; }
-  static Status FailedPrecondition(std::string m) { return {StatusCode::kFailedPrecondition, std::move(m)}; }
-  static Status DataLoss(std::string m) { return {StatusCode::kDataLoss, std::move(m)}; }
-  static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
-
-  bool ok() const { return code_ == StatusCode::kOk; }
-  StatusCode code() const { return code_; }
-  const std::string& message() const { return message_; }
-  // "INVALID_ARGUMENT: td_errors[3] (nan) must be finite", or "OK".
-  std::string ToString() const;
-
- private:
-  StatusCode code_ = StatusCode::kOk;
-  std::string message_;
-};
-
-inline std::ostream& operator<<(std::ostream& os, const Status& s) { return os << s.ToString(); }
+using util::Status;
+using util::StatusCode;
+using util::StatusCodeName;
 
 }  // namespace dtd3::replay
 

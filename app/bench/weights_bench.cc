@@ -64,7 +64,7 @@ int RunSubscriber(const ChildArgs& a) {
   auto apply = [&](wire::Weights& w) {
     if (w.version() <= version) return;  // transient-local redelivery
     actor::BundleParts parts;  // the actor's own check (actor/weights_bundle.h)
-    if (!actor::CheckWeightsBundle(w, expected, &parts).empty()) {
+    if (!actor::CheckWeightsBundle(w, expected, &parts).ok()) {
       ++rejected;
       return;
     }

@@ -38,8 +38,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   expected.atrem_floats = fuzz::kFuzzAtremFloats;
   expected.atrem_online = true;
   actor::BundleParts parts;
-  const std::string why = actor::CheckWeightsBundle(w, expected, &parts);
-  if (!why.empty()) return 0;
+  if (!actor::CheckWeightsBundle(w, expected, &parts).ok()) return 0;
   DTD3_FUZZ_ASSERT(parts.policy != nullptr && parts.atrem != nullptr);
   DTD3_FUZZ_ASSERT(parts.policy->name() == "policy" && parts.atrem->name() == "atrem");
   DTD3_FUZZ_ASSERT(parts.policy->layout_hash() == fuzz::kFuzzPolicyHash);
