@@ -51,9 +51,10 @@ class RestartClusterTest : public ClusterFixture<> {};
 TEST_F(RestartClusterTest, LaunchRestartsAKilledActorAsANewIncarnationWithCurrentWeights) {
   TestRun run("restart");
   std::vector<std::string> overrides = kFast;
-  // ~15 s of two paced actors when the learner keeps up; the insert credits
-  // tie the actors to the learner, so on a loaded machine it takes longer.
-  overrides.push_back("run.budget_env_steps=45000");
+  // The insert credits tie the actors to the learner: 20k env steps take
+  // ~10 s on an idle machine and ~110 s on one loaded by two training runs
+  // (170-190 env steps/s); the kill and the restart come in the first ~10 s.
+  overrides.push_back("run.budget_env_steps=20000");
   const std::string config = run.WriteConfig("s1d1", overrides);
   StatusWatcher status(run.config.transport());
   const int launch = sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "2", "--config", config});
