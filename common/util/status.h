@@ -26,7 +26,6 @@ enum class StatusCode {
   kInternal,            // an I/O call failed; message has the errno text
 };
 
-
 class Status {
  public:
   Status() = default;  // ok
