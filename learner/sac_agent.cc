@@ -364,7 +364,7 @@ struct SacAgent::Impl {
   int64_t updates = 0;
   // Scratch, [B, ...].
   torch::Tensor obs_n, next_obs_n, sa, next_sa, next_eps, eps, scaled_reward;
-  torch::Tensor obs_raw, next_obs_raw;  // the batch's raw s, s' (its memory; valid during its update)
+  nn::RawState obs_raw, next_obs_raw;  // the batch's raw s, s' (its memory; valid during its update)
 };
 
 SacAgent::SacAgent(const config::AgentConfig& config, int obs_dim, int act_dim)

@@ -243,8 +243,9 @@ struct Td3Core {
   // Scratch, [B, ...].
   torch::Tensor noise, sa, next_sa, obs_n, next_obs_n, scaled_reward, scaled_cost;
   // The batch's raw s and s' (its own memory, wrapped by PrepareBatch; valid
-  // during that batch's update only).
-  torch::Tensor obs_raw, next_obs_raw;
+  // during that batch's update only), with the entity features every set
+  // encoder of the update shares.
+  nn::RawState obs_raw, next_obs_raw;
 };
 
 }  // namespace dtd3::learner::internal

@@ -8,3 +8,5 @@ target_link_libraries(dtd3_nn PRIVATE ${TORCH_LIBRARIES} ${CMAKE_DL_LIBS})
 dtd3_test(policy_test SOURCES policy_test.cc DEPS dtd3_nn)
 dtd3_test(obs_normalizer_test SOURCES obs_normalizer_test.cc DEPS dtd3_nn)
 dtd3_test(set_encoder_test SOURCES set_encoder_test.cc DEPS dtd3_nn)
+# network.h is private and includes torch, so its test links torch itself.
+dtd3_test(network_test SOURCES network_test.cc DEPS dtd3_nn ${TORCH_LIBRARIES})

@@ -132,13 +132,29 @@ void SetEncoderImpl::ThreatFeatures(const torch::Tensor& raw, torch::Tensor* fea
                   .mul_(*mask);
 }
 
-torch::Tensor SetEncoderImpl::forward(const torch::Tensor& input, const torch::Tensor& raw) {
-  torch::Tensor statics, static_mask, threats, threat_mask;
-  StaticFeatures(raw, &statics, &static_mask);
-  ThreatFeatures(raw, &threats, &threat_mask);
+const RawState::Entities& SetEncoderImpl::EntitiesOf(const RawState& raw) const {
+  const torch::Tensor& rows = raw.rows();
+  TORCH_CHECK(rows.defined() && rows.dim() == 2 && rows.size(1) == state_dim_, "set encoder: raw rows must be [B, ",
+              state_dim_, "]");
+  if (!raw.entities_) {
+    // Encoders of one state_dim have the same index tables, so the features
+    // are the same whichever encoder computes them.
+    auto e = std::make_shared<RawState::Entities>();
+    torch::NoGradGuard no_grad;
+    StaticFeatures(rows, &e->statics, &e->static_mask);
+    ThreatFeatures(rows, &e->threats, &e->threat_mask);
+    raw.entities_ = std::move(e);
+  }
+  return *raw.entities_;
+}
+
+torch::Tensor SetEncoderImpl::forward(const torch::Tensor& input, const RawState& raw) {
+  const RawState::Entities& e = EntitiesOf(raw);
+  TORCH_CHECK(raw.rows().size(0) == input.size(0), "set encoder: raw rows (", raw.rows().size(0),
+              ") and input rows (", input.size(0), ") differ");
   std::vector<torch::Tensor> parts = {input.index_select(1, global_index_),
-                                      Pool(Embed(static_fc1_, static_fc2_, statics), static_mask),
-                                      Pool(Embed(threat_fc1_, threat_fc2_, threats), threat_mask)};
+                                      Pool(Embed(static_fc1_, static_fc2_, e.statics), e.static_mask),
+                                      Pool(Embed(threat_fc1_, threat_fc2_, e.threats), e.threat_mask)};
   if (act_in_ > 0) parts.push_back(input.narrow(1, state_dim_, act_in_));
   torch::Tensor h = head_fc1_->forward(torch::cat(parts, 1)).relu_();
   h = head_fc2_->forward(h).relu_();
@@ -162,7 +178,7 @@ Network::Network(NetworkKind kind, int state_dim, int act_in, int hidden, int ou
   }
 }
 
-torch::Tensor Network::forward(const torch::Tensor& input, const torch::Tensor& raw) const {
+torch::Tensor Network::forward(const torch::Tensor& input, const RawState& raw) const {
   return mlp_ ? mlp_->forward(input) : encoder_->forward(input, raw);
 }
 

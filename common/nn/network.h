@@ -6,8 +6,9 @@
 // Network is either kind behind one call, forward(input, raw):
 //   input [B, state_dim + act_in]: the NORMALISED state, then (critics,
 //         act_in > 0) the action: exactly what the MLP reads;
-//   raw   [B, state_dim]: the same rows before normalisation; the MLP
-//         ignores it (it may be undefined for the MLP).
+//   raw   [B, state_dim]: the same rows before normalisation (a RawState,
+//         which keeps the set encoder's entity features for the next
+//         network); the MLP ignores it (it may be undefined for the MLP).
 // The MLP path is nn::Mlp unchanged (same modules, parameter names, order,
 // initialisation draws and layout hash as before the set encoder).
 //
@@ -38,6 +39,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <utility>
 #include <vector>
 
 #include "common/nn/mlp.h"
@@ -61,13 +63,37 @@ inline constexpr double kSetEncoderHorizonS = 10.0;
 inline constexpr double kSetEncoderMissScaleM = 10.0;
 inline constexpr double kSetEncoderMissMax = 5.0;  // miss / scale is clamped to this (50 m)
 
+// The raw rows [B, state_dim] a network reads beside its normalised input,
+// with the set encoder's entity features of those rows: the first encoder
+// that reads a RawState computes them and every later one reuses them. They
+// hold no parameters and need no gradient, so the 5-8 encoders one update
+// runs over s and s' share them (docs/AGENTS.md, "Networks"). Copies share
+// the cache; a RawState converted from a tensor for one call caches for that
+// call only. The rows must not change while a RawState holds them.
+class RawState {
+ public:
+  RawState() = default;
+  RawState(torch::Tensor rows) : rows_(std::move(rows)) {}  // NOLINT(google-explicit-constructor): call sites pass tensors
+
+  const torch::Tensor& rows() const { return rows_; }
+
+ private:
+  friend class SetEncoderImpl;
+  struct Entities {
+    torch::Tensor statics, static_mask, threats, threat_mask;
+  };
+  torch::Tensor rows_;
+  mutable std::shared_ptr<const Entities> entities_;  // null until an encoder reads the rows
+};
+
 class SetEncoderImpl : public torch::nn::Module {
  public:
   // Throws std::invalid_argument unless SetEncoderTakesStateDim(state_dim),
   // act_in >= 0, hidden >= 1 and out_dim >= 1.
   SetEncoderImpl(int state_dim, int act_in, int hidden, int out_dim);
 
-  torch::Tensor forward(const torch::Tensor& input, const torch::Tensor& raw);
+  // Throws c10::Error unless raw's rows are [input rows, state_dim].
+  torch::Tensor forward(const torch::Tensor& input, const RawState& raw);
 
   // The entity features of raw rows [B, state_dim] (absent entities zeroed)
   // and their masks [B, slots, 1] (1 = present). No autograd needed.
@@ -82,6 +108,9 @@ class SetEncoderImpl : public torch::nn::Module {
   bool fused() const { return fused_; }
 
  private:
+  // raw's entity features, computed on its first read.
+  const RawState::Entities& EntitiesOf(const RawState& raw) const;
+
   int state_dim_, act_in_, hidden_, out_dim_;
   bool fused_;
   torch::Tensor global_index_, static_index_, threat_index_;  // int64 column indices (not parameters)
@@ -112,7 +141,7 @@ class Network {
   MlpImpl* mlp() const { return mlp_; }              // null for the set encoder
   SetEncoderImpl* encoder() const { return encoder_; }  // null for the MLP
 
-  torch::Tensor forward(const torch::Tensor& input, const torch::Tensor& raw) const;
+  torch::Tensor forward(const torch::Tensor& input, const RawState& raw) const;
 
   int state_dim() const { return state_dim_; }
   int in_dim() const;
