@@ -226,7 +226,7 @@ TEST(RolloutWorkerTest, ACollisionsRecordCarriesTheCostToGoOfAnAbsorbingUnsafeSt
       EXPECT_FLOAT_EQ(d2[l.cost(pending) + j], expected) << j;
     }
     for (size_t k = 0; k < d1.size(); ++k) {
-      if (static_cast<int>(k) >= l.cost(pending) && static_cast<int>(k) < l.cost(pending) + pending) continue;
+      if (k >= l.cost(pending) && k < l.cost(pending) + static_cast<size_t>(pending)) continue;
       ASSERT_EQ(d1[k], d2[k]) << k;
     }
   }

@@ -106,13 +106,14 @@ Result RunDtd3(const std::string& args);
 Result RunDtd3Stdout(const std::string& args, int timeout_s);
 
 // Small, fast cluster settings for multi-process tests: frequent status,
-// early sampling, paced actors, a small network.
+// early sampling, paced actors, a small MLP (these tests are about the
+// service, not the network; learning_test trains the default one).
 inline const std::vector<std::string>& FastClusterSettings() {
   static const std::vector<std::string> settings = {
       "run.status_period_s=0.2",        "run.budget_env_steps=0", "replay.min_size_to_sample=300",
       "actor.warmup_steps=200",         "actor.num_envs=4",       "actor.batch_transitions=32",
-      "actor.max_env_steps_per_s=1500", "agent.hidden=64",        "learner.publish_every_updates=20",
-      "learner.checkpoint_every_s=600"};
+      "actor.max_env_steps_per_s=1500", "agent.hidden=64",        "agent.network=MLP",
+      "learner.publish_every_updates=20", "learner.checkpoint_every_s=600"};
   return settings;
 }
 

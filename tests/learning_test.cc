@@ -6,9 +6,11 @@
 // - easy arena (no threats, no obstacles, noise off): at least 80% success
 //   after 40,000 updates, in one attempt (no retry).
 // - s1d1 (one static obstacle, one hunting threat, sensor noise on), with
-//   every learning default and 50,000 updates (about 3 minutes on two
-//   cores): above the potential-field planner on the same 100 episodes
-//   (0.76-0.77 on 200 episodes; an untrained policy scores 0 here).
+//   every learning default (Dynamic-TD3, the set encoder, the MPC teacher)
+//   and 50,000 updates: above the potential-field planner on the same 100
+//   episodes (0.76-0.77 on 200 episodes; an untrained policy scores 0 here).
+// The set encoder costs 2.6-2.9x the MLP's time per update, so a launch may
+// take up to 900 s on a loaded 2-core machine.
 // Every attempt's report is printed.
 #include <gtest/gtest.h>
 
@@ -49,7 +51,7 @@ double TrainAndEvaluate(const std::string& preset, int seed, const std::vector<s
                                   "actor.seed=" + std::to_string(1000 * seed)};
   all.insert(all.end(), settings.begin(), settings.end());
   const std::string config = run.WriteConfig(preset, all);
-  const int launch = RunCommand({DtdBin(), "launch", "--actors", "2", "--config", config}, 480);
+  const int launch = RunCommand({DtdBin(), "launch", "--actors", "2", "--config", config}, 900);
   EXPECT_EQ(launch, 0) << "see " << run.dir << "/logs";
   if (launch != 0) return -1;
   std::printf("%s, seed %d\n", preset.c_str(), seed);

@@ -42,12 +42,8 @@ class ReplayRestartClusterTest : public ClusterFixture<::testing::TestWithParam<
 
 TEST_P(ReplayRestartClusterTest, KilledReplayServerRestoresItsSnapshotAndTrainingContinues) {
   TestRun run("replay_restart_" + GetParam());
-  const std::vector<std::string> overrides = {
-      "run.status_period_s=0.2", "run.budget_env_steps=0", "replay.min_size_to_sample=300",
-      "actor.warmup_steps=200", "actor.num_envs=4", "actor.batch_transitions=32",
-      "actor.max_env_steps_per_s=1500", "agent.hidden=64", "learner.publish_every_updates=20",
-      "learner.checkpoint_every_s=600", "replay.snapshot_every_s=1",
-      "transport.participant_profile=" + GetParam()};
+  std::vector<std::string> overrides = FastClusterSettings();
+  overrides.insert(overrides.end(), {"replay.snapshot_every_s=1", "transport.participant_profile=" + GetParam()});
   const std::string config = run.WriteConfig("s1d1", overrides);
   const std::string replay_log = run.dir + "/logs/replay-0.log";
   const std::string learner_log = run.dir + "/logs/learner-0.log";

@@ -188,6 +188,11 @@ void ResolveDefaults(Config* config) {
   if (!config->replay().has_sampler() && (kind == AgentConfig::ITD3 || kind == AgentConfig::DYNAMIC_TD3)) {
     config->mutable_replay()->set_sampler(ReplayConfig::PRIORITIZED);  // the kind's own sampler
   }
+  if (!config->agent().has_network()) {
+    // The set encoder reads the body-frame slot fields only EGOCENTRIC has.
+    config->mutable_agent()->set_network(config->env().observation() == EnvConfig::EGOCENTRIC ? AgentConfig::SET_ENCODER
+                                                                                             : AgentConfig::MLP);
+  }
 }
 
 Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides) {

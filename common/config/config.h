@@ -34,7 +34,9 @@ void ApplyOverride(const std::string& assignment, Config* config);
 
 // Settings whose default depends on others, filled in where unset:
 // replay.sampler is PRIORITIZED for agent.kind ITD3 and DYNAMIC_TD3 (the
-// SumTree PER is part of those methods), UNIFORM otherwise.
+// SumTree PER is part of those methods), UNIFORM otherwise; agent.network
+// is SET_ENCODER for env.observation EGOCENTRIC (the default), MLP for the
+// other layouts, which the encoder cannot read.
 void ResolveDefaults(Config* config);
 
 // ParseConfigFile + every override + ResolveDefaults + Validate.

@@ -45,6 +45,10 @@ TEST(ConfigTest, DefaultsAreValidAndMatchDesign) {
   EXPECT_EQ(c.replay().sampler(), ReplayConfig::PRIORITIZED);
   EXPECT_DOUBLE_EQ(c.actor().teacher_fraction(), 1.0);
   EXPECT_DOUBLE_EQ(c.agent().teacher_bc_weight(), 3.0);
+  // The set encoder, a collision's cost-to-go, and a budget of ~13 minutes.
+  EXPECT_EQ(c.agent().network(), AgentConfig::SET_ENCODER);
+  EXPECT_EQ(c.agent().collision_cost_horizon(), 20);
+  EXPECT_EQ(c.run().budget_updates(), 120000);
   // Perception is off until the pipeline uses it; the paper's gate and window.
   EXPECT_FALSE(c.perception().pag_kf());
   EXPECT_FALSE(c.perception().atrem());
@@ -212,6 +216,17 @@ TEST(ConfigTest, Itd3AndDynamicTd3BringTheirSamplerUnlessOneIsSet) {
         << kind;
   }
   EXPECT_EQ(LoadError("", {"agent.kind=TD3"}), "");
+}
+
+// An unset agent.network follows the observation: the set encoder where it
+// can read the state, the MLP elsewhere; an explicit choice stays.
+TEST(ConfigTest, TheNetworkDefaultsToTheSetEncoderOnTheEgocentricObservation) {
+  EXPECT_EQ(LoadConfig("", {}).agent().network(), AgentConfig::SET_ENCODER);
+  EXPECT_EQ(LoadConfig("", {"perception.pag_kf=true"}).agent().network(), AgentConfig::SET_ENCODER);
+  EXPECT_EQ(LoadConfig("", {"agent.network=MLP"}).agent().network(), AgentConfig::MLP);
+  for (const char* layout : {"env.observation=PAPER", "env.observation=WITH_HEADING_AND_RADII"}) {
+    EXPECT_EQ(LoadConfig("", {layout}).agent().network(), AgentConfig::MLP) << layout;
+  }
 }
 
 TEST(ConfigTest, SetEncoderNeedsTheEgocentricObservation) {
