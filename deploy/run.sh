@@ -2,11 +2,12 @@
 # One command: install dependencies, build, run the main job.
 #   bash deploy/run.sh             (BUILD_DIR defaults to ./build)
 # Main job:
-#   1. train the default agent (idl/config.proto: Dynamic-TD3 with the MPC
-#      teacher) as a distributed service (1 replay + 1 learner + 2 actor
-#      processes over Fast DDS) on the paper's s1d1 scenario, 150,000
-#      updates (about 10 minutes on 2 cores), into runs/main_s1d1 (with
-#      its training curves in plots/);
+#   1. train the default agent (idl/config.proto: Dynamic-TD3 with the set
+#      encoder and the MPC teacher) as a distributed service (1 replay + 1
+#      learner + 2 actor processes over Fast DDS) on the paper's s1d1
+#      scenario for the default budget, 120,000 updates (about 13 minutes
+#      on 2 cores), into runs/main_s1d1 (with its training curves in
+#      plots/);
 #   2. evaluate the trained policy on all five paper scenarios with the
 #      fixed-seed evaluator (200 episodes, --seed 1), beside the classical
 #      planners: the potential field and the sampling MPC (reports under
@@ -26,7 +27,7 @@ DTD3="$BUILD_DIR/dtd3"
 
 RUN=runs/main_s1d1
 rm -rf "$RUN"
-"$DTD3" launch --config deploy/configs/s1d1.textproto --actors 2 --run-dir "$RUN" --set run.budget_updates=150000
+"$DTD3" launch --config deploy/configs/s1d1.textproto --actors 2 --run-dir "$RUN"
 mkdir -p "$RUN/eval"
 for s in s1d1 s3d2 s3d3 s3d4 s3d5; do
   # The run's own config carries its perception settings; the scenario's
