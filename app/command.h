@@ -45,6 +45,7 @@ Command AddLaunchCommand(CLI::App* parent);
 Command AddMonitorCommand(CLI::App* parent);
 Command AddPlotCommand(CLI::App* parent);
 Command AddPretrainAtremCommand(CLI::App* parent);
+Command AddExperimentCommand(CLI::App* parent);
 
 }  // namespace dtd3::app
 

@@ -7,6 +7,7 @@
 
 #include <cctype>
 #include <chrono>
+#include <csignal>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -130,6 +131,7 @@ int RunLaunch(const LaunchArgs& args) {
   auto next_line = start + period;
   std::string reason = "signal";
   bool failed = false;
+  bool learner_finished = false;  // it exited 0: only at its update budget
   // One status message of any process into metrics.jsonl and the counters.
   auto record = [&](wire::Status& s) {
     if (!dds::StatusIsOurs(s)) return;  // not one of ours
@@ -145,6 +147,13 @@ int RunLaunch(const LaunchArgs& args) {
       const bool finished = c.exit_code == 0 && c.term_signal == 0;
       if (finished || !args.restart_failed) {
         // A clean exit nobody asked for is not a crash: never restarted.
+        if (finished && c.name == "learner" && cfg.run().budget_updates() > 0) {
+          // The learner ends on its own only at its update budget; it may do
+          // so before its last status reaches us.
+          spdlog::info("launch: the learner finished (pid {} exited with status 0)", c.pid);
+          learner_finished = true;
+          continue;
+        }
         spdlog::warn("launch: {} (pid {}) {}; not restarted ({})", c.name, c.pid, DescribeExit(c),
                      finished ? "it finished" : "--restart-failed=false");
         if (c.essential) {
@@ -208,7 +217,7 @@ int RunLaunch(const LaunchArgs& args) {
       reason = "env step budget reached";
       break;
     }
-    if (cfg.run().budget_updates() > 0 && updates >= cfg.run().budget_updates()) {
+    if (cfg.run().budget_updates() > 0 && (updates >= cfg.run().budget_updates() || learner_finished)) {
       reason = "update budget reached";
       break;
     }
@@ -235,7 +244,11 @@ int RunLaunch(const LaunchArgs& args) {
     // whose restart was still due when the run stopped did not fail.
     const bool awaiting_restart =
         !c.stop_requested && !watched[i].exhausted && args.restart_failed && !(c.exit_code == 0 && c.term_signal == 0);
-    if (watched[i].exhausted || (c.exit_code != 0 && !awaiting_restart)) failed = true;
+    // Our own SIGTERM can land before a process has installed its handler
+    // (it was still starting): stopped as asked, not a failure.
+    const bool stopped_while_starting = c.stop_requested && c.term_signal == SIGTERM;
+    if (stopped_while_starting) spdlog::info("launch: {} was stopped while it was starting", c.name);
+    if (watched[i].exhausted || (c.exit_code != 0 && !awaiting_restart && !stopped_while_starting)) failed = true;
     spdlog::info("launch: {} exit status {} ({} start{})", c.name, c.exit_code, c.starts, c.starts == 1 ? "" : "s");
   }
   spdlog::info("launch: {} restart{} in this run", restarts, restarts == 1 ? "" : "s");

@@ -33,7 +33,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   std::vector<Command> commands = {AddLaunchCommand(&app), AddReplayCommand(&app),  AddLearnerCommand(&app),
                                    AddActorCommand(&app),  AddMonitorCommand(&app), AddEvalCommand(&app),
-                                   AddBenchCommand(&app),  AddPlotCommand(&app), AddPretrainAtremCommand(&app)};
+                                   AddBenchCommand(&app),  AddPlotCommand(&app), AddPretrainAtremCommand(&app),
+                                   AddExperimentCommand(&app)};
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     std::string names;

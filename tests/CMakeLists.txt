@@ -38,3 +38,6 @@ dtd3_test(multihost_test SOURCES multihost_test.cc DEPS dtd3_test_harness dtd3_s
 add_dependencies(multihost_test dtd3)
 # The teacher's action from the rollout worker through a replay table to the learner's batch.
 dtd3_test(teacher_block_test SOURCES teacher_block_test.cc DEPS dtd3_actor_core dtd3_perception dtd3_replay_core)
+# `dtd3 experiment` on tiny tables: made, rerun skipped, interrupted and resumed.
+dtd3_test(experiment_cli_test SOURCES experiment_cli_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_experiment
+  TIMEOUT 600 SERIAL LABELS multiprocess)
