@@ -27,6 +27,7 @@ struct ExperimentArgs {
   std::string train_on = "per-scenario";
   std::string paper_dir = "docs/paper";
   int actors = 2;
+  bool dry_run = false;
 };
 
 std::string SelfPath() {
@@ -102,6 +103,19 @@ int RunExperiment(ExperimentArgs args) {
           LoadOrBadInput(s.config, sets, "cell " + cell.id + ", evaluation on " + s.name).agent().lagrange().cost_limit();
     }
     planned.push_back(std::move(p));
+  }
+  if (args.dry_run) {
+    for (const auto& p : planned) {
+      std::printf("%s%s", p.cell.id.c_str(), std::filesystem::exists(args.out + "/cells/" + p.cell.id + "/done") ? " (done)" : "");
+      if (!p.cell.planner) {
+        std::vector<std::string> sets = p.cell.train.settings;
+        sets.insert(sets.end(), p.cell.settings.begin(), p.cell.settings.end());
+        std::printf(": %s --set %s", p.cell.train.config.c_str(), Join(sets, " --set ").c_str());
+      }
+      std::printf("\n");
+    }
+    std::printf("%zu cells; every configuration is valid\n", planned.size());
+    return kExitOk;
   }
   std::filesystem::create_directories(args.out);
   util::InstallStopSignalHandlers();
@@ -183,6 +197,7 @@ Command AddExperimentCommand(CLI::App* parent) {
       ->capture_default_str();
   app->add_option("--paper-dir", args->paper_dir, "the paper's numbers (paper_results.csv, paper_ablation.csv)")
       ->capture_default_str();
+  app->add_flag("--dry-run", args->dry_run, "list the cells (and which are done), validate their configs, run nothing");
   app->add_option("--set", args->spec.overrides, "override one field in every training run (repeatable)")
       ->type_name("PATH=VALUE");
   return {app, [args] { return RunExperiment(*args); }};
