@@ -114,6 +114,13 @@ TEST(ExperimentCliArgsTest, BadArgumentsExitTwoNamingTheArgument) {
     EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
   }
   EXPECT_FALSE(fs::exists(out + "/cells")) << "nothing runs on bad input";
+
+  const Result dry = RunDtd3("experiment --table 1 --out " + out + " --config-dir " + SourceDir() +
+                             "/deploy/configs --agents td3 --planners apf --scenarios s1d1 --seeds 2 --dry-run");
+  EXPECT_EQ(dry.status, 0) << dry.output;
+  EXPECT_NE(dry.output.find("td3/s1d1/seed2: "), std::string::npos) << dry.output;
+  EXPECT_NE(dry.output.find("3 cells; every configuration is valid"), std::string::npos) << dry.output;
+  EXPECT_FALSE(fs::exists(out)) << "a dry run writes nothing";
 }
 
 }  // namespace
