@@ -141,14 +141,19 @@ class Service {
     std::vector<int32_t> actor_ids;
     std::vector<int64_t> versions;
     while (!util::StopRequested()) {
-      transitions_.Take([&](wire::TransitionBatch& m) { Ingest(m, &actor_ids, &versions); }, 100ms);
+      transitions_.Take([&](wire::TransitionBatch& m, uint64_t writer) { Ingest(m, writer, &actor_ids, &versions); },
+                        100ms);
     }
     // Store what already arrived before stopping.
-    while (transitions_.Take([&](wire::TransitionBatch& m) { Ingest(m, &actor_ids, &versions); }, 0ms) > 0) {
+    while (transitions_.Take([&](wire::TransitionBatch& m, uint64_t writer) { Ingest(m, writer, &actor_ids, &versions); },
+                             0ms) > 0) {
     }
   }
 
-  void Ingest(wire::TransitionBatch& m, std::vector<int32_t>* actor_ids, std::vector<int64_t>* versions) {
+  // `writer`: the DDS writer the batch came from (dds::WriterKey); it, not
+  // the identity the batch claims, decides whose sequence state moves.
+  void Ingest(wire::TransitionBatch& m, uint64_t writer, std::vector<int32_t>* actor_ids,
+              std::vector<int64_t>* versions) {
     const dds::BatchShapeCheck shape = dds::CheckTransitionBatchShape(m, layout_, table_.capacity());
     if (!shape.ok()) {
       CountReject(shape.verdict == dds::BatchShape::kLayoutHash   ? kLayoutHash
@@ -161,7 +166,16 @@ class Service {
     // Sequence check after the cheap shape checks but before the data is
     // trusted: an impossible number rejects the batch.
     // The sequence state moves only when the batch is stored (below).
-    const auto seq = sequences_.Check(m.actor_id(), m.incarnation(), m.seq_no());
+    const auto seq = sequences_.Check(m.actor_id(), m.incarnation(), m.seq_no(), writer);
+    if (seq.conflicting) {
+      // Another writer owns this claimed identity: counted and labelled; its
+      // batches move only a state of their own (SequenceTracker).
+      if (conflicting_batches_.fetch_add(1, std::memory_order_relaxed) == 0 || seq.verdict == SequenceTracker::Verdict::kGap) {
+        spdlog::warn("replay: a second DDS writer claims actor {} incarnation {} (host '{}' pid {}, seq_no {}); "
+                     "its batches are kept apart from the first writer's",
+                     m.actor_id(), m.incarnation(), m.host(), m.pid(), m.seq_no());
+      }
+    }
     if (seq.verdict == SequenceTracker::Verdict::kDuplicate) {
       // Already stored (a resend after a rematch) or forged: dropped, not a reject.
       duplicate_batches_.fetch_add(1, std::memory_order_relaxed);
@@ -183,12 +197,12 @@ class Service {
     // The sequence state moves under the table's lock, with the items, so
     // that a snapshot holds both or neither.
     const Status s = table_.InsertBatch(span, nullptr, 0ns, nullptr,
-                                        [&] { sequences_.Commit(m.actor_id(), m.incarnation(), m.seq_no()); });
+                                        [&] { sequences_.Commit(m.actor_id(), m.incarnation(), m.seq_no(), writer); });
     if (!s.ok()) {
       CountReject(kInvalidValue, "actor " + std::to_string(m.actor_id()) + ": " + s.message());
       return;
     }
-    if (seq.verdict == SequenceTracker::Verdict::kGap) {
+    if (seq.verdict == SequenceTracker::Verdict::kGap && !seq.conflicting) {
       gap_batches_.fetch_add(seq.missing, std::memory_order_relaxed);
       spdlog::warn("replay: actor {} skipped {} batch(es) before seq_no {}", m.actor_id(), seq.missing, m.seq_no());
     }
@@ -436,7 +450,7 @@ class Service {
         "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,"
         "\"inserts_per_s\":%.1f,"
         "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
-        "\"duplicate_batches\":%llu,\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
+        "\"duplicate_batches\":%llu,\"conflicting_batches\":%llu,\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
         "\"unsent_batches\":%llu,\"beta\":%.4f,\"priority_updates\":%lld,\"restored_items\":%lld,"
         "\"snapshots\":%llu,\"failed_snapshots\":%llu,\"last_snapshot_items\":%lld,\"last_snapshot_ms\":%.1f,"
         "\"last_snapshot_stall_ms\":%.3f,\"max_snapshot_stall_ms\":%.3f,\"last_snapshot_unix_ns\":%llu}",
@@ -444,7 +458,8 @@ class Service {
         static_cast<long long>(s.samples), static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
         static_cast<unsigned long long>(rejected), by_reason.c_str(),
         static_cast<unsigned long long>(gap_batches_.load()),
-        static_cast<unsigned long long>(duplicate_batches_.load()), static_cast<unsigned long long>(senders_.load()),
+        static_cast<unsigned long long>(duplicate_batches_.load()),
+        static_cast<unsigned long long>(conflicting_batches_.load()), static_cast<unsigned long long>(senders_.load()),
         static_cast<long long>(s.stale_priority_updates), static_cast<unsigned long long>(bad_priority_updates_.load()),
         static_cast<unsigned long long>(bad_requests_.load()), static_cast<unsigned long long>(unsent_batches_.load()),
         s.beta, static_cast<long long>(s.priority_updates), static_cast<long long>(restored_items_),
@@ -487,6 +502,7 @@ class Service {
   util::RateLimitedLog reject_log_[kNumRejects];  // ingest thread only
   std::atomic<uint64_t> gap_batches_{0};
   std::atomic<uint64_t> duplicate_batches_{0};  // seq_no at or below the sender's last stored one: dropped
+  std::atomic<uint64_t> conflicting_batches_{0};  // from a writer other than the one owning the claimed identity
   std::atomic<uint64_t> bad_priority_updates_{0};
   std::atomic<uint64_t> bad_requests_{0};
   util::RateLimitedLog request_log_;  // sampling thread only

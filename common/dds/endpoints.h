@@ -9,12 +9,14 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cstdint>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/subscriber/DataReader.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "common/dds/checked_type.h"
 #include "common/dds/dds_context.h"
@@ -93,6 +95,17 @@ class TypedWriter {
   std::atomic<uint64_t> retries_{0};
 };
 
+// The identity of the DDS writer behind a sample: a hash of its GUID, never
+// 0 (0 means unknown to replay::SequenceTracker). What a message claims
+// (actor id, incarnation) is only a label; this says who really sent it,
+// up to what an unauthenticated participant can spoof (docs/SECURITY.md).
+inline uint64_t WriterKey(const eprosima::fastrtps::rtps::GUID_t& guid) {
+  uint64_t h = 1469598103934665603ull;  // FNV-1a over the 16 GUID bytes
+  for (auto b : guid.guidPrefix.value) h = (h ^ b) * 1099511628211ull;
+  for (auto b : guid.entityId.value) h = (h ^ b) * 1099511628211ull;
+  return h == 0 ? 1 : h;
+}
+
 // Takes samples of T in the calling thread. Thread-compatible.
 template <typename T, typename PubSubType>
 class TypedReader {
@@ -112,8 +125,9 @@ class TypedReader {
   TypedReader& operator=(const TypedReader&) = delete;
 
   // Waits up to `timeout` for data, then hands every available valid sample
-  // to fn(T&) (the sample object is reused between calls). Returns the
-  // number handed over.
+  // to fn(T&), or to fn(T&, uint64_t writer) with the WriterKey of the DDS
+  // writer that sent it (the sample object is reused between calls).
+  // Returns the number handed over.
   template <typename Fn>
   int Take(Fn&& fn, std::chrono::milliseconds timeout, int max_samples = 1 << 30) {
     // Wait only for a positive timeout: with 0 just take what is there
@@ -129,7 +143,11 @@ class TypedReader {
     while (n < max_samples && reader_->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       ++n;
-      fn(sample_);
+      if constexpr (std::is_invocable_v<Fn, T&, uint64_t>) {
+        fn(sample_, WriterKey(info.sample_identity.writer_guid()));
+      } else {
+        fn(sample_);
+      }
     }
     return n;
   }

@@ -51,6 +51,8 @@ constexpr FieldSpec kSpecs[] = {
     {"replay", "gap_batches", "gap_batches_total", kC, "Transition batches missing in the senders' sequences."},
     {"replay", "duplicate_batches", "duplicate_batches_total", kC,
      "Transition batches dropped as already stored (a resend after a rematch) or numbered at or below the last one."},
+    {"replay", "conflicting_batches", "conflicting_batches_total", kC,
+     "Transition batches from a DDS writer other than the one owning the actor identity they claim."},
     {"replay", "senders", "senders", kG, "Actors sending transitions now."},
     {"replay", "senders_seen", "senders_seen_total", kC, "Actor incarnations that sent transitions since start."},
     {"replay", "priority_updates", "priority_updates_total", kC, "Priority updates applied."},
