@@ -10,6 +10,7 @@
 #include <stdexcept>
 
 #include "app/command.h"
+#include "app/experiment/curves.h"
 #include "app/experiment/plan.h"
 #include "app/experiment/runner.h"
 #include "app/experiment/tables.h"
@@ -155,8 +156,12 @@ int RunExperiment(ExperimentArgs args) {
   WriteText(args.out + "/cells.csv", t.cells_csv);
   WriteText(stem + ".csv", t.table_csv);
   WriteText(stem + ".md", t.markdown);
-  std::fprintf(stderr, "experiment: %d of %zu cells done (%d from before), %zu failed; tables in %s.md and .csv\n",
-               summary.done, planned.size(), summary.skipped, summary.failed.size(), stem.c_str());
+  const std::vector<std::string> curves = ex::WriteCurves(planned, args.out);
+  std::fprintf(stderr,
+               "experiment: %d of %zu cells done (%d from before), %zu failed; tables in %s.md and .csv, %zu learning "
+               "curve chart(s) in %s\n",
+               summary.done, planned.size(), summary.skipped, summary.failed.size(), stem.c_str(), curves.size(),
+               args.out.c_str());
   for (const auto& f : summary.failed) std::fprintf(stderr, "experiment: failed: %s\n", f.c_str());
   if (summary.interrupted) {
     std::fprintf(stderr, "experiment: interrupted; the same command resumes it\n");

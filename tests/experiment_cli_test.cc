@@ -56,6 +56,8 @@ TEST_F(ExperimentCliTest, ATinyTableIsMadeAndARerunSkipsItsCells) {
   const std::string cells = Read(out + "/cells.csv");
   EXPECT_EQ(std::count(cells.begin(), cells.end(), '\n'), 4) << cells;  // header + 3 cells
   EXPECT_NE(Read(out + "/table1.csv").find("s1d1,td3,2,"), std::string::npos);
+  EXPECT_TRUE(fs::exists(out + "/curves_s1d1.png")) << "the learning curves with their band over seeds";
+  EXPECT_NE(Read(out + "/curves.csv").find("s1d1,td3,2,"), std::string::npos) << Read(out + "/curves.csv");
 
   const std::string report = out + "/cells/td3/s1d1/seed1/eval/s1d1.json";
   const auto before = fs::last_write_time(report);

@@ -93,6 +93,11 @@ struct Range {
   }
 };
 
+// Points of `s` that have a band value (0 without a band).
+size_t BandPoints(const LineSeries& s) {
+  return std::min({s.x.size(), s.band_low.size(), s.band_high.size()});
+}
+
 void DrawChart(cairo_t* cr, const LineChart& chart, Rect box) {
   cairo_save(cr);
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
@@ -105,6 +110,11 @@ void DrawChart(cairo_t* cr, const LineChart& chart, Rect box) {
       if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) continue;
       xr.Add(s.x[i]);
       yr.Add(s.y[i]);
+    }
+    for (size_t i = 0; i < BandPoints(s); ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.band_low[i]) || !std::isfinite(s.band_high[i])) continue;
+      yr.Add(s.band_low[i]);
+      yr.Add(s.band_high[i]);
     }
   }
   const bool no_data = xr.empty();
@@ -211,6 +221,22 @@ void DrawChart(cairo_t* cr, const LineChart& chart, Rect box) {
   for (size_t k = 0; k < chart.series.size(); ++k) {
     const LineSeries& s = chart.series[k];
     const Rgb c = kColours[k % (sizeof kColours / sizeof kColours[0])];
+    // The band first, under every line: along its top, back along its bottom.
+    const size_t band = BandPoints(s);
+    if (band > 1) {
+      std::vector<size_t> idx;
+      for (size_t i = 0; i < band; ++i) {
+        if (std::isfinite(s.x[i]) && std::isfinite(s.band_low[i]) && std::isfinite(s.band_high[i])) idx.push_back(i);
+      }
+      if (idx.size() > 1) {
+        cairo_move_to(cr, px(s.x[idx[0]]), py(s.band_high[idx[0]]));
+        for (size_t j = 1; j < idx.size(); ++j) cairo_line_to(cr, px(s.x[idx[j]]), py(s.band_high[idx[j]]));
+        for (size_t j = idx.size(); j-- > 0;) cairo_line_to(cr, px(s.x[idx[j]]), py(s.band_low[idx[j]]));
+        cairo_close_path(cr);
+        cairo_set_source_rgba(cr, c.r, c.g, c.b, 0.18);
+        cairo_fill(cr);
+      }
+    }
     cairo_set_source_rgb(cr, c.r, c.g, c.b);
     cairo_set_line_width(cr, 1.8);
     const size_t n = std::min(s.x.size(), s.y.size());

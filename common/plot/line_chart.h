@@ -4,7 +4,8 @@
 // to fit) and, when several series share the chart, a legend to the right of
 // the plot area. Points that are not finite are not drawn; a chart with no
 // point says "no data". A series of one point, or of a few, is also drawn as
-// dots. Safe to call from one thread at a time.
+// dots. A series with a band gets it filled, lighter, under its line.
+// Safe to call from one thread at a time.
 #ifndef DTD3_COMMON_PLOT_LINE_CHART_H_
 #define DTD3_COMMON_PLOT_LINE_CHART_H_
 
@@ -16,6 +17,9 @@ namespace dtd3::plot {
 struct LineSeries {
   std::string label;
   std::vector<double> x, y;  // same length
+  // Optional: a band from band_low to band_high at each x (same length as
+  // x, e.g. the min and max over seeds), filled in the series' colour.
+  std::vector<double> band_low, band_high;
 };
 
 struct LineChart {

@@ -99,11 +99,30 @@ TEST(LineChartTest, SeveralSeriesGetALegendAndTheirOwnColours) {
   EXPECT_GT(CountColour(three, 44, 160, 44), 300);
 }
 
+// A band (e.g. min to max over seeds) is filled in the series' colour,
+// lightened: tab10 blue at 18 % over white is about (215, 230, 241).
+TEST(LineChartTest, ASeriesBandIsFilledUnderItsLine) {
+  TempDir dir("line_chart_band");
+  const std::string plain = (dir.path / "plain.png").string(), banded = (dir.path / "band.png").string();
+  LineChart c = Sine(1);
+  WriteLineChartPng(c, plain);
+  for (double y : c.series[0].y) {
+    c.series[0].band_low.push_back(y - 3);
+    c.series[0].band_high.push_back(y + 3);
+  }
+  WriteLineChartPng(c, banded);
+  // The plain chart has that colour only on its line's antialiased edges.
+  const int64_t plain_px = CountColour(plain, 215, 230, 241, 6), band_px = CountColour(banded, 215, 230, 241, 6);
+  EXPECT_LT(plain_px, 500);
+  EXPECT_GT(band_px, 10 * plain_px + 5000) << plain_px;
+  EXPECT_GT(CountColour(banded, 31, 119, 180), 300) << "the line is still drawn over the band";
+}
+
 TEST(LineChartTest, EmptyAndSinglePointChartsAreStillDrawn) {
   TempDir dir("line_chart_empty");
   LineChart empty;
   empty.title = "nothing";
-  empty.series.push_back({"none", {}, {}});
+  empty.series.push_back({"none", {}, {}, {}, {}});
   const std::string a = (dir.path / "empty.png").string();
   WriteLineChartPng(empty, a);
   EXPECT_TRUE(InspectPng(a).signature_ok);
@@ -111,8 +130,8 @@ TEST(LineChartTest, EmptyAndSinglePointChartsAreStillDrawn) {
 
   LineChart single;
   single.title = "one point";
-  single.series.push_back({"p", {5000}, {0.5}});
-  single.series.push_back({"bad", {NAN, 1}, {1, INFINITY}});
+  single.series.push_back({"p", {5000}, {0.5}, {}, {}});
+  single.series.push_back({"bad", {NAN, 1}, {1, INFINITY}, {}, {}});
   const std::string b = (dir.path / "single.png").string();
   WriteLineChartPng(single, b);
   EXPECT_GT(CountColour(b, 31, 119, 180), 10);  // its dot

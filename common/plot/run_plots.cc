@@ -80,7 +80,7 @@ bool BuildChart(const ChartSpec& spec, const RunMetrics& m, LineChart* chart) {
       const auto it = m.actor_sum.find(f.key);
       if (it == m.actor_sum.end()) continue;
       present = true;
-      chart->series.push_back({f.label, it->second.x, it->second.y});
+      chart->series.push_back({f.label, it->second.x, it->second.y, {}, {}});
       continue;
     }
     for (const auto& [id, fields] : m.learner) {
@@ -89,7 +89,7 @@ bool BuildChart(const ChartSpec& spec, const RunMetrics& m, LineChart* chart) {
       present = true;
       std::string label = f.label;
       if (m.learner.size() > 1) label += " (learner " + std::to_string(id) + ")";
-      chart->series.push_back({label, it->second.x, it->second.y});
+      chart->series.push_back({label, it->second.x, it->second.y, {}, {}});
     }
   }
   return present;
