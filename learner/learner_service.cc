@@ -132,6 +132,9 @@ class Service {
       IssueRequests();
       batches_.Take(
           [&](wire::SampleBatch& b) {
+            // Several batches can be in flight: none past the budget (its
+            // samples are simply not used).
+            if (budget > 0 && agent_->updates() >= budget) return;
             const auto t0 = Clock::now();
             Learn(b);
             busy_s += std::chrono::duration<double>(Clock::now() - t0).count();

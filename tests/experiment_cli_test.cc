@@ -96,8 +96,7 @@ TEST_F(ExperimentCliTest, AnInterruptedCellResumesFromItsCheckpoint) {
 
   ASSERT_EQ(RunCommand(TinyExperiment(out, 1, 6000, "none"), 300), 0) << "see " << cell;
   EXPECT_TRUE(fs::exists(cell + "/done"));
-  // The learner takes the batches in flight, so it may pass its budget by a few.
-  EXPECT_GE(app::experiment::CheckpointUpdates(cell + "/run/checkpoint"), 6000);
+  EXPECT_EQ(app::experiment::CheckpointUpdates(cell + "/run/checkpoint"), 6000);
   EXPECT_NE(Read(cell + "/run/logs/learner-0.log").find("learner: resumed from"), std::string::npos)
       << "the second launch continued the first one's checkpoint";
 }
