@@ -71,6 +71,7 @@ std::string CommandLine(const ExperimentArgs& a) {
   if (s.budget_updates > 0) c += " --budget-updates " + std::to_string(s.budget_updates);
   if (s.budget_seconds > 0) c += " --budget-seconds " + std::to_string(s.budget_seconds);
   c += " --episodes " + std::to_string(s.eval_episodes) + " --seed " + std::to_string(s.eval_seed);
+  if (a.actors != 2) c += " --actors " + std::to_string(a.actors);
   for (const auto& o : s.overrides) c += " --set " + o;
   return c;
 }

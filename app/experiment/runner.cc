@@ -143,6 +143,7 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
     fs::create_directories(dir + "/eval");
     fs::remove(dir + "/failed");
     std::string failure;
+    bool finished_training = false;
     const std::string run_dir = dir + "/run";
     const auto cell_start = Clock::now();
     const std::string where = "cell " + std::to_string(i + 1) + "/" + std::to_string(total) + " " + cell.id;
@@ -187,6 +188,7 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
         break;
       }
       if (finished) {
+        finished_training = true;
         failure.clear();
         training_s += std::chrono::duration<double>(Clock::now() - cell_start).count();
         ++trained;
@@ -221,6 +223,7 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
       break;
     }
     if (!failure.empty()) {
+      if (!cell.planner && !finished_training) --training_left;  // not to be waited for in this run
       WriteFile(dir + "/failed", failure + "\n");
       summary.failed.push_back(cell.id + ": " + failure);
       o.progress("experiment: " + where + ": FAILED: " + failure);
