@@ -29,6 +29,7 @@
 #include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
+#include "learner/checkpoint.h"
 
 namespace dtd3::app {
 namespace {
@@ -58,6 +59,16 @@ std::string SelfExe() {
   const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
   if (ec) throw std::runtime_error("cannot find this executable: " + ec.message());
   return p.string();
+}
+
+// Whether the run's checkpoint records at least `budget` (> 0) updates.
+bool LearnerReachedBudget(const std::string& run_dir, int64_t budget) {
+  if (budget <= 0) return false;
+  try {
+    return learner::ReadManifest(learner::ResolveCheckpointDir(run_dir + "/checkpoint")).updates >= budget;
+  } catch (const std::runtime_error&) {
+    return false;  // no readable checkpoint: not finished
+  }
 }
 
 int RunLaunch(const LaunchArgs& args) {
@@ -131,7 +142,7 @@ int RunLaunch(const LaunchArgs& args) {
   auto next_line = start + period;
   std::string reason = "signal";
   bool failed = false;
-  bool learner_finished = false;  // it exited 0: only at its update budget
+  bool learner_finished = false;  // it exited 0 with the update budget in its checkpoint
   // One status message of any process into metrics.jsonl and the counters.
   auto record = [&](wire::Status& s) {
     if (!dds::StatusIsOurs(s)) return;  // not one of ours
@@ -147,10 +158,11 @@ int RunLaunch(const LaunchArgs& args) {
       const bool finished = c.exit_code == 0 && c.term_signal == 0;
       if (finished || !args.restart_failed) {
         // A clean exit nobody asked for is not a crash: never restarted.
-        if (finished && c.name == "learner" && cfg.run().budget_updates() > 0) {
-          // The learner ends on its own only at its update budget; it may do
-          // so before its last status reaches us.
-          spdlog::info("launch: the learner finished (pid {} exited with status 0)", c.pid);
+        if (finished && c.name == "learner" && LearnerReachedBudget(run_dir.string(), cfg.run().budget_updates())) {
+          // Its checkpoint holds the update budget: it finished, maybe before
+          // its last status reached us.
+          spdlog::info("launch: the learner finished its {} updates (pid {} exited with status 0)",
+                       cfg.run().budget_updates(), c.pid);
           learner_finished = true;
           continue;
         }
