@@ -169,8 +169,10 @@ class Service {
     const auto seq = sequences_.Check(m.actor_id(), m.incarnation(), m.seq_no(), writer);
     if (seq.conflicting) {
       // Another writer owns this claimed identity: counted and labelled; its
-      // batches move only a state of their own (SequenceTracker).
-      if (conflicting_batches_.fetch_add(1, std::memory_order_relaxed) == 0 || seq.verdict == SequenceTracker::Verdict::kGap) {
+      // batches move only a state of their own (SequenceTracker). Logged
+      // once per such writer.
+      conflicting_batches_.fetch_add(1, std::memory_order_relaxed);
+      if (seq.first) {
         spdlog::warn("replay: a second DDS writer claims actor {} incarnation {} (host '{}' pid {}, seq_no {}); "
                      "its batches are kept apart from the first writer's",
                      m.actor_id(), m.incarnation(), m.host(), m.pid(), m.seq_no());

@@ -21,6 +21,7 @@ SequenceTracker::Result SequenceTracker::Check(uint32_t actor_id, uint64_t incar
   Result r;
   r.conflicting = conflicting;
   if (last == nullptr) {
+    r.first = true;
     // A sender's first batch should be 0; a later one means we joined late
     // or lost its first batches.
     if (seq_no > 0) {

@@ -45,6 +45,7 @@ class SequenceTracker {
     Verdict verdict = Verdict::kOk;
     uint64_t missing = 0;      // batches skipped, for kGap
     bool conflicting = false;  // another writer owns this claimed identity
+    bool first = false;        // no state yet for this writer and claim
     // Not to be stored (kDuplicate or kImplausible).
     bool rejected() const { return verdict == Verdict::kDuplicate || verdict == Verdict::kImplausible; }
   };

@@ -85,6 +85,7 @@ TEST(SequenceTrackerTest, ASecondWriterWithTheSameClaimCannotMoveTheOwnersState)
   for (uint64_t jump : {uint64_t{1000000}, uint64_t{1} << 21}) {
     const SequenceTracker::Result forged = t.Check(0, 7, 4 + jump, forger);
     EXPECT_TRUE(forged.conflicting);
+    EXPECT_TRUE(forged.first);
     EXPECT_FALSE(forged.rejected()) << "its own state: stored under it, labelled as a conflicting claim";
     t.Commit(0, 7, 4 + jump, forger++);
   }
@@ -94,6 +95,7 @@ TEST(SequenceTrackerTest, ASecondWriterWithTheSameClaimCannotMoveTheOwnersState)
   const SequenceTracker::Result next = t.Check(0, 7, 5, kGenuine);
   EXPECT_EQ(next.verdict, SequenceTracker::Verdict::kOk);
   EXPECT_FALSE(next.conflicting);
+  EXPECT_FALSE(next.first);
   t.Commit(0, 7, 5, kGenuine);
   EXPECT_EQ(t.Check(0, 7, 5, kGenuine).verdict, SequenceTracker::Verdict::kDuplicate);
   // The forger's own numbers are tracked too: its replay is a duplicate.
