@@ -101,14 +101,17 @@ int RunExperiment(ExperimentArgs args) {
       for (const auto& set : cell.settings) {
         if (set.rfind("run.", 0) != 0) sets.push_back(set);
       }
-      cost_limits[s.name] =
-          LoadOrBadInput(s.config, sets, "cell " + cell.id + ", evaluation on " + s.name).agent().lagrange().cost_limit();
+      cost_limits[s.name] = LoadOrBadInput(s.config, sets, "cell " + cell.id + ", evaluation on " + s.name)
+                                .agent()
+                                .lagrange()
+                                .cost_limit();
     }
     planned.push_back(std::move(p));
   }
   if (args.dry_run) {
     for (const auto& p : planned) {
-      std::printf("%s%s", p.cell.id.c_str(), std::filesystem::exists(args.out + "/cells/" + p.cell.id + "/done") ? " (done)" : "");
+      const bool done = std::filesystem::exists(args.out + "/cells/" + p.cell.id + "/done");
+      std::printf("%s%s", p.cell.id.c_str(), done ? " (done)" : "");
       if (!p.cell.planner) {
         std::vector<std::string> sets = p.cell.train.settings;
         sets.insert(sets.end(), p.cell.settings.begin(), p.cell.settings.end());
@@ -152,7 +155,8 @@ int RunExperiment(ExperimentArgs args) {
                              std::to_string(args.spec.eval_episodes) + " episodes of `--seed " +
                              std::to_string(args.spec.eval_seed) +
                              "` per cell; mean, sample sd and range over the seeds, the pooled 95 % Wilson interval.";
-  const ex::TableText t = ex::RenderTables(args.spec.table, rows, ex::PaperSuccess(args.spec.table, args.paper_dir), header);
+  const ex::TableText t =
+      ex::RenderTables(args.spec.table, rows, ex::PaperSuccess(args.spec.table, args.paper_dir), header);
   const std::string stem = args.out + "/table" + std::to_string(args.spec.table);
   WriteText(args.out + "/cells.csv", t.cells_csv);
   WriteText(stem + ".csv", t.table_csv);
@@ -182,7 +186,8 @@ Command AddExperimentCommand(CLI::App* parent) {
   app->add_option("--table", args->spec.table, "1 or 2")->required();
   app->add_option("--out", args->out, "output directory (cells/, cells.csv, table<N>.md, table<N>.csv)")->required();
   app->add_option("--seeds", args->spec.seeds, "training seeds per row: 1..N")->capture_default_str();
-  app->add_option("--agents", args->spec.agents, "Table I rows: ddpg, sac, td3, itd3, td3_ee, dynamic_td3 (default all)")
+  app->add_option("--agents", args->spec.agents,
+                  "Table I rows: ddpg, sac, td3, itd3, td3_ee, dynamic_td3 (default all)")
       ->delimiter(',');
   app->add_option("--scenarios", args->spec.scenarios,
                   "evaluation scenarios: s1d1, s3d2, s3d3, s3d4, s3d5, s3d5_noisy (default: Table I the five, "

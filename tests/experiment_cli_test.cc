@@ -2,10 +2,9 @@
 // scenario, a few hundred updates per cell): the tables are made, a rerun
 // skips the finished cells, an interrupted cell resumes from its
 // checkpoint, and bad arguments exit 2 naming the argument.
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/stat.h>
-
-#include <gtest/gtest.h>
 
 #include <algorithm>
 #include <chrono>
@@ -33,11 +32,28 @@ std::string Read(const std::string& path) {
 // A tiny Table I into `out`: td3 on s1d1 (and the potential field unless
 // `planners` says otherwise), the fast service settings.
 std::vector<std::string> TinyExperiment(const std::string& out, int seeds, int budget, const std::string& planners) {
-  std::vector<std::string> argv = {DtdBin(),       "experiment",  "--table",    "1",        "--out",
-                                   out,            "--agents",    "td3",        "--planners", planners,
-                                   "--scenarios",  "s1d1",        "--seeds",    std::to_string(seeds),
-                                   "--budget-updates", std::to_string(budget), "--episodes", "5",
-                                   "--config-dir", SourceDir() + "/deploy/configs", "--paper-dir", SourceDir() + "/docs/paper"};
+  std::vector<std::string> argv = {DtdBin(),
+                                   "experiment",
+                                   "--table",
+                                   "1",
+                                   "--out",
+                                   out,
+                                   "--agents",
+                                   "td3",
+                                   "--planners",
+                                   planners,
+                                   "--scenarios",
+                                   "s1d1",
+                                   "--seeds",
+                                   std::to_string(seeds),
+                                   "--budget-updates",
+                                   std::to_string(budget),
+                                   "--episodes",
+                                   "5",
+                                   "--config-dir",
+                                   SourceDir() + "/deploy/configs",
+                                   "--paper-dir",
+                                   SourceDir() + "/docs/paper"};
   for (const auto& s : FastClusterSettings()) argv.insert(argv.end(), {"--set", s});
   argv.insert(argv.end(), {"--set", "learner.checkpoint_every_s=1"});
   return argv;
@@ -103,14 +119,14 @@ TEST_F(ExperimentCliTest, AnInterruptedCellResumesFromItsCheckpoint) {
 
 TEST(ExperimentCliArgsTest, BadArgumentsExitTwoNamingTheArgument) {
   const std::string out = ::testing::TempDir() + "/dtd3_experiment_bad";
-  for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
-           {"--agents ppo", "--agents: 'ppo' is not one of"},
-           {"--scenarios s9d9", "--scenarios: 's9d9'"},
-           {"--seeds 0", "--seeds: 0 must be >= 1"},
-           {"--train-on both", "--train-on: 'both'"},
-           {"--set agent.hidden=-3", "agent.hidden"}}) {
-    const Result r = RunDtd3("experiment --table 1 --out " + out + " --config-dir " + SourceDir() +
-                             "/deploy/configs " + args);
+  for (const auto& [args, message] :
+       std::vector<std::pair<std::string, std::string>>{{"--agents ppo", "--agents: 'ppo' is not one of"},
+                                                        {"--scenarios s9d9", "--scenarios: 's9d9'"},
+                                                        {"--seeds 0", "--seeds: 0 must be >= 1"},
+                                                        {"--train-on both", "--train-on: 'both'"},
+                                                        {"--set agent.hidden=-3", "agent.hidden"}}) {
+    const Result r =
+        RunDtd3("experiment --table 1 --out " + out + " --config-dir " + SourceDir() + "/deploy/configs " + args);
     EXPECT_EQ(r.status, 2) << args << "\n" << r.output;
     EXPECT_NE(r.output.find(message), std::string::npos) << args << "\n" << r.output;
   }

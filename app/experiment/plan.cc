@@ -130,10 +130,11 @@ std::vector<Cell> BuildCells(const Spec& spec) {
       settings.insert(settings.end(), spec.overrides.begin(), spec.overrides.end());
       const std::string tag = "seed" + std::to_string(seed);
       if (spec.train_on == TrainOn::kMixture) {
-        cells.push_back({row + "/mixture/" + tag, row, false, seed, ScenarioNamed("mixture", spec.config_dir),
-                         settings, scenarios});
+        cells.push_back({row + "/mixture/" + tag, row, false, seed, ScenarioNamed("mixture", spec.config_dir), settings,
+                         scenarios});
       } else {
-        for (const auto& s : scenarios) cells.push_back({row + "/" + s.name + "/" + tag, row, false, seed, s, settings, {s}});
+        for (const auto& s : scenarios)
+          cells.push_back({row + "/" + s.name + "/" + tag, row, false, seed, s, settings, {s}});
       }
     }
   }

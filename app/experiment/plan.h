@@ -40,14 +40,14 @@ struct Cell {
   std::string id;   // unique, a relative path: "dynamic_td3/s3d5/seed1", "mpc/s3d5", "F/s3d5_noisy/seed2"
   std::string row;  // the table row: agent name, planner name or ablation letter
   bool planner = false;
-  int seed = 0;                           // training seed (0 for a planner)
-  Scenario train;                         // what a training cell trains on (config "" for a planner)
-  std::vector<std::string> settings;      // --set lines of the training run, after train.settings
-  std::vector<Scenario> eval_scenarios;   // each evaluated on Spec::eval_episodes episodes
+  int seed = 0;                          // training seed (0 for a planner)
+  Scenario train;                        // what a training cell trains on (config "" for a planner)
+  std::vector<std::string> settings;     // --set lines of the training run, after train.settings
+  std::vector<Scenario> eval_scenarios;  // each evaluated on Spec::eval_episodes episodes
 };
 
-// Table I's agent names, in the paper's column order, and the ablation rows.
-const std::vector<std::string>& AgentNames();  // ddpg, sac, td3, itd3, td3_ee, dynamic_td3
+// Table I's agent names (in the paper's column order) and planner names.
+const std::vector<std::string>& AgentNames();    // ddpg, sac, td3, itd3, td3_ee, dynamic_td3
 const std::vector<std::string>& PlannerNames();  // apf, mpc
 // The scenarios a name may denote: s1d1 .. s3d5, mixture (training only)
 // and s3d5_noisy. Throws std::invalid_argument for another name.

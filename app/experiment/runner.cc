@@ -125,7 +125,8 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
   double training_s = 0;  // spent training cells in this run
   int trained = 0;        // training cells finished in this run
   int training_left = 0;
-  for (const auto& p : cells) training_left += (!p.cell.planner && !fs::exists(o.out_dir + "/cells/" + p.cell.id + "/done"));
+  for (const auto& p : cells)
+    training_left += (!p.cell.planner && !fs::exists(o.out_dir + "/cells/" + p.cell.id + "/done"));
   const int total = static_cast<int>(cells.size());
 
   for (size_t i = 0; i < cells.size(); ++i) {
@@ -148,8 +149,8 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
     const auto cell_start = Clock::now();
     const std::string where = "cell " + std::to_string(i + 1) + "/" + std::to_string(total) + " " + cell.id;
     if (!cell.planner) {
-      std::vector<std::string> argv = {o.dtd3, "launch", "--actors", std::to_string(o.actors), "--config",
-                                       cell.train.config, "--run-dir", run_dir};
+      std::vector<std::string> argv = {o.dtd3,     "launch",          "--actors",  std::to_string(o.actors),
+                                       "--config", cell.train.config, "--run-dir", run_dir};
       std::vector<std::string> sets = cell.train.settings;
       sets.insert(sets.end(), cell.settings.begin(), cell.settings.end());
       sets.push_back("agent.seed=" + std::to_string(cell.seed));
@@ -162,7 +163,8 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
         const int64_t u = LatestLearnerUpdates(run_dir + "/metrics.jsonl");
         const double elapsed = std::chrono::duration<double>(Clock::now() - cell_start).count();
         double per_cell = trained > 0 ? training_s / trained : 0;
-        if (per_cell == 0 && budget > 0 && u > 0) per_cell = elapsed * static_cast<double>(budget) / static_cast<double>(u);
+        if (per_cell == 0 && budget > 0 && u > 0)
+          per_cell = elapsed * static_cast<double>(budget) / static_cast<double>(u);
         std::string line = "experiment: " + where + ": updates " + (u < 0 ? std::string("-") : std::to_string(u)) +
                            (budget > 0 ? " of " + std::to_string(budget) : "") + "; " + std::to_string(summary.done) +
                            " of " + std::to_string(total) + " cells done";
@@ -197,9 +199,11 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
     }
     for (size_t s = 0; failure.empty() && s < cell.eval_scenarios.size(); ++s) {
       const Scenario& scenario = cell.eval_scenarios[s];
-      std::vector<std::string> argv = {o.dtd3, "eval", "--config", scenario.config, "--episodes",
-                                       std::to_string(o.eval_episodes), "--seed", std::to_string(o.eval_seed),
-                                       "--report", dir + "/eval/" + scenario.name + ".json"};
+      std::vector<std::string> argv = {o.dtd3,       "eval",
+                                       "--config",   scenario.config,
+                                       "--episodes", std::to_string(o.eval_episodes),
+                                       "--seed",     std::to_string(o.eval_seed),
+                                       "--report",   dir + "/eval/" + scenario.name + ".json"};
       if (cell.planner) {
         argv.insert(argv.end(), {"--policy", cell.row});
       } else {

@@ -6,8 +6,9 @@
 //   failed          the reason, after a failed retry; the rerun tries again
 // A training cell whose run stopped before its budget (an interrupt) is
 // relaunched in the same directory, so the learner resumes from its
-// checkpoint; one whose checkpoint already holds its budget is evaluated. A failed launch or eval is retried once. Processes go
-// through an Executor, so the tests can stand in for `dtd3`.
+// checkpoint; one whose checkpoint already holds its budget is evaluated.
+// A failed launch or eval is retried once. Processes go through an
+// Executor, so the tests can stand in for `dtd3`.
 #ifndef DTD3_APP_EXPERIMENT_RUNNER_H_
 #define DTD3_APP_EXPERIMENT_RUNNER_H_
 
@@ -61,8 +62,8 @@ struct PlannedCell {
 };
 
 struct RunSummary {
-  int done = 0;     // finished, now or before
-  int skipped = 0;  // of those, finished before this run
+  int done = 0;                     // finished, now or before
+  int skipped = 0;                  // of those, finished before this run
   std::vector<std::string> failed;  // "cell id: reason"
   bool interrupted = false;
 };

@@ -106,8 +106,10 @@ TEST_F(ExperimentRunnerTest, RunsEveryCellAndARerunSkipsThemAll) {
 }
 
 TEST_F(ExperimentRunnerTest, AFailedLaunchIsRetriedOnceThenReportedAndTheRestCompletes) {
-  fake_.launches = {{1, 5, false}, {0, 100, false},   // seed 1: fails, the retry finishes
-                    {1, 5, false}, {2, 5, false}};    // seed 2: fails twice
+  fake_.launches = {{1, 5, false},
+                    {0, 100, false},  // seed 1: fails, the retry finishes
+                    {1, 5, false},
+                    {2, 5, false}};  // seed 2: fails twice
   const RunSummary s = RunCells(cells_, options_, &fake_);
   EXPECT_EQ(fake_.Launches(), 4);
   EXPECT_EQ(s.done, 2);

@@ -38,9 +38,9 @@ std::string Fixed(double v, int digits = 3) {
 
 // Our agent names -> the paper's column names.
 const std::map<std::string, std::string>& PaperColumns() {
-  static const std::map<std::string, std::string> columns = {
-      {"ddpg", "DDPG"},   {"sac", "SAC"},       {"td3", "TD3"},
-      {"itd3", "I-TD3"}, {"td3_ee", "TD3_EE"}, {"dynamic_td3", "Dynamic_TD3"}};
+  static const std::map<std::string, std::string> columns = {{"ddpg", "DDPG"},     {"sac", "SAC"},
+                                                             {"td3", "TD3"},       {"itd3", "I-TD3"},
+                                                             {"td3_ee", "TD3_EE"}, {"dynamic_td3", "Dynamic_TD3"}};
   return columns;
 }
 
@@ -141,9 +141,10 @@ TableText RenderTables(int table, const std::vector<EvalRow>& rows,
   t.table_csv =
       "scenario,row,seeds,success_mean,success_sd,success_min,success_max,success_low95,success_high95,collision,"
       "mean_cost,cost_limit,flight_time_s,trajectory_m,energy,paper_success,mpc_success\n";
-  t.markdown = header + "\n\n| scenario | " + std::string(table == 1 ? "agent or planner" : "row") +
-               " | seeds | success: mean (sd) [min-max] | pooled 95 % | collision | mean cost (limit) | flight "
-               "time s | trajectory m | energy | paper | our MPC |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  t.markdown =
+      header + "\n\n| scenario | " + std::string(table == 1 ? "agent or planner" : "row") +
+      " | seeds | success: mean (sd) [min-max] | pooled 95 % | collision | mean cost (limit) | flight "
+      "time s | trajectory m | energy | paper | our MPC |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& key : keys) {
     const auto& g = groups[key];
     std::vector<double> success;
@@ -169,8 +170,8 @@ TableText RenderTables(int table, const std::vector<EvalRow>& rows,
     const double limit = g.front()->cost_limit;
     t.table_csv += key.first + "," + key.second + "," + std::to_string(s.n) + "," + Fixed(s.mean) + "," +
                    Fixed(s.stddev) + "," + Fixed(s.min) + "," + Fixed(s.max) + "," + Fixed(w.low) + "," +
-                   Fixed(w.high) + "," + Fixed(collision / n) + "," + Fixed(cost / n, 2) + "," + Fixed(limit, 2) +
-                   "," + Fixed(flight / n, 2) + "," + Fixed(trajectory / n, 2) + "," + Fixed(energy / n, 2) + "," +
+                   Fixed(w.high) + "," + Fixed(collision / n) + "," + Fixed(cost / n, 2) + "," + Fixed(limit, 2) + "," +
+                   Fixed(flight / n, 2) + "," + Fixed(trajectory / n, 2) + "," + Fixed(energy / n, 2) + "," +
                    paper_text + "," + mpc_text + "\n";
     t.markdown += "| " + key.first + " | " + key.second + " | " + std::to_string(s.n) + " | " + Fixed(s.mean) + " (" +
                   Fixed(s.stddev) + ") [" + Fixed(s.min) + "-" + Fixed(s.max) + "] | " + Fixed(w.low) + "-" +

@@ -49,8 +49,7 @@ TEST(ExperimentTablesTest, TheTableRowHoldsTheSeedsStatisticsThePaperAndTheMpc) 
   EXPECT_NE(t.table_csv.find(",0.71,0.970\n"), std::string::npos) << t.table_csv;
   EXPECT_NE(t.markdown.find("| s3d4 | dynamic_td3 | 3 | 0.833 (0.018) [0.815-0.850] |"), std::string::npos)
       << t.markdown;
-  EXPECT_NE(t.cells_csv.find("dynamic_td3/s3d4/seed1,dynamic_td3,s3d4,1,200,0.815,"), std::string::npos)
-      << t.cells_csv;
+  EXPECT_NE(t.cells_csv.find("dynamic_td3/s3d4/seed1,dynamic_td3,s3d4,1,200,0.815,"), std::string::npos) << t.cells_csv;
 }
 
 TEST(ExperimentTablesTest, ThePaperNumbersComeFromItsCsvFiles) {
