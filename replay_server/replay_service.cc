@@ -145,8 +145,8 @@ class Service {
                         100ms);
     }
     // Store what already arrived before stopping.
-    while (transitions_.Take([&](wire::TransitionBatch& m, uint64_t writer) { Ingest(m, writer, &actor_ids, &versions); },
-                             0ms) > 0) {
+    while (transitions_.Take(
+               [&](wire::TransitionBatch& m, uint64_t writer) { Ingest(m, writer, &actor_ids, &versions); }, 0ms) > 0) {
     }
   }
 
@@ -173,9 +173,10 @@ class Service {
       // once per such writer.
       conflicting_batches_.fetch_add(1, std::memory_order_relaxed);
       if (seq.first) {
-        spdlog::warn("replay: a second DDS writer claims actor {} incarnation {} (host '{}' pid {}, seq_no {}); "
-                     "its batches are kept apart from the first writer's",
-                     m.actor_id(), m.incarnation(), m.host(), m.pid(), m.seq_no());
+        spdlog::warn(
+            "replay: a second DDS writer claims actor {} incarnation {} (host '{}' pid {}, seq_no {}); "
+            "its batches are kept apart from the first writer's",
+            m.actor_id(), m.incarnation(), m.host(), m.pid(), m.seq_no());
       }
     }
     if (seq.verdict == SequenceTracker::Verdict::kDuplicate) {
@@ -452,7 +453,8 @@ class Service {
         "{\"inserts_by_actor\":{%s},\"size\":%lld,\"inserts\":%lld,\"samples\":%lld,\"evictions\":%lld,"
         "\"inserts_per_s\":%.1f,"
         "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
-        "\"duplicate_batches\":%llu,\"conflicting_batches\":%llu,\"senders\":%llu,\"stale_priority_updates\":%lld,\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
+        "\"duplicate_batches\":%llu,\"conflicting_batches\":%llu,\"senders\":%llu,\"stale_priority_updates\":%lld,"
+        "\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
         "\"unsent_batches\":%llu,\"beta\":%.4f,\"priority_updates\":%lld,\"restored_items\":%lld,"
         "\"snapshots\":%llu,\"failed_snapshots\":%llu,\"last_snapshot_items\":%lld,\"last_snapshot_ms\":%.1f,"
         "\"last_snapshot_stall_ms\":%.3f,\"max_snapshot_stall_ms\":%.3f,\"last_snapshot_unix_ns\":%llu}",

@@ -191,7 +191,7 @@ void ResolveDefaults(Config* config) {
   if (!config->agent().has_network()) {
     // The set encoder reads the body-frame slot fields only EGOCENTRIC has.
     config->mutable_agent()->set_network(config->env().observation() == EnvConfig::EGOCENTRIC ? AgentConfig::SET_ENCODER
-                                                                                             : AgentConfig::MLP);
+                                                                                              : AgentConfig::MLP);
   }
 }
 

@@ -150,8 +150,8 @@ const RawState::Entities& SetEncoderImpl::EntitiesOf(const RawState& raw) const 
 
 torch::Tensor SetEncoderImpl::forward(const torch::Tensor& input, const RawState& raw) {
   const RawState::Entities& e = EntitiesOf(raw);
-  TORCH_CHECK(raw.rows().size(0) == input.size(0), "set encoder: raw rows (", raw.rows().size(0),
-              ") and input rows (", input.size(0), ") differ");
+  TORCH_CHECK(raw.rows().size(0) == input.size(0), "set encoder: raw rows (", raw.rows().size(0), ") and input rows (",
+              input.size(0), ") differ");
   std::vector<torch::Tensor> parts = {input.index_select(1, global_index_),
                                       Pool(Embed(static_fc1_, static_fc2_, e.statics), e.static_mask),
                                       Pool(Embed(threat_fc1_, threat_fc2_, e.threats), e.threat_mask)};

@@ -73,7 +73,8 @@ inline constexpr double kSetEncoderMissMax = 5.0;  // miss / scale is clamped to
 class RawState {
  public:
   RawState() = default;
-  RawState(torch::Tensor rows) : rows_(std::move(rows)) {}  // NOLINT(google-explicit-constructor): call sites pass tensors
+  // Implicit: call sites pass tensors.
+  RawState(torch::Tensor rows) : rows_(std::move(rows)) {}  // NOLINT(google-explicit-constructor)
 
   const torch::Tensor& rows() const { return rows_; }
 

@@ -94,9 +94,7 @@ struct Range {
 };
 
 // Points of `s` that have a band value (0 without a band).
-size_t BandPoints(const LineSeries& s) {
-  return std::min({s.x.size(), s.band_low.size(), s.band_high.size()});
-}
+size_t BandPoints(const LineSeries& s) { return std::min({s.x.size(), s.band_low.size(), s.band_high.size()}); }
 
 void DrawChart(cairo_t* cr, const LineChart& chart, Rect box) {
   cairo_save(cr);
