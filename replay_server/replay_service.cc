@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/config/config.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/dds/status_publisher.h"
@@ -33,6 +34,10 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+
+// The answers a live learner can still need are its requests in flight:
+// the reply history keeps at least that many (docs/QOS.md).
+static_assert(dds::topics::kSampleBatches.info.writer_depth >= config::kMaxRequestsInFlight);
 
 enum Reject { kLayoutHash, kDimensions, kSize, kInvalidValue, kSequence, kNumRejects };
 constexpr const char* kRejectNames[kNumRejects] = {"layout_hash", "dimensions", "size", "invalid_value", "sequence"};
@@ -100,7 +105,7 @@ class Service {
       Report(now, (now.inserts - last.inserts) / dt, (now.samples - last.samples) / dt);
       last = now;
     }
-    ingest.join();  // drains what already arrived
+    ingest.join();                                             // drains what already arrived
     if (snapshot_thread_.joinable()) snapshot_thread_.join();  // ends within 100 ms, or after its snapshot
     table_.Close();
     sampler.join();
@@ -505,7 +510,7 @@ class Service {
   std::atomic<uint64_t> rejects_[kNumRejects] = {};
   util::RateLimitedLog reject_log_[kNumRejects];  // ingest thread only
   std::atomic<uint64_t> gap_batches_{0};
-  std::atomic<uint64_t> duplicate_batches_{0};  // seq_no at or below the sender's last stored one: dropped
+  std::atomic<uint64_t> duplicate_batches_{0};    // seq_no at or below the sender's last stored one: dropped
   std::atomic<uint64_t> conflicting_batches_{0};  // from a writer other than the one owning the claimed identity
   std::atomic<uint64_t> bad_priority_updates_{0};
   std::atomic<uint64_t> bad_requests_{0};
@@ -523,8 +528,7 @@ std::string SnapshotDir(const config::Config& config) {
 }
 
 int RunReplayService(const config::Config& config, const dds::TransitionLayout& layout,
-                     const ReplayServiceOptions& options,
-                     metrics::Registry* metrics) {
+                     const ReplayServiceOptions& options, metrics::Registry* metrics) {
   Service service(config, layout, options, metrics);
   return service.Run();
 }

@@ -7,8 +7,8 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
-#include <string>
 #include <limits>
+#include <string>
 
 #include "app/supervisor.h"
 #include "common/dds/endpoints.h"
@@ -97,11 +97,13 @@ TEST_F(ClusterTest, InsertCreditsHoldUnpacedActorsToTheSampleRatio) {
   ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= 300; }, 90s))
       << status.Latest("learner", 0) << "\nreplay: " << status.Latest("replay", 0);
   const double inserts_at_300 = status.Number("replay", 0, "inserts");
-  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "inserts") >= inserts_at_300 + 256; }, 90s))
+  ASSERT_TRUE(
+      StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "inserts") >= inserts_at_300 + 256; }, 90s))
       << status.Latest("replay", 0);
   const double samples0 = status.Number("replay", 0, "samples");
   const double inserts0 = status.Number("replay", 0, "inserts");
-  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "samples") >= samples0 + 64 * 1500; }, 90s))
+  ASSERT_TRUE(
+      StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "samples") >= samples0 + 64 * 1500; }, 90s))
       << status.Latest("replay", 0);
   const std::string replay = status.Latest("replay", 0);
   const double ratio = (status.Number("replay", 0, "samples") - samples0) /
@@ -122,9 +124,9 @@ TEST_F(ClusterTest, DynamicTd3TrainsThroughLaunchWithPrioritizedReplay) {
   // s1d1 episodes cost 1-2 units on average (some none); a limit of 0.1
   // keeps J_c above it most of the time, and fast gains make lambda move
   // within a few dozen episodes.
-  overrides.insert(overrides.end(), {"agent.kind=DYNAMIC_TD3", "replay.sampler=PRIORITIZED",
-                                     "agent.lagrange.cost_limit=0.1", "agent.lagrange.kp=0.05",
-                                     "agent.lagrange.ki=0.02", "agent.lagrange.window_episodes=5"});
+  overrides.insert(overrides.end(),
+                   {"agent.kind=DYNAMIC_TD3", "replay.sampler=PRIORITIZED", "agent.lagrange.cost_limit=0.1",
+                    "agent.lagrange.kp=0.05", "agent.lagrange.ki=0.02", "agent.lagrange.window_episodes=5"});
   const std::string config = run.WriteConfig("s1d1", overrides);
   StatusWatcher status(run.config.transport());
   sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "2", "--config", config});
@@ -153,8 +155,8 @@ TEST_F(ClusterTest, DynamicTd3TrainsThroughLaunchWithPrioritizedReplay) {
 // layout), and the agent's own metric shows its mechanism at work.
 struct BaselineCase {
   const char* kind;
-  const char* metric;    // reported by the agent, must appear in the status
-  double metric_below;   // ... and stay below this (SAC's alpha starts at 0.2, TD3-EE's beta at beta0)
+  const char* metric;   // reported by the agent, must appear in the status
+  double metric_below;  // ... and stay below this (SAC's alpha starts at 0.2, TD3-EE's beta at beta0)
 };
 
 void PrintTo(const BaselineCase& c, std::ostream* os) { *os << c.kind; }
@@ -191,7 +193,9 @@ TEST_P(BaselineClusterTest, TrainsThroughLaunchByConfigurationAlone) {
 INSTANTIATE_TEST_SUITE_P(Kinds, BaselineClusterTest,
                          ::testing::Values(BaselineCase{"DDPG", nullptr, 0}, BaselineCase{"SAC", "alpha", 0.2},
                                            BaselineCase{"TD3_EE", "ee_beta", 0.05}),
-                         [](const ::testing::TestParamInfo<BaselineCase>& info) { return std::string(info.param.kind); });
+                         [](const ::testing::TestParamInfo<BaselineCase>& info) {
+                           return std::string(info.param.kind);
+                         });
 
 TEST_F(ClusterTest, LateActorGetsTheCurrentWeightsWithinASecond) {
   TestRun run("late");
@@ -259,13 +263,18 @@ TEST_F(ClusterTest, RestartedLearnerResumesAndReachesRunningActorsWithinASecond)
   const auto seen = std::chrono::steady_clock::now();
   EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("actor", 0, "policy_incarnation") == new_incarnation; },
                                      1400ms))
-      << "actor: " << status.Latest("actor", 0);
+      << "actor: " << status.Latest("actor", 0) << "\nlearner: " << status.Latest("learner", 0);
   const double waited_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - seen).count();
   RecordProperty("actor_apply_after_restart_s", std::to_string(waited_s));
   EXPECT_EQ(status.Number("actor", 0, "weights_rejected"), 0) << status.Latest("actor", 0);
+  // And it trains on: the replay server answers its requests although the
+  // killed learner's reader stays matched until its 10 s lease ends
+  // (docs/QOS.md, the kReply channel). With the answers on a KEEP_ALL
+  // history that dead reader filled it, the new requests went unanswered
+  // and training stalled until the learner re-issued them after 30 s.
   const double updates = status.Number("learner", 0, "updates");
-  EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= updates + 100; }, 60s))
-      << status.Latest("learner", 0);
+  EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("learner", 0, "updates") >= updates + 100; }, 8s))
+      << "learner: " << status.Latest("learner", 0) << "\nreplay: " << status.Latest("replay", 0);
 }
 
 TEST_F(ClusterTest, KilledActorDoesNotStopTraining) {
@@ -380,10 +389,10 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
 
   const bool counted = StatusWatcher::WaitFor(
       [&] {
-        return rogue_weights_rejected() && status.Number("replay", 0, "invalid_value") >= 1 && status.Number("replay", 0, "dimensions") >= 1 &&
-               status.Number("replay", 0, "layout_hash") >= 1 && status.Number("replay", 0, "size") >= 1 &&
-               status.Number("replay", 0, "sequence") >= 1 && status.Number("replay", 0, "duplicate_batches") >= 1 &&
-               status.Number("replay", 0, "bad_requests") >= 1;
+        return rogue_weights_rejected() && status.Number("replay", 0, "invalid_value") >= 1 &&
+               status.Number("replay", 0, "dimensions") >= 1 && status.Number("replay", 0, "layout_hash") >= 1 &&
+               status.Number("replay", 0, "size") >= 1 && status.Number("replay", 0, "sequence") >= 1 &&
+               status.Number("replay", 0, "duplicate_batches") >= 1 && status.Number("replay", 0, "bad_requests") >= 1;
       },
       20s);
   EXPECT_TRUE(counted) << "replay: " << status.Latest("replay", 0) << "\nactor: " << status.Latest("actor", 0);
@@ -476,7 +485,8 @@ TEST_F(ClusterTest, AnActorLeavesAForgedVersionThatRanAheadForTheLearnersLiveStr
       << status.Latest("learner", 0) << "\nactor: " << status.Latest("actor", 0);
 
   const nn::PolicyNetwork network(policy::PolicyStateDim(run.config), env::kActDim, run.config.agent().hidden(), 0,
-                                  policy::PolicyHeadFor(run.config.agent()), policy::NetworkKindFor(run.config.agent()));
+                                  policy::PolicyHeadFor(run.config.agent()),
+                                  policy::NetworkKindFor(run.config.agent()));
   dds::DdsContext rogue(run.config.transport(), "rogue");
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, dds::topics::kWeights);
   ASSERT_TRUE(wx.WaitForMatch(1, 10s));

@@ -39,6 +39,11 @@ void ApplyOverride(const std::string& assignment, Config* config);
 // other layouts, which the encoder cannot read.
 void ResolveDefaults(Config* config);
 
+// The most sample requests a learner keeps in flight
+// (learner.requests_in_flight); the replay server's history of answers is at
+// least this deep (common/dds/topics.h, kSampleBatches).
+inline constexpr int kMaxRequestsInFlight = 64;
+
 // ParseConfigFile + every override + ResolveDefaults + Validate.
 Config LoadConfig(const std::string& path, const std::vector<std::string>& overrides);
 

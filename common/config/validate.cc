@@ -2,8 +2,8 @@
 // Each rule throws ConfigError("path (value) must ...").
 #include <cctype>
 #include <cmath>
-#include <filesystem>
 #include <cstdio>
+#include <filesystem>
 #include <sstream>
 
 #include "common/config/config.h"
@@ -217,8 +217,8 @@ void ValidateActor(const ActorConfig& a, const std::string& p) {
     const std::string mp = p + ".mixture[" + std::to_string(i) + "]";
     Require(m.static_obstacles() >= 0 && m.static_obstacles() <= 64, mp + ".static_obstacles", m.static_obstacles(),
             "must be in [0, 64]");
-    Require(m.dynamic_obstacles() >= 0 && m.dynamic_obstacles() <= 64, mp + ".dynamic_obstacles",
-            m.dynamic_obstacles(), "must be in [0, 64]");
+    Require(m.dynamic_obstacles() >= 0 && m.dynamic_obstacles() <= 64, mp + ".dynamic_obstacles", m.dynamic_obstacles(),
+            "must be in [0, 64]");
     NonNegative(mp + ".weight", m.weight());
     mixture_weight += m.weight();
   }
@@ -229,8 +229,8 @@ void ValidateActor(const ActorConfig& a, const std::string& p) {
 }
 
 void ValidateLearner(const LearnerConfig& l, const std::string& p) {
-  Require(l.requests_in_flight() >= 1 && l.requests_in_flight() <= 64, p + ".requests_in_flight",
-          l.requests_in_flight(), "must be in [1, 64]");
+  Require(l.requests_in_flight() >= 1 && l.requests_in_flight() <= kMaxRequestsInFlight, p + ".requests_in_flight",
+          l.requests_in_flight(), "must be in [1, " + std::to_string(kMaxRequestsInFlight) + "]");
   Require(l.publish_every_updates() >= 1, p + ".publish_every_updates", l.publish_every_updates(), "must be >= 1");
   Positive(p + ".checkpoint_every_s", l.checkpoint_every_s());
   Require(l.checkpoints_kept() >= 1, p + ".checkpoints_kept", l.checkpoints_kept(), "must be >= 1");
@@ -291,9 +291,9 @@ void ValidateTransport(const TransportConfig& t, const std::string& p) {
     const std::string& ds = t.discovery_server();
     Require(DiscoveryServerListOk(ds), p + ".discovery_server", "\"" + ds + "\"",
             "must be IPv4:PORT entries separated by ';' (e.g. \"10.0.0.1:11811\"; an empty entry skips a server id)");
-    Require(!t.profiles_file().empty() || t.participant_profile() != "shm", p + ".discovery_server",
-            "\"" + ds + "\"",
-            "needs a UDP transport: " + p + ".participant_profile udp or default (or a UDP profile of " + p + ".profiles_file), not shm");
+    Require(!t.profiles_file().empty() || t.participant_profile() != "shm", p + ".discovery_server", "\"" + ds + "\"",
+            "needs a UDP transport: " + p + ".participant_profile udp or default (or a UDP profile of " + p +
+                ".profiles_file), not shm");
   }
 }
 
@@ -375,8 +375,10 @@ void ValidatePerception(const PerceptionConfig& c, const std::string& p) {
   const std::string ap = p + ".predictor";
   Require(a.history_steps() >= 2 && a.history_steps() <= 64, ap + ".history_steps", a.history_steps(),
           "must be in [2, 64]");
-  Require(a.embed_width() >= 1 && a.embed_width() <= 1024, ap + ".embed_width", a.embed_width(), "must be in [1, 1024]");
-  Require(a.lstm_hidden() >= 1 && a.lstm_hidden() <= 1024, ap + ".lstm_hidden", a.lstm_hidden(), "must be in [1, 1024]");
+  Require(a.embed_width() >= 1 && a.embed_width() <= 1024, ap + ".embed_width", a.embed_width(),
+          "must be in [1, 1024]");
+  Require(a.lstm_hidden() >= 1 && a.lstm_hidden() <= 1024, ap + ".lstm_hidden", a.lstm_hidden(),
+          "must be in [1, 1024]");
   Require(a.attention_heads() >= 1 && (2 * a.lstm_hidden()) % a.attention_heads() == 0, ap + ".attention_heads",
           a.attention_heads(), "must be >= 1 and divide 2 * " + ap + ".lstm_hidden (" + Str(2 * a.lstm_hidden()) + ")");
   Positive(ap + ".learning_rate", a.learning_rate());

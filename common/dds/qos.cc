@@ -42,6 +42,16 @@ fdds::DataWriterQos WriterQos(Channel channel, int depth) {
       qos.resource_limits().max_samples_per_instance = depth;
       qos.resource_limits().max_instances = 1;
       break;
+    case Channel::kReply:
+      // KEEP_LAST never waits for acknowledgements to make room: a dead
+      // reader (matched until its lease ends) cannot block write(). The
+      // answers a live reader still needs are the newest `depth` ones as
+      // long as `depth` is at least its requests in flight. TRANSIENT_LOCAL
+      // for the reason streams are.
+      qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+      qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+      qos.history().depth = depth;
+      break;
     case Channel::kLatest:
       qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
@@ -67,6 +77,7 @@ fdds::DataReaderQos ReaderQos(Channel channel, int depth) {
   qos.reliable_reader_qos().times.heartbeatResponseDelay = {0, 0};
   switch (channel) {
     case Channel::kStream:
+    case Channel::kReply:  // a reply reader is a stream reader
       // The bound lives on the writers (each keeps at most its depth
       // unacknowledged), not here: a reader with a small KEEP_ALL limit
       // shared by several writers can fill up with samples it cannot yet

@@ -8,11 +8,18 @@
 namespace dtd3::dds {
 
 enum class Channel {
-  // Data that must not be lost (transitions, sample requests and batches,
-  // priorities, episodes): RELIABLE, TRANSIENT_LOCAL, KEEP_ALL with bounded
+  // Data that must not be lost (transitions, sample requests, priorities,
+  // episodes): RELIABLE, TRANSIENT_LOCAL, KEEP_ALL with bounded
   // depth, so a full writer blocks (backpressure) instead of dropping, and
   // nothing written during a half-finished discovery is lost.
   kStream,
+  // Answers to requests (sample batches), bounded by the requester's own
+  // flow control (its requests in flight): RELIABLE, TRANSIENT_LOCAL,
+  // KEEP_LAST `depth`. A requester killed with answers unacknowledged must
+  // not block the writer until its lease ends (measured with KEEP_ALL 16: a
+  // SIGKILLed learner's dead reader filled the history and the restarted
+  // learner's requests went unanswered for 30 s, docs/QOS.md).
+  kReply,
   // Only the newest sample matters and late joiners need it at once
   // (weights): RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1.
   kLatest,
@@ -23,7 +30,9 @@ enum class Channel {
   kStatus,
 };
 
-// `depth` bounds the writer's queue of unacknowledged samples (kStream);
+// `depth` bounds the writer's queue of unacknowledged samples (kStream) or
+// its history (kReply: keep it at least the most answers a live reader can
+// have outstanding);
 // for a reader it is the initial allocation (its ceiling is much higher,
 // see qos.cc).
 eprosima::fastdds::dds::DataWriterQos WriterQos(Channel channel, int depth = 32);

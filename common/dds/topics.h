@@ -64,9 +64,11 @@ inline constexpr Topic<wire::SampleRequest, wire::SampleRequestPubSubType> kSamp
 // Learner -> replay: new priorities of sampled items.
 inline constexpr Topic<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> kPriorities{
     {"priorities", Channel::kStream, 64, 64, kLearnerRole, kReplayRole}};
-// Replay -> learner: the sampled batches.
+// Replay -> learner: the sampled batches, one per request. The writer keeps
+// the newest 64 (kReply: a killed learner cannot block it), as many as a
+// learner may have requests in flight (config::kMaxRequestsInFlight).
 inline constexpr Topic<wire::SampleBatch, wire::SampleBatchPubSubType> kSampleBatches{
-    {"sample_batches", Channel::kStream, 16, 16, kReplayRole, kLearnerRole}};
+    {"sample_batches", Channel::kReply, 64, 16, kReplayRole, kLearnerRole}};
 // Replay -> actors: how many more transitions each actor may insert.
 inline constexpr Topic<wire::InsertCredit, wire::InsertCreditPubSubType> kInsertCredits{
     {"insert_credits", Channel::kLatest, 32, 32, kReplayRole, kActorRole}};
@@ -78,8 +80,8 @@ inline constexpr Topic<wire::Status, wire::StatusPubSubType> kStatus{
     {"status", Channel::kStatus, 32, 64, kLearnerRole | kReplayRole | kActorRole, kObserverRole}};
 
 inline constexpr std::array<TopicInfo, 9> kAll = {
-    kTransitions.info,   kEpisodes.info,       kAtremSamples.info, kSampleRequests.info, kPriorities.info,
-    kSampleBatches.info, kInsertCredits.info,  kWeights.info,      kStatus.info,
+    kTransitions.info,   kEpisodes.info,      kAtremSamples.info, kSampleRequests.info, kPriorities.info,
+    kSampleBatches.info, kInsertCredits.info, kWeights.info,      kStatus.info,
 };
 
 }  // namespace topics
