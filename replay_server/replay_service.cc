@@ -18,6 +18,7 @@
 #include "common/dds/layout.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/wire_checks.h"
+#include "common/util/check.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
 #include "common/util/mutex.h"
@@ -53,36 +54,39 @@ struct SnapshotCounters {
   uint64_t last_unix_ns = 0;
 };
 
-class Service {
+}  // namespace
+
+class ReplayService::Impl {
  public:
-  Service(const config::Config& config, const dds::TransitionLayout& layout, const ReplayServiceOptions& options,
-          metrics::Registry* metrics)
+  Impl(const config::Config& config, const dds::TransitionLayout& layout, std::unique_ptr<Table> table,
+       dds::DdsContext* dds, util::StopToken stop, const ReplayServiceOptions& options, metrics::Registry* metrics)
       : config_(config),
         options_(options),
         snapshot_dir_(SnapshotDir(config)),
         layout_(layout),
-        // Keys start at wall-clock nanoseconds so a restarted server never
-        // reissues a key a learner may still hold (its updates count stale).
-        table_(config.replay(), TransitionShape{layout.obs_dim, layout.action_width()},
-               TableOptions{false, util::WallNanos()}),
-        dds_(config.transport(), "replay", dds::SecurityRole::kReplay),
+        table_(std::move(table)),
+        dds_(dds),
+        stop_(std::move(stop)),
         // Shared by every actor: deep enough that writers and the ingest thread
         // overlap instead of taking turns (measured +8-57% stored/s).
-        transitions_(&dds_, dds::topics::kTransitions),
-        requests_(&dds_, dds::topics::kSampleRequests),
-        priorities_(&dds_, dds::topics::kPriorities),
-        batches_(&dds_, dds::topics::kSampleBatches),
-        credits_(&dds_, dds::topics::kInsertCredits),
-        status_(&dds_, "replay", 0, util::WallNanos(), metrics) {}
+        transitions_(dds_, dds::topics::kTransitions),
+        requests_(dds_, dds::topics::kSampleRequests),
+        priorities_(dds_, dds::topics::kPriorities),
+        batches_(dds_, dds::topics::kSampleBatches),
+        credits_(dds_, dds::topics::kInsertCredits),
+        status_(dds_, "replay", 0, util::WallNanos(), metrics) {
+    DTD3_CHECK(table_ != nullptr);
+    DTD3_CHECK(table_->shape().obs_dim == layout.obs_dim && table_->shape().act_dim == layout.action_width());
+  }
 
-  ~Service() {
+  ~Impl() {
     if (snapshot_thread_.joinable()) snapshot_thread_.join();
   }
 
   int Run() {
     spdlog::info("replay: table capacity {} sampler {} obs_dim {} on domain {} namespace '{}' profile {}",
-                 table_.capacity(), config::ReplayConfig::Sampler_Name(table_.sampler()), layout_.obs_dim,
-                 config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+                 table_->capacity(), config::ReplayConfig::Sampler_Name(table_->sampler()), layout_.obs_dim,
+                 config_.transport().domain_id(), dds_->run_namespace(), dds_->profile());
     const bool snapshots = config_.replay().snapshot();
     if (snapshots) {
       if (!RestoreSnapshot()) return 2;
@@ -92,14 +96,14 @@ class Service {
     std::thread sampler([this] { SampleLoop(); });
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     auto next_status = Clock::now() + period;
-    TableStats last = table_.Stats();
+    TableStats last = table_->Stats();
     auto last_time = Clock::now();
-    while (!util::StopRequested()) {
+    while (!stop_.StopRequested()) {
       std::this_thread::sleep_for(20ms);
       PublishCredit();
       if (Clock::now() < next_status) continue;
       next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);  // no burst after a stall
-      const TableStats now = table_.Stats();
+      const TableStats now = table_->Stats();
       const double dt = std::chrono::duration<double>(Clock::now() - last_time).count();
       last_time = Clock::now();
       Report(now, (now.inserts - last.inserts) / dt, (now.samples - last.samples) / dt);
@@ -107,19 +111,45 @@ class Service {
     }
     ingest.join();                                             // drains what already arrived
     if (snapshot_thread_.joinable()) snapshot_thread_.join();  // ends within 100 ms, or after its snapshot
-    table_.Close();
+    table_->Close();
     sampler.join();
     if (snapshots) TakeSnapshot("stop");  // nothing changes the table any more
-    Report(table_.Stats(), 0, 0);
+    Report(table_->Stats(), 0, 0);
     status_.Flush();
     spdlog::info("replay: stopped");
     return 0;
   }
 
+  ReplayCounters Counters() const {
+    ReplayCounters c;
+    const TableStats t = table_->Stats();
+    c.size = t.size;
+    c.inserts = t.inserts;
+    c.samples = t.samples;
+    c.priority_updates = t.priority_updates;
+    c.stale_priority_updates = t.stale_priority_updates;
+    c.rejected_layout_hash = rejects_[kLayoutHash].load();
+    c.rejected_dimensions = rejects_[kDimensions].load();
+    c.rejected_size = rejects_[kSize].load();
+    c.rejected_invalid_value = rejects_[kInvalidValue].load();
+    c.rejected_sequence = rejects_[kSequence].load();
+    c.gap_batches = gap_batches_.load();
+    c.duplicate_batches = duplicate_batches_.load();
+    c.conflicting_batches = conflicting_batches_.load();
+    c.bad_priority_updates = bad_priority_updates_.load();
+    c.bad_requests = bad_requests_.load();
+    c.unsent_batches = unsent_batches_.load();
+    {
+      util::MutexLock lock(by_actor_mu_);
+      c.senders = registry_.Live(Clock::now());
+    }
+    return c;
+  }
+
  private:
   // The rate limiter's insert headroom for the actors (wire.idl InsertCredit).
   void PublishCredit() {
-    const TableStats s = table_.Stats();
+    const TableStats s = table_->Stats();
     credit_.layout_hash(dds::kInsertCreditVersion);
     credit_.seq_no(credit_.seq_no() + 1);
     credit_.inserts(static_cast<uint64_t>(s.inserts));
@@ -145,7 +175,7 @@ class Service {
   void IngestLoop() {
     std::vector<int32_t> actor_ids;
     std::vector<int64_t> versions;
-    while (!util::StopRequested()) {
+    while (!stop_.StopRequested()) {
       transitions_.Take([&](wire::TransitionBatch& m, uint64_t writer) { Ingest(m, writer, &actor_ids, &versions); },
                         100ms);
     }
@@ -159,7 +189,7 @@ class Service {
   // the identity the batch claims, decides whose sequence state moves.
   void Ingest(wire::TransitionBatch& m, uint64_t writer, std::vector<int32_t>* actor_ids,
               std::vector<int64_t>* versions) {
-    const dds::BatchShapeCheck shape = dds::CheckTransitionBatchShape(m, layout_, table_.capacity());
+    const dds::BatchShapeCheck shape = dds::CheckTransitionBatchShape(m, layout_, table_->capacity());
     if (!shape.ok()) {
       CountReject(shape.verdict == dds::BatchShape::kLayoutHash   ? kLayoutHash
                   : shape.verdict == dds::BatchShape::kDimensions ? kDimensions
@@ -197,15 +227,15 @@ class Service {
     }
     actor_ids->assign(n, static_cast<int32_t>(m.actor_id()));
     versions->assign(n, static_cast<int64_t>(m.policy_version()));
-    const TransitionSpan span = SpanOfBatch(m, layout_, table_.shape(), actor_ids->data(), versions->data());
+    const TransitionSpan span = SpanOfBatch(m, layout_, table_->shape(), actor_ids->data(), versions->data());
     // Inserts never wait for the rate limiter: blocking this thread would
     // fill the DDS reader and turn reliable backpressure into a resend storm
     // (measured: half a core per actor). Actors pace themselves instead
     // (actor.max_env_steps_per_s).
     // The sequence state moves under the table's lock, with the items, so
     // that a snapshot holds both or neither.
-    const Status s = table_.InsertBatch(span, nullptr, 0ns, nullptr,
-                                        [&] { sequences_.Commit(m.actor_id(), m.incarnation(), m.seq_no(), writer); });
+    const Status s = table_->InsertBatch(span, nullptr, 0ns, nullptr,
+                                         [&] { sequences_.Commit(m.actor_id(), m.incarnation(), m.seq_no(), writer); });
     if (!s.ok()) {
       CountReject(kInvalidValue, "actor " + std::to_string(m.actor_id()) + ": " + s.message());
       return;
@@ -249,7 +279,7 @@ class Service {
     std::vector<double> td;
     std::vector<int32_t> actor_ids;
     std::vector<int64_t> versions;
-    while (!util::StopRequested()) {
+    while (!stop_.StopRequested()) {
       requests_.Take(
           [&](wire::SampleRequest& r) {
             if (dds::SampleRequestLayoutOk(r, layout_.Hash())) {
@@ -271,7 +301,7 @@ class Service {
               return;
             }
             td.assign(u.td_errors().begin(), u.td_errors().end());
-            if (!table_.UpdatePriorities(u.keys().data(), td.data(), static_cast<int64_t>(td.size())).ok()) {
+            if (!table_->UpdatePriorities(u.keys().data(), td.data(), static_cast<int64_t>(td.size())).ok()) {
               bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
             }
           },
@@ -304,7 +334,7 @@ class Service {
       uint8_t* f = out.flags().data();
       SampleOutput so;
       so.transitions.size = b;
-      so.transitions.shape = table_.shape();
+      so.transitions.shape = table_->shape();
       so.transitions.obs = d + layout_.obs(n);
       so.transitions.action = d + layout_.act(n);
       so.transitions.reward = d + layout_.reward(n);
@@ -316,7 +346,7 @@ class Service {
       so.transitions.policy_version = versions.data();
       so.keys = out.keys().data();
       so.weights = out.is_weights().data();
-      const Status s = table_.SampleBatch(b, 10ms, so);
+      const Status s = table_->SampleBatch(b, 10ms, so);
       if (s.code() == StatusCode::kDeadlineExceeded) continue;  // rate limiter: retry
       if (!s.ok()) {
         if (s.code() != StatusCode::kCancelled) spdlog::warn("replay: sampling failed: {}", s.message());
@@ -334,7 +364,7 @@ class Service {
   // Loads the snapshot, if any. False: it cannot be restored and the server
   // must not start (ReplayServiceOptions::ignore_bad_snapshot not set).
   bool RestoreSnapshot() {
-    const SnapshotExpectation expect{layout_.Hash(), table_.shape(), table_.capacity(), table_.sampler(),
+    const SnapshotExpectation expect{layout_.Hash(), table_->shape(), table_->capacity(), table_->sampler(),
                                      config_.replay().alpha()};
     const auto t0 = Clock::now();
     SnapshotContents c;
@@ -343,7 +373,7 @@ class Service {
       spdlog::info("replay: no snapshot in {}; starting empty", snapshot_dir_);
       return true;
     }
-    if (st.ok()) st = table_.Restore(c.table);
+    if (st.ok()) st = table_->Restore(c.table);
     if (st.ok()) {
       sequences_.Restore(c.senders, c.sequence_gaps);
       senders_.store(sequences_.senders());
@@ -378,7 +408,7 @@ class Service {
     if (every_s <= 0.0) return;  // only on a clean stop
     const auto every = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(every_s));
     auto next = Clock::now() + every;
-    while (!util::StopRequested()) {
+    while (!stop_.StopRequested()) {
       std::this_thread::sleep_for(std::min<Clock::duration>(every, 100ms));
       if (Clock::now() < next) continue;
       TakeSnapshot("periodic");
@@ -393,7 +423,7 @@ class Service {
     c.created_unix_ns = util::WallNanos();
     // The tracker is written under the table's lock (Ingest), so it is read
     // there too: the senders' state at the same instant as the items.
-    const ExportStats es = table_.Export(&c.table, [&] {
+    const ExportStats es = table_->Export(&c.table, [&] {
       c.senders = sequences_.Export();
       c.sequence_gaps = sequences_.gaps();
     });
@@ -490,8 +520,9 @@ class Service {
   const ReplayServiceOptions options_;
   const std::string snapshot_dir_;
   const dds::TransitionLayout layout_;
-  Table table_;
-  dds::DdsContext dds_;
+  const std::unique_ptr<Table> table_;
+  dds::DdsContext* const dds_;  // not owned: outlives the service
+  const util::StopToken stop_;
   dds::TypedReader<wire::TransitionBatch, wire::TransitionBatchPubSubType> transitions_;
   dds::TypedReader<wire::SampleRequest, wire::SampleRequestPubSubType> requests_;
   dds::TypedReader<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities_;
@@ -516,20 +547,37 @@ class Service {
   std::atomic<uint64_t> bad_requests_{0};
   util::RateLimitedLog request_log_;  // sampling thread only
   std::atomic<uint64_t> unsent_batches_{0};
-  util::Mutex by_actor_mu_;
+  mutable util::Mutex by_actor_mu_;
   SenderRegistry registry_ GUARDED_BY(by_actor_mu_);
 };
-
-}  // namespace
 
 std::string SnapshotDir(const config::Config& config) {
   if (!config.replay().snapshot_dir().empty()) return config.replay().snapshot_dir();
   return (std::filesystem::path(config.run().run_dir()) / "replay_snapshot").string();
 }
 
+ReplayService::ReplayService(const config::Config& config, const dds::TransitionLayout& layout,
+                             std::unique_ptr<Table> table, dds::DdsContext* dds, util::StopToken stop,
+                             const ReplayServiceOptions& options, metrics::Registry* metrics)
+    : impl_(std::make_unique<Impl>(config, layout, std::move(table), dds, std::move(stop), options, metrics)) {}
+
+ReplayService::~ReplayService() = default;
+
+int ReplayService::Run() { return impl_->Run(); }
+
+ReplayCounters ReplayService::Counters() const { return impl_->Counters(); }
+
+std::unique_ptr<Table> MakeReplayTable(const config::Config& config, const dds::TransitionLayout& layout) {
+  // Keys start at wall-clock nanoseconds so a restarted server never
+  // reissues a key a learner may still hold (its updates count stale).
+  return std::make_unique<Table>(config.replay(), TransitionShape{layout.obs_dim, layout.action_width()},
+                                 TableOptions{false, util::WallNanos()});
+}
+
 int RunReplayService(const config::Config& config, const dds::TransitionLayout& layout,
                      const ReplayServiceOptions& options, metrics::Registry* metrics) {
-  Service service(config, layout, options, metrics);
+  dds::DdsContext dds(config.transport(), "replay", dds::SecurityRole::kReplay);
+  ReplayService service(config, layout, MakeReplayTable(config, layout), &dds, util::StopToken(), options, metrics);
   return service.Run();
 }
 

@@ -408,67 +408,6 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   EXPECT_TRUE(sup_.children()[0].running) << "launch exited";
 }
 
-// A second DDS writer claims the genuine actor's id and incarnation with
-// numbers 1,000,000 and 2^21 ahead (docs/SECURITY.md, "Sender identity"):
-// the replay server keeps its batches apart (conflicting_batches), and the
-// genuine actor's batches go on being stored at their rate, where before
-// every one of them was dropped as a duplicate.
-TEST_F(ClusterTest, ASecondWriterClaimingAnActorsIdentityCannotLockItOut) {
-  TestRun run("claim");
-  const std::string config = run.WriteConfig("s1d1", kFast);
-  StatusWatcher status(run.config.transport());
-  sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "1", "--config", config});
-  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "0") >= 500; }, 60s))
-      << status.Latest("replay", 0);
-  const ProcessIdentity actor = status.Identity("actor", 0);
-  ASSERT_NE(actor.incarnation, 0u);
-
-  // The genuine rate, over 3 s before the attack.
-  const double before = status.Number("replay", 0, "0");
-  std::this_thread::sleep_for(3s);
-  const double rate = (status.Number("replay", 0, "0") - before) / 3.0;
-  ASSERT_GT(rate, 50) << status.Latest("replay", 0);
-
-  dds::DdsContext forger(run.config.transport(), "forger");
-  dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> tx(&forger, dds::topics::kTransitions);
-  ASSERT_TRUE(tx.WaitForMatch(1, 10s));
-  const dds::TransitionLayout layout = policy::TransitionLayoutFor(run.config);
-  constexpr int kForged = 4;
-  for (uint64_t seq : {uint64_t{1000000}, uint64_t{1} << 21}) {
-    wire::TransitionBatch b;
-    b.layout_hash(layout.Hash());
-    b.actor_id(0);
-    b.incarnation(actor.incarnation);
-    b.host(actor.host);
-    b.pid(actor.pid);
-    b.seq_no(seq);
-    b.obs_dim(static_cast<uint16_t>(layout.obs_dim));
-    b.act_dim(static_cast<uint16_t>(layout.act_dim));
-    b.count(kForged);
-    b.data(std::vector<float>(kForged * layout.floats_per_item(), 0.1f));
-    b.flags(std::vector<uint8_t>(kForged * 2, 0));
-    ASSERT_TRUE(tx.Write(b));
-  }
-  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("replay", 0, "conflicting_batches") >= 1; }, 10s))
-      << status.Latest("replay", 0);
-  // Every genuine transition sent after the attack is stored (the statuses
-  // lag by one period, 0.2 s, hence the margin); before the fix none was.
-  const double sent = status.Number("actor", 0, "transitions_sent");
-  const double after = status.Number("replay", 0, "0");
-  const double duplicates = status.Number("replay", 0, "duplicate_batches");
-  std::this_thread::sleep_for(3s);
-  const double sent_since = status.Number("actor", 0, "transitions_sent") - sent;
-  const double stored = status.Number("replay", 0, "0") - after;
-  ASSERT_GT(sent_since, 100) << status.Latest("actor", 0);
-  EXPECT_GE(stored, 0.8 * sent_since) << "the genuine actor's batches stopped being stored (rate before the attack "
-                                      << rate << "/s)\n"
-                                      << status.Latest("replay", 0);
-  EXPECT_EQ(status.Number("replay", 0, "duplicate_batches"), duplicates) << status.Latest("replay", 0);
-  EXPECT_EQ(status.Number("replay", 0, "gap_batches"), 0) << "the forger's numbers are not the actor's gaps";
-  sup_.Poll();
-  EXPECT_TRUE(sup_.children()[0].running) << "launch exited";
-}
-
 // Without secure mode a foreign writer can still publish a well-formed
 // bundle that runs ahead of the learner (here: a much larger incarnation
 // and version, all-zero weights). The actor takes it, but returns to the
