@@ -18,18 +18,20 @@
 #include "common/dds/status_publisher.h"
 #include "common/dds/wire_checks.h"
 #include "common/env/types.h"
+#include "common/perception/atrem_model.h"
 #include "common/policy/state_dim.h"
+#include "common/util/check.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
+#include "common/util/mutex.h"
 #include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
-#include "common/perception/atrem_model.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "learner/agent.h"
 #include "learner/agent_factory.h"
-#include "learner/teacher_block.h"
 #include "learner/atrem_online.h"
 #include "learner/checkpoint.h"
+#include "learner/teacher_block.h"
 
 namespace dtd3::learner {
 namespace {
@@ -84,25 +86,35 @@ class EpisodeWindow {
   uint64_t total_ = 0;
 };
 
-class Service {
+}  // namespace
+
+class LearnerService::Impl {
  public:
-  Service(const config::Config& config, int learner_id, metrics::Registry* metrics)
+  Impl(const config::Config& config, int learner_id, std::unique_ptr<Agent> agent, dds::DdsContext* dds,
+       util::StopToken stop, metrics::Registry* metrics)
       : config_(config),
         learner_id_(learner_id),
         layout_(policy::TransitionLayoutFor(config)),
-        agent_(MakeAgent(config.agent(), layout_.obs_dim, layout_.act_dim)),
+        agent_(std::move(agent)),
         checkpoint_dir_((std::filesystem::path(config.run().run_dir()) / "checkpoint").string()),
-        dds_(config.transport(), "learner-" + std::to_string(learner_id), dds::SecurityRole::kLearner),
-        requests_(&dds_, dds::topics::kSampleRequests),
-        priorities_(&dds_, dds::topics::kPriorities),
-        weights_(&dds_, dds::topics::kWeights),
-        status_(&dds_, "learner", learner_id, incarnation_, metrics),
-        batches_(&dds_, dds::topics::kSampleBatches),
-        episodes_reader_(&dds_, dds::topics::kEpisodes),
+        dds_(dds),
+        stop_(std::move(stop)),
+        requests_(dds_, dds::topics::kSampleRequests),
+        priorities_(dds_, dds::topics::kPriorities),
+        weights_(dds_, dds::topics::kWeights),
+        status_(dds_, "learner", learner_id, incarnation_, metrics),
+        batches_(dds_, dds::topics::kSampleBatches),
+        episodes_reader_(dds_, dds::topics::kEpisodes),
         episodes_(100) {
+    DTD3_CHECK(agent_ != nullptr);
     if (config.perception().atrem() && config.perception().online().train()) {
-      atrem_samples_ = std::make_unique<AtremSamplesReader>(&dds_, dds::topics::kAtremSamples);
+      atrem_samples_ = std::make_unique<AtremSamplesReader>(dds_, dds::topics::kAtremSamples);
     }
+  }
+
+  LearnerCounters Counters() const {
+    util::MutexLock lock(counters_mu_);
+    return counters_;
   }
 
   int Run() {
@@ -115,9 +127,10 @@ class Service {
     spdlog::info(
         "learner (host {} pid {} incarnation {}): agent {} state dim {} batch {} in flight {} publish every {} "
         "updates, domain {} namespace '{}' profile {}",
-        util::HostName(), util::ProcessId(), incarnation_, config::AgentConfig::Kind_Name(config_.agent().kind()), layout_.obs_dim, config_.agent().batch_size(),
-        config_.learner().requests_in_flight(), config_.learner().publish_every_updates(),
-        config_.transport().domain_id(), dds_.run_namespace(), dds_.profile());
+        util::HostName(), util::ProcessId(), incarnation_, config::AgentConfig::Kind_Name(config_.agent().kind()),
+        layout_.obs_dim, config_.agent().batch_size(), config_.learner().requests_in_flight(),
+        config_.learner().publish_every_updates(), config_.transport().domain_id(), dds_->run_namespace(),
+        dds_->profile());
     PublishWeights();
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     const auto checkpoint_period = std::chrono::duration<double>(config_.learner().checkpoint_every_s());
@@ -128,7 +141,7 @@ class Service {
     int64_t last_updates = agent_->updates();
     double busy_s = 0;
     const int64_t budget = config_.run().budget_updates();
-    while (!util::StopRequested() && (budget <= 0 || agent_->updates() < budget)) {
+    while (!stop_.StopRequested() && (budget <= 0 || agent_->updates() < budget)) {
       IssueRequests();
       batches_.Take(
           [&](wire::SampleBatch& b) {
@@ -171,17 +184,36 @@ class Service {
         last_updates = agent_->updates();
         busy_s = 0;
       }
+      PublishCounters();
     }
     PublishWeights();
     SaveCheckpoint();
     Report(0, 0);
     status_.Flush();
+    PublishCounters();
     spdlog::info("learner: stopped at update {}; checkpoint {}", agent_->updates(), checkpoint_dir_);
     return 0;
   }
 
  private:
   using AtremSamplesReader = dds::TypedReader<wire::AtremSamples, wire::AtremSamplesPubSubType>;
+
+  // What Counters() returns, copied once per loop (the counters themselves
+  // belong to Run's thread).
+  void PublishCounters() {
+    LearnerCounters c;
+    c.updates = agent_->updates();
+    c.weights_incarnation = incarnation_;
+    c.weights_version = version_;
+    c.samples_consumed = samples_consumed_;
+    c.rejected_batches = rejected_batches_;
+    c.rejected_episodes = rejected_episodes_;
+    c.expired_requests = expired_requests_;
+    c.episodes = static_cast<uint64_t>(episodes_.total());
+    c.replay_present = replay_present_;
+    util::MutexLock lock(counters_mu_);
+    counters_ = c;
+  }
 
   // ATREM starts from the checkpoint's model if the learner resumed (the
   // bundle it last published), else from perception.atrem_init, else from
@@ -417,7 +449,8 @@ class Service {
     std::snprintf(
         json, sizeof json,
         "{\"updates\":%lld,\"updates_per_s\":%.1f,\"busy_fraction\":%.3f,\"samples_consumed\":%llu,"
-        "\"weights_incarnation\":%llu,\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%.5g,"
+        "\"weights_incarnation\":%llu,\"weights_version\":%llu,\"critic_loss\":%.5g,\"actor_loss\":%.5g,\"mean_q\":%."
+        "5g,"
         "\"episodes\":%llu,\"episode_return\":%.3f,\"episode_cost\":%.3f,\"success_rate\":%.3f,"
         "\"collision_rate\":%.3f,\"out_of_bounds_rate\":%.3f,\"timeout_rate\":%.3f,\"mean_speed_mps\":%.3f,"
         "\"mean_episode_steps\":%.1f,"
@@ -425,14 +458,14 @@ class Service {
         "llu,\"min_is_weight\":%.5g}",
         static_cast<long long>(agent_->updates()), updates_per_s, busy,
         static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(incarnation_),
-        static_cast<unsigned long long>(version_), critic_loss_,
-        actor_loss_, mean_q_, static_cast<unsigned long long>(episodes_.total()),
-        episodes_.Mean(&wire::EpisodeReport::episode_return), episodes_.Mean(&wire::EpisodeReport::episode_cost),
-        episodes_.Rate(env::Outcome::kGoal), episodes_.Rate(env::Outcome::kCollision),
-        episodes_.Rate(env::Outcome::kOutOfBounds), episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(),
-        episodes_.MeanSteps(), static_cast<unsigned long long>(rejected_batches_),
-        static_cast<unsigned long long>(rejected_episodes_), static_cast<unsigned long long>(expired_requests_),
-        static_cast<unsigned long long>(unsent_priority_updates_), min_is_weight_);
+        static_cast<unsigned long long>(version_), critic_loss_, actor_loss_, mean_q_,
+        static_cast<unsigned long long>(episodes_.total()), episodes_.Mean(&wire::EpisodeReport::episode_return),
+        episodes_.Mean(&wire::EpisodeReport::episode_cost), episodes_.Rate(env::Outcome::kGoal),
+        episodes_.Rate(env::Outcome::kCollision), episodes_.Rate(env::Outcome::kOutOfBounds),
+        episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(), episodes_.MeanSteps(),
+        static_cast<unsigned long long>(rejected_batches_), static_cast<unsigned long long>(rejected_episodes_),
+        static_cast<unsigned long long>(expired_requests_), static_cast<unsigned long long>(unsent_priority_updates_),
+        min_is_weight_);
     // The agent's own metrics go after the fixed fields, as
     // ,"name":value in the JSON and " name value" on the status line.
     std::string status_json(json);
@@ -509,7 +542,8 @@ class Service {
   const dds::TransitionLayout layout_;
   std::unique_ptr<Agent> agent_;
   const std::string checkpoint_dir_;
-  dds::DdsContext dds_;
+  dds::DdsContext* const dds_;  // not owned: outlives the service
+  const util::StopToken stop_;
   dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests_;
   dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities_;
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> weights_;
@@ -520,7 +554,7 @@ class Service {
   std::unique_ptr<AtremSamplesReader> atrem_samples_;  // perception.atrem with online training only
   std::unique_ptr<AtremOnline> atrem_;
   int64_t resumed_atrem_steps_ = 0;  // ATREM steps of the checkpoint it resumed
-  AtremDrift last_drift_;             // the latest probe drift with a value
+  AtremDrift last_drift_;            // the latest probe drift with a value
   AtremValidation last_validation_;
   double last_report_s_ = 0, last_atrem_busy_s_ = 0;
   uint64_t rejected_atrem_samples_ = 0;
@@ -533,8 +567,8 @@ class Service {
   std::deque<std::string> kept_;  // numbered checkpoint copies, oldest first
   uint64_t next_request_id_ = 1;
   std::vector<float> terminated_;
-  std::vector<float> actions_, expert_;  // [n, act_dim] each, with a teacher block
-  float min_is_weight_ = 1.0f;  // of the last prioritized batch trained on
+  std::vector<float> actions_, expert_;                        // [n, act_dim] each, with a teacher block
+  float min_is_weight_ = 1.0f;                                 // of the last prioritized batch trained on
   std::vector<std::pair<std::string, double>> agent_metrics_;  // name, latest value
   wire::Weights weights_msg_;
   wire::PriorityUpdate priority_msg_;
@@ -548,12 +582,28 @@ class Service {
   uint64_t unsent_priority_updates_ = 0;
   uint64_t unsent_weights_ = 0;
   double critic_loss_ = 0, actor_loss_ = 0, mean_q_ = 0;
+  mutable util::Mutex counters_mu_;
+  LearnerCounters counters_ GUARDED_BY(counters_mu_);
 };
 
-}  // namespace
+LearnerService::LearnerService(const config::Config& config, int learner_id, std::unique_ptr<Agent> agent,
+                               dds::DdsContext* dds, util::StopToken stop, metrics::Registry* metrics)
+    : impl_(std::make_unique<Impl>(config, learner_id, std::move(agent), dds, std::move(stop), metrics)) {}
+
+LearnerService::~LearnerService() = default;
+
+int LearnerService::Run() { return impl_->Run(); }
+
+LearnerCounters LearnerService::Counters() const { return impl_->Counters(); }
+
+std::unique_ptr<Agent> MakeLearnerAgent(const config::Config& config) {
+  const dds::TransitionLayout layout = policy::TransitionLayoutFor(config);
+  return MakeAgent(config.agent(), layout.obs_dim, layout.act_dim);
+}
 
 int RunLearnerService(const config::Config& config, int learner_id, metrics::Registry* metrics) {
-  Service service(config, learner_id, metrics);
+  dds::DdsContext dds(config.transport(), "learner-" + std::to_string(learner_id), dds::SecurityRole::kLearner);
+  LearnerService service(config, learner_id, MakeLearnerAgent(config), &dds, util::StopToken(), metrics);
   return service.Run();
 }
 

@@ -1,0 +1,263 @@
+// LearnerService in-process: the learner (a small TD3) on its own
+// participant; the test plays the replay server and an actor on another,
+// all in this process on a domain and namespace of their own, over real DDS.
+// What only separate processes show (SIGKILL, restarts, launch) stays in
+// tests/cluster_test.cc.
+#include "learner/learner_service.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <functional>
+#include <limits>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/config/config.h"
+#include "common/dds/dds_context.h"
+#include "common/dds/endpoints.h"
+#include "common/dds/layout.h"
+#include "common/dds/topics.h"
+#include "common/policy/state_dim.h"
+#include "learner/agent.h"
+
+namespace dtd3::learner {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+bool WaitUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (!done()) {
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(2ms);
+  }
+  return true;
+}
+
+class LearnerServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static int runs = 0;
+    dir_ = (std::filesystem::temp_directory_path() /
+            ("dtd3_learner_service_" + std::to_string(getpid()) + "_" + std::to_string(runs)))
+               .string();
+    std::filesystem::remove_all(dir_);
+    config_ = config::LoadConfig(
+        std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto",
+        {"transport.domain_id=" + std::to_string(1 + (getpid() * 13 + runs * 19) % 230),
+         "transport.run_namespace=ls" + std::to_string(getpid()) + "_" + std::to_string(runs), "run.run_dir=" + dir_,
+         "run.status_period_s=0.1", "agent.kind=TD3", "agent.network=MLP", "agent.hidden=32", "agent.batch_size=16",
+         "actor.teacher_fraction=0", "learner.publish_every_updates=5", "learner.requests_in_flight=2",
+         "learner.checkpoint_every_s=1000"});
+    ++runs;
+    layout_ = policy::TransitionLayoutFor(config_);
+    learner_dds_ = std::make_unique<dds::DdsContext>(config_.transport(), "learner", dds::SecurityRole::kLearner);
+    service_ =
+        std::make_unique<LearnerService>(config_, 0, MakeLearnerAgent(config_), learner_dds_.get(), stop_.token());
+    thread_ = std::thread([this] { exit_status_ = service_->Run(); });
+    peer_ = std::make_unique<dds::DdsContext>(config_.transport(), "peer");
+    requests_ = std::make_unique<RequestReader>(peer_.get(), dds::topics::kSampleRequests);
+    priorities_ = std::make_unique<PriorityReader>(peer_.get(), dds::topics::kPriorities);
+    batches_ = std::make_unique<BatchWriter>(peer_.get(), dds::topics::kSampleBatches);
+    weights_ = std::make_unique<WeightsReader>(peer_.get(), dds::topics::kWeights);
+    episodes_ = std::make_unique<EpisodeWriter>(peer_.get(), dds::topics::kEpisodes);
+    ASSERT_TRUE(batches_->WaitForMatch(1, 10s));
+    ASSERT_TRUE(episodes_->WaitForMatch(1, 10s));
+  }
+
+  void TearDown() override {
+    const auto t0 = Clock::now();
+    stop_.RequestStop();
+    if (thread_.joinable()) thread_.join();
+    EXPECT_LT(Clock::now() - t0, 10s) << "Run did not return promptly after RequestStop";
+    EXPECT_EQ(exit_status_, 0);
+    service_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+
+  // Answers pending sample requests (at most `max`) with a good batch that
+  // `answer` may change; returns how many it answered.
+  int Serve(const std::function<void(const wire::SampleRequest&, wire::SampleBatch*)>& answer, int max = 1 << 30) {
+    int n = 0;
+    requests_->Take(
+        [&](wire::SampleRequest& r) {
+          wire::SampleBatch b = Batch(r);
+          answer(r, &b);
+          EXPECT_TRUE(batches_->Write(b));
+          ++n;
+        },
+        5ms, max);
+    return n;
+  }
+
+  // A well-formed answer to `r`: random transitions of the run's layout.
+  wire::SampleBatch Batch(const wire::SampleRequest& r) {
+    const size_t n = r.batch_size();
+    wire::SampleBatch b;
+    b.layout_hash(layout_.Hash());
+    b.learner_id(r.learner_id());
+    b.request_id(r.request_id());
+    b.obs_dim(static_cast<uint16_t>(layout_.obs_dim));
+    b.act_dim(static_cast<uint16_t>(layout_.act_dim));
+    b.count(static_cast<uint32_t>(n));
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    b.data().resize(n * layout_.floats_per_item());
+    for (float& v : b.data()) v = u(rng_);
+    b.flags().assign(n * dds::TransitionLayout::kFlagsPerItem, 0);
+    b.keys().resize(n);
+    for (size_t i = 0; i < n; ++i) b.keys()[i] = next_key_++;
+    b.is_weights().assign(n, 1.0f);
+    return b;
+  }
+
+  using RequestReader = dds::TypedReader<wire::SampleRequest, wire::SampleRequestPubSubType>;
+  using PriorityReader = dds::TypedReader<wire::PriorityUpdate, wire::PriorityUpdatePubSubType>;
+  using BatchWriter = dds::TypedWriter<wire::SampleBatch, wire::SampleBatchPubSubType>;
+  using WeightsReader = dds::TypedReader<wire::Weights, wire::WeightsPubSubType>;
+  using EpisodeWriter = dds::TypedWriter<wire::EpisodeReport, wire::EpisodeReportPubSubType>;
+
+  std::string dir_;
+  config::Config config_;
+  dds::TransitionLayout layout_;
+  util::StopSource stop_;
+  std::unique_ptr<dds::DdsContext> learner_dds_;
+  std::unique_ptr<LearnerService> service_;
+  std::thread thread_;
+  int exit_status_ = -1;
+  std::unique_ptr<dds::DdsContext> peer_;
+  std::unique_ptr<RequestReader> requests_;
+  std::unique_ptr<PriorityReader> priorities_;
+  std::unique_ptr<BatchWriter> batches_;
+  std::unique_ptr<WeightsReader> weights_;
+  std::unique_ptr<EpisodeWriter> episodes_;
+  std::mt19937 rng_{7};
+  uint64_t next_key_ = 1;
+};
+
+// The learner keeps its requests in flight, trains on each answer, and
+// publishes a bundle every learner.publish_every_updates updates, numbered
+// 1, 2, ... within its incarnation.
+TEST_F(LearnerServiceTest, TrainsOnEachAnswerAndPublishesNumberedBundles) {
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().replay_present; }, 10s));
+  int answered = 0;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        answered += Serve([](const wire::SampleRequest& r, wire::SampleBatch*) {
+          EXPECT_EQ(r.batch_size(), 16u);
+          EXPECT_EQ(r.learner_id(), 0u);
+        });
+        return service_->Counters().updates >= 20;
+      },
+      30s))
+      << "updates " << service_->Counters().updates << " after " << answered << " answers";
+  const LearnerCounters c = service_->Counters();
+  EXPECT_EQ(c.rejected_batches, 0u);
+  EXPECT_LE(c.updates, answered) << "one update per answer at most";
+  EXPECT_GE(c.samples_consumed, 20u * 16u);
+  // Bundles: the learner's id and incarnation, versions increasing, each
+  // with a policy part.
+  uint64_t last_version = 0, bundles = 0;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        weights_->Take(
+            [&](wire::Weights& w) {
+              EXPECT_EQ(w.learner_id(), 0u);
+              EXPECT_EQ(w.incarnation(), c.weights_incarnation);
+              EXPECT_GT(w.version(), last_version);
+              last_version = w.version();
+              ++bundles;
+              ASSERT_FALSE(w.parts().empty());
+              EXPECT_EQ(w.parts()[0].name(), "policy");
+              EXPECT_FALSE(w.parts()[0].params().empty());
+            },
+            5ms);
+        Serve([](const wire::SampleRequest&, wire::SampleBatch*) {});
+        return last_version >= 3;
+      },
+      30s))
+      << "last bundle version seen " << last_version;
+  EXPECT_GE(bundles, 1u);
+}
+
+// A batch of another layout, other dimensions, inconsistent sizes or a
+// request id never issued is refused and counted; training goes on.
+TEST_F(LearnerServiceTest, RefusesMalformedBatchesAndTrainsOnTheNextGoodOne) {
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().replay_present; }, 10s));
+  int kind = 0;
+  std::vector<std::function<void(wire::SampleBatch*)>> breakers = {
+      [&](wire::SampleBatch* b) { b->layout_hash(layout_.Hash() ^ 1); },
+      [&](wire::SampleBatch* b) { b->obs_dim(static_cast<uint16_t>(layout_.obs_dim + 1)); },
+      [&](wire::SampleBatch* b) { b->data().pop_back(); },
+      [&](wire::SampleBatch* b) { b->request_id(1u << 30); },
+  };
+  // One broken answer of each kind, to the first four requests.
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        if (kind < static_cast<int>(breakers.size())) {
+          Serve([&](const wire::SampleRequest&, wire::SampleBatch* b) { breakers[static_cast<size_t>(kind++)](b); },
+                static_cast<int>(breakers.size()) - kind);
+        }
+        return service_->Counters().rejected_batches >= breakers.size();
+      },
+      30s))
+      << "rejected " << service_->Counters().rejected_batches;
+  EXPECT_EQ(service_->Counters().updates, 0);
+  // A refused answer closes its request (a new one follows at once), except
+  // the one with an unknown id, which leaves its request open: training
+  // goes on in the other slot.
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        Serve([](const wire::SampleRequest&, wire::SampleBatch*) {});
+        return service_->Counters().updates >= 5;
+      },
+      20s))
+      << "updates after the refused batches: " << service_->Counters().updates;
+  EXPECT_EQ(service_->Counters().rejected_batches, breakers.size());
+}
+
+// An episode report with a negative cost, a non-finite return or another
+// format is refused and counted; good ones are taken.
+TEST_F(LearnerServiceTest, RefusesBadEpisodeReports) {
+  auto report = [](uint64_t seq) {
+    wire::EpisodeReport e;
+    e.layout_hash(dds::kEpisodeReportVersion);
+    e.actor_id(0);
+    e.seq_no(seq);
+    e.outcome(0);
+    e.steps(10);
+    e.episode_cost(1.0);
+    e.episode_return(-5.0);
+    return e;
+  };
+  wire::EpisodeReport good = report(1);
+  ASSERT_TRUE(episodes_->Write(good));
+  wire::EpisodeReport negative = report(2);
+  negative.episode_cost(-1.0);
+  ASSERT_TRUE(episodes_->Write(negative));
+  wire::EpisodeReport nan = report(3);
+  nan.episode_return(std::numeric_limits<double>::quiet_NaN());
+  ASSERT_TRUE(episodes_->Write(nan));
+  wire::EpisodeReport foreign = report(4);
+  foreign.layout_hash(12345);
+  ASSERT_TRUE(episodes_->Write(foreign));
+  wire::EpisodeReport good2 = report(5);
+  ASSERT_TRUE(episodes_->Write(good2));
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const LearnerCounters c = service_->Counters();
+        return c.episodes == 2 && c.rejected_episodes == 3;
+      },
+      10s))
+      << "episodes " << service_->Counters().episodes << " rejected " << service_->Counters().rejected_episodes;
+}
+
+}  // namespace
+}  // namespace dtd3::learner
