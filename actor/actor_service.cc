@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "actor/actor_core.h"
 #include "actor/atrem_sample_collector.h"
 #include "actor/insert_credit_gate.h"
 #include "actor/rollout_worker.h"
@@ -27,42 +28,35 @@
 #include "common/policy/state_dim.h"
 #include "common/util/clock.h"
 #include "common/util/logging.h"
+#include "common/util/mutex.h"
 #include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
 
 namespace dtd3::actor {
-namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-class Service {
+class ActorService::Impl {
  public:
-  Service(const config::Config& config, int actor_id, metrics::Registry* metrics)
+  Impl(const config::Config& config, int actor_id, std::unique_ptr<ActorCore> core, dds::DdsContext* dds,
+       util::StopToken stop, metrics::Registry* metrics)
       : config_(config),
         actor_id_(actor_id),
         incarnation_(util::WallNanos() ^ (static_cast<uint64_t>(getpid()) << 48)),
-        network_(policy::PolicyStateDim(config), env::kActDim, config.agent().hidden(),
-                 config.actor().seed() + static_cast<uint64_t>(actor_id), policy::PolicyHeadFor(config.agent()),
-                 policy::NetworkKindFor(config.agent())),
-        policy_(&network_, "actor"),
-        front_(perception::BuildPerceptionFrontEnd(config, config.actor().num_envs())),
-        warmup_(MakeWarmupPolicy(config)),
-        teacher_(config.actor().teacher_fraction() > 0
-                     ? std::make_unique<planners::MpcPlanner>(config.env(), config.mpc())
-                     : nullptr),
-        worker_(config.env(), WorkerConfig(config, actor_id), &policy_, front_.pipeline.get(), config.agent().n_step(),
-                config.agent().gamma(), warmup_.get(), teacher_.get()),
+        core_(std::move(core)),
+        network_(core_->network),
+        front_(core_->front),
+        worker_(core_->worker),
         layout_(worker_.layout()),
-        dds_(config.transport(), "actor-" + std::to_string(actor_id), dds::SecurityRole::kActor),
-        transitions_(&dds_, dds::topics::kTransitions),
-        episodes_(&dds_, dds::topics::kEpisodes),
-        status_(&dds_, "actor", actor_id, incarnation_, metrics),
-        weights_(&dds_, dds::topics::kWeights),
-        credits_(&dds_, dds::topics::kInsertCredits) {
-    worker_.set_collision_extra_cost(
-        RolloutWorker::CollisionCostToGo(config.agent().collision_cost_horizon(), config.agent().gamma()));
+        dds_(dds),
+        stop_(std::move(stop)),
+        transitions_(dds_, dds::topics::kTransitions),
+        episodes_(dds_, dds::topics::kEpisodes),
+        status_(dds_, "actor", actor_id, incarnation_, metrics),
+        weights_(dds_, dds::topics::kWeights),
+        credits_(dds_, dds::topics::kInsertCredits) {
     msg_.host(util::HostName());
     msg_.pid(util::ProcessId());
     expected_.policy_layout_hash = network_.LayoutHash();
@@ -75,9 +69,9 @@ class Service {
     if (expected_.atrem_online) {
       const int batch = config.perception().online().batch_samples();
       collector_ = std::make_unique<AtremSampleCollector>(config, worker_.num_envs(),
-                                                          WorkerConfig(config, actor_id).seed(), 8 * batch);
+                                                          ActorCore::WorkerConfig(config, actor_id).seed(), 8 * batch);
       collector_->Observe(worker_.envs(), nullptr);  // the copies' first frames
-      atrem_writer_ = std::make_unique<AtremSamplesWriter>(&dds_, dds::topics::kAtremSamples);
+      atrem_writer_ = std::make_unique<AtremSamplesWriter>(dds_, dds::topics::kAtremSamples);
       atrem_msg_.layout_hash(expected_.atrem_layout_hash);
       atrem_msg_.actor_id(static_cast<uint32_t>(actor_id));
       atrem_msg_.incarnation(incarnation_);
@@ -89,9 +83,9 @@ class Service {
     spdlog::info(
         "actor {} (host {} pid {} incarnation {}): {} env copies, state dim {} (perception pag_kf {} atrem {}), {} "
         "policy head, batches of {} transitions, domain {} namespace '{}' profile {}",
-        actor_id_, util::HostName(), util::ProcessId(), incarnation_, worker_.num_envs(), layout_.obs_dim, config_.perception().pag_kf(), config_.perception().atrem(),
-        nn::PolicyHeadName(network_.head()), config_.actor().batch_transitions(), config_.transport().domain_id(),
-        dds_.run_namespace(), dds_.profile());
+        actor_id_, util::HostName(), util::ProcessId(), incarnation_, worker_.num_envs(), layout_.obs_dim,
+        config_.perception().pag_kf(), config_.perception().atrem(), nn::PolicyHeadName(network_.head()),
+        config_.actor().batch_transitions(), config_.transport().domain_id(), dds_->run_namespace(), dds_->profile());
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     auto next_status = Clock::now() + period;
     auto last_time = Clock::now();
@@ -99,7 +93,7 @@ class Service {
     const double max_rate = config_.actor().max_env_steps_per_s();
     const auto tick_period = std::chrono::duration<double>(max_rate > 0 ? worker_.num_envs() / max_rate : 0.0);
     auto next_tick = Clock::now();
-    while (!util::StopRequested() && (max_env_steps <= 0 || worker_.env_steps() < max_env_steps)) {
+    while (!stop_.StopRequested() && (max_env_steps <= 0 || worker_.env_steps() < max_env_steps)) {
       PollCredits();
       if (!gate_.MayStep(Clock::now())) {
         // The replay server's rate limiter has no room for more: wait for
@@ -141,6 +135,7 @@ class Service {
         Report((worker_.env_steps() - last_steps) / dt);
         last_steps = worker_.env_steps();
       }
+      PublishCounters();
     }
     // Flush what is left (the replay server stops after the actors), then
     // wait until it is acknowledged so nothing is cut off at exit.
@@ -150,28 +145,35 @@ class Service {
     episodes_.WaitForAcks(1s);
     Report(0);
     status_.Flush();
+    PublishCounters();
     spdlog::info("actor {}: stopped after {} env steps, {} episodes, {} transitions sent, {} unsent", actor_id_,
                  worker_.env_steps(), worker_.episodes(), sent_transitions_, unsent_transitions_);
     return 0;
   }
 
- private:
-  static std::unique_ptr<policy::BatchPolicy> MakeWarmupPolicy(const config::Config& config) {
-    switch (config.actor().warmup_policy()) {
-      case config::ActorConfig::APF:
-        return std::make_unique<planners::ApfPlanner>(config.env());
-      case config::ActorConfig::MPC:
-        return std::make_unique<planners::MpcPlanner>(config.env(), config.mpc());
-      case config::ActorConfig::UNIFORM:
-        break;
-    }
-    return nullptr;
+  ActorCounters Counters() const {
+    util::MutexLock lock(counters_mu_);
+    return counters_;
   }
 
-  static config::ActorConfig WorkerConfig(const config::Config& config, int actor_id) {
-    config::ActorConfig a = config.actor();
-    a.set_seed(env::MixSeed(a.seed(), static_cast<uint64_t>(actor_id)));
-    return a;
+ private:
+  // What Counters() returns, copied once per loop (the counters themselves
+  // belong to Run's thread).
+  void PublishCounters() {
+    ActorCounters c;
+    c.incarnation = incarnation_;
+    c.env_steps = worker_.env_steps();
+    c.episodes = worker_.episodes();
+    c.transitions_sent = sent_transitions_;
+    c.batches_sent = seq_no_;
+    c.policy_incarnation = policy_incarnation_;
+    c.policy_version = version_;
+    c.weights_applied = applied_weights_;
+    c.weights_rejected = rejected_weights_;
+    c.weights_dropped = dropped_weights_;
+    c.credit_wait_s = credit_wait_s_;
+    util::MutexLock lock(counters_mu_);
+    counters_ = c;
   }
 
   void PollCredits(std::chrono::milliseconds timeout = 0ms) {
@@ -194,9 +196,10 @@ class Service {
             ++rejected_weights_;
             uint64_t suppressed = 0;
             if (weights_log_.ShouldLog(&suppressed)) {
-              spdlog::warn("actor {}: rejected weights version {}: learner_id {} is not the run's learner ({}) [{} "
-                           "suppressed]",
-                           actor_id_, w.version(), w.learner_id(), kRunLearnerId, suppressed);
+              spdlog::warn(
+                  "actor {}: rejected weights version {}: learner_id {} is not the run's learner ({}) [{} "
+                  "suppressed]",
+                  actor_id_, w.version(), w.learner_id(), kRunLearnerId, suppressed);
             }
             return;
           }
@@ -208,9 +211,10 @@ class Service {
             ++dropped_weights_;
             uint64_t suppressed = 0;
             if (weights_log_.ShouldLog(&suppressed)) {
-              spdlog::info("actor {}: dropped weights ({}, {}) of an earlier learner incarnation than ({}, {}) [{} "
-                           "suppressed]",
-                           actor_id_, w.incarnation(), w.version(), policy_incarnation_, version_, suppressed);
+              spdlog::info(
+                  "actor {}: dropped weights ({}, {}) of an earlier learner incarnation than ({}, {}) [{} "
+                  "suppressed]",
+                  actor_id_, w.incarnation(), w.version(), policy_incarnation_, version_, suppressed);
             }
             return;
           }
@@ -282,7 +286,7 @@ class Service {
   bool AwaitReplay() {
     if (transitions_.matched() > 0) return true;
     spdlog::info("actor {}: waiting for a replay server", actor_id_);
-    while (!util::StopRequested()) {
+    while (!stop_.StopRequested()) {
       if (transitions_.WaitForMatch(1, 100ms)) {
         spdlog::info("actor {}: replay server found", actor_id_);
         // Its first insert credit follows at once: wait for it (bounded), so
@@ -290,7 +294,7 @@ class Service {
         // headroom.
         const auto until = Clock::now() + 2s;
         // Weights keep arriving meanwhile (a late actor must not wait for them).
-        while (!gate_.has_credit() && Clock::now() < until && !util::StopRequested()) {
+        while (!gate_.has_credit() && Clock::now() < until && !stop_.StopRequested()) {
           PollCredits(10ms);
           PollWeights();
         }
@@ -345,18 +349,20 @@ class Service {
 
   void Report(double steps_per_s) {
     char json[1024];
-    std::snprintf(json, sizeof json,
-                  "{\"env_steps\":%lld,\"env_steps_per_s\":%.1f,\"episodes\":%lld,\"transitions_sent\":%lld,"
-                  "\"transitions_unsent\":%lld,\"episodes_unsent\":%lld,\"policy_incarnation\":%llu,\"policy_version\":%llu,"
-                  "\"learner_step\":%llu,\"weights_latency_ms\":%.3f,\"weights_applied\":%llu,"
-                  "\"weights_rejected\":%llu,\"weights_dropped\":%llu,\"weights_followed_back\":%llu,\"write_retries\":%llu,\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
-                  static_cast<long long>(worker_.env_steps()), steps_per_s, static_cast<long long>(worker_.episodes()),
-                  static_cast<long long>(sent_transitions_), static_cast<long long>(unsent_transitions_),
-                  static_cast<long long>(unsent_episodes_), static_cast<unsigned long long>(policy_incarnation_),
-                  static_cast<unsigned long long>(version_),
-                  static_cast<unsigned long long>(learner_step_), weights_latency_ms_,
-                  static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
-                  static_cast<unsigned long long>(dropped_weights_), static_cast<unsigned long long>(followed_back_), static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
+    std::snprintf(
+        json, sizeof json,
+        "{\"env_steps\":%lld,\"env_steps_per_s\":%.1f,\"episodes\":%lld,\"transitions_sent\":%lld,"
+        "\"transitions_unsent\":%lld,\"episodes_unsent\":%lld,\"policy_incarnation\":%llu,\"policy_version\":%llu,"
+        "\"learner_step\":%llu,\"weights_latency_ms\":%.3f,\"weights_applied\":%llu,"
+        "\"weights_rejected\":%llu,\"weights_dropped\":%llu,\"weights_followed_back\":%llu,\"write_retries\":%llu,"
+        "\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
+        static_cast<long long>(worker_.env_steps()), steps_per_s, static_cast<long long>(worker_.episodes()),
+        static_cast<long long>(sent_transitions_), static_cast<long long>(unsent_transitions_),
+        static_cast<long long>(unsent_episodes_), static_cast<unsigned long long>(policy_incarnation_),
+        static_cast<unsigned long long>(version_), static_cast<unsigned long long>(learner_step_), weights_latency_ms_,
+        static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
+        static_cast<unsigned long long>(dropped_weights_), static_cast<unsigned long long>(followed_back_),
+        static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
     spdlog::info(
         "actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
         "weights rejected {} waited for insert credit {:.1f} s",
@@ -380,23 +386,20 @@ class Service {
   const config::Config config_;
   const int actor_id_;
   const uint64_t incarnation_;
-  nn::PolicyNetwork network_;
-  policy::NetworkPolicy policy_;
-  // The perception front end (identity with both switches off); the warm-up
-  // planner bypasses it and acts on the raw observations.
-  perception::PerceptionFrontEnd front_;
-  std::unique_ptr<policy::BatchPolicy> warmup_;  // null: uniform random warm-up actions
-  std::unique_ptr<policy::BatchPolicy> teacher_;  // the MPC labelling copies (actor.teacher_fraction), or null
-  RolloutWorker worker_;
+  const std::unique_ptr<ActorCore> core_;
+  nn::PolicyNetwork& network_;             // core_->network
+  perception::PerceptionFrontEnd& front_;  // core_->front
+  RolloutWorker& worker_;                  // core_->worker
   const dds::TransitionLayout layout_;
-  dds::DdsContext dds_;
+  dds::DdsContext* const dds_;  // not owned: outlives the service
+  const util::StopToken stop_;
   dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> transitions_;
   dds::TypedWriter<wire::EpisodeReport, wire::EpisodeReportPubSubType> episodes_;
   dds::StatusPublisher status_;
   dds::TypedReader<wire::Weights, wire::WeightsPubSubType> weights_;
   dds::TypedReader<wire::InsertCredit, wire::InsertCreditPubSubType> credits_;
   using AtremSamplesWriter = dds::TypedWriter<wire::AtremSamples, wire::AtremSamplesPubSubType>;
-  BundleExpectation expected_;                     // what a bundle must hold to be applied
+  BundleExpectation expected_;                       // what a bundle must hold to be applied
   std::unique_ptr<AtremSampleCollector> collector_;  // online ATREM training only
   std::unique_ptr<AtremSamplesWriter> atrem_writer_;
   wire::AtremSamples atrem_msg_;  // reused
@@ -428,13 +431,24 @@ class Service {
   int64_t sent_transitions_ = 0;
   int64_t unsent_transitions_ = 0;
   int64_t unsent_episodes_ = 0;
+  mutable util::Mutex counters_mu_;
+  ActorCounters counters_ GUARDED_BY(counters_mu_);
 };
 
-}  // namespace
+ActorService::ActorService(const config::Config& config, int actor_id, std::unique_ptr<ActorCore> core,
+                           dds::DdsContext* dds, util::StopToken stop, metrics::Registry* metrics)
+    : impl_(std::make_unique<Impl>(config, actor_id, std::move(core), dds, std::move(stop), metrics)) {}
 
-int RunActorService(const config::Config& config, int actor_id, int64_t max_env_steps,
-                    metrics::Registry* metrics) {
-  Service service(config, actor_id, metrics);
+ActorService::~ActorService() = default;
+
+int ActorService::Run(int64_t max_env_steps) { return impl_->Run(max_env_steps); }
+
+ActorCounters ActorService::Counters() const { return impl_->Counters(); }
+
+int RunActorService(const config::Config& config, int actor_id, int64_t max_env_steps, metrics::Registry* metrics) {
+  dds::DdsContext dds(config.transport(), "actor-" + std::to_string(actor_id), dds::SecurityRole::kActor);
+  ActorService service(config, actor_id, std::make_unique<ActorCore>(config, actor_id), &dds, util::StopToken(),
+                       metrics);
   return service.Run(max_env_steps);
 }
 

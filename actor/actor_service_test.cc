@@ -1,0 +1,224 @@
+// ActorService in-process: the actor on its own participant; the test plays
+// the replay server and the learner on another, all in this process on a
+// domain and namespace of their own, over real DDS. What only separate
+// processes show (SIGKILL, restarts, launch) stays in tests/.
+#include "actor/actor_service.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "actor/actor_core.h"
+#include "actor/insert_credit_gate.h"
+#include "common/config/config.h"
+#include "common/dds/dds_context.h"
+#include "common/dds/endpoints.h"
+#include "common/dds/layout.h"
+#include "common/dds/topics.h"
+#include "common/policy/state_dim.h"
+
+namespace dtd3::actor {
+namespace {
+
+using namespace std::chrono_literals;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kActorId = 3;
+constexpr int kBatch = 16;
+
+bool WaitUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
+  const auto deadline = Clock::now() + timeout;
+  while (!done()) {
+    if (Clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(2ms);
+  }
+  return true;
+}
+
+class ActorServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    static int runs = 0;
+    config_ = config::LoadConfig(
+        std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto",
+        {"transport.domain_id=" + std::to_string(1 + (getpid() * 17 + runs * 23) % 230),
+         "transport.run_namespace=as" + std::to_string(getpid()) + "_" + std::to_string(runs),
+         "run.status_period_s=0.1", "agent.kind=TD3", "agent.network=MLP", "agent.hidden=32",
+         "actor.teacher_fraction=0", "actor.num_envs=2", "actor.batch_transitions=" + std::to_string(kBatch),
+         "actor.warmup_policy=UNIFORM", "actor.max_env_steps_per_s=0"});
+    ++runs;
+    layout_ = policy::TransitionLayoutFor(config_);
+    actor_dds_ = std::make_unique<dds::DdsContext>(config_.transport(), "actor", dds::SecurityRole::kActor);
+    service_ = std::make_unique<ActorService>(config_, kActorId, std::make_unique<ActorCore>(config_, kActorId),
+                                              actor_dds_.get(), stop_.token());
+    thread_ = std::thread([this] { exit_status_ = service_->Run(); });
+    peer_ = std::make_unique<dds::DdsContext>(config_.transport(), "peer");
+    transitions_ = std::make_unique<TransitionReader>(peer_.get(), dds::topics::kTransitions);
+    weights_ = std::make_unique<WeightsWriter>(peer_.get(), dds::topics::kWeights);
+    credits_ = std::make_unique<CreditWriter>(peer_.get(), dds::topics::kInsertCredits);
+    ASSERT_TRUE(weights_->WaitForMatch(1, 10s));
+    ASSERT_TRUE(credits_->WaitForMatch(1, 10s));
+    // Unlimited headroom to start with: an actor that finds a replay
+    // server waits (up to 2 s) for its first credit.
+    Credit(InsertCreditGate::kUnlimitedHeadroom);
+  }
+
+  void TearDown() override {
+    const auto t0 = Clock::now();
+    stop_.RequestStop();
+    if (thread_.joinable()) thread_.join();
+    // It flushes and waits (bounded) for acknowledgements before returning.
+    EXPECT_LT(Clock::now() - t0, 10s) << "Run did not return promptly after RequestStop";
+    EXPECT_EQ(exit_status_, 0);
+  }
+
+  // Takes the transition batches that arrived, checking each.
+  int TakeBatches(std::vector<wire::TransitionBatch>* got) {
+    return transitions_->Take([&](wire::TransitionBatch& b) { got->push_back(b); }, 5ms);
+  }
+
+  // A bundle whose policy part fits this actor's network (zeros but one).
+  wire::Weights GoodBundle(uint64_t incarnation, uint64_t version) {
+    ActorCore probe(config_, 0);
+    wire::Weights w;
+    w.learner_id(0);
+    w.incarnation(incarnation);
+    w.version(version);
+    w.learner_step(version * 10);
+    w.parts().resize(1);
+    w.parts()[0].name("policy");
+    w.parts()[0].layout_hash(probe.network.LayoutHash());
+    w.parts()[0].params(std::vector<float>(probe.network.num_parameters(), 0.01f));
+    return w;
+  }
+
+  void Credit(uint64_t headroom) {
+    wire::InsertCredit c;
+    c.layout_hash(dds::kInsertCreditVersion);
+    c.seq_no(++credit_seq_);
+    c.headroom(headroom);
+    c.senders(1);
+    ASSERT_TRUE(credits_->Write(c, 1s));
+  }
+
+  using TransitionReader = dds::TypedReader<wire::TransitionBatch, wire::TransitionBatchPubSubType>;
+  using WeightsWriter = dds::TypedWriter<wire::Weights, wire::WeightsPubSubType>;
+  using CreditWriter = dds::TypedWriter<wire::InsertCredit, wire::InsertCreditPubSubType>;
+
+  config::Config config_;
+  dds::TransitionLayout layout_;
+  util::StopSource stop_;
+  std::unique_ptr<dds::DdsContext> actor_dds_;
+  std::unique_ptr<ActorService> service_;
+  std::thread thread_;
+  int exit_status_ = -1;
+  std::unique_ptr<dds::DdsContext> peer_;
+  std::unique_ptr<TransitionReader> transitions_;
+  std::unique_ptr<WeightsWriter> weights_;
+  std::unique_ptr<CreditWriter> credits_;
+  uint64_t credit_seq_ = 0;
+};
+
+// Once a replay server reads transitions the actor sends its steps in
+// batches numbered 0, 1, 2, ... of its incarnation, every value finite.
+TEST_F(ActorServiceTest, SendsNumberedBatchesOfItsSteps) {
+  std::vector<wire::TransitionBatch> got;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        TakeBatches(&got);
+        return got.size() >= 5;
+      },
+      20s))
+      << "batches received: " << got.size();
+  const uint64_t incarnation = service_->Counters().incarnation;
+  for (size_t i = 0; i < got.size(); ++i) {
+    const wire::TransitionBatch& b = got[i];
+    EXPECT_EQ(b.seq_no(), i);
+    EXPECT_EQ(b.actor_id(), static_cast<uint32_t>(kActorId));
+    EXPECT_EQ(b.incarnation(), incarnation);
+    EXPECT_EQ(b.layout_hash(), layout_.Hash());
+    ASSERT_EQ(b.count(), static_cast<uint32_t>(kBatch));
+    ASSERT_EQ(b.data().size(), static_cast<size_t>(kBatch * layout_.floats_per_item()));
+    ASSERT_EQ(b.flags().size(), static_cast<size_t>(kBatch * dds::TransitionLayout::kFlagsPerItem));
+    for (float v : b.data()) ASSERT_TRUE(std::isfinite(v)) << "batch " << i;
+    EXPECT_EQ(b.policy_version(), 0u) << "no bundle applied yet";
+  }
+}
+
+// A bundle that fits is applied and the transitions after it carry its
+// version; one that does not fit, another learner's, and one of an earlier
+// learner incarnation are not applied (each counted).
+TEST_F(ActorServiceTest, AppliesAFittingBundleAndRefusesTheOthers) {
+  wire::Weights misfit = GoodBundle(5, 1);
+  misfit.parts()[0].layout_hash(misfit.parts()[0].layout_hash() ^ 1);
+  ASSERT_TRUE(weights_->Write(misfit));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_rejected == 1; }, 10s));
+  EXPECT_EQ(service_->Counters().policy_version, 0u);
+
+  wire::Weights good = GoodBundle(5, 2);
+  ASSERT_TRUE(weights_->Write(good));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().policy_version == 2; }, 10s));
+  EXPECT_EQ(service_->Counters().policy_incarnation, 5u);
+
+  wire::Weights other = GoodBundle(6, 1);
+  other.learner_id(7);
+  ASSERT_TRUE(weights_->Write(other));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_rejected == 2; }, 10s));
+  wire::Weights earlier = GoodBundle(4, 9);
+  ASSERT_TRUE(weights_->Write(earlier));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_dropped == 1; }, 10s));
+  const ActorCounters c = service_->Counters();
+  EXPECT_EQ(c.policy_incarnation, 5u);
+  EXPECT_EQ(c.policy_version, 2u);
+  EXPECT_EQ(c.weights_applied, 1u);
+
+  // Batches sent from here on were produced by (5, 2).
+  std::vector<wire::TransitionBatch> got;
+  const uint64_t next = service_->Counters().batches_sent + 1;  // a batch may be half-made
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        TakeBatches(&got);
+        return !got.empty() && got.back().seq_no() >= next;
+      },
+      20s));
+  EXPECT_EQ(got.back().policy_incarnation(), 5u);
+  EXPECT_EQ(got.back().policy_version(), 2u);
+}
+
+// With no insert headroom the actor holds still (while credits keep
+// coming); with unlimited headroom it steps again.
+TEST_F(ActorServiceTest, InsertCreditsHoldItBackAndReleaseIt) {
+  std::vector<wire::TransitionBatch> got;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        TakeBatches(&got);
+        return !got.empty();
+      },
+      20s));
+  // Zero headroom, every 20 ms (a credit older than 0.5 s is ignored).
+  auto hold_for = [&](std::chrono::milliseconds d, uint64_t headroom) {
+    const auto until = Clock::now() + d;
+    while (Clock::now() < until) {
+      Credit(headroom);
+      TakeBatches(&got);
+      std::this_thread::sleep_for(20ms);
+    }
+  };
+  hold_for(300ms, 0);
+  const int64_t held_at = service_->Counters().env_steps;
+  hold_for(700ms, 0);
+  EXPECT_EQ(service_->Counters().env_steps, held_at) << "stepped without headroom";
+  EXPECT_GT(service_->Counters().credit_wait_s, 0.5);
+  hold_for(300ms, InsertCreditGate::kUnlimitedHeadroom);
+  EXPECT_GT(service_->Counters().env_steps, held_at) << "did not step again with unlimited headroom";
+}
+
+}  // namespace
+}  // namespace dtd3::actor
