@@ -7,9 +7,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 case "${1:-}" in
-  laneA)
-    bash deploy/experiments/defaults_table.sh --budget 120000 --seeds 3 --scenarios "s3d5 s3d3 s1d1"
-    bash deploy/experiments/defaults_table.sh --budget 120000 --seeds 2 --scenarios "s1d1" ;;
-  laneB) bash deploy/experiments/defaults_table.sh --budget 120000 --seeds 3 --scenarios "s3d4 s3d2" ;;
+  laneA) bash deploy/experiments/defaults_table.sh --budget 120000 --seeds 3 --scenarios "s3d5 s3d3"
+         bash deploy/experiments/defaults_table.sh --budget 120000 --seeds 2 --scenarios "s1d1" ;;
+  laneB) bash deploy/experiments/defaults_table.sh --budget 120000 --seeds 3 --scenarios "s3d4 s3d2 s1d1" ;;
   *) sed -n '2,6p' "$0"; exit 2 ;;
 esac
