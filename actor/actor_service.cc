@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -18,6 +19,7 @@
 #include "actor/weights_version_gate.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/status_publisher.h"
+#include "common/dds/weights_signature.h"
 #include "common/dds/wire_checks.h"
 #include "common/nn/policy.h"
 #include "common/perception/front_end.h"
@@ -57,6 +59,9 @@ class ActorService::Impl {
         status_(dds_, "actor", actor_id, incarnation_, metrics),
         weights_(dds_, dds::topics::kWeights),
         credits_(dds_, dds::topics::kInsertCredits) {
+    if (!config.transport().weights_key_file().empty()) {
+      key_.emplace(dds::WeightsKey::FromFile(config.transport().weights_key_file()));
+    }
     msg_.host(util::HostName());
     msg_.pid(util::ProcessId());
     expected_.policy_layout_hash = network_.LayoutHash();
@@ -86,6 +91,15 @@ class ActorService::Impl {
         actor_id_, util::HostName(), util::ProcessId(), incarnation_, worker_.num_envs(), layout_.obs_dim,
         config_.perception().pag_kf(), config_.perception().atrem(), nn::PolicyHeadName(network_.head()),
         config_.actor().batch_transitions(), config_.transport().domain_id(), dds_->run_namespace(), dds_->profile());
+    if (key_.has_value()) {
+      spdlog::info("actor {}: applying only weights signed with the key in {}", actor_id_,
+                   config_.transport().weights_key_file());
+    } else {
+      spdlog::warn(
+          "actor {}: weights are NOT verified (transport.weights_key_file is empty): any participant on the domain can "
+          "publish weights this actor runs (docs/SECURITY.md, \"Signed weights\")",
+          actor_id_);
+    }
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     auto next_status = Clock::now() + period;
     auto last_time = Clock::now();
@@ -171,6 +185,7 @@ class ActorService::Impl {
     c.weights_applied = applied_weights_;
     c.weights_rejected = rejected_weights_;
     c.weights_dropped = dropped_weights_;
+    c.weights_bad_signature = bad_signature_weights_;
     c.credit_wait_s = credit_wait_s_;
     util::MutexLock lock(counters_mu_);
     counters_ = c;
@@ -200,6 +215,21 @@ class ActorService::Impl {
                   "actor {}: rejected weights version {}: learner_id {} is not the run's learner ({}) [{} "
                   "suppressed]",
                   actor_id_, w.version(), w.learner_id(), kRunLearnerId, suppressed);
+            }
+            return;
+          }
+          // Before the version gate sees it: an unverified bundle must not
+          // move the gate's state either.
+          if (key_.has_value() && !key_->Verifies(w)) {
+            ++rejected_weights_;
+            ++bad_signature_weights_;
+            uint64_t suppressed = 0;
+            if (signature_log_.ShouldLog(&suppressed)) {
+              spdlog::warn(
+                  "actor {}: refused weights ({}, {}): {} (not signed with this run's key, "
+                  "transport.weights_key_file); keeping ({}, {}) [{} suppressed]",
+                  actor_id_, w.incarnation(), w.version(), w.signature().empty() ? "no signature" : "bad signature",
+                  policy_incarnation_, version_, suppressed);
             }
             return;
           }
@@ -354,7 +384,8 @@ class ActorService::Impl {
         "{\"env_steps\":%lld,\"env_steps_per_s\":%.1f,\"episodes\":%lld,\"transitions_sent\":%lld,"
         "\"transitions_unsent\":%lld,\"episodes_unsent\":%lld,\"policy_incarnation\":%llu,\"policy_version\":%llu,"
         "\"learner_step\":%llu,\"weights_latency_ms\":%.3f,\"weights_applied\":%llu,"
-        "\"weights_rejected\":%llu,\"weights_dropped\":%llu,\"weights_followed_back\":%llu,\"write_retries\":%llu,"
+        "\"weights_rejected\":%llu,\"weights_dropped\":%llu,\"weights_followed_back\":%llu,\"weights_bad_signature\":%"
+        "llu,\"write_retries\":%llu,"
         "\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
         static_cast<long long>(worker_.env_steps()), steps_per_s, static_cast<long long>(worker_.episodes()),
         static_cast<long long>(sent_transitions_), static_cast<long long>(unsent_transitions_),
@@ -362,6 +393,7 @@ class ActorService::Impl {
         static_cast<unsigned long long>(version_), static_cast<unsigned long long>(learner_step_), weights_latency_ms_,
         static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
         static_cast<unsigned long long>(dropped_weights_), static_cast<unsigned long long>(followed_back_),
+        static_cast<unsigned long long>(bad_signature_weights_),
         static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
     spdlog::info(
         "actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
@@ -410,6 +442,9 @@ class ActorService::Impl {
   double credit_wait_s_ = 0.0;  // time spent waiting for insert credit
   wire::TransitionBatch msg_;   // reused: no allocation per batch in steady state
   util::RateLimitedLog weights_log_;
+  util::RateLimitedLog signature_log_;
+  std::optional<dds::WeightsKey> key_;  // transport.weights_key_file: apply only bundles it verifies
+  uint64_t bad_signature_weights_ = 0;
   uint64_t seq_no_ = 0;
   uint64_t episode_seq_ = 0;
   // The running policy's bundle version (incarnation, counter), compared in

@@ -44,9 +44,10 @@ struct ActorCounters {
   uint64_t policy_incarnation = 0;
   uint64_t policy_version = 0;
   uint64_t weights_applied = 0;
-  uint64_t weights_rejected = 0;  // another learner id, or content that does not fit
-  uint64_t weights_dropped = 0;   // of an earlier learner incarnation
-  double credit_wait_s = 0;       // time held back by the replay server's insert credits
+  uint64_t weights_rejected = 0;       // another learner id, or content that does not fit
+  uint64_t weights_dropped = 0;        // of an earlier learner incarnation
+  uint64_t weights_bad_signature = 0;  // not signed with the run's key (also in weights_rejected)
+  double credit_wait_s = 0;            // time held back by the replay server's insert credits
 };
 
 // One actor, built from its parts:

@@ -9,6 +9,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <memory>
 #include <string>
@@ -22,6 +23,7 @@
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/dds/topics.h"
+#include "common/dds/weights_signature.h"
 #include "common/policy/state_dim.h"
 
 namespace dtd3::actor {
@@ -44,15 +46,25 @@ bool WaitUntil(const std::function<bool()>& done, std::chrono::milliseconds time
 
 class ActorServiceTest : public ::testing::Test {
  protected:
+  // Extra --set overrides of a fixture.
+  virtual std::vector<std::string> Overrides() { return {}; }
+
   void SetUp() override {
     static int runs = 0;
-    config_ = config::LoadConfig(
-        std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto",
-        {"transport.domain_id=" + std::to_string(1 + (getpid() * 17 + runs * 23) % 230),
-         "transport.run_namespace=as" + std::to_string(getpid()) + "_" + std::to_string(runs),
-         "run.status_period_s=0.1", "agent.kind=TD3", "agent.network=MLP", "agent.hidden=32",
-         "actor.teacher_fraction=0", "actor.num_envs=2", "actor.batch_transitions=" + std::to_string(kBatch),
-         "actor.warmup_policy=UNIFORM", "actor.max_env_steps_per_s=0"});
+    std::vector<std::string> overrides = {
+        "transport.domain_id=" + std::to_string(1 + (getpid() * 17 + runs * 23) % 230),
+        "transport.run_namespace=as" + std::to_string(getpid()) + "_" + std::to_string(runs),
+        "run.status_period_s=0.1",
+        "agent.kind=TD3",
+        "agent.network=MLP",
+        "agent.hidden=32",
+        "actor.teacher_fraction=0",
+        "actor.num_envs=2",
+        "actor.batch_transitions=" + std::to_string(kBatch),
+        "actor.warmup_policy=UNIFORM",
+        "actor.max_env_steps_per_s=0"};
+    for (const std::string& o : Overrides()) overrides.push_back(o);
+    config_ = config::LoadConfig(std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto", overrides);
     ++runs;
     layout_ = policy::TransitionLayoutFor(config_);
     actor_dds_ = std::make_unique<dds::DdsContext>(config_.transport(), "actor", dds::SecurityRole::kActor);
@@ -218,6 +230,66 @@ TEST_F(ActorServiceTest, InsertCreditsHoldItBackAndReleaseIt) {
   EXPECT_GT(service_->Counters().credit_wait_s, 0.5);
   hold_for(300ms, InsertCreditGate::kUnlimitedHeadroom);
   EXPECT_GT(service_->Counters().env_steps, held_at) << "did not step again with unlimited headroom";
+}
+
+// A run with a key (transport.weights_key_file; dtd3 launch makes one per
+// run): bundles that are unsigned or signed with another key are never
+// applied, whatever their version; the learner's signed bundle is.
+class SignedActorServiceTest : public ActorServiceTest {
+ protected:
+  std::vector<std::string> Overrides() override {
+    key_path_ = (std::filesystem::temp_directory_path() / ("dtd3_actor_key_" + std::to_string(getpid()))).string();
+    std::filesystem::remove(key_path_);
+    dds::WeightsKey::Create(key_path_);
+    return {"transport.weights_key_file=" + key_path_};
+  }
+  void TearDown() override {
+    ActorServiceTest::TearDown();
+    std::filesystem::remove(key_path_);
+  }
+  std::string key_path_;
+};
+
+TEST_F(SignedActorServiceTest, AppliesOnlyBundlesSignedWithTheRunsKey) {
+  const dds::WeightsKey key = dds::WeightsKey::FromFile(key_path_);
+  wire::Weights unsigned_ahead = GoodBundle(uint64_t{1} << 60, 1000000);
+  ASSERT_TRUE(weights_->Write(unsigned_ahead));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_bad_signature == 1; }, 10s));
+  wire::Weights other_key = GoodBundle(uint64_t{1} << 60, 1000001);
+  dds::WeightsKey(std::vector<uint8_t>(32, 1)).Sign(&other_key);
+  ASSERT_TRUE(weights_->Write(other_key));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_bad_signature == 2; }, 10s));
+  // A genuine bundle signed, then changed after signing (its version).
+  wire::Weights altered = GoodBundle(5, 1);
+  key.Sign(&altered);
+  altered.version(999);
+  ASSERT_TRUE(weights_->Write(altered));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_bad_signature == 3; }, 10s));
+  EXPECT_EQ(service_->Counters().policy_version, 0u) << "a forged bundle was applied";
+  EXPECT_EQ(service_->Counters().weights_applied, 0u);
+
+  wire::Weights genuine = GoodBundle(5, 2);
+  key.Sign(&genuine);
+  ASSERT_TRUE(weights_->Write(genuine));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().policy_version == 2; }, 10s));
+  const ActorCounters c = service_->Counters();
+  EXPECT_EQ(c.policy_incarnation, 5u);
+  EXPECT_EQ(c.weights_applied, 1u);
+  EXPECT_EQ(c.weights_rejected, 3u);
+}
+
+// A key file that is named but missing stops the actor at start, naming it.
+TEST(ActorServiceKeyTest, AMissingKeyFileIsAClearErrorAtStart) {
+  config::Config config = config::LoadConfig(std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto",
+                                             {"transport.weights_key_file=/nonexistent/weights.key",
+                                              "actor.teacher_fraction=0", "actor.warmup_policy=UNIFORM"});
+  dds::DdsContext dds(config.transport(), "actor");
+  try {
+    ActorService service(config, 0, std::make_unique<ActorCore>(config, 0), &dds, util::StopToken());
+    FAIL() << "an actor started without its key file";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("transport.weights_key_file"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

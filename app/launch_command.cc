@@ -22,6 +22,7 @@
 #include "app/supervisor.h"
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/weights_signature.h"
 #include "common/dds/wire_checks.h"
 #include "common/plot/run_plots.h"
 #include "common/util/json_fields.h"
@@ -84,6 +85,13 @@ int RunLaunch(const LaunchArgs& args) {
   if (!args.run_dir.empty()) cfg.mutable_run()->set_run_dir(args.run_dir);
   const std::filesystem::path run_dir = cfg.run().run_dir();
   std::filesystem::create_directories(run_dir);
+  // Signed weights (docs/SECURITY.md): the run's key, made once and kept
+  // with the run, so a resumed run and its restarted roles sign alike.
+  if (cfg.transport().weights_key_file().empty()) {
+    const std::filesystem::path key = std::filesystem::absolute(run_dir / "weights.key");
+    if (!std::filesystem::exists(key)) dds::WeightsKey::Create(key.string());
+    cfg.mutable_transport()->set_weights_key_file(key.string());
+  }
   const std::string resolved = (run_dir / "config.textproto").string();
   {
     std::ofstream out(resolved, std::ios::trunc);

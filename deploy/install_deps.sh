@@ -35,6 +35,7 @@ PACKAGES=(
   prometheus                            # tests only: a real Prometheus scraping a cluster (its service is not used)
   libcairo2-dev                         # episode pictures (PNG)
   openssl                               # DDS Security certificates
+  libssl-dev                            # signed weights: HMAC-SHA256 (common/dds/weights_signature.h)
   fastdds-tools                         # `fastdds discovery`: the discovery server for hosts without multicast
   iproute2                              # tests only: network namespaces as hosts (multihost_test)
   clang libclang-rt-14-dev llvm         # fuzzing and sanitizers: clang++, libFuzzer/ASan/UBSan runtimes, llvm-symbolizer

@@ -9,6 +9,7 @@
 #include <fstream>
 #include <map>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/dds/status_publisher.h"
+#include "common/dds/weights_signature.h"
 #include "common/dds/wire_checks.h"
 #include "common/env/types.h"
 #include "common/perception/atrem_model.h"
@@ -107,6 +109,9 @@ class LearnerService::Impl {
         episodes_reader_(dds_, dds::topics::kEpisodes),
         episodes_(100) {
     DTD3_CHECK(agent_ != nullptr);
+    if (!config.transport().weights_key_file().empty()) {
+      key_.emplace(dds::WeightsKey::FromFile(config.transport().weights_key_file()));
+    }
     if (config.perception().atrem() && config.perception().online().train()) {
       atrem_samples_ = std::make_unique<AtremSamplesReader>(dds_, dds::topics::kAtremSamples);
     }
@@ -131,6 +136,13 @@ class LearnerService::Impl {
         layout_.obs_dim, config_.agent().batch_size(), config_.learner().requests_in_flight(),
         config_.learner().publish_every_updates(), config_.transport().domain_id(), dds_->run_namespace(),
         dds_->profile());
+    if (key_.has_value()) {
+      spdlog::info("learner: signing every weights bundle with the key in {}", config_.transport().weights_key_file());
+    } else {
+      spdlog::warn(
+          "learner: weights are NOT signed (transport.weights_key_file is empty): anyone on the domain can publish "
+          "weights the actors will run (docs/SECURITY.md, \"Signed weights\")");
+    }
     PublishWeights();
     const auto period = std::chrono::duration<double>(config_.run().status_period_s());
     const auto checkpoint_period = std::chrono::duration<double>(config_.learner().checkpoint_every_s());
@@ -389,6 +401,7 @@ class LearnerService::Impl {
       weights_msg_.atrem_step(static_cast<uint64_t>(atrem_->steps()));
     }
     weights_msg_.publish_time_ns(util::WallNanos());
+    if (key_.has_value()) key_->Sign(&weights_msg_);  // last: the signature covers all of it
     if (!weights_.Write(weights_msg_, 1s)) {
       ++unsent_weights_;
       spdlog::warn("learner: weights version {} could not be published", version_);
@@ -544,6 +557,7 @@ class LearnerService::Impl {
   const std::string checkpoint_dir_;
   dds::DdsContext* const dds_;  // not owned: outlives the service
   const util::StopToken stop_;
+  std::optional<dds::WeightsKey> key_;  // transport.weights_key_file: sign every bundle
   dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests_;
   dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities_;
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> weights_;

@@ -24,6 +24,7 @@
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/dds/topics.h"
+#include "common/dds/weights_signature.h"
 #include "common/policy/state_dim.h"
 #include "learner/agent.h"
 
@@ -44,19 +45,30 @@ bool WaitUntil(const std::function<bool()>& done, std::chrono::milliseconds time
 
 class LearnerServiceTest : public ::testing::Test {
  protected:
+  // Extra --set overrides of a fixture.
+  virtual std::vector<std::string> Overrides() { return {}; }
+
   void SetUp() override {
     static int runs = 0;
     dir_ = (std::filesystem::temp_directory_path() /
             ("dtd3_learner_service_" + std::to_string(getpid()) + "_" + std::to_string(runs)))
                .string();
     std::filesystem::remove_all(dir_);
-    config_ = config::LoadConfig(
-        std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto",
-        {"transport.domain_id=" + std::to_string(1 + (getpid() * 13 + runs * 19) % 230),
-         "transport.run_namespace=ls" + std::to_string(getpid()) + "_" + std::to_string(runs), "run.run_dir=" + dir_,
-         "run.status_period_s=0.1", "agent.kind=TD3", "agent.network=MLP", "agent.hidden=32", "agent.batch_size=16",
-         "actor.teacher_fraction=0", "learner.publish_every_updates=5", "learner.requests_in_flight=2",
-         "learner.checkpoint_every_s=1000"});
+    std::vector<std::string> overrides = {
+        "transport.domain_id=" + std::to_string(1 + (getpid() * 13 + runs * 19) % 230),
+        "transport.run_namespace=ls" + std::to_string(getpid()) + "_" + std::to_string(runs),
+        "run.run_dir=" + dir_,
+        "run.status_period_s=0.1",
+        "agent.kind=TD3",
+        "agent.network=MLP",
+        "agent.hidden=32",
+        "agent.batch_size=16",
+        "actor.teacher_fraction=0",
+        "learner.publish_every_updates=5",
+        "learner.requests_in_flight=2",
+        "learner.checkpoint_every_s=1000"};
+    for (const std::string& o : Overrides()) overrides.push_back(o);
+    config_ = config::LoadConfig(std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto", overrides);
     ++runs;
     layout_ = policy::TransitionLayoutFor(config_);
     learner_dds_ = std::make_unique<dds::DdsContext>(config_.transport(), "learner", dds::SecurityRole::kLearner);
@@ -257,6 +269,57 @@ TEST_F(LearnerServiceTest, RefusesBadEpisodeReports) {
       },
       10s))
       << "episodes " << service_->Counters().episodes << " rejected " << service_->Counters().rejected_episodes;
+}
+
+// With transport.weights_key_file every bundle carries the HMAC of the
+// run's key over all of it.
+class SignedLearnerServiceTest : public LearnerServiceTest {
+ protected:
+  std::vector<std::string> Overrides() override {
+    key_path_ = (std::filesystem::temp_directory_path() / ("dtd3_learner_key_" + std::to_string(getpid()))).string();
+    std::filesystem::remove(key_path_);
+    dds::WeightsKey::Create(key_path_);
+    return {"transport.weights_key_file=" + key_path_};
+  }
+  void TearDown() override {
+    LearnerServiceTest::TearDown();
+    std::filesystem::remove(key_path_);
+  }
+  std::string key_path_;
+};
+
+TEST_F(SignedLearnerServiceTest, SignsEveryBundleWithTheRunsKey) {
+  const dds::WeightsKey key = dds::WeightsKey::FromFile(key_path_);
+  const dds::WeightsKey other(std::vector<uint8_t>(32, 1));
+  int bundles = 0;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        weights_->Take(
+            [&](wire::Weights& w) {
+              ++bundles;
+              EXPECT_TRUE(key.Verifies(w)) << "bundle " << w.version();
+              EXPECT_FALSE(other.Verifies(w));
+            },
+            5ms);
+        Serve([](const wire::SampleRequest&, wire::SampleBatch*) {});
+        return bundles >= 3;
+      },
+      30s))
+      << "bundles seen " << bundles;
+}
+
+TEST(LearnerServiceKeyTest, AMissingKeyFileIsAClearErrorAtStart) {
+  const config::Config config =
+      config::LoadConfig(std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto",
+                         {"transport.weights_key_file=/nonexistent/weights.key", "agent.kind=TD3", "agent.network=MLP",
+                          "agent.hidden=32", "actor.teacher_fraction=0"});
+  dds::DdsContext dds(config.transport(), "learner");
+  try {
+    LearnerService service(config, 0, MakeLearnerAgent(config), &dds, util::StopToken());
+    FAIL() << "a learner started without its key file";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("transport.weights_key_file"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

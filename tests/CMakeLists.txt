@@ -7,7 +7,7 @@ dtd3_library(dtd3_test_harness SOURCES cluster_harness.cc DEPS dtd3_config dtd3_
 target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
 
-dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env dtd3_nn TIMEOUT 180 SERIAL LABELS multiprocess)
+dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env dtd3_nn dtd3_weights_signature TIMEOUT 180 SERIAL LABELS multiprocess)
 dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 SERIAL LABELS multiprocess)
 add_dependencies(cluster_test dtd3)
 dtd3_test(restart_test SOURCES restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 300 SERIAL LABELS multiprocess)

@@ -2,17 +2,21 @@
 // test on its own DDS domain and namespace, every wait bounded.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
 #include <string>
+#include <thread>
 
 #include "app/supervisor.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
+#include "common/dds/weights_signature.h"
 #include "common/env/types.h"
 #include "common/env/uav_env.h"
 #include "common/nn/policy.h"
@@ -408,13 +412,14 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   EXPECT_TRUE(sup_.children()[0].running) << "launch exited";
 }
 
-// Without secure mode a foreign writer can still publish a well-formed
-// bundle that runs ahead of the learner (here: a much larger incarnation
-// and version, all-zero weights). The actor takes it, but returns to the
-// learner's live stream once the forged version is not followed up
-// (actor/weights_version_gate.h), and refuses any other learner id.
-TEST_F(ClusterTest, AnActorLeavesAForgedVersionThatRanAheadForTheLearnersLiveStream) {
-  TestRun run("ahead");
+// A run started by dtd3 launch signs its weights (docs/SECURITY.md,
+// "Signed weights"): launch writes the run's key, the learner signs every
+// bundle, and the actor applies only those. A foreign writer's bundle,
+// unsigned or signed with another key, runs ahead of the learner by any
+// version: it is never applied (0 s on forged weights), and the learner's
+// next bundles are applied as before.
+TEST_F(ClusterTest, AForgedBundleIsNeverAppliedInALaunchedRun) {
+  TestRun run("forged");
   const std::string config = run.WriteConfig("s1d1", kFast);
   StatusWatcher status(run.config.transport());
   sup_.Start("launch", true, {DtdBin(), "launch", "--actors", "1", "--config", config});
@@ -422,6 +427,9 @@ TEST_F(ClusterTest, AnActorLeavesAForgedVersionThatRanAheadForTheLearnersLiveStr
       [&] { return status.Number("learner", 0, "updates") >= 50 && status.Number("actor", 0, "policy_version") >= 2; },
       60s))
       << status.Latest("learner", 0) << "\nactor: " << status.Latest("actor", 0);
+  struct stat st {};
+  ASSERT_EQ(stat((run.dir + "/weights.key").c_str(), &st), 0) << "launch wrote no key";
+  EXPECT_EQ(st.st_mode & 0777, 0600u);
 
   const nn::PolicyNetwork network(policy::PolicyStateDim(run.config), env::kActDim, run.config.agent().hidden(), 0,
                                   policy::PolicyHeadFor(run.config.agent()),
@@ -436,44 +444,29 @@ TEST_F(ClusterTest, AnActorLeavesAForgedVersionThatRanAheadForTheLearnersLiveStr
   forged.parts()[0].name("policy");
   forged.parts()[0].layout_hash(network.LayoutHash());
   forged.parts()[0].params(std::vector<float>(network.num_parameters(), 0.0f));
-  wire::Weights other_learner = forged;
-  other_learner.learner_id(7);
-  other_learner.incarnation((uint64_t{1} << 60) + 1);
-  // The learner's next publish can replace a rogue sample before the actor
-  // polls (keep-last-1): each is written every 200 ms until it took effect.
-  auto write_until = [&](wire::Weights& msg, const std::function<bool()>& done) {
-    auto last_write = std::chrono::steady_clock::now() - 1s;
-    return StatusWatcher::WaitFor(
-        [&] {
-          if (done()) return true;
-          if (std::chrono::steady_clock::now() - last_write >= 200ms) {
-            last_write = std::chrono::steady_clock::now();
-            wx.Write(msg);
-          }
-          return false;
-        },
-        10s);
-  };
-  ASSERT_TRUE(write_until(other_learner, [&] { return status.Number("actor", 0, "weights_rejected") >= 1; }))
+  wire::Weights other_key = forged;
+  other_key.version(1000001);
+  dds::WeightsKey(std::vector<uint8_t>(32, 1)).Sign(&other_key);
+  // Both, every 100 ms for 3 s (the learner's own publishes can replace a
+  // forged sample before the actor polls: keep-last-1). The actor's
+  // version is watched all along.
+  double worst = 0;
+  const auto until = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < until) {
+    wx.Write(forged);
+    wx.Write(other_key);
+    worst = std::max(worst, status.Number("actor", 0, "policy_version"));
+    std::this_thread::sleep_for(100ms);
+  }
+  ASSERT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("actor", 0, "weights_bad_signature") >= 2; }, 10s))
       << status.Latest("actor", 0);
-  ASSERT_TRUE(write_until(forged, [&] { return status.Number("actor", 0, "policy_version") == 1000000; }))
-      << status.Latest("actor", 0);
-  const auto took_forged = std::chrono::steady_clock::now();
-  // Back on the learner's incarnation, without any restart.
-  ASSERT_TRUE(StatusWatcher::WaitFor(
-      [&] {
-        return status.Number("actor", 0, "weights_followed_back") >= 1 &&
-               status.Number("actor", 0, "policy_version") < 1000000;
-      },
-      20s))
-      << status.Latest("actor", 0);
-  const double back_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - took_forged).count();
-  EXPECT_LT(back_s, 10.0);
+  worst = std::max(worst, status.Number("actor", 0, "policy_version"));
+  EXPECT_LT(worst, 1000000) << "a forged bundle was applied";
   EXPECT_EQ(status.Identity("learner", 0).incarnation,
             static_cast<uint64_t>(status.Number("actor", 0, "policy_incarnation")));
   const double version = status.Number("actor", 0, "policy_version");
   EXPECT_TRUE(StatusWatcher::WaitFor([&] { return status.Number("actor", 0, "policy_version") > version + 2; }, 10s))
-      << "the actor follows the learner's new versions again: " << status.Latest("actor", 0);
+      << "the actor follows the learner's new versions: " << status.Latest("actor", 0);
 }
 
 }  // namespace

@@ -3,7 +3,10 @@
 // PolicyStateDim x act_dim 2 x agent.hidden; 74,498 floats = 298 KB on the
 // TD3 defaults), to 1 and 4 subscriber processes, on Channel::kLatest (as the
 // learner and the actors), over the shm profile and over the udp profile
-// (loopback here; what actors on other hosts use).
+// (loopback here; what actors on other hosts use), each signed with a key
+// of its own as a launched run is, after one unsigned shm case (the
+// reference for what signing adds; sign_p50 and verify_p50 lines say what
+// the HMAC costs per bundle).
 //
 // The publisher (this process) sends a new version at 20 Hz, stamping
 // publish_time_ns (CLOCK_REALTIME) just before the write as the learner
@@ -19,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -28,6 +32,7 @@
 #include "app/bench/benches.h"
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/weights_signature.h"
 #include "common/env/types.h"
 #include "common/nn/policy.h"
 #include "common/policy/policy_head.h"
@@ -58,11 +63,27 @@ int RunSubscriber(const ChildArgs& a) {
   WeightsReader reader(&ctx, dds::topics::kWeights);
   std::string latencies;
   uint64_t version = 0, rejected = 0;
+  // Signed cases: verify as the actor does, and time it.
+  std::optional<dds::WeightsKey> key;
+  if (!cfg.transport().weights_key_file().empty())
+    key.emplace(dds::WeightsKey::FromFile(cfg.transport().weights_key_file()));
+  std::string verify_ms;
   actor::BundleExpectation expected;
   expected.policy_layout_hash = network.LayoutHash();
   expected.policy_floats = network.num_parameters();
   auto apply = [&](wire::Weights& w) {
     if (w.version() <= version) return;  // transient-local redelivery
+    if (key.has_value()) {
+      const auto t0 = Clock::now();
+      const bool verified = key->Verifies(w);
+      char buf[32];
+      std::snprintf(buf, sizeof buf, "%.4f\n", std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      verify_ms += buf;
+      if (!verified) {
+        ++rejected;
+        return;
+      }
+    }
     actor::BundleParts parts;  // the actor's own check (actor/weights_bundle.h)
     if (!actor::CheckWeightsBundle(w, expected, &parts).ok()) {
       ++rejected;
@@ -77,16 +98,26 @@ int RunSubscriber(const ChildArgs& a) {
   };
   while (!util::StopRequested()) reader.Take(apply, 100ms);
   WriteFileAtomic(a.at("out") + ".rejected", "rejected " + std::to_string(rejected) + "\n");
+  WriteFileAtomic(a.at("out") + ".verify", verify_ms);
   WriteFileAtomic(a.at("out"), latencies);
   return 0;
 }
 
-bool RunCase(const config::Config& base, const std::string& transport, int subscribers, int index, double seconds,
-             std::ostream& out) {
-  const std::string dir = MakeTempDir("weights-" + transport + std::to_string(subscribers));
+// `sign`: the bundles carry the HMAC of a key of the case, which the
+// subscribers verify before applying (as a launched run does).
+bool RunCase(const config::Config& base, const std::string& transport, int subscribers, bool sign, int index,
+             double seconds, std::ostream& out) {
+  const std::string dir = MakeTempDir("weights-" + transport + std::to_string(subscribers) + (sign ? "s" : ""));
   config::Config cfg =
       CaseConfig(base, 150 + index, "bench_" + std::to_string(getpid()) + "_w" + std::to_string(index), dir, 1.0);
   cfg.mutable_transport()->set_participant_profile(transport);
+  std::optional<dds::WeightsKey> key;
+  cfg.mutable_transport()->clear_weights_key_file();
+  if (sign) {
+    dds::WeightsKey::Create(dir + "/weights.key");
+    cfg.mutable_transport()->set_weights_key_file(dir + "/weights.key");
+    key.emplace(dds::WeightsKey::FromFile(dir + "/weights.key"));
+  }
   const std::string config_path = WriteConfig(cfg, dir);
 
   nn::PolicyNetwork network = MakeNetwork(cfg);
@@ -111,6 +142,7 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
   std::this_thread::sleep_for(500ms);  // let the readers' side of discovery finish too
   const int versions = std::max(100, static_cast<int>(seconds * 20));
   int unsent = 0;
+  std::vector<double> sign_ms;
   auto next = Clock::now();
   for (int v = 1; matched && v <= versions; ++v) {
     next += 50ms;
@@ -119,11 +151,16 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
     msg.version(static_cast<uint64_t>(v));
     msg.learner_step(static_cast<uint64_t>(v));
     msg.publish_time_ns(WallNanos());
+    if (key.has_value()) {
+      const auto t0 = Clock::now();
+      key->Sign(&msg);
+      sign_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
     if (!writer.Write(msg, 1s)) ++unsent;
   }
   writer.WaitForAcks(2s);
   std::this_thread::sleep_for(200ms);
-  std::vector<double> all;
+  std::vector<double> all, verify_ms;
   int rejected = 0;
   bool ok = matched && unsent == 0;
   for (int i = 0; i < subscribers; ++i) {
@@ -131,6 +168,8 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
     const std::string file = dir + "/sub" + std::to_string(i) + ".txt";
     const std::vector<double> l = ReadNumbers(file);
     all.insert(all.end(), l.begin(), l.end());
+    const std::vector<double> v = ReadNumbers(file + ".verify");
+    verify_ms.insert(verify_ms.end(), v.begin(), v.end());
     rejected += static_cast<int>(ReadKeyValues(file + ".rejected")["rejected"]);
   }
   ok = ok && rejected == 0 && !all.empty();
@@ -140,6 +179,7 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
     JsonLine(std::string("weights"), metric, Percentile(all, p), "ms")
         .Str("transport", transport)
         .Int("subscribers", subscribers)
+        .Bool("signed", sign)
         .Int("params", static_cast<int64_t>(network.num_parameters()))
         .Int("message_bytes", static_cast<int64_t>(bytes))
         .Int("published", matched ? versions - unsent : 0)
@@ -149,6 +189,18 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
         .Num("rate_hz", 20)
         .Bool("ok", ok)
         .Str("logs", dir)
+        .Emit(out);
+  }
+  // What signing costs per bundle: the learner's HMAC, each actor's check.
+  for (const auto& [metric, times] :
+       {std::pair<const char*, const std::vector<double>*>{"sign_p50", &sign_ms}, {"verify_p50", &verify_ms}}) {
+    if (!sign) break;
+    JsonLine(std::string("weights"), metric, Percentile(*times, 0.5), "ms")
+        .Str("transport", transport)
+        .Int("subscribers", subscribers)
+        .Int("params", static_cast<int64_t>(network.num_parameters()))
+        .Int("count", static_cast<int64_t>(times->size()))
+        .Bool("ok", ok && !times->empty())
         .Emit(out);
   }
   return ok;
@@ -164,8 +216,13 @@ int RunWeightsBench(const config::Config& base, std::ostream& out, double second
   }
   bool ok = true;
   int index = 0;
+  // An unsigned case first: the reference for what signing adds, in the
+  // same run. Then every case signed, as a launched run publishes.
+  ok = RunCase(base, "shm", 1, false, index++, seconds_per_case, out) && ok;
   for (const std::string transport : {"shm", "udp"}) {
-    for (int subscribers : {1, 4}) ok = RunCase(base, transport, subscribers, index++, seconds_per_case, out) && ok;
+    for (int subscribers : {1, 4}) {
+      ok = RunCase(base, transport, subscribers, true, index++, seconds_per_case, out) && ok;
+    }
   }
   return ok ? 0 : 1;
 }

@@ -7,3 +7,9 @@ dtd3_test(wire_checks_test SOURCES wire_checks_test.cc DEPS dtd3_wire_checks)
 dtd3_library(dtd3_dds SOURCES dds_context.cc qos.cc security.cc DEPS dtd3_wire dtd3_wire_checks dtd3_proto dtd3_util dtd3_metrics fastrtps)
 # The topic table (topics.h) against the grants of secure mode.
 dtd3_test(topics_test SOURCES topics_test.cc DEPS dtd3_dds)
+
+# Signed weights in open mode (weights_signature.h): HMAC-SHA256 with OpenSSL.
+find_package(OpenSSL REQUIRED)
+dtd3_library(dtd3_weights_signature SOURCES weights_signature.cc DEPS dtd3_wire dtd3_config)
+target_link_libraries(dtd3_weights_signature PRIVATE OpenSSL::Crypto)
+dtd3_test(weights_signature_test SOURCES weights_signature_test.cc DEPS dtd3_weights_signature)
