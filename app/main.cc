@@ -31,9 +31,9 @@ int main(int argc, char** argv) {
   using namespace dtd3::app;
   CLI::App app{"dtd3: Dynamic-TD3 safe reinforcement learning for UAV path planning over DDS"};
   app.require_subcommand(1);
-  std::vector<Command> commands = {AddLaunchCommand(&app), AddReplayCommand(&app),  AddLearnerCommand(&app),
-                                   AddActorCommand(&app),  AddMonitorCommand(&app), AddEvalCommand(&app),
-                                   AddBenchCommand(&app),  AddPlotCommand(&app), AddPretrainAtremCommand(&app),
+  std::vector<Command> commands = {AddLaunchCommand(&app),    AddReplayCommand(&app),  AddLearnerCommand(&app),
+                                   AddActorCommand(&app),     AddMonitorCommand(&app), AddEvalCommand(&app),
+                                   AddBenchCommand(&app),     AddPlotCommand(&app),    AddPretrainAtremCommand(&app),
                                    AddExperimentCommand(&app)};
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
@@ -63,6 +63,10 @@ int main(int argc, char** argv) {
       return c.run();
     } catch (const BadInput& e) {
       std::fprintf(stderr, "dtd3 %s: error: %s\n", c.app->get_name().c_str(), e.message.c_str());
+      return kExitBadInput;
+    } catch (const dtd3::config::ConfigError& e) {
+      // A setting checked when a role starts (e.g. transport.weights_key_file).
+      std::fprintf(stderr, "dtd3 %s: error: %s\n", c.app->get_name().c_str(), e.what());
       return kExitBadInput;
     } catch (const std::invalid_argument& e) {
       // Raised for settings only checkable at run time (a Fast DDS profile name, a checkpoint's shape).

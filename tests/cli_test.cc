@@ -56,6 +56,12 @@ INSTANTIATE_TEST_SUITE_P(
                       BadInputCase{"replay --set transport.security_dir=/nonexistent",
                                    "transport.security_dir (\"/nonexistent\") must be a directory written by "
                                    "deploy/security/make_pki.sh"},
+                      BadInputCase{"actor --set transport.weights_key_file=/nonexistent/weights.key "
+                                   "--set transport.domain_id=197",
+                                   "transport.weights_key_file (\"/nonexistent/weights.key\") cannot be read"},
+                      BadInputCase{"learner --set transport.weights_key_file=/nonexistent/weights.key "
+                                   "--set transport.domain_id=197",
+                                   "transport.weights_key_file (\"/nonexistent/weights.key\") cannot be read"},
                       BadInputCase{"no-such-command", "no-such-command"}));
 
 TEST(CliTest, BadConfigFileNamesTheLine) {
@@ -85,8 +91,8 @@ TEST(CliTest, ReplayRefusesACorruptSnapshotWithStatusTwo) {
 }
 
 TEST(CliTest, HelpOnEverySubcommand) {
-  for (const char* sub :
-       {"", "launch", "actor", "replay", "learner", "monitor", "eval", "bench", "bench env", "pretrain-atrem", "plot"}) {
+  for (const char* sub : {"", "launch", "actor", "replay", "learner", "monitor", "eval", "bench", "bench env",
+                          "pretrain-atrem", "plot"}) {
     const Result r = RunDtd3(std::string(sub) + " --help");
     EXPECT_EQ(r.status, 0) << sub << ": " << r.output;
     EXPECT_NE(r.output.find("--help"), std::string::npos) << sub;
