@@ -22,6 +22,7 @@
 #include "common/dds/dds_context.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
+#include "common/dds/service_test_util.h"
 #include "common/dds/topics.h"
 #include "common/dds/weights_signature.h"
 #include "common/policy/state_dim.h"
@@ -35,14 +36,7 @@ using Clock = std::chrono::steady_clock;
 constexpr int kActorId = 3;
 constexpr int kBatch = 16;
 
-bool WaitUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
-  while (!done()) {
-    if (Clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
-}
+using dds::testing::WaitUntil;
 
 class ActorServiceTest : public ::testing::Test {
  protected:
@@ -237,21 +231,12 @@ TEST_F(ActorServiceTest, InsertCreditsHoldItBackAndReleaseIt) {
 // applied, whatever their version; the learner's signed bundle is.
 class SignedActorServiceTest : public ActorServiceTest {
  protected:
-  std::vector<std::string> Overrides() override {
-    key_path_ = (std::filesystem::temp_directory_path() / ("dtd3_actor_key_" + std::to_string(getpid()))).string();
-    std::filesystem::remove(key_path_);
-    dds::WeightsKey::Create(key_path_);
-    return {"transport.weights_key_file=" + key_path_};
-  }
-  void TearDown() override {
-    ActorServiceTest::TearDown();
-    std::filesystem::remove(key_path_);
-  }
-  std::string key_path_;
+  std::vector<std::string> Overrides() override { return {"transport.weights_key_file=" + key_file_.path()}; }
+  dds::testing::TempWeightsKeyFile key_file_{"dtd3_actor_key"};
 };
 
 TEST_F(SignedActorServiceTest, AppliesOnlyBundlesSignedWithTheRunsKey) {
-  const dds::WeightsKey key = dds::WeightsKey::FromFile(key_path_);
+  const dds::WeightsKey key = dds::WeightsKey::FromFile(key_file_.path());
   wire::Weights unsigned_ahead = GoodBundle(uint64_t{1} << 60, 1000000);
   ASSERT_TRUE(weights_->Write(unsigned_ahead));
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_bad_signature == 1; }, 10s));

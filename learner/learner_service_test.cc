@@ -23,6 +23,7 @@
 #include "common/dds/dds_context.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
+#include "common/dds/service_test_util.h"
 #include "common/dds/topics.h"
 #include "common/dds/weights_signature.h"
 #include "common/policy/state_dim.h"
@@ -34,14 +35,7 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-bool WaitUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
-  while (!done()) {
-    if (Clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(2ms);
-  }
-  return true;
-}
+using dds::testing::WaitUntil;
 
 class LearnerServiceTest : public ::testing::Test {
  protected:
@@ -275,21 +269,12 @@ TEST_F(LearnerServiceTest, RefusesBadEpisodeReports) {
 // run's key over all of it.
 class SignedLearnerServiceTest : public LearnerServiceTest {
  protected:
-  std::vector<std::string> Overrides() override {
-    key_path_ = (std::filesystem::temp_directory_path() / ("dtd3_learner_key_" + std::to_string(getpid()))).string();
-    std::filesystem::remove(key_path_);
-    dds::WeightsKey::Create(key_path_);
-    return {"transport.weights_key_file=" + key_path_};
-  }
-  void TearDown() override {
-    LearnerServiceTest::TearDown();
-    std::filesystem::remove(key_path_);
-  }
-  std::string key_path_;
+  std::vector<std::string> Overrides() override { return {"transport.weights_key_file=" + key_file_.path()}; }
+  dds::testing::TempWeightsKeyFile key_file_{"dtd3_learner_key"};
 };
 
 TEST_F(SignedLearnerServiceTest, SignsEveryBundleWithTheRunsKey) {
-  const dds::WeightsKey key = dds::WeightsKey::FromFile(key_path_);
+  const dds::WeightsKey key = dds::WeightsKey::FromFile(key_file_.path());
   const dds::WeightsKey other(std::vector<uint8_t>(32, 1));
   int bundles = 0;
   ASSERT_TRUE(WaitUntil(

@@ -22,6 +22,7 @@
 #include "common/config/config.h"
 #include "common/dds/dds_context.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/service_test_util.h"
 #include "common/dds/topics.h"
 #include "common/dds/wire_checks.h"
 #include "replay_server/table.h"
@@ -36,15 +37,7 @@ constexpr int kObsDim = 3;
 constexpr int kActDim = 2;
 constexpr int kBatch = 8;  // transitions per batch
 
-// Polls `done` every 5 ms for up to `timeout`.
-bool WaitUntil(const std::function<bool()>& done, std::chrono::milliseconds timeout) {
-  const auto deadline = Clock::now() + timeout;
-  while (!done()) {
-    if (Clock::now() >= deadline) return false;
-    std::this_thread::sleep_for(5ms);
-  }
-  return true;
-}
+using dds::testing::WaitUntil;
 
 // One replay service running in a thread of this process, and a peer
 // participant that plays actors and the learner.
