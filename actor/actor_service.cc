@@ -149,7 +149,6 @@ class ActorService::Impl {
         Report((worker_.env_steps() - last_steps) / dt);
         last_steps = worker_.env_steps();
       }
-      PublishCounters();
     }
     // Flush what is left (the replay server stops after the actors), then
     // wait until it is acknowledged so nothing is cut off at exit.
@@ -159,7 +158,6 @@ class ActorService::Impl {
     episodes_.WaitForAcks(1s);
     Report(0);
     status_.Flush();
-    PublishCounters();
     spdlog::info("actor {}: stopped after {} env steps, {} episodes, {} transitions sent, {} unsent", actor_id_,
                  worker_.env_steps(), worker_.episodes(), sent_transitions_, unsent_transitions_);
     return 0;
@@ -171,8 +169,8 @@ class ActorService::Impl {
   }
 
  private:
-  // What Counters() returns, copied once per loop (the counters themselves
-  // belong to Run's thread).
+  // What Counters() returns, copied at every status report (the counters
+  // themselves belong to Run's thread; nothing per loop or per tick).
   void PublishCounters() {
     ActorCounters c;
     c.incarnation = incarnation_;
@@ -378,6 +376,7 @@ class ActorService::Impl {
   }
 
   void Report(double steps_per_s) {
+    PublishCounters();
     char json[1024];
     std::snprintf(
         json, sizeof json,

@@ -33,7 +33,7 @@ namespace dtd3::actor {
 
 struct ActorCore;  // actor_core.h
 
-// What the service has done so far (copied once per loop of Run).
+// What the service has done so far (as of its last status report, every run.status_period_s).
 struct ActorCounters {
   uint64_t incarnation = 0;  // this actor's, random per start
   int64_t env_steps = 0;

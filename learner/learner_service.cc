@@ -33,6 +33,7 @@
 #include "learner/agent_factory.h"
 #include "learner/atrem_online.h"
 #include "learner/checkpoint.h"
+#include "learner/episode_window.h"
 #include "learner/teacher_block.h"
 
 namespace dtd3::learner {
@@ -43,50 +44,6 @@ using Clock = std::chrono::steady_clock;
 
 // Beside the ATREM model in a checkpoint: its online training step count.
 constexpr const char* kAtremStepsFile = "online_steps.txt";
-
-// Running means over the last `window` episodes.
-class EpisodeWindow {
- public:
-  explicit EpisodeWindow(size_t window) : window_(window) {}
-  void Add(const wire::EpisodeReport& e) {
-    items_.push_back(e);
-    if (items_.size() > window_) items_.pop_front();
-    ++total_;
-  }
-  double Mean(double (wire::EpisodeReport::*field)() const) const {
-    if (items_.empty()) return 0;
-    double s = 0;
-    for (const auto& e : items_) s += (e.*field)();
-    return s / items_.size();
-  }
-  // Fraction of the window's episodes that ended with `outcome`.
-  double Rate(env::Outcome outcome) const {
-    if (items_.empty()) return 0;
-    double s = 0;
-    for (const auto& e : items_) s += e.outcome() == static_cast<int32_t>(outcome);
-    return s / items_.size();
-  }
-  // Mean over episodes of trajectory length / flight time: how fast the
-  // policy flies (a policy that learned to hover shows it here first).
-  double MeanSpeed() const {
-    if (items_.empty()) return 0;
-    double s = 0;
-    for (const auto& e : items_) s += e.flight_time_s() > 0 ? e.trajectory_m() / e.flight_time_s() : 0.0;
-    return s / items_.size();
-  }
-  double MeanSteps() const {
-    if (items_.empty()) return 0;
-    double s = 0;
-    for (const auto& e : items_) s += e.steps();
-    return s / items_.size();
-  }
-  uint64_t total() const { return total_; }
-
- private:
-  size_t window_;
-  std::deque<wire::EpisodeReport> items_;
-  uint64_t total_ = 0;
-};
 
 }  // namespace
 
@@ -196,13 +153,11 @@ class LearnerService::Impl {
         last_updates = agent_->updates();
         busy_s = 0;
       }
-      PublishCounters();
     }
     PublishWeights();
     SaveCheckpoint();
     Report(0, 0);
     status_.Flush();
-    PublishCounters();
     spdlog::info("learner: stopped at update {}; checkpoint {}", agent_->updates(), checkpoint_dir_);
     return 0;
   }
@@ -210,8 +165,8 @@ class LearnerService::Impl {
  private:
   using AtremSamplesReader = dds::TypedReader<wire::AtremSamples, wire::AtremSamplesPubSubType>;
 
-  // What Counters() returns, copied once per loop (the counters themselves
-  // belong to Run's thread).
+  // What Counters() returns, copied at every status report (the counters
+  // themselves belong to Run's thread; nothing per loop or per tick).
   void PublishCounters() {
     LearnerCounters c;
     c.updates = agent_->updates();
@@ -458,6 +413,7 @@ class LearnerService::Impl {
   }
 
   void Report(double updates_per_s, double busy) {
+    PublishCounters();
     char json[1536];
     std::snprintf(
         json, sizeof json,

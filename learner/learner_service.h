@@ -40,7 +40,7 @@ namespace dtd3::learner {
 
 class Agent;
 
-// What the service has done so far (copied once per loop of Run).
+// What the service has done so far (as of its last status report, every run.status_period_s).
 struct LearnerCounters {
   int64_t updates = 0;
   uint64_t weights_incarnation = 0;  // the first half of every bundle version it publishes

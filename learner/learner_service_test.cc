@@ -10,7 +10,6 @@
 
 #include <chrono>
 #include <cmath>
-#include <filesystem>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -28,6 +27,7 @@
 #include "common/dds/weights_signature.h"
 #include "common/policy/state_dim.h"
 #include "learner/agent.h"
+#include "learner/test_util.h"
 
 namespace dtd3::learner {
 namespace {
@@ -44,14 +44,10 @@ class LearnerServiceTest : public ::testing::Test {
 
   void SetUp() override {
     static int runs = 0;
-    dir_ = (std::filesystem::temp_directory_path() /
-            ("dtd3_learner_service_" + std::to_string(getpid()) + "_" + std::to_string(runs)))
-               .string();
-    std::filesystem::remove_all(dir_);
     std::vector<std::string> overrides = {
         "transport.domain_id=" + std::to_string(1 + (getpid() * 13 + runs * 19) % 230),
         "transport.run_namespace=ls" + std::to_string(getpid()) + "_" + std::to_string(runs),
-        "run.run_dir=" + dir_,
+        "run.run_dir=" + dir_.path(),
         "run.status_period_s=0.1",
         "agent.kind=TD3",
         "agent.network=MLP",
@@ -85,8 +81,7 @@ class LearnerServiceTest : public ::testing::Test {
     if (thread_.joinable()) thread_.join();
     EXPECT_LT(Clock::now() - t0, 10s) << "Run did not return promptly after RequestStop";
     EXPECT_EQ(exit_status_, 0);
-    service_.reset();
-    std::filesystem::remove_all(dir_);
+    service_.reset();  // before dir_ goes (its checkpoint is written on stop)
   }
 
   // Answers pending sample requests (at most `max`) with a good batch that
@@ -130,7 +125,7 @@ class LearnerServiceTest : public ::testing::Test {
   using WeightsReader = dds::TypedReader<wire::Weights, wire::WeightsPubSubType>;
   using EpisodeWriter = dds::TypedWriter<wire::EpisodeReport, wire::EpisodeReportPubSubType>;
 
-  std::string dir_;
+  testing::ScopedTestDir dir_{"dtd3_learner_service_"};
   config::Config config_;
   dds::TransitionLayout layout_;
   util::StopSource stop_;

@@ -1,7 +1,7 @@
 // `dtd3 bench weights`: publish-to-applied latency of the policy weights the
 // learner broadcasts, at their real size (nn::PolicyNetwork of
-// PolicyStateDim x act_dim 2 x agent.hidden; 74,498 floats = 298 KB on the
-// TD3 defaults), to 1 and 4 subscriber processes, on Channel::kLatest (as the
+// PolicyStateDim x act_dim 2 x agent.hidden, of agent.network; 145,490
+// floats = 582 KB with the defaults' set encoder), to 1 and 4 subscriber processes, on Channel::kLatest (as the
 // learner and the actors), over the shm profile and over the udp profile
 // (loopback here; what actors on other hosts use), each signed with a key
 // of its own as a launched run is, after one unsigned shm case (the
