@@ -54,8 +54,8 @@ class ActorService::Impl {
         layout_(worker_.layout()),
         dds_(dds),
         stop_(std::move(stop)),
-        transitions_(dds_, dds::topics::kTransitions),
-        episodes_(dds_, dds::topics::kEpisodes),
+        transitions_(dds_, dds::topics::kTransitions, stop_),
+        episodes_(dds_, dds::topics::kEpisodes, stop_),
         status_(dds_, "actor", actor_id, incarnation_, metrics),
         weights_(dds_, dds::topics::kWeights),
         credits_(dds_, dds::topics::kInsertCredits) {
@@ -76,7 +76,7 @@ class ActorService::Impl {
       collector_ = std::make_unique<AtremSampleCollector>(config, worker_.num_envs(),
                                                           ActorCore::WorkerConfig(config, actor_id).seed(), 8 * batch);
       collector_->Observe(worker_.envs(), nullptr);  // the copies' first frames
-      atrem_writer_ = std::make_unique<AtremSamplesWriter>(dds_, dds::topics::kAtremSamples);
+      atrem_writer_ = std::make_unique<AtremSamplesWriter>(dds_, dds::topics::kAtremSamples, stop_);
       atrem_msg_.layout_hash(expected_.atrem_layout_hash);
       atrem_msg_.actor_id(static_cast<uint32_t>(actor_id));
       atrem_msg_.incarnation(incarnation_);

@@ -19,9 +19,11 @@
 #include "actor/actor_core.h"
 #include "actor/insert_credit_gate.h"
 #include "common/config/config.h"
+#include "common/dds/checked_type.h"
 #include "common/dds/dds_context.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
+#include "common/dds/qos.h"
 #include "common/dds/service_test_util.h"
 #include "common/dds/topics.h"
 #include "common/dds/weights_signature.h"
@@ -224,6 +226,45 @@ TEST_F(ActorServiceTest, InsertCreditsHoldItBackAndReleaseIt) {
   EXPECT_GT(service_->Counters().credit_wait_s, 0.5);
   hold_for(300ms, InsertCreditGate::kUnlimitedHeadroom);
   EXPECT_GT(service_->Counters().env_steps, held_at) << "did not step again with unlimited headroom";
+}
+
+// A replay server that stops reading fills its queue, and the actor's next
+// write blocks (for up to 30 s). Stopping the service ends that write at
+// once instead of waiting it out: the writer checks the service's token,
+// not only the process-wide flag.
+TEST_F(ActorServiceTest, StopEndsAWriteBlockedByAFullReplayQueue) {
+  // A reader that has stopped taking, with room for 8 samples: once it is
+  // full the actor's unacknowledged batches fill its writer's history.
+  namespace fdds = eprosima::fastdds::dds;
+  fdds::DataReaderQos qos = dds::ReaderQos(dds::Channel::kStream, 8);
+  qos.resource_limits().max_samples = 8;
+  qos.resource_limits().max_samples_per_instance = 8;
+  qos.resource_limits().allocated_samples = 8;
+  fdds::Topic* topic = peer_->GetTopic(
+      std::string(dds::topics::kTransitions.info.name),
+      fdds::TypeSupport(new dds::CheckedPubSubType<wire::TransitionBatchPubSubType>()));
+  fdds::DataReader* stuck = peer_->subscriber()->create_datareader(topic, qos);
+  ASSERT_NE(stuck, nullptr);
+  uint64_t last = 0;
+  int unchanged = 0;
+  const bool blocked = WaitUntil(
+      [&] {
+        Credit(InsertCreditGate::kUnlimitedHeadroom);
+        std::this_thread::sleep_for(100ms);
+        const uint64_t sent = service_->Counters().batches_sent;
+        unchanged = (sent == last && sent > 0) ? unchanged + 1 : 0;
+        last = sent;
+        return unchanged >= 5;  // no batch went out over five status periods
+      },
+      30s);
+  const auto t0 = Clock::now();
+  stop_.RequestStop();
+  thread_.join();
+  const auto stop_time = Clock::now() - t0;
+  peer_->subscriber()->delete_datareader(stuck);
+  ASSERT_TRUE(blocked) << "batches sent: " << last;
+  // Up to 5 s of it is the bounded wait for acknowledgements at exit.
+  EXPECT_LT(stop_time, 8s) << "a blocked write outlived the service's stop";
 }
 
 // A run with a key (transport.weights_key_file; dtd3 launch makes one per

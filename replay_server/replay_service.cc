@@ -72,8 +72,8 @@ class ReplayService::Impl {
         transitions_(dds_, dds::topics::kTransitions),
         requests_(dds_, dds::topics::kSampleRequests),
         priorities_(dds_, dds::topics::kPriorities),
-        batches_(dds_, dds::topics::kSampleBatches),
-        credits_(dds_, dds::topics::kInsertCredits),
+        batches_(dds_, dds::topics::kSampleBatches, stop_),
+        credits_(dds_, dds::topics::kInsertCredits, stop_),
         status_(dds_, "replay", 0, util::WallNanos(), metrics) {
     DTD3_CHECK(table_ != nullptr);
     DTD3_CHECK(table_->shape().obs_dim == layout.obs_dim && table_->shape().act_dim == layout.action_width());

@@ -17,12 +17,14 @@
 #include <string>
 #include <thread>
 #include <type_traits>
+#include <utility>
 
 #include "common/dds/checked_type.h"
 #include "common/dds/dds_context.h"
 #include "common/dds/qos.h"
 #include "common/dds/topics.h"
 #include "common/util/shutdown.h"
+#include "common/util/stop_token.h"
 
 namespace dtd3::dds {
 
@@ -34,9 +36,12 @@ template <typename T, typename PubSubType>
 class TypedWriter {
  public:
   // On a topic of the table (common/dds/topics.h), with its writer depth
-  // or `depth`.
-  TypedWriter(DdsContext* ctx, const Topic<T, PubSubType>& topic) : TypedWriter(ctx, topic, topic.info.writer_depth) {}
-  TypedWriter(DdsContext* ctx, const Topic<T, PubSubType>& topic, int depth) : ctx_(ctx) {
+  // or `depth`. A blocked Write() gives up when `stop` is requested (the
+  // owning service's token; the default is the process-wide flag only).
+  explicit TypedWriter(DdsContext* ctx, const Topic<T, PubSubType>& topic, util::StopToken stop = {})
+      : TypedWriter(ctx, topic, topic.info.writer_depth, std::move(stop)) {}
+  TypedWriter(DdsContext* ctx, const Topic<T, PubSubType>& topic, int depth, util::StopToken stop = {})
+      : ctx_(ctx), stop_(std::move(stop)) {
     namespace fdds = eprosima::fastdds::dds;
     const std::string name(topic.info.name);
     fdds::Topic* t = ctx->GetTopic(name, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
@@ -48,7 +53,7 @@ class TypedWriter {
   TypedWriter& operator=(const TypedWriter&) = delete;
 
   // True once queued. False if it could not be queued within `timeout` or
-  // the process is stopping (the caller counts it; nothing is dropped
+  // the writer's stop token (or the process) is stopping (the caller counts it; nothing is dropped
   // silently). Each attempt blocks at most the QoS max_blocking_time.
   bool Write(T& sample, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
@@ -58,7 +63,7 @@ class TypedWriter {
     while (true) {
       if (writer_->write(&sample)) return true;  // bool in Fast DDS 2.9, not a ReturnCode_t
       retries_.fetch_add(1, std::memory_order_relaxed);
-      if (std::chrono::steady_clock::now() >= deadline || util::StopRequested()) return false;
+      if (std::chrono::steady_clock::now() >= deadline || stop_.StopRequested()) return false;
       std::this_thread::sleep_for(backoff);
       backoff = std::min(backoff * 2, std::chrono::microseconds(5000));
     }
@@ -91,6 +96,7 @@ class TypedWriter {
 
  private:
   DdsContext* ctx_;
+  const util::StopToken stop_;
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::atomic<uint64_t> retries_{0};
 };
