@@ -6,6 +6,8 @@
 #include <memory>
 
 #include "app/command.h"
+#include "common/config/config.h"
+#include "common/config/policy_input.h"
 #include "common/env/types.h"
 #include "common/eval/evaluator.h"
 #include "common/nn/policy.h"
@@ -44,6 +46,34 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
+// The checkpoint says what its policy's input means (policy_input.textproto,
+// written by the learner): its settings replace the configuration's, a
+// contradicting --set is refused. An older checkpoint without the record is
+// evaluated with the configuration as given, and the user is told what to
+// pass if it was trained otherwise.
+void TakePolicyInputFromCheckpoint(const EvalArgs& args, config::Config* cfg) {
+  config::Config saved;
+  try {
+    if (!config::ReadPolicyInput(learner::ResolveCheckpointDir(args.checkpoint), &saved)) {
+      std::fprintf(stderr,
+                   "eval: warning: checkpoint %s does not record its policy-input settings (written by an older "
+                   "build); evaluating it with this configuration's env.observation %s, perception.pag_kf %s, "
+                   "perception.atrem %s. If it was trained otherwise, pass the training run's configuration: "
+                   "--config <run dir>/config.textproto\n",
+                   args.checkpoint.c_str(), config::EnvConfig::ObservationLayout_Name(cfg->env().observation()).c_str(),
+                   cfg->perception().pag_kf() ? "true" : "false", cfg->perception().atrem() ? "true" : "false");
+      return;
+    }
+    for (const config::InputDifference& d : config::ResolvePolicyInput(saved, args.config.overrides, cfg)) {
+      std::fprintf(stderr, "eval: %s %s, as the checkpoint was trained (the configuration says %s)\n", d.field.c_str(),
+                   d.saved.c_str(), d.given.c_str());
+    }
+    config::Validate(*cfg);
+  } catch (const std::exception& e) {
+    throw BadInput{"--checkpoint " + args.checkpoint + ": " + e.what()};
+  }
+}
+
 int RunEval(const EvalArgs& args) {
   config::Config cfg = args.config.Load();
   if (args.episodes < 0) throw BadInput{"--episodes (" + std::to_string(args.episodes) + ") must be > 0"};
@@ -72,6 +102,7 @@ int RunEval(const EvalArgs& args) {
     } catch (const std::exception& e) {
       throw BadInput{"--checkpoint " + args.checkpoint + ": " + e.what()};
     }
+    TakePolicyInputFromCheckpoint(args, &cfg);
     const policy::PolicyStateLayout layout = policy::PolicyStateLayoutFor(cfg);
     if (network->obs_dim() != layout.size()) {
       throw BadInput{"--checkpoint " + args.checkpoint + ": its policy takes " + std::to_string(network->obs_dim()) +

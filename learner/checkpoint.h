@@ -14,6 +14,11 @@
 //                          optimizers, RNG state)
 //   policy.f32             the actor as the flat float32 vector of
 //                          nn::PolicyNetwork (host byte order)
+//   policy_input.textproto what the policy's input means: env.observation
+//                          and the perception settings (written by the
+//                          learner service after the agent's Save;
+//                          common/config/policy_input.h)
+//   atrem/                 the online ATREM model, when it trained one
 //
 // Writers build everything in "<dir>.tmp" (BeginCheckpoint) and publish it
 // with CommitCheckpoint, which renames the old checkpoint to "<dir>.old",

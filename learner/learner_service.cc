@@ -14,6 +14,8 @@
 #include <string>
 #include <vector>
 
+#include "common/config/config.h"
+#include "common/config/policy_input.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/dds/status_publisher.h"
@@ -58,9 +60,9 @@ class LearnerService::Impl {
         checkpoint_dir_((std::filesystem::path(config.run().run_dir()) / "checkpoint").string()),
         dds_(dds),
         stop_(std::move(stop)),
-        requests_(dds_, dds::topics::kSampleRequests),
-        priorities_(dds_, dds::topics::kPriorities),
-        weights_(dds_, dds::topics::kWeights),
+        requests_(dds_, dds::topics::kSampleRequests, stop_),
+        priorities_(dds_, dds::topics::kPriorities, stop_),
+        weights_(dds_, dds::topics::kWeights, stop_),
         status_(dds_, "learner", learner_id, incarnation_, metrics),
         batches_(dds_, dds::topics::kSampleBatches),
         episodes_reader_(dds_, dds::topics::kEpisodes),
@@ -82,6 +84,7 @@ class LearnerService::Impl {
   int Run() {
     if (std::filesystem::exists(checkpoint_dir_ + "/manifest.txt") ||
         std::filesystem::exists(checkpoint_dir_ + ".old/manifest.txt")) {
+      CheckPolicyInputOfCheckpoint();
       agent_->Load(checkpoint_dir_);
       spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
     }
@@ -180,6 +183,20 @@ class LearnerService::Impl {
     c.replay_present = replay_present_;
     util::MutexLock lock(counters_mu_);
     counters_ = c;
+  }
+
+  // A checkpoint trained on other policy-input settings (a same-size state
+  // from the other front end, say) cannot be resumed: ConfigError naming
+  // the setting and both values.
+  void CheckPolicyInputOfCheckpoint() const {
+    config::Config saved;
+    if (!config::ReadPolicyInput(ResolveCheckpointDir(checkpoint_dir_), &saved)) return;  // an older checkpoint
+    const std::vector<config::InputDifference> diffs = config::DiffPolicyInput(saved, config_);
+    if (diffs.empty()) return;
+    const config::InputDifference& d = diffs.front();
+    throw config::ConfigError(d.field + " (" + d.given + ") does not match the checkpoint in " + checkpoint_dir_ +
+                              ", trained with " + d.field + " " + d.saved + " (" + std::to_string(diffs.size()) +
+                              " setting(s) of its policy input differ); resume with the run's own configuration");
   }
 
   // ATREM starts from the checkpoint's model if the learner resumed (the
@@ -369,6 +386,9 @@ class LearnerService::Impl {
     namespace fs = std::filesystem;
     try {
       agent_->Save(checkpoint_dir_);
+      // What the policy's input means (a crash before this line leaves a
+      // checkpoint without it, read as one from an older build).
+      config::WritePolicyInput(checkpoint_dir_, config_);
       // The bundle's ATREM part beside the agent (a crash between the two
       // leaves a checkpoint without it: StartAtrem then says so).
       if (atrem_ != nullptr) {

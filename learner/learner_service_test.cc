@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "common/config/config.h"
+#include "common/config/policy_input.h"
 #include "common/dds/dds_context.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
@@ -286,6 +287,52 @@ TEST_F(SignedLearnerServiceTest, SignsEveryBundleWithTheRunsKey) {
       },
       30s))
       << "bundles seen " << bundles;
+}
+
+// Every checkpoint says what its policy's input is (policy_input.textproto):
+// a learner of the same run resumes from it, and one whose front end differs
+// with the same state size (PAG-KF against ATREM) refuses it at start,
+// naming the setting and both values.
+TEST(LearnerServiceResumeTest, RefusesACheckpointOfAnotherPolicyInput) {
+  testing::ScopedTestDir dir{"dtd3_learner_resume_"};
+  auto config_with = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> o = {"transport.domain_id=" + std::to_string(1 + (getpid() * 7) % 230),
+                                  "transport.run_namespace=lr" + std::to_string(getpid()),
+                                  "run.run_dir=" + dir.path(),
+                                  "agent.kind=TD3",
+                                  "agent.network=MLP",
+                                  "agent.hidden=32",
+                                  "actor.teacher_fraction=0"};
+    o.insert(o.end(), extra.begin(), extra.end());
+    return config::LoadConfig(std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto", o);
+  };
+  const config::Config kf = config_with({"perception.pag_kf=true"});
+  const config::Config atrem = config_with({"perception.atrem=true"});
+  ASSERT_EQ(policy::PolicyStateLayoutFor(kf).size(), policy::PolicyStateLayoutFor(atrem).size())
+      << "the case a size check cannot see";
+  dds::DdsContext dds(kf.transport(), "learner");
+  util::StopSource stopped;
+  stopped.RequestStop();  // Run loads (or not), saves its checkpoint and returns
+  {
+    LearnerService first(kf, 0, MakeLearnerAgent(kf), &dds, stopped.token());
+    ASSERT_EQ(first.Run(), 0);
+  }
+  config::Config saved;
+  ASSERT_TRUE(config::ReadPolicyInput(dir.path() + "/checkpoint", &saved));
+  EXPECT_TRUE(saved.perception().pag_kf());
+  {
+    LearnerService again(kf, 0, MakeLearnerAgent(kf), &dds, stopped.token());
+    EXPECT_EQ(again.Run(), 0) << "the same run did not resume";
+  }
+  LearnerService other(atrem, 0, MakeLearnerAgent(atrem), &dds, stopped.token());
+  try {
+    other.Run();
+    FAIL() << "resumed a checkpoint of another front end";
+  } catch (const config::ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("perception.pag_kf (false)"), std::string::npos) << what;
+    EXPECT_NE(what.find("trained with perception.pag_kf true"), std::string::npos) << what;
+  }
 }
 
 TEST(LearnerServiceKeyTest, AMissingKeyFileIsAClearErrorAtStart) {
