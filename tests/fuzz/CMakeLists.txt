@@ -43,4 +43,13 @@ target_link_libraries(fuzz_make_seeds PRIVATE dtd3_wire dtd3_replay_core dtd3_nn
 # clang with -Werror=thread-safety: deploy/fuzz.sh builds it beside the
 # targets. The replay core is already in the fuzz targets above.
 add_custom_target(thread_safety)
-add_dependencies(thread_safety dtd3_replay_core dtd3_replay_service dtd3_dds dtd3_metrics dtd3_test_harness)
+add_dependencies(thread_safety dtd3_replay_core dtd3_replay_service dtd3_dds dtd3_metrics dtd3_test_harness
+  thread_safety_services)
+# The learner's and the actor's services (each has an annotated mutex):
+# their objects only. The analysis is done by the compiler, and linking them
+# would build every agent, LibTorch included, with clang.
+add_library(thread_safety_services OBJECT ${PROJECT_SOURCE_DIR}/learner/learner_service.cc
+  ${PROJECT_SOURCE_DIR}/actor/actor_service.cc ${PROJECT_SOURCE_DIR}/actor/actor_core.cc)
+target_include_directories(thread_safety_services PRIVATE ${PROJECT_SOURCE_DIR})
+target_compile_options(thread_safety_services PRIVATE ${DTD3_WARNINGS})
+target_link_libraries(thread_safety_services PRIVATE dtd3_proto dtd3_wire dtd3_dds dtd3_util dtd3_config Eigen3::Eigen spdlog::spdlog)
