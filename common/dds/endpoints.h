@@ -53,8 +53,9 @@ class TypedWriter {
   TypedWriter& operator=(const TypedWriter&) = delete;
 
   // True once queued. False if it could not be queued within `timeout` or
-  // the writer's stop token (or the process) is stopping (the caller counts it; nothing is dropped
-  // silently). Each attempt blocks at most the QoS max_blocking_time.
+  // the writer's stop token (or the process) is stopping (the caller counts
+  // it; nothing is dropped silently). Each attempt blocks at most the QoS
+  // max_blocking_time.
   bool Write(T& sample, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     // Under backpressure 2.9's write() often returns false at once instead
