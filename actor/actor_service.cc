@@ -18,6 +18,7 @@
 #include "actor/weights_bundle.h"
 #include "actor/weights_version_gate.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/source_pin.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/weights_signature.h"
 #include "common/dds/wire_checks.h"
@@ -185,15 +186,35 @@ class ActorService::Impl {
     c.weights_dropped = dropped_weights_;
     c.weights_bad_signature = bad_signature_weights_;
     c.credit_wait_s = credit_wait_s_;
+    c.credits_refused = credit_source_.refused();
     util::MutexLock lock(counters_mu_);
     counters_ = c;
   }
 
   void PollCredits(std::chrono::milliseconds timeout = 0ms) {
     credits_.Take(
-        [&](wire::InsertCredit& c) {
+        [&](wire::InsertCredit& c, uint64_t writer) {
           if (!dds::InsertCreditOk(c)) return;  // a foreign or newer format: ignore
-          gate_.OnCredit(c.headroom(), c.senders(), worker_.pending(), Clock::now());
+          // One replay server grants credit: another writer on the topic
+          // cannot hold this actor back (or let it run ahead) while it is
+          // live (dds::SourcePin).
+          const auto now = Clock::now();
+          const dds::SourcePin::Verdict v = credit_source_.Offer(writer, now);
+          if (v == dds::SourcePin::Verdict::kOtherWriter) {
+            uint64_t suppressed = 0;
+            if (credit_log_.ShouldLog(&suppressed)) {
+              spdlog::warn(
+                  "actor {}: ignored insert credits from a second writer on the credits topic while the replay "
+                  "server's writer is live (headroom {} claimed) [{} suppressed]",
+                  actor_id_, c.headroom(), suppressed);
+            }
+            return;
+          }
+          if (v == dds::SourcePin::Verdict::kNewlyPinned && credit_source_.takeovers() > 0) {
+            spdlog::info("actor {}: insert credits now come from a new writer (the replay server restarted?)",
+                         actor_id_);
+          }
+          gate_.OnCredit(c.headroom(), c.senders(), worker_.pending(), now);
         },
         timeout);
   }
@@ -385,7 +406,7 @@ class ActorService::Impl {
         "\"learner_step\":%llu,\"weights_latency_ms\":%.3f,\"weights_applied\":%llu,"
         "\"weights_rejected\":%llu,\"weights_dropped\":%llu,\"weights_followed_back\":%llu,\"weights_bad_signature\":%"
         "llu,\"write_retries\":%llu,"
-        "\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f}",
+        "\"first_weights_ms\":%.1f,\"credit_wait_s\":%.3f,\"credits_refused\":%llu}",
         static_cast<long long>(worker_.env_steps()), steps_per_s, static_cast<long long>(worker_.episodes()),
         static_cast<long long>(sent_transitions_), static_cast<long long>(unsent_transitions_),
         static_cast<long long>(unsent_episodes_), static_cast<unsigned long long>(policy_incarnation_),
@@ -393,7 +414,8 @@ class ActorService::Impl {
         static_cast<unsigned long long>(applied_weights_), static_cast<unsigned long long>(rejected_weights_),
         static_cast<unsigned long long>(dropped_weights_), static_cast<unsigned long long>(followed_back_),
         static_cast<unsigned long long>(bad_signature_weights_),
-        static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_);
+        static_cast<unsigned long long>(transitions_.retries()), first_weights_ms_, credit_wait_s_,
+        static_cast<unsigned long long>(credit_source_.refused()));
     spdlog::info(
         "actor {}: env steps/s {:.0f} env steps {} episodes {} sent {} policy version {} (learner step {}) "
         "weights rejected {} waited for insert credit {:.1f} s",
@@ -438,6 +460,11 @@ class ActorService::Impl {
   uint64_t atrem_step_ = 0;  // ATREM training steps of the applied bundle
   int64_t atrem_sent_ = 0, atrem_unsent_ = 0;
   InsertCreditGate gate_;
+  // The replay server's writer of credits; another is ignored while it is
+  // live (a restarted server's new writer takes over after 1 s of silence,
+  // half the gate's stale limit).
+  dds::SourcePin credit_source_{std::chrono::milliseconds(1000)};
+  util::RateLimitedLog credit_log_;
   double credit_wait_s_ = 0.0;  // time spent waiting for insert credit
   wire::TransitionBatch msg_;   // reused: no allocation per batch in steady state
   util::RateLimitedLog weights_log_;

@@ -48,6 +48,7 @@ struct ActorCounters {
   uint64_t weights_dropped = 0;        // of an earlier learner incarnation
   uint64_t weights_bad_signature = 0;  // not signed with the run's key (also in weights_rejected)
   double credit_wait_s = 0;            // time held back by the replay server's insert credits
+  uint64_t credits_refused = 0;        // credits of a second writer while the replay server's is live
 };
 
 // One actor, built from its parts:

@@ -228,6 +228,67 @@ TEST_F(ActorServiceTest, InsertCreditsHoldItBackAndReleaseIt) {
   EXPECT_GT(service_->Counters().env_steps, held_at) << "did not step again with unlimited headroom";
 }
 
+// Only the replay server's writer grants credit while it is live: a second
+// writer on the credits topic sending zero headroom four times as often
+// does not hold the actor back (before, each of its credits did, so the
+// actor waited most of the time). Once the replay server's writer has been
+// silent for a second, a new writer (a restarted server) is followed.
+TEST_F(ActorServiceTest, ASecondCreditWriterCannotHoldItBackWhileTheReplayServerIsLive) {
+  std::vector<wire::TransitionBatch> got;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        Credit(InsertCreditGate::kUnlimitedHeadroom);
+        TakeBatches(&got);
+        return !got.empty();
+      },
+      20s));
+  dds::DdsContext forger(config_.transport(), "forger");
+  CreditWriter forged(&forger, dds::topics::kInsertCredits);
+  uint64_t forged_seq = 1000000;
+  auto forge = [&] {
+    wire::InsertCredit c;
+    c.layout_hash(dds::kInsertCreditVersion);
+    c.seq_no(++forged_seq);
+    c.headroom(0);
+    c.senders(1);
+    EXPECT_TRUE(forged.Write(c, 1s));
+  };
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        Credit(InsertCreditGate::kUnlimitedHeadroom);
+        return forged.matched() >= 1;
+      },
+      10s));
+  const double wait_before = service_->Counters().credit_wait_s;
+  const int64_t steps_before = service_->Counters().env_steps;
+  for (int i = 0; i < 50; ++i) {  // ~1 s: the genuine server every 20 ms, the forger every 5 ms
+    Credit(InsertCreditGate::kUnlimitedHeadroom);
+    for (int k = 0; k < 4; ++k) {
+      forge();
+      std::this_thread::sleep_for(5ms);
+    }
+    TakeBatches(&got);
+  }
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().credits_refused >= 100; }, 5s))
+      << service_->Counters().credits_refused;
+  EXPECT_LT(service_->Counters().credit_wait_s - wait_before, 0.2) << "held back by the forged credits";
+  EXPECT_GT(service_->Counters().env_steps, steps_before);
+
+  // The replay server falls silent; the next writer is followed after 1 s.
+  const auto silent_from = Clock::now();
+  while (Clock::now() - silent_from < 1500ms) {
+    forge();
+    std::this_thread::sleep_for(10ms);
+  }
+  const int64_t held_at = service_->Counters().env_steps;
+  for (int i = 0; i < 50; ++i) {
+    forge();
+    TakeBatches(&got);
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ(service_->Counters().env_steps, held_at) << "a new writer's credits (zero headroom) were not followed";
+}
+
 // A replay server that stops reading fills its queue, and the actor's next
 // write blocks (for up to 30 s). Stopping the service ends that write at
 // once instead of waiting it out: the writer checks the service's token,

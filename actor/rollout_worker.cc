@@ -169,7 +169,8 @@ void RolloutWorker::Tick() {
   }
 
   const int ad = env::kActDim;
-  const int r_at = sd + layout_.action_width();  // reward, cost follow s, the action row
+  const int r_at = layout_.RowOffset(dds::Field::reward);  // reward, cost follow s, the action row
+  const int c_at = layout_.RowOffset(dds::Field::cost);
   if (static_cast<size_t>(pending_ + k_ * n_step_) * record_stride() > records_.size()) {
     records_.resize(static_cast<size_t>(pending_ + k_ * n_step_) * record_stride());  // only if the service fell behind
   }
@@ -186,9 +187,9 @@ void RolloutWorker::Tick() {
       block[ad] = labelled ? 1.0f : 0.0f;
     }
     slot[r_at] = r.reward;
-    slot[r_at + 1] = r.cost;
+    slot[c_at] = r.cost;
     if (r.terminated && finished_[i].outcome == env::Outcome::kCollision) {
-      slot[r_at + 1] += static_cast<float>(collision_extra_cost_);
+      slot[c_at] += static_cast<float>(collision_extra_cost_);
     }
     ++count_[i];
     const float* next = next_state_.data() + i * sd;
@@ -229,22 +230,22 @@ void RolloutWorker::DrawNextScenario(int i) {
 
 void RolloutWorker::EmitOldest(int i, const float* next_state, bool terminated, bool truncated) {
   const int sd = layout_.obs_dim;
-  const int r_at = sd + layout_.action_width();
+  const int r_at = layout_.RowOffset(dds::Field::reward), c_at = layout_.RowOffset(dds::Field::cost);
   const float* first = WindowSlot(i, head_[i]);
   double reward = 0.0, cost = 0.0, discount = 1.0;
   for (int k = 0; k < count_[i]; ++k) {
     const float* entry = WindowSlot(i, (head_[i] + k) % n_step_);
     reward += discount * entry[r_at];
-    cost += discount * entry[r_at + 1];
+    cost += discount * entry[c_at];
     discount *= gamma_;
   }
   float* rec = records_.data() + static_cast<size_t>(pending_) * record_stride();
   std::memcpy(rec, first, r_at * sizeof(float));  // s a
   rec[r_at] = static_cast<float>(reward);
-  rec[r_at + 1] = static_cast<float>(cost);
-  std::memcpy(rec + r_at + 2, next_state, sd * sizeof(float));
-  rec[r_at + 2 + sd] = terminated ? 1.0f : 0.0f;
-  rec[r_at + 3 + sd] = truncated ? 1.0f : 0.0f;
+  rec[c_at] = static_cast<float>(cost);
+  std::memcpy(rec + layout_.RowOffset(dds::Field::next_obs), next_state, sd * sizeof(float));
+  rec[layout_.RowOffset(dds::Field::terminated)] = terminated ? 1.0f : 0.0f;
+  rec[layout_.RowOffset(dds::Field::truncated)] = truncated ? 1.0f : 0.0f;
   ++pending_;
   head_[i] = (head_[i] + 1) % n_step_;
   --count_[i];
@@ -253,21 +254,23 @@ void RolloutWorker::EmitOldest(int i, const float* next_state, bool terminated, 
 int RolloutWorker::TakeBatch(int max_count, std::vector<float>* data, std::vector<uint8_t>* flags) {
   const int n = std::min(max_count, pending_);
   const int stride = record_stride();
-  const int sd = layout_.obs_dim;
-  const int ad = layout_.action_width();  // the action row, with the teacher block if any
   data->resize(static_cast<size_t>(n) * layout_.floats_per_item());
   flags->resize(static_cast<size_t>(n) * dds::TransitionLayout::kFlagsPerItem);
-  float* d = data->data();
-  uint8_t* f = flags->data();
-  for (int j = 0; j < n; ++j) {
-    const float* rec = records_.data() + static_cast<size_t>(j) * stride;
-    std::memcpy(d + layout_.obs(n) + static_cast<size_t>(j) * sd, rec, sd * sizeof(float));
-    std::memcpy(d + layout_.act(n) + static_cast<size_t>(j) * ad, rec + sd, ad * sizeof(float));
-    d[layout_.reward(n) + j] = rec[sd + ad];
-    d[layout_.cost(n) + j] = rec[sd + ad + 1];
-    std::memcpy(d + layout_.next_obs(n) + static_cast<size_t>(j) * sd, rec + sd + ad + 2, sd * sizeof(float));
-    f[layout_.terminated(n) + j] = rec[2 * sd + ad + 2] != 0.0f;
-    f[layout_.truncated(n) + j] = rec[2 * sd + ad + 3] != 0.0f;
+  // Record row -> the field's block, field by field (transition_fields.h).
+  for (int k = 0; k < dds::kNumTransitionFields; ++k) {
+    const auto field = static_cast<dds::Field>(k);
+    const int at = layout_.RowOffset(field), width = layout_.Width(field);
+    const size_t block = layout_.Block(field, static_cast<size_t>(n));
+    if (dds::kTransitionFields[k].flag) {
+      uint8_t* f = flags->data() + block;
+      for (int j = 0; j < n; ++j) f[j] = records_[static_cast<size_t>(j) * stride + at] != 0.0f;
+    } else {
+      float* d = data->data() + block;
+      for (int j = 0; j < n; ++j) {
+        std::memcpy(d + static_cast<size_t>(j) * width, records_.data() + static_cast<size_t>(j) * stride + at,
+                    width * sizeof(float));
+      }
+    }
   }
   std::memmove(records_.data(), records_.data() + static_cast<size_t>(n) * stride,
                static_cast<size_t>(pending_ - n) * stride * sizeof(float));

@@ -108,7 +108,7 @@ class RolloutWorker {
   // from `next_state`, and drops it from the window.
   void EmitOldest(int i, const float* next_state, bool terminated, bool truncated);
   float* WindowSlot(int i, int k) { return window_.data() + (static_cast<size_t>(i) * n_step_ + k) * window_stride(); }
-  int window_stride() const { return layout_.obs_dim + layout_.action_width() + 2; }  // s a(+teacher) r c
+  int window_stride() const { return layout_.RowOffset(dds::Field::next_obs); }  // s a(+teacher) r c
 
   config::ActorConfig actor_;
   env::VecEnv vec_;
@@ -141,8 +141,9 @@ class RolloutWorker {
   std::vector<env::StepResult> results_;
   std::vector<env::EpisodeMetrics> finished_;
   std::vector<env::EpisodeMetrics> episodes_out_;
-  // Pending records, kRecord layout: s a r c s' terminated truncated.
-  int record_stride() const { return layout_.floats_per_item() + 2; }
+  // Pending records, one row each (TransitionLayout::RowOffset): s a r c s'
+  // terminated truncated.
+  int record_stride() const { return layout_.row_floats(); }
   std::vector<float> records_;
   int pending_ = 0;
   int64_t env_steps_ = 0;

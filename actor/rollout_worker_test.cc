@@ -76,7 +76,7 @@ TEST(RolloutWorkerTest, WarmupActsRandomlyWithoutThePolicy) {
   const dds::TransitionLayout l = worker.layout();
   double mean = 0;
   for (int j = 0; j < n * env::kActDim; ++j) {
-    const float a = data[l.act(n) + j];
+    const float a = data[l.action(n) + j];
     EXPECT_GE(a, -1.0f);
     EXPECT_LE(a, 1.0f);
     mean += a;
@@ -427,7 +427,7 @@ Spread ActionSpread(RolloutWorker& worker, int ticks) {
   double sum = 0, sq = 0;
   const int m = n * env::kActDim;
   for (int j = 0; j < m; ++j) {
-    const double a = data[l.act(n) + j];
+    const double a = data[l.action(n) + j];
     s.min = std::min(s.min, a);
     s.max = std::max(s.max, a);
     const double u = std::atanh(std::clamp(a, -0.999999, 0.999999));
@@ -487,7 +487,7 @@ TEST(RolloutWorkerTest, SampledExplorationIsReproducibleFromTheActorSeed) {
     std::vector<uint8_t> flags;
     const int n = worker.TakeBatch(20, &data, &flags);
     const dds::TransitionLayout l = worker.layout();
-    return std::vector<float>(data.begin() + l.act(n), data.begin() + l.act(n) + n * env::kActDim);
+    return std::vector<float>(data.begin() + l.action(n), data.begin() + l.action(n) + n * env::kActDim);
   };
   EXPECT_EQ(actions(3), actions(3));
   EXPECT_NE(actions(3), actions(4));

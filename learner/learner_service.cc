@@ -18,6 +18,8 @@
 #include "common/config/policy_input.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
+#include "common/dds/source_pin.h"
+#include "common/dds/writer_sequence.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/weights_signature.h"
 #include "common/dds/wire_checks.h"
@@ -116,11 +118,21 @@ class LearnerService::Impl {
     while (!stop_.StopRequested() && (budget <= 0 || agent_->updates() < budget)) {
       IssueRequests();
       batches_.Take(
-          [&](wire::SampleBatch& b) {
+          [&](wire::SampleBatch& b, uint64_t writer) {
             // Several batches can be in flight: none past the budget (its
             // samples are simply not used).
             if (budget > 0 && agent_->updates() >= budget) return;
             const auto t0 = Clock::now();
+            switch (FromTheReplayServer(writer)) {
+              case dds::SourcePin::Verdict::kOtherWriter:
+                held_batches_.Hold(writer, b);  // a restarted replay server's, if it takes over
+                return;
+              case dds::SourcePin::Verdict::kNewlyPinned:
+                for (wire::SampleBatch& h : held_batches_.Release(writer)) Learn(h);
+                break;
+              case dds::SourcePin::Verdict::kPinned:
+                break;
+            }
             Learn(b);
             busy_s += std::chrono::duration<double>(Clock::now() - t0).count();
           },
@@ -129,11 +141,14 @@ class LearnerService::Impl {
         atrem_samples_->Take([&](wire::AtremSamples& m) { AddAtremSamples(m); }, 0ms);
       }
       episodes_reader_.Take(
-          [&](wire::EpisodeReport& e) {
+          [&](wire::EpisodeReport& e, uint64_t writer) {
             if (!dds::EpisodeReportOk(e)) {
               ++rejected_episodes_;
               return;
             }
+            // A report re-sent after a rematch counts once (its cost
+            // would otherwise count twice for the Lagrange multiplier).
+            if (!episode_sequence_.Offer(writer, e.seq_no())) return;
             episodes_.Add(e);
             EpisodeReport report;
             report.cost = e.episode_cost();
@@ -178,6 +193,8 @@ class LearnerService::Impl {
     c.samples_consumed = samples_consumed_;
     c.rejected_batches = rejected_batches_;
     c.rejected_episodes = rejected_episodes_;
+    c.foreign_batches = batch_source_.refused();
+    c.duplicate_episodes = episode_sequence_.duplicates();
     c.expired_requests = expired_requests_;
     c.episodes = static_cast<uint64_t>(episodes_.total());
     c.replay_present = replay_present_;
@@ -283,6 +300,25 @@ class LearnerService::Impl {
     }
   }
 
+  // One replay server answers this learner's requests: a batch of another
+  // writer on the topic is refused (and counted) while the pinned one is
+  // live (dds::SourcePin); a restarted replay server's new writer takes
+  // over after 0.5 s of silence. Returns the pin's verdict.
+  dds::SourcePin::Verdict FromTheReplayServer(uint64_t writer) {
+    const dds::SourcePin::Verdict v = batch_source_.Offer(writer, Clock::now());
+    if (v == dds::SourcePin::Verdict::kOtherWriter) {
+      uint64_t suppressed = 0;
+      if (foreign_log_.ShouldLog(&suppressed)) {
+        spdlog::warn("learner: ignored a sample batch from a second writer while the replay server's is live [{} "
+                     "suppressed]",
+                     suppressed);
+      }
+    } else if (v == dds::SourcePin::Verdict::kNewlyPinned && batch_source_.takeovers() > 0) {
+      spdlog::info("learner: sample batches now come from a new writer (the replay server restarted?)");
+    }
+    return v;
+  }
+
   void Reject(const std::string& why) {
     ++rejected_batches_;
     uint64_t suppressed = 0;
@@ -317,9 +353,9 @@ class LearnerService::Impl {
     batch.obs_dim = layout_.obs_dim;
     batch.act_dim = layout_.act_dim;
     batch.obs = d + layout_.obs(n);
-    batch.act = d + layout_.act(n);
+    batch.act = d + layout_.action(n);
     if (layout_.expert_dim > 0) {  // [a, a_e, labelled] rows: the agent takes a and a_e apart
-      SplitTeacherBlock(layout_, d + layout_.act(n), n, &actions_, &expert_);
+      SplitTeacherBlock(layout_, d + layout_.action(n), n, &actions_, &expert_);
       batch.act = actions_.data();
       batch.expert_act = expert_.data();
     }
@@ -443,8 +479,8 @@ class LearnerService::Impl {
         "\"episodes\":%llu,\"episode_return\":%.3f,\"episode_cost\":%.3f,\"success_rate\":%.3f,"
         "\"collision_rate\":%.3f,\"out_of_bounds_rate\":%.3f,\"timeout_rate\":%.3f,\"mean_speed_mps\":%.3f,"
         "\"mean_episode_steps\":%.1f,"
-        "\"rejected_batches\":%llu,\"rejected_episodes\":%llu,\"expired_requests\":%llu,\"unsent_priority_updates\":%"
-        "llu,\"min_is_weight\":%.5g}",
+        "\"rejected_batches\":%llu,\"rejected_episodes\":%llu,\"foreign_batches\":%llu,\"duplicate_episodes\":%llu,"
+        "\"expired_requests\":%llu,\"unsent_priority_updates\":%llu,\"min_is_weight\":%.5g}",
         static_cast<long long>(agent_->updates()), updates_per_s, busy,
         static_cast<unsigned long long>(samples_consumed_), static_cast<unsigned long long>(incarnation_),
         static_cast<unsigned long long>(version_), critic_loss_, actor_loss_, mean_q_,
@@ -453,7 +489,8 @@ class LearnerService::Impl {
         episodes_.Rate(env::Outcome::kCollision), episodes_.Rate(env::Outcome::kOutOfBounds),
         episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(), episodes_.MeanSteps(),
         static_cast<unsigned long long>(rejected_batches_), static_cast<unsigned long long>(rejected_episodes_),
-        static_cast<unsigned long long>(expired_requests_), static_cast<unsigned long long>(unsent_priority_updates_),
+        static_cast<unsigned long long>(batch_source_.refused()),
+        static_cast<unsigned long long>(episode_sequence_.duplicates()), static_cast<unsigned long long>(expired_requests_), static_cast<unsigned long long>(unsent_priority_updates_),
         min_is_weight_);
     // The agent's own metrics go after the fixed fields, as
     // ,"name":value in the JSON and " name value" on the status line.
@@ -568,6 +605,14 @@ class LearnerService::Impl {
   uint64_t samples_consumed_ = 0;
   uint64_t rejected_batches_ = 0;
   uint64_t rejected_episodes_ = 0;
+  // The replay server's writer of sample batches; a restarted server's new
+  // writer takes over after 0.5 s of silence, and gets the answers refused
+  // before that back (held_batches_: a refused answer is otherwise lost
+  // until its request is re-issued after 30 s).
+  dds::SourcePin batch_source_{std::chrono::milliseconds(500)};
+  dds::HeldSamples<wire::SampleBatch> held_batches_{config::kMaxRequestsInFlight};
+  dds::WriterSequence episode_sequence_;                           // each actor writer's last episode seq_no
+  util::RateLimitedLog foreign_log_;
   uint64_t expired_requests_ = 0;
   uint64_t unsent_priority_updates_ = 0;
   uint64_t unsent_weights_ = 0;

@@ -48,6 +48,8 @@ struct LearnerCounters {
   uint64_t samples_consumed = 0;
   uint64_t rejected_batches = 0;   // wrong layout, dimensions, sizes or request id
   uint64_t rejected_episodes = 0;  // negative or non-finite cost or return, another format
+  uint64_t foreign_batches = 0;    // sample batches of a writer other than the replay server's (dds::SourcePin)
+  uint64_t duplicate_episodes = 0;  // episode reports re-sent by their writer, counted once
   uint64_t expired_requests = 0;   // re-issued after 30 s unanswered
   uint64_t episodes = 0;           // episode reports taken
   bool replay_present = false;     // a replay server's endpoints are matched

@@ -261,6 +261,73 @@ TEST_F(LearnerServiceTest, RefusesBadEpisodeReports) {
       << "episodes " << service_->Counters().episodes << " rejected " << service_->Counters().rejected_episodes;
 }
 
+// An episode report counts once per writer and number: one its writer
+// re-sends (after a rematch) is a duplicate; another writer's numbers, even
+// claiming the same actor far ahead, are its own and do not make the first
+// writer's next report look old.
+TEST_F(LearnerServiceTest, AResentEpisodeReportCountsOnceAndAnotherWritersNumbersAreItsOwn) {
+  auto report = [](uint64_t seq) {
+    wire::EpisodeReport e;
+    e.layout_hash(dds::kEpisodeReportVersion);
+    e.actor_id(0);
+    e.seq_no(seq);
+    e.outcome(0);
+    e.steps(10);
+    e.episode_cost(1.0);
+    e.episode_return(-5.0);
+    return e;
+  };
+  for (uint64_t seq : {1, 2, 3, 2}) {
+    wire::EpisodeReport e = report(seq);
+    ASSERT_TRUE(episodes_->Write(e));
+  }
+  dds::DdsContext forger(config_.transport(), "forger");
+  EpisodeWriter forged(&forger, dds::topics::kEpisodes);
+  ASSERT_TRUE(forged.WaitForMatch(1, 10s));
+  wire::EpisodeReport ahead = report(1000000);
+  ASSERT_TRUE(forged.Write(ahead));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().episodes == 4; }, 10s));
+  wire::EpisodeReport next = report(4);
+  ASSERT_TRUE(episodes_->Write(next));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().episodes == 5; }, 10s))
+      << "episodes " << service_->Counters().episodes;
+  EXPECT_EQ(service_->Counters().duplicate_episodes, 1u);
+}
+
+// One replay server answers the learner. A second writer answering the same
+// requests while the replay server's writer is live is refused: the learner
+// trains only on the genuine answers (before, on both: a late answer to a
+// known request is used).
+TEST_F(LearnerServiceTest, ASecondBatchWriterCannotFeedItWhileTheReplayServerIsLive) {
+  int genuine = 0;
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        genuine += Serve([](const wire::SampleRequest&, wire::SampleBatch*) {});
+        return genuine >= 2;
+      },
+      20s));
+  dds::DdsContext forger(config_.transport(), "forger");
+  BatchWriter forged(&forger, dds::topics::kSampleBatches);
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        genuine += Serve([](const wire::SampleRequest&, wire::SampleBatch*) {});
+        return forged.matched() >= 1;
+      },
+      10s));
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        genuine += Serve([&](const wire::SampleRequest&, wire::SampleBatch* b) {
+          wire::SampleBatch copy = *b;  // the same request answered again, by the forger
+          EXPECT_TRUE(forged.Write(copy));
+        });
+        return service_->Counters().foreign_batches >= 10;
+      },
+      20s))
+      << "foreign batches " << service_->Counters().foreign_batches;
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().updates >= genuine - 2; }, 10s));
+  EXPECT_LE(service_->Counters().updates, genuine) << "trained on forged answers";
+}
+
 // With transport.weights_key_file every bundle carries the HMAC of the
 // run's key over all of it.
 class SignedLearnerServiceTest : public LearnerServiceTest {

@@ -15,6 +15,7 @@
 
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/source_pin.h"
 #include "common/dds/layout.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/wire_checks.h"
@@ -138,6 +139,8 @@ class ReplayService::Impl {
     c.conflicting_batches = conflicting_batches_.load();
     c.bad_priority_updates = bad_priority_updates_.load();
     c.bad_requests = bad_requests_.load();
+    c.foreign_requests = foreign_requests_.load();
+    c.foreign_priority_updates = foreign_priority_updates_.load();
     c.unsent_batches = unsent_batches_.load();
     {
       util::MutexLock lock(by_actor_mu_);
@@ -272,30 +275,71 @@ class ReplayService::Impl {
     }
   }
 
+  // One learner asks for samples and updates priorities: a sample of
+  // another writer on the topic is refused (and counted in `*foreign`)
+  // while the pinned learner writer is live (dds::SourcePin). Returns the
+  // pin's verdict.
+  dds::SourcePin::Verdict FromTheLearner(dds::SourcePin* pin, uint64_t writer, const char* what,
+                                         std::atomic<uint64_t>* foreign) {
+    const dds::SourcePin::Verdict v = pin->Offer(writer, Clock::now());
+    if (v == dds::SourcePin::Verdict::kOtherWriter) {
+      foreign->fetch_add(1, std::memory_order_relaxed);
+      uint64_t suppressed = 0;
+      if (foreign_log_.ShouldLog(&suppressed)) {
+        spdlog::warn("replay: ignored a {} from a second writer while the learner's writer is live [{} suppressed]",
+                     what, suppressed);
+      }
+    } else if (v == dds::SourcePin::Verdict::kNewlyPinned && pin->takeovers() > 0) {
+      spdlog::info("replay: {}s now come from a new writer (the learner restarted?)", what);
+    }
+    return v;
+  }
+
   void SampleLoop() {
     std::deque<wire::SampleRequest> pending;
+    // Requests of a writer the pin refused, for when it takes over.
+    dds::HeldSamples<wire::SampleRequest> held_requests(config::kMaxRequestsInFlight);
     wire::SampleBatch out;
     std::vector<Key> keys;
     std::vector<double> td;
     std::vector<int32_t> actor_ids;
     std::vector<int64_t> versions;
     while (!stop_.StopRequested()) {
+      auto accept = [&](const wire::SampleRequest& r) {
+        if (dds::SampleRequestLayoutOk(r, layout_.Hash())) {
+          pending.push_back(r);
+          return;
+        }
+        bad_requests_.fetch_add(1, std::memory_order_relaxed);
+        uint64_t suppressed = 0;
+        if (request_log_.ShouldLog(&suppressed)) {
+          spdlog::warn("replay: ignored sample request {} from learner {}: layout hash {} != {} [{} suppressed]",
+                       r.request_id(), r.learner_id(), r.layout_hash(), layout_.Hash(), suppressed);
+        }
+      };
       requests_.Take(
-          [&](wire::SampleRequest& r) {
-            if (dds::SampleRequestLayoutOk(r, layout_.Hash())) {
-              pending.push_back(r);
-              return;
+          [&](wire::SampleRequest& r, uint64_t writer) {
+            switch (FromTheLearner(&request_source_, writer, "sample request", &foreign_requests_)) {
+              case dds::SourcePin::Verdict::kOtherWriter:
+                held_requests.Hold(writer, r);  // a restarted learner's, if it takes over
+                return;
+              case dds::SourcePin::Verdict::kNewlyPinned:
+                for (const wire::SampleRequest& h : held_requests.Release(writer)) accept(h);
+                break;
+              case dds::SourcePin::Verdict::kPinned:
+                break;
             }
-            bad_requests_.fetch_add(1, std::memory_order_relaxed);
-            uint64_t suppressed = 0;
-            if (request_log_.ShouldLog(&suppressed)) {
-              spdlog::warn("replay: ignored sample request {} from learner {}: layout hash {} != {} [{} suppressed]",
-                           r.request_id(), r.learner_id(), r.layout_hash(), layout_.Hash(), suppressed);
-            }
+            accept(r);
           },
           pending.empty() ? 20ms : 0ms);
       priorities_.Take(
-          [&](wire::PriorityUpdate& u) {
+          [&](wire::PriorityUpdate& u, uint64_t writer) {
+            // A refused update is dropped, not held: priorities are estimates
+            // the next sample of the item refreshes.
+            if (FromTheLearner(&priority_source_, writer, "priority update", &foreign_priority_updates_) ==
+                dds::SourcePin::Verdict::kOtherWriter) {
+              return;
+            }
             if (!dds::PriorityUpdateShapeOk(u, layout_.Hash())) {
               bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
               return;
@@ -330,18 +374,8 @@ class ReplayService::Impl {
       out.is_weights().resize(n);
       actor_ids.resize(n);
       versions.resize(n);
-      float* d = out.data().data();
-      uint8_t* f = out.flags().data();
       SampleOutput so;
-      so.transitions.size = b;
-      so.transitions.shape = table_->shape();
-      so.transitions.obs = d + layout_.obs(n);
-      so.transitions.action = d + layout_.act(n);
-      so.transitions.reward = d + layout_.reward(n);
-      so.transitions.cost = d + layout_.cost(n);
-      so.transitions.next_obs = d + layout_.next_obs(n);
-      so.transitions.terminated = f + layout_.terminated(n);
-      so.transitions.truncated = f + layout_.truncated(n);
+      BindBatchBlocks(&so.transitions, layout_, table_->shape(), n, out.data().data(), out.flags().data());
       so.transitions.actor_id = actor_ids.data();
       so.transitions.policy_version = versions.data();
       so.keys = out.keys().data();
@@ -489,7 +523,7 @@ class ReplayService::Impl {
         "\"inserts_per_s\":%.1f,"
         "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
         "\"duplicate_batches\":%llu,\"conflicting_batches\":%llu,\"senders\":%llu,\"stale_priority_updates\":%lld,"
-        "\"bad_priority_updates\":%llu,\"bad_requests\":%llu,"
+        "\"bad_priority_updates\":%llu,\"bad_requests\":%llu,\"foreign_requests\":%llu,\"foreign_priority_updates\":%llu,"
         "\"unsent_batches\":%llu,\"beta\":%.4f,\"priority_updates\":%lld,\"restored_items\":%lld,"
         "\"snapshots\":%llu,\"failed_snapshots\":%llu,\"last_snapshot_items\":%lld,\"last_snapshot_ms\":%.1f,"
         "\"last_snapshot_stall_ms\":%.3f,\"max_snapshot_stall_ms\":%.3f,\"last_snapshot_unix_ns\":%llu}",
@@ -500,7 +534,9 @@ class ReplayService::Impl {
         static_cast<unsigned long long>(duplicate_batches_.load()),
         static_cast<unsigned long long>(conflicting_batches_.load()), static_cast<unsigned long long>(senders_.load()),
         static_cast<long long>(s.stale_priority_updates), static_cast<unsigned long long>(bad_priority_updates_.load()),
-        static_cast<unsigned long long>(bad_requests_.load()), static_cast<unsigned long long>(unsent_batches_.load()),
+        static_cast<unsigned long long>(bad_requests_.load()), static_cast<unsigned long long>(foreign_requests_.load()),
+        static_cast<unsigned long long>(foreign_priority_updates_.load()),
+        static_cast<unsigned long long>(unsent_batches_.load()),
         s.beta, static_cast<long long>(s.priority_updates), static_cast<long long>(restored_items_),
         static_cast<unsigned long long>(sc.written), static_cast<unsigned long long>(sc.failed),
         static_cast<long long>(sc.last_items), sc.last_ms, sc.last_stall_ms, sc.max_stall_ms,
@@ -545,6 +581,15 @@ class ReplayService::Impl {
   std::atomic<uint64_t> conflicting_batches_{0};  // from a writer other than the one owning the claimed identity
   std::atomic<uint64_t> bad_priority_updates_{0};
   std::atomic<uint64_t> bad_requests_{0};
+  std::atomic<uint64_t> foreign_requests_{0};          // from a writer other than the pinned learner's
+  std::atomic<uint64_t> foreign_priority_updates_{0};  // likewise
+  // The learner's writers of requests and of priority updates (SampleLoop's
+  // thread only). A restarted learner's new writers take over after 0.5 s
+  // of silence of the old ones; its requests refused before that are held
+  // and served then (SampleLoop's held_requests).
+  dds::SourcePin request_source_{std::chrono::milliseconds(500)};
+  dds::SourcePin priority_source_{std::chrono::milliseconds(500)};
+  util::RateLimitedLog foreign_log_;
   util::RateLimitedLog request_log_;  // sampling thread only
   std::atomic<uint64_t> unsent_batches_{0};
   mutable util::Mutex by_actor_mu_;

@@ -68,6 +68,9 @@ struct ReplayCounters {
   uint64_t conflicting_batches = 0;  // from a writer other than the one owning the claimed identity
   uint64_t bad_priority_updates = 0;
   uint64_t bad_requests = 0;    // sample requests of another layout
+  // Refused: from a writer other than the learner's (dds::SourcePin).
+  uint64_t foreign_requests = 0;
+  uint64_t foreign_priority_updates = 0;
   uint64_t unsent_batches = 0;  // sample batches that could not be written
   uint64_t senders = 0;         // live senders (what the insert credits divide among)
 };

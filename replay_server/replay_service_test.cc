@@ -311,5 +311,68 @@ TEST_F(ReplayServiceTest, PriorityUpdatesSteerThePrioritizedSampler) {
   EXPECT_EQ(service_->Counters().bad_priority_updates, 0u);
 }
 
+// One learner asks for samples and sets priorities. A second participant
+// writing requests and priority updates (with the learner's id) while the
+// learner's writers are live is refused: none of its requests is answered
+// and none of its updates reaches the table (dds::SourcePin).
+TEST_F(ReplayServiceTest, ASecondWriterCannotRequestOrReprioritiseWhileTheLearnerIsLive) {
+  Start(config::ReplayConfig::PRIORITIZED);
+  for (uint64_t seq = 0; seq < 4; ++seq) Write(Batch(4, seq));
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().inserts == 4 * kBatch; }, 10s));
+  wire::SampleRequest first = Request(1, 4);
+  ASSERT_TRUE(requests_->Write(first));
+  wire::SampleBatch b;
+  ASSERT_TRUE(Answer(1, &b, 10s));
+  const uint64_t key = b.keys()[0];
+  // Writes a request and a priority update of `writer`'s learner.
+  auto send = [&](RequestWriter* requests, PriorityWriter* priorities, uint64_t id, float td) {
+    wire::SampleRequest r = Request(id, 4);
+    wire::PriorityUpdate u;
+    u.layout_hash(layout_.Hash());
+    u.learner_id(0);
+    u.seq_no(id);
+    u.keys().push_back(key);
+    u.td_errors().push_back(td);
+    return requests->Write(r) && priorities->Write(u);
+  };
+  bool forged_answered = false;
+  auto take_answers = [&] {
+    batches_->Take([&](wire::SampleBatch& a) { forged_answered |= a.request_id() >= 100000; }, 10ms);
+  };
+  uint64_t genuine_id = 2, forged_id = 100000;
+  int64_t genuine_updates = 0;
+  auto learner_goes_on = [&] {
+    EXPECT_TRUE(send(requests_.get(), priorities_.get(), genuine_id++, 1.0f));
+    ++genuine_updates;
+    take_answers();
+  };
+
+  // The forger joins while the learner goes on (so its writers stay live).
+  dds::DdsContext forger(config_.transport(), "forger");
+  RequestWriter forged_requests(&forger, dds::topics::kSampleRequests);
+  PriorityWriter forged_priorities(&forger, dds::topics::kPriorities);
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        learner_goes_on();
+        return forged_requests.matched() >= 1 && forged_priorities.matched() >= 1;
+      },
+      10s));
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        learner_goes_on();
+        EXPECT_TRUE(send(&forged_requests, &forged_priorities, forged_id++, 1e6f));
+        const ReplayCounters c = service_->Counters();
+        return c.foreign_requests >= 10 && c.foreign_priority_updates >= 10;
+      },
+      20s));
+  // Whatever was in flight has arrived: the genuine updates all count, the
+  // forged ones none, and no forged request was answered.
+  ASSERT_TRUE(WaitUntil([&] { return service_->Counters().priority_updates >= genuine_updates; }, 10s));
+  for (int i = 0; i < 10; ++i) take_answers();
+  EXPECT_EQ(service_->Counters().priority_updates, genuine_updates);
+  EXPECT_FALSE(forged_answered);
+  EXPECT_EQ(service_->Counters().bad_priority_updates, 0u);
+}
+
 }  // namespace
 }  // namespace dtd3::replay

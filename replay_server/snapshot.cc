@@ -32,20 +32,15 @@ struct Column {
   int64_t per_row;
 };
 
-// The columns of a state, in file order. Mutable access for reading into.
+// The columns of a state, in file order. Mutable access for reading into:
+// the stored fields in list order (DTD3_TRANSITION_STORED_FIELDS), then the
+// priorities of a prioritised table.
 std::vector<Column> Columns(TableState& t) {
-  const int od = t.shape.obs_dim, ad = t.shape.act_dim;
   TransitionBatch& b = t.items;
   std::vector<Column> c = {
-      {"obs", b.obs.data(), sizeof(float), od},
-      {"action", b.action.data(), sizeof(float), ad},
-      {"reward", b.reward.data(), sizeof(float), 1},
-      {"cost", b.cost.data(), sizeof(float), 1},
-      {"next_obs", b.next_obs.data(), sizeof(float), od},
-      {"terminated", b.terminated.data(), sizeof(uint8_t), 1},
-      {"truncated", b.truncated.data(), sizeof(uint8_t), 1},
-      {"actor_id", b.actor_id.data(), sizeof(int32_t), 1},
-      {"policy_version", b.policy_version.data(), sizeof(int64_t), 1},
+#define DTD3_X(name, type, width) {#name, b.name.data(), sizeof(type), t.shape.Width(dds::FieldWidth::width)},
+      DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
   };
   if (t.sampler == ReplayConfig::PRIORITIZED) c.push_back({"priority", t.priorities.data(), sizeof(double), 1});
   return c;

@@ -52,15 +52,9 @@ Table::Table(const ReplayConfig& config, TransitionShape shape, TableOptions opt
       limiter_(&mu_, RateLimiter::ParamsFromConfig(config)),
       selector_(MakeSelector(config)),
       rng_(config.seed()),
-      obs_(capacity_ * shape.obs_dim),
-      action_(capacity_ * shape.act_dim),
-      reward_(capacity_),
-      cost_(capacity_),
-      next_obs_(capacity_ * shape.obs_dim),
-      terminated_(capacity_),
-      truncated_(capacity_),
-      actor_id_(capacity_),
-      policy_version_(capacity_),
+#define DTD3_X(name, type, width) name##_(capacity_ * shape.Width(dds::FieldWidth::width)),
+      DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
       key_base_(options.first_key),
       next_key_(options.first_key) {
   counters_.capacity = capacity_;
@@ -84,29 +78,21 @@ double Table::Beta(const Lock&) const {
 }
 
 void Table::CopyIn(const TransitionSpan& in, int64_t from, int64_t slot, int64_t count) {
-  const int64_t od = shape_.obs_dim, ad = shape_.act_dim;
-  CopyRows(in.obs, from, obs_.data(), slot, count, od);
-  CopyRows(in.action, from, action_.data(), slot, count, ad);
-  CopyRows(in.reward, from, reward_.data(), slot, count, 1);
-  CopyRows(in.cost, from, cost_.data(), slot, count, 1);
-  CopyRows(in.next_obs, from, next_obs_.data(), slot, count, od);
-  CopyRows(in.terminated, from, terminated_.data(), slot, count, 1);
-  CopyRows(in.truncated, from, truncated_.data(), slot, count, 1);
-  CopyRows(in.actor_id, from, actor_id_.data(), slot, count, 1);
-  CopyRows(in.policy_version, from, policy_version_.data(), slot, count, 1);
+#define DTD3_X(name, type, width) \
+  CopyRows(in.name, from, name##_.data(), slot, count, shape_.Width(dds::FieldWidth::width));
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
 }
 
 void Table::CopyOut(int64_t slot, const MutableTransitionSpan& out, int64_t i) const {
-  const int64_t od = shape_.obs_dim, ad = shape_.act_dim;
-  CopyRows(obs_.data(), slot, out.obs, i, 1, od);
-  CopyRows(action_.data(), slot, out.action, i, 1, ad);
-  out.reward[i] = reward_[slot];
-  out.cost[i] = cost_[slot];
-  CopyRows(next_obs_.data(), slot, out.next_obs, i, 1, od);
-  out.terminated[i] = terminated_[slot];
-  out.truncated[i] = truncated_[slot];
-  out.actor_id[i] = actor_id_[slot];
-  out.policy_version[i] = policy_version_[slot];
+  CopyOutRows(slot, out, i, 1);
+}
+
+void Table::CopyOutRows(int64_t slot, const MutableTransitionSpan& out, int64_t i, int64_t rows) const {
+#define DTD3_X(name, type, width) \
+  CopyRows(name##_.data(), slot, out.name, i, rows, shape_.Width(dds::FieldWidth::width));
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
 }
 
 void Table::CountRejectedInserts(int64_t n) {
@@ -341,7 +327,6 @@ ExportStats Table::Export(TableState* out, const std::function<void()>& at_captu
 
   // 2. The ring, chunk by chunk; slots a writer already preserved are skipped.
   const MutableTransitionSpan to = out->items.MutableSpan();
-  const int64_t od = shape_.obs_dim, ad = shape_.act_dim;
   for (int64_t begin = 0; begin < size; begin += chunk_slots) {
     if (begin > 0 && between_chunks) between_chunks();
     const int64_t end = std::min(size, begin + chunk_slots);
@@ -355,15 +340,7 @@ ExportStats Table::Export(TableState* out, const std::function<void()>& at_captu
       int64_t e = s;
       while (e < end && !export_copied_[e]) ++e;
       const int64_t n = e - s;
-      CopyRows(obs_.data(), s, to.obs, s, n, od);
-      CopyRows(action_.data(), s, to.action, s, n, ad);
-      CopyRows(reward_.data(), s, to.reward, s, n, 1);
-      CopyRows(cost_.data(), s, to.cost, s, n, 1);
-      CopyRows(next_obs_.data(), s, to.next_obs, s, n, od);
-      CopyRows(terminated_.data(), s, to.terminated, s, n, 1);
-      CopyRows(truncated_.data(), s, to.truncated, s, n, 1);
-      CopyRows(actor_id_.data(), s, to.actor_id, s, n, 1);
-      CopyRows(policy_version_.data(), s, to.policy_version, s, n, 1);
+      CopyOutRows(s, to, s, n);
       if (prioritized) {
         for (int64_t k = s; k < e; ++k) out->priorities[k] = selector_->Priority(k);
       }

@@ -228,6 +228,8 @@ class Table {
   double Beta(const Lock& lock) const REQUIRES(mu_);
   void CopyIn(const TransitionSpan& items, int64_t from, int64_t slot, int64_t count) REQUIRES(mu_);
   void CopyOut(int64_t slot, const MutableTransitionSpan& out, int64_t index) const REQUIRES(mu_);
+  // Slots [slot, slot + rows) into out's rows [index, index + rows).
+  void CopyOutRows(int64_t slot, const MutableTransitionSpan& out, int64_t index, int64_t rows) const REQUIRES(mu_);
   void CountRejectedInserts(int64_t n);
   // Export's copy-on-write: copies the uncopied slots of [begin, begin +
   // count) into the running export (no-op without one).
@@ -246,14 +248,14 @@ class Table {
   Rng rng_ GUARDED_BY(mu_);
   std::vector<double> weight_scratch_ GUARDED_BY(mu_);  // grows to the largest batch
 
-  // The ring, struct of arrays; slot s of obs is obs_[s * obs_dim, ...).
-  // Zero pages until written (zeroed_allocator.h): a large empty table
-  // starts at once and takes memory as it fills.
-  ZeroedVector<float> obs_ GUARDED_BY(mu_), action_ GUARDED_BY(mu_), reward_ GUARDED_BY(mu_), cost_ GUARDED_BY(mu_),
-      next_obs_ GUARDED_BY(mu_);
-  ZeroedVector<uint8_t> terminated_ GUARDED_BY(mu_), truncated_ GUARDED_BY(mu_);
-  ZeroedVector<int32_t> actor_id_ GUARDED_BY(mu_);
-  ZeroedVector<int64_t> policy_version_ GUARDED_BY(mu_);
+  // The ring, struct of arrays, one column per stored field
+  // (DTD3_TRANSITION_STORED_FIELDS: obs_, action_, ..., policy_version_);
+  // slot s of obs is obs_[s * obs_dim, ...). Zero pages until written
+  // (zeroed_allocator.h): a large empty table starts at once and takes
+  // memory as it fills.
+#define DTD3_X(name, type, width) ZeroedVector<type> name##_ GUARDED_BY(mu_);
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
 
   Key key_base_ GUARDED_BY(mu_);  // key of slot 0's first item
   Key next_key_ GUARDED_BY(mu_);

@@ -26,7 +26,8 @@ int64_t FirstNonFinite(const float* x, int64_t n) {
   return -1;
 }
 
-Status CheckFloats(const float* x, int64_t size, int dim, const char* field) {
+// A batch field's values: floats must be finite, flags 0 or 1.
+Status CheckField(const float* x, int64_t size, int64_t dim, const char* field) {
   const int64_t bad = FirstNonFinite(x, size * dim);
   if (bad < 0) return Status::Ok();
   std::ostringstream os;
@@ -36,8 +37,8 @@ Status CheckFloats(const float* x, int64_t size, int dim, const char* field) {
   return Status::InvalidArgument(os.str());
 }
 
-Status CheckFlags(const uint8_t* x, int64_t size, const char* field) {
-  for (int64_t i = 0; i < size; ++i) {
+Status CheckField(const uint8_t* x, int64_t size, int64_t dim, const char* field) {
+  for (int64_t i = 0; i < size * dim; ++i) {
     if (x[i] > 1) {
       return Status::InvalidArgument("transitions[" + std::to_string(i) + "]." + field + " (" + std::to_string(x[i]) +
                                      ") must be 0 or 1");
@@ -57,76 +58,68 @@ Status CheckShape(const TransitionShape& got, const TransitionShape& expected, c
 }  // namespace
 
 int64_t TransitionShape::BytesPerTransition() const {
-  return static_cast<int64_t>(sizeof(float)) * (2 * obs_dim + act_dim + 2) + 2 * sizeof(uint8_t) + sizeof(int32_t) +
-         sizeof(int64_t);
+  int64_t bytes = 0;
+#define DTD3_X(name, type, width) bytes += static_cast<int64_t>(sizeof(type)) * Width(dds::FieldWidth::width);
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
+  return bytes;
 }
 
 Status ValidateTransitions(const TransitionSpan& s, const TransitionShape& expected) {
   if (Status st = CheckShape(s.shape, expected, "transitions"); !st.ok()) return st;
   if (s.size < 0) return Status::InvalidArgument("transitions size (" + std::to_string(s.size) + ") must be >= 0");
   if (s.size == 0) return Status::Ok();
-  if (!s.obs || !s.action || !s.reward || !s.cost || !s.next_obs || !s.terminated || !s.truncated || !s.actor_id ||
-      !s.policy_version) {
-    return Status::InvalidArgument("transitions: every array must be non-null");
+#define DTD3_X(name, type, width) \
+  if (s.name == nullptr) return Status::InvalidArgument("transitions." #name " is null: every array must be non-null");
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
+#define DTD3_X(name, type, width)                                                               \
+  if (Status st = CheckField(s.name, s.size, expected.Width(dds::FieldWidth::width), #name); !st.ok()) { \
+    return st;                                                                                  \
   }
-  const int od = expected.obs_dim, ad = expected.act_dim;
-  for (Status st : {CheckFloats(s.obs, s.size, od, "obs"), CheckFloats(s.action, s.size, ad, "action"),
-                    CheckFloats(s.reward, s.size, 1, "reward"), CheckFloats(s.cost, s.size, 1, "cost"),
-                    CheckFloats(s.next_obs, s.size, od, "next_obs"), CheckFlags(s.terminated, s.size, "terminated"),
-                    CheckFlags(s.truncated, s.size, "truncated")}) {
-    if (!st.ok()) return st;
-  }
+  DTD3_TRANSITION_FIELDS(DTD3_X)
+#undef DTD3_X
   return Status::Ok();
 }
 
 Status ValidateOutput(const MutableTransitionSpan& s, const TransitionShape& expected) {
   if (Status st = CheckShape(s.shape, expected, "output"); !st.ok()) return st;
-  if (!s.obs || !s.action || !s.reward || !s.cost || !s.next_obs || !s.terminated || !s.truncated || !s.actor_id ||
-      !s.policy_version) {
-    return Status::InvalidArgument("output: every array must be non-null");
-  }
+#define DTD3_X(name, type, width) \
+  if (s.name == nullptr) return Status::InvalidArgument("output." #name " is null: every array must be non-null");
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
   return Status::Ok();
 }
 
+// Each field's vector is size * its width (the member initialisers follow
+// the declaration order, which is the list's).
 TransitionBatch::TransitionBatch(int64_t size, TransitionShape shape)
-    : obs(size * shape.obs_dim),
-      action(size * shape.act_dim),
-      reward(size),
-      cost(size),
-      next_obs(size * shape.obs_dim),
-      terminated(size),
-      truncated(size),
-      actor_id(size),
-      policy_version(size),
+    :
+#define DTD3_X(name, type, width) name(size * shape.Width(dds::FieldWidth::width)),
+      DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
       size_(size),
-      shape_(shape) {}
+      shape_(shape) {
+}
 
 TransitionSpan TransitionBatch::Span() const {
-  return {size_,
-          shape_,
-          obs.data(),
-          action.data(),
-          reward.data(),
-          cost.data(),
-          next_obs.data(),
-          terminated.data(),
-          truncated.data(),
-          actor_id.data(),
-          policy_version.data()};
+  TransitionSpan s;
+  s.size = size_;
+  s.shape = shape_;
+#define DTD3_X(name, type, width) s.name = name.data();
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
+  return s;
 }
 
 MutableTransitionSpan TransitionBatch::MutableSpan() {
-  return {size_,
-          shape_,
-          obs.data(),
-          action.data(),
-          reward.data(),
-          cost.data(),
-          next_obs.data(),
-          terminated.data(),
-          truncated.data(),
-          actor_id.data(),
-          policy_version.data()};
+  MutableTransitionSpan s;
+  s.size = size_;
+  s.shape = shape_;
+#define DTD3_X(name, type, width) s.name = name.data();
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
+  return s;
 }
 
 }  // namespace dtd3::replay

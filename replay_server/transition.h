@@ -15,46 +15,42 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/dds/transition_fields.h"
 #include "replay_server/status.h"
 
 namespace dtd3::replay {
 
 struct TransitionShape {
   int obs_dim = 0;  // > 0
-  int act_dim = 0;  // > 0
+  int act_dim = 0;  // > 0: the action row (with the teacher block, if any)
   bool operator==(const TransitionShape& o) const { return obs_dim == o.obs_dim && act_dim == o.act_dim; }
+  // Values of a field of this width per transition.
+  int64_t Width(dds::FieldWidth w) const { return dds::WidthOf(w, obs_dim, act_dim); }
   // Bytes one stored transition takes in the table.
   int64_t BytesPerTransition() const;
 };
+
+// The views and the owning batch have one member per stored field
+// (DTD3_TRANSITION_STORED_FIELDS, common/dds/transition_fields.h): obs,
+// action, reward, cost, next_obs, terminated, truncated, actor_id,
+// policy_version.
 
 // Read-only view of `size` transitions.
 struct TransitionSpan {
   int64_t size = 0;
   TransitionShape shape;
-  const float* obs = nullptr;
-  const float* action = nullptr;
-  const float* reward = nullptr;
-  const float* cost = nullptr;
-  const float* next_obs = nullptr;
-  const uint8_t* terminated = nullptr;
-  const uint8_t* truncated = nullptr;
-  const int32_t* actor_id = nullptr;
-  const int64_t* policy_version = nullptr;
+#define DTD3_X(name, type, width) const type* name = nullptr;
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
 };
 
 // Writable view of `size` transitions (sample output).
 struct MutableTransitionSpan {
   int64_t size = 0;
   TransitionShape shape;
-  float* obs = nullptr;
-  float* action = nullptr;
-  float* reward = nullptr;
-  float* cost = nullptr;
-  float* next_obs = nullptr;
-  uint8_t* terminated = nullptr;
-  uint8_t* truncated = nullptr;
-  int32_t* actor_id = nullptr;
-  int64_t* policy_version = nullptr;
+#define DTD3_X(name, type, width) type* name = nullptr;
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
 };
 
 // Outside-input checks, O(size * dims). ok, or kInvalidArgument naming the
@@ -76,10 +72,9 @@ class TransitionBatch {
   TransitionSpan Span() const;
   MutableTransitionSpan MutableSpan();
 
-  std::vector<float> obs, action, reward, cost, next_obs;
-  std::vector<uint8_t> terminated, truncated;
-  std::vector<int32_t> actor_id;
-  std::vector<int64_t> policy_version;
+#define DTD3_X(name, type, width) std::vector<type> name;
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
 
  private:
   int64_t size_ = 0;

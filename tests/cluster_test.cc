@@ -396,7 +396,10 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
         return rogue_weights_rejected() && status.Number("replay", 0, "invalid_value") >= 1 &&
                status.Number("replay", 0, "dimensions") >= 1 && status.Number("replay", 0, "layout_hash") >= 1 &&
                status.Number("replay", 0, "size") >= 1 && status.Number("replay", 0, "sequence") >= 1 &&
-               status.Number("replay", 0, "duplicate_batches") >= 1 && status.Number("replay", 0, "bad_requests") >= 1;
+               status.Number("replay", 0, "duplicate_batches") >= 1 &&
+               // the rogue's request comes from a second writer while the
+               // learner's is live: refused before its layout is looked at
+               status.Number("replay", 0, "foreign_requests") >= 1;
       },
       20s);
   EXPECT_TRUE(counted) << "replay: " << status.Latest("replay", 0) << "\nactor: " << status.Latest("actor", 0);

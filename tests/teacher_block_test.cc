@@ -101,7 +101,7 @@ TEST(TeacherBlockTest, TheTeachersActionArrivesIntactAtTheLearnerAndOnlyForLabel
   in.size = n;
   in.shape = shape;
   in.obs = data.data() + layout.obs(n);
-  in.action = data.data() + layout.act(n);
+  in.action = data.data() + layout.action(n);
   in.reward = data.data() + layout.reward(n);
   in.cost = data.data() + layout.cost(n);
   in.next_obs = data.data() + layout.next_obs(n);

@@ -13,3 +13,14 @@ find_package(OpenSSL REQUIRED)
 dtd3_library(dtd3_weights_signature SOURCES weights_signature.cc DEPS dtd3_wire dtd3_config)
 target_link_libraries(dtd3_weights_signature PRIVATE OpenSSL::Crypto)
 dtd3_test(weights_signature_test SOURCES weights_signature_test.cc DEPS dtd3_weights_signature)
+
+# The transition's field list and the layout generated from it
+# (transition_fields.h, layout.h).
+dtd3_test(layout_test SOURCES layout_test.cc DEPS dtd3_util)
+
+# Which DDS writer a single-sender stream is taken from (source_pin.h):
+# header-only, transport-free.
+dtd3_test(source_pin_test SOURCES source_pin_test.cc DEPS dtd3_util)
+# Per-writer sequence state of a many-sender stream (writer_sequence.h):
+# header-only, transport-free.
+dtd3_test(writer_sequence_test SOURCES writer_sequence_test.cc DEPS dtd3_util)

@@ -1,11 +1,14 @@
 // The transition batch layout shared by actors, the replay server and the
-// learner (struct of arrays, see idl/wire.idl), and its hash.
+// learner (struct of arrays, see idl/wire.idl), and its hash. Its blocks
+// follow the field list in transition_fields.h.
 #ifndef DTD3_COMMON_DDS_LAYOUT_H_
 #define DTD3_COMMON_DDS_LAYOUT_H_
 
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+
+#include "common/dds/transition_fields.h"
 
 namespace dtd3::dds {
 
@@ -27,19 +30,43 @@ struct TransitionLayout {
 
   // Floats of one action row: the action, then the teacher block.
   int action_width() const { return act_dim + expert_dim; }
+  // Values of field `f` per transition.
+  int Width(Field f) const { return WidthOf(InfoOf(f).width, obs_dim, action_width()); }
   // Floats per transition in `data`, and octets in `flags`.
-  int floats_per_item() const { return 2 * obs_dim + action_width() + 2; }
-  static constexpr int kFlagsPerItem = 2;
-  // Block offsets into `data` for a batch of `count`; `act` holds
-  // count * action_width() values, row by row.
-  size_t obs(size_t) const { return 0; }
-  size_t act(size_t count) const { return count * obs_dim; }
-  size_t reward(size_t count) const { return count * (obs_dim + action_width()); }
-  size_t cost(size_t count) const { return count * (obs_dim + action_width() + 1); }
-  size_t next_obs(size_t count) const { return count * (obs_dim + action_width() + 2); }
-  // Offsets into `flags`.
-  size_t terminated(size_t) const { return 0; }
-  size_t truncated(size_t count) const { return count; }
+  int floats_per_item() const {
+    int n = 0;
+    for (int i = 0; i < kNumTransitionFields; ++i) n += kTransitionFields[i].flag ? 0 : Width(static_cast<Field>(i));
+    return n;
+  }
+  static constexpr int kFlagsPerItem = [] {
+    int n = 0;
+    for (const FieldInfo& f : kTransitionFields) n += f.flag ? 1 : 0;  // one octet each (transition_fields.h)
+    return n;
+  }();
+  // Offset of field `f`'s block in `data` (float fields) or `flags` (flag
+  // fields) of a batch of `count`: the blocks of its kind before it, each
+  // count * width values, row by row.
+  size_t Block(Field f, size_t count) const {
+    size_t at = 0;
+    for (int i = 0; i < static_cast<int>(f); ++i) {
+      if (kTransitionFields[i].flag == InfoOf(f).flag) at += count * static_cast<size_t>(Width(static_cast<Field>(i)));
+    }
+    return at;
+  }
+  // One transition as a row of floats (the actor's pending records: the
+  // fields in list order, flags as 0.0f / 1.0f): where field `f` starts,
+  // and the row's length.
+  int RowOffset(Field f) const {
+    int at = 0;
+    for (int i = 0; i < static_cast<int>(f); ++i) at += Width(static_cast<Field>(i));
+    return at;
+  }
+  int row_floats() const { return floats_per_item() + kFlagsPerItem; }
+  // Block offsets by name: obs(count), action(count), ..., truncated(count).
+#define DTD3_X(name, type, width) \
+  size_t name(size_t count) const { return Block(Field::name, count); }
+  DTD3_TRANSITION_FIELDS(DTD3_X)
+#undef DTD3_X
 
   // FNV-1a over a tag, the layout version, the dimensions and the return's
   // n and gamma (its bits): a receiver rejects a batch whose hash differs
