@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
 """Mean and spread over seeds of the defaults table's rows.
 
-    deploy/experiments/summarize_defaults.py [--prefix D12] [--csv docs/results/dynamic_td3_defaults.csv]
+    deploy/experiments/summarize_defaults.py [--prefix D12 [--prefix D15 ...]] [--csv docs/results/dynamic_td3_defaults.csv]
 
 Prints one Markdown row per scenario: seeds, success mean and sample
 standard deviation, min-max, mean cost and its spread, the cost limit.
-Every run of the prefix counts; none is dropped.
+Every run of the prefixes counts; none is dropped.
 """
 import argparse
 import csv
@@ -17,12 +17,14 @@ ORDER = ["s1d1", "s3d2", "s3d3", "s3d4", "s3d5"]
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--prefix", default="D12", help="run-name prefix of the table's rows (default D12)")
+    ap.add_argument("--prefix", action="append",
+                    help="run-name prefix of the table's rows; repeat to pool runs of several (default D12)")
     ap.add_argument("--csv", default="docs/results/dynamic_td3_defaults.csv")
     args = ap.parse_args()
-    rows = [r for r in csv.DictReader(open(args.csv)) if r["run"].startswith(args.prefix + "_")]
+    prefixes = args.prefix or ["D12"]
+    rows = [r for r in csv.DictReader(open(args.csv)) if any(r["run"].startswith(p + "_") for p in prefixes)]
     if not rows:
-        print(f"summarize_defaults: no rows with run prefix {args.prefix!r} in {args.csv}", file=sys.stderr)
+        print(f"summarize_defaults: no rows with run prefix {prefixes} in {args.csv}", file=sys.stderr)
         return 2
     print("| scenario | seeds | success mean (sd) | min-max | mean cost (sd) | limit |")
     print("|---|---|---|---|---|---|")
