@@ -193,13 +193,13 @@ class ActorService::Impl {
 
   void PollCredits(std::chrono::milliseconds timeout = 0ms) {
     credits_.Take(
-        [&](wire::InsertCredit& c, uint64_t writer) {
+        [&](wire::InsertCredit& c, uint64_t writer, std::chrono::nanoseconds received) {
           if (!dds::InsertCreditOk(c)) return;  // a foreign or newer format: ignore
           // One replay server grants credit: another writer on the topic
           // cannot hold this actor back (or let it run ahead) while it is
           // live (dds::SourcePin).
           const auto now = Clock::now();
-          const dds::SourcePin::Verdict v = credit_source_.Offer(writer, now);
+          const dds::SourcePin::Verdict v = credit_source_.Offer(writer, received);
           if (v == dds::SourcePin::Verdict::kOtherWriter) {
             uint64_t suppressed = 0;
             if (credit_log_.ShouldLog(&suppressed)) {

@@ -308,12 +308,17 @@ TEST_F(ActorServiceTest, StopEndsAWriteBlockedByAFullReplayQueue) {
   ASSERT_NE(stuck, nullptr);
   uint64_t last = 0;
   int unchanged = 0;
+  const auto started = Clock::now();
   const bool blocked = WaitUntil(
       [&] {
         Credit(InsertCreditGate::kUnlimitedHeadroom);
         std::this_thread::sleep_for(100ms);
         const uint64_t sent = service_->Counters().batches_sent;
-        unchanged = (sent == last && sent > 0) ? unchanged + 1 : 0;
+        // Its counters are copied at status reports: an actor that blocked
+        // before its first one still shows 0 batches, so after 3 s a count
+        // standing at 0 counts as blocked too.
+        const bool running = sent > 0 || Clock::now() - started > 3s;
+        unchanged = (sent == last && running) ? unchanged + 1 : 0;
         last = sent;
         return unchanged >= 5;  // no batch went out over five status periods
       },

@@ -22,8 +22,10 @@
 #include "app/supervisor.h"
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
+#include "common/dds/shm_sweep.h"
 #include "common/dds/weights_signature.h"
 #include "common/dds/wire_checks.h"
+#include "common/metrics/jsonl_file.h"
 #include "common/plot/run_plots.h"
 #include "common/util/json_fields.h"
 #include "common/util/logging.h"
@@ -37,6 +39,13 @@ namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
+
+// Removes the Fast DDS segments of dead processes created since `since`
+// (common/dds/shm_sweep.h).
+void SweepShm(std::chrono::system_clock::time_point since) {
+  const int n = dds::RemoveDeadShmSegments("/dev/shm", std::chrono::seconds(10), since);
+  if (n > 0) spdlog::info("launch: removed {} shared-memory segment(s) of dead processes from /dev/shm", n);
+}
 
 struct LaunchArgs {
   ConfigOptions config;
@@ -108,6 +117,8 @@ int RunLaunch(const LaunchArgs& args) {
   dds::TypedReader<wire::Status, wire::StatusPubSubType> status(&dds, dds::topics::kStatus);
 
   const std::string exe = SelfExe();
+  // Shared-memory segments created from now on are this run's (SweepShm at the end).
+  const auto launch_started = std::chrono::system_clock::now();
   Supervisor sup;
   // `offset`: the role's place in the --metrics-port-base block.
   auto role_argv = [&](const std::string& role, int offset) {
@@ -140,7 +151,11 @@ int RunLaunch(const LaunchArgs& args) {
   for (const ChildProcess& c : sup.children()) spdlog::info("launch: {} is pid {}", c.name, c.pid);
 
   // Every status of every process, one JSON line each: the run's metrics.
-  std::ofstream metrics(run_dir / "metrics.jsonl", std::ios::app);
+  // A line that cannot be written (a full disk) is lost alone and counted;
+  // the next is tried as usual (common/metrics/jsonl_file.h).
+  dtd3::metrics::JsonlFile metrics((run_dir / "metrics.jsonl").string());
+  util::RateLimitedLog metrics_log(10.0);
+  bool metrics_failing = false;
   // Latest env steps per actor process (id, incarnation): a restarted
   // actor counts from 0 again, and its earlier life's steps still count.
   std::map<std::pair<uint32_t, uint64_t>, double> actor_steps;
@@ -154,7 +169,17 @@ int RunLaunch(const LaunchArgs& args) {
   // One status message of any process into metrics.jsonl and the counters.
   auto record = [&](wire::Status& s) {
     if (!dds::StatusIsOurs(s)) return;  // not one of ours
-    metrics << dds::StatusMetricsLine(s);
+    if (!metrics.Append(dds::StatusMetricsLine(s))) {
+      metrics_failing = true;
+      uint64_t suppressed = 0;
+      if (metrics_log.ShouldLog(&suppressed)) {
+        spdlog::warn("launch: a status line could not be written to metrics.jsonl ({}); {} lost so far", metrics.last_error(),
+                     metrics.dropped());
+      }
+    } else if (metrics_failing) {
+      metrics_failing = false;
+      spdlog::info("launch: metrics.jsonl is written again; {} status lines were lost meanwhile", metrics.dropped());
+    }
     if (s.role() == "actor") actor_steps[{s.id(), s.incarnation()}] = util::JsonNumber(s.json(), "env_steps");
     if (s.role() == "learner") updates = util::JsonNumber(s.json(), "updates");
   };
@@ -277,8 +302,15 @@ int RunLaunch(const LaunchArgs& args) {
   // learner's last counters, the actors' final totals) belong to the run.
   while (status.Take(record, 200ms) > 0) {
   }
+  // Every role has stopped: remove what the killed ones left (segments
+  // created since this launch started; not while its roles run, whose
+  // transports may still refer to a dead peer's segment).
+  SweepShm(launch_started);
+  if (metrics.dropped() > 0) {
+    spdlog::warn("launch: {} status lines could not be written to metrics.jsonl (last: {})", metrics.dropped(),
+                 metrics.last_error());
+  }
   // Training curves; a failure here is only a warning.
-  metrics.close();
   try {
     const plot::RunPlots plots = plot::PlotRun(run_dir.string(), (run_dir / "plots").string());
     spdlog::info("launch: {} plots in {} ({})", plots.pngs.size(), (run_dir / "plots").string(), plot::Summary(plots));

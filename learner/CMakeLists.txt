@@ -22,6 +22,10 @@ dtd3_test(fused_adam_test
   SOURCES fused_adam_test.cc
   DEPS dtd3_learner ${TORCH_LIBRARIES})
 
+# Checkpoint archives written through memory (td3_core.h SaveArchiveTo):
+# a failed write is an exception, not an abort.
+dtd3_test(archive_write_test SOURCES archive_write_test.cc DEPS dtd3_learner ${TORCH_LIBRARIES})
+
 # The DDS service layer (torch-free: it talks to the agent through agent.h).
 # ATREM's online training (atrem_online.h) is the learner's second model.
 dtd3_library(dtd3_learner_atrem SOURCES atrem_online.cc DEPS dtd3_atrem dtd3_env dtd3_proto)

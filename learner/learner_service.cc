@@ -118,12 +118,12 @@ class LearnerService::Impl {
     while (!stop_.StopRequested() && (budget <= 0 || agent_->updates() < budget)) {
       IssueRequests();
       batches_.Take(
-          [&](wire::SampleBatch& b, uint64_t writer) {
+          [&](wire::SampleBatch& b, uint64_t writer, std::chrono::nanoseconds received) {
             // Several batches can be in flight: none past the budget (its
             // samples are simply not used).
             if (budget > 0 && agent_->updates() >= budget) return;
             const auto t0 = Clock::now();
-            switch (FromTheReplayServer(writer)) {
+            switch (FromTheReplayServer(writer, received)) {
               case dds::SourcePin::Verdict::kOtherWriter:
                 held_batches_.Hold(writer, b);  // a restarted replay server's, if it takes over
                 return;
@@ -304,8 +304,8 @@ class LearnerService::Impl {
   // writer on the topic is refused (and counted) while the pinned one is
   // live (dds::SourcePin); a restarted replay server's new writer takes
   // over after 0.5 s of silence. Returns the pin's verdict.
-  dds::SourcePin::Verdict FromTheReplayServer(uint64_t writer) {
-    const dds::SourcePin::Verdict v = batch_source_.Offer(writer, Clock::now());
+  dds::SourcePin::Verdict FromTheReplayServer(uint64_t writer, std::chrono::nanoseconds received) {
+    const dds::SourcePin::Verdict v = batch_source_.Offer(writer, received);
     if (v == dds::SourcePin::Verdict::kOtherWriter) {
       uint64_t suppressed = 0;
       if (foreign_log_.ShouldLog(&suppressed)) {

@@ -289,7 +289,7 @@ struct SacAgent::Impl {
       archive.write("updates", c10::IValue(updates));
       internal::WriteDoubles(archive, "obs_norm_state", normalizer.State());
       archive.write("rng_state", generator.get_state());
-      archive.save_to(tmp + "/state.pt");
+      internal::SaveArchiveTo(archive, tmp + "/state.pt");
     } catch (const c10::Error& e) {
       throw std::runtime_error("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
     }

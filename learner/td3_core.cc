@@ -313,7 +313,7 @@ void Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {
     WriteDoubles(archive, "obs_norm_state", normalizer.State());
     archive.write("rng_state", generator.get_state());
     if (save_extra) save_extra(archive);
-    archive.save_to(tmp + "/state.pt");
+    internal::SaveArchiveTo(archive, tmp + "/state.pt");
   } catch (const c10::Error& e) {
     throw std::runtime_error("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
   }

@@ -28,6 +28,7 @@
 
 #include <functional>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -55,6 +56,18 @@ inline std::vector<double> ReadDoubles(torch::serialize::InputArchive& archive, 
   archive.read(key, t);
   t = t.to(torch::kFloat64).contiguous();
   return std::vector<double>(t.data_ptr<double>(), t.data_ptr<double>() + t.numel());
+}
+
+// Writes `archive` to `path` through memory. LibTorch's own file writer
+// ends the process when a write fails (on a full disk its destructor throws
+// again while the first exception unwinds, and std::terminate follows), so
+// the bytes are written here, where a failure is a std::runtime_error the
+// learner's checkpoint loop reports and survives (the previous checkpoint
+// stays).
+inline void SaveArchiveTo(torch::serialize::OutputArchive& archive, const std::string& path) {
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  WriteTextFile(path, bytes.str());
 }
 
 // Turns off weight gradients of a network for a scope (the actor step

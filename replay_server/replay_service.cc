@@ -279,9 +279,9 @@ class ReplayService::Impl {
   // another writer on the topic is refused (and counted in `*foreign`)
   // while the pinned learner writer is live (dds::SourcePin). Returns the
   // pin's verdict.
-  dds::SourcePin::Verdict FromTheLearner(dds::SourcePin* pin, uint64_t writer, const char* what,
-                                         std::atomic<uint64_t>* foreign) {
-    const dds::SourcePin::Verdict v = pin->Offer(writer, Clock::now());
+  dds::SourcePin::Verdict FromTheLearner(dds::SourcePin* pin, uint64_t writer, std::chrono::nanoseconds received,
+                                         const char* what, std::atomic<uint64_t>* foreign) {
+    const dds::SourcePin::Verdict v = pin->Offer(writer, received);
     if (v == dds::SourcePin::Verdict::kOtherWriter) {
       foreign->fetch_add(1, std::memory_order_relaxed);
       uint64_t suppressed = 0;
@@ -318,8 +318,8 @@ class ReplayService::Impl {
         }
       };
       requests_.Take(
-          [&](wire::SampleRequest& r, uint64_t writer) {
-            switch (FromTheLearner(&request_source_, writer, "sample request", &foreign_requests_)) {
+          [&](wire::SampleRequest& r, uint64_t writer, std::chrono::nanoseconds received) {
+            switch (FromTheLearner(&request_source_, writer, received, "sample request", &foreign_requests_)) {
               case dds::SourcePin::Verdict::kOtherWriter:
                 held_requests.Hold(writer, r);  // a restarted learner's, if it takes over
                 return;
@@ -333,10 +333,10 @@ class ReplayService::Impl {
           },
           pending.empty() ? 20ms : 0ms);
       priorities_.Take(
-          [&](wire::PriorityUpdate& u, uint64_t writer) {
+          [&](wire::PriorityUpdate& u, uint64_t writer, std::chrono::nanoseconds received) {
             // A refused update is dropped, not held: priorities are estimates
             // the next sample of the item refreshes.
-            if (FromTheLearner(&priority_source_, writer, "priority update", &foreign_priority_updates_) ==
+            if (FromTheLearner(&priority_source_, writer, received, "priority update", &foreign_priority_updates_) ==
                 dds::SourcePin::Verdict::kOtherWriter) {
               return;
             }

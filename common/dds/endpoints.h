@@ -106,6 +106,14 @@ class TypedWriter {
 // 0 (0 means unknown to replay::SequenceTracker). What a message claims
 // (actor id, incarnation) is only a label; this says who really sent it,
 // up to what an unauthenticated participant can spoof (docs/SECURITY.md).
+// When a sample reached the reader, wall-clock nanoseconds (DDS's
+// reception timestamp; the time of the call if the stack left it unset).
+inline std::chrono::nanoseconds ReceptionTime(const eprosima::fastdds::dds::SampleInfo& info) {
+  const int64_t ns = info.reception_timestamp.to_ns();
+  if (ns > 0) return std::chrono::nanoseconds(ns);
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch());
+}
+
 inline uint64_t WriterKey(const eprosima::fastrtps::rtps::GUID_t& guid) {
   uint64_t h = 1469598103934665603ull;  // FNV-1a over the 16 GUID bytes
   for (auto b : guid.guidPrefix.value) h = (h ^ b) * 1099511628211ull;
@@ -132,8 +140,10 @@ class TypedReader {
   TypedReader& operator=(const TypedReader&) = delete;
 
   // Waits up to `timeout` for data, then hands every available valid sample
-  // to fn(T&), or to fn(T&, uint64_t writer) with the WriterKey of the DDS
-  // writer that sent it (the sample object is reused between calls).
+  // to fn(T&), to fn(T&, uint64_t writer) with the WriterKey of the DDS
+  // writer that sent it, or to fn(T&, uint64_t writer, nanoseconds
+  // received) with also the wall-clock time it reached this reader (the
+  // sample object is reused between calls).
   // Returns the number handed over.
   template <typename Fn>
   int Take(Fn&& fn, std::chrono::milliseconds timeout, int max_samples = 1 << 30) {
@@ -150,7 +160,9 @@ class TypedReader {
     while (n < max_samples && reader_->take_next_sample(&sample_, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       ++n;
-      if constexpr (std::is_invocable_v<Fn, T&, uint64_t>) {
+      if constexpr (std::is_invocable_v<Fn, T&, uint64_t, std::chrono::nanoseconds>) {
+        fn(sample_, WriterKey(info.sample_identity.writer_guid()), ReceptionTime(info));
+      } else if constexpr (std::is_invocable_v<Fn, T&, uint64_t>) {
         fn(sample_, WriterKey(info.sample_identity.writer_guid()));
       } else {
         fn(sample_);

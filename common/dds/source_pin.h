@@ -20,6 +20,11 @@
 // 30 s), so HeldSamples keeps the refused samples of other writers, a few
 // per stream, and hands a writer's back when it takes over.
 //
+// Time is when each sample reached the reader (the services pass DDS's
+// reception timestamp, dds::TypedReader::Take), not when the reader loop
+// takes it: a loop that pauses (a loaded machine) and then takes a backlog
+// must not see the pinned writer as silent.
+//
 // Not thread-safe: one reader loop owns it. Transport-free.
 #ifndef DTD3_COMMON_DDS_SOURCE_PIN_H_
 #define DTD3_COMMON_DDS_SOURCE_PIN_H_
@@ -35,7 +40,6 @@ namespace dtd3::dds {
 
 class SourcePin {
  public:
-  using Clock = std::chrono::steady_clock;
   enum class Verdict {
     kPinned,       // the pinned writer: take it
     kNewlyPinned,  // the first writer, or one taking over from a silent one: take it
@@ -44,8 +48,9 @@ class SourcePin {
 
   explicit SourcePin(std::chrono::milliseconds takeover_after) : takeover_after_(takeover_after) {}
 
-  // A sample of `writer` arrived at `now`.
-  Verdict Offer(uint64_t writer, Clock::time_point now) {
+  // A sample of `writer` arrived at `now` (any one clock, e.g. nanoseconds
+  // of wall-clock time).
+  Verdict Offer(uint64_t writer, std::chrono::nanoseconds now) {
     if (has_pin_ && writer == pinned_) {
       last_heard_ = now;
       return Verdict::kPinned;
@@ -71,7 +76,7 @@ class SourcePin {
   const std::chrono::milliseconds takeover_after_;
   bool has_pin_ = false;
   uint64_t pinned_ = 0;
-  Clock::time_point last_heard_{};
+  std::chrono::nanoseconds last_heard_{0};
   uint64_t refused_ = 0;
   uint64_t takeovers_ = 0;
 };

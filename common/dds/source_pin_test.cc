@@ -10,7 +10,7 @@ using Verdict = SourcePin::Verdict;
 
 TEST(SourcePinTest, TheFirstWriterIsPinnedAndAnotherIsRefusedWhileItIsLive) {
   SourcePin pin(1000ms);
-  const auto t0 = SourcePin::Clock::time_point{} + 10s;
+  const std::chrono::nanoseconds t0 = 10s;
   EXPECT_EQ(pin.Offer(7, t0), Verdict::kNewlyPinned);
   EXPECT_EQ(pin.Offer(7, t0 + 20ms), Verdict::kPinned);
   // A forger speaking between the genuine sender's samples, for a long time:
@@ -26,7 +26,7 @@ TEST(SourcePinTest, TheFirstWriterIsPinnedAndAnotherIsRefusedWhileItIsLive) {
 
 TEST(SourcePinTest, ANewWriterTakesOverOnlyAfterThePinnedOneFellSilent) {
   SourcePin pin(1000ms);
-  const auto t0 = SourcePin::Clock::time_point{} + 10s;
+  const std::chrono::nanoseconds t0 = 10s;
   pin.Offer(7, t0);
   EXPECT_EQ(pin.Offer(8, t0 + 999ms), Verdict::kOtherWriter) << "silent for less than takeover_after";
   EXPECT_EQ(pin.Offer(8, t0 + 1000ms), Verdict::kNewlyPinned) << "the restarted sender's new writer";
@@ -37,7 +37,7 @@ TEST(SourcePinTest, ANewWriterTakesOverOnlyAfterThePinnedOneFellSilent) {
 
 TEST(SourcePinTest, RefusedSamplesDoNotKeepAPinAlive) {
   SourcePin pin(1000ms);
-  const auto t0 = SourcePin::Clock::time_point{} + 10s;
+  const std::chrono::nanoseconds t0 = 10s;
   pin.Offer(7, t0);
   for (int i = 1; i < 50; ++i) EXPECT_EQ(pin.Offer(9, t0 + i * 10ms), Verdict::kOtherWriter);
   // Only the pinned writer's own samples count as it being live.

@@ -1,0 +1,57 @@
+// TypedReader::Take's reception time is when a sample reached the reader,
+// not when the loop took it: dds::SourcePin judges a writer's silence by
+// it, so a reader loop that pauses and then takes a backlog does not see
+// the genuine writer as silent.
+#include "common/dds/endpoints.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <string>
+#include <thread>
+
+#include "common/dds/dds_context.h"
+#include "common/dds/topics.h"
+#include "common/dds/wire_checks.h"
+#include "idl/config.pb.h"
+#include "idl/dds/wirePubSubTypes.h"
+
+namespace dtd3::dds {
+namespace {
+
+using namespace std::chrono_literals;
+
+TEST(EndpointsTest, ReceptionTimeIsWhenTheSampleArrivedNotWhenItWasTaken) {
+  config::TransportConfig transport;
+  transport.set_domain_id(1 + getpid() % 230);
+  transport.set_run_namespace("ep" + std::to_string(getpid()));
+  DdsContext a(transport, "writer"), b(transport, "reader");
+  TypedWriter<wire::InsertCredit, wire::InsertCreditPubSubType> writer(&a, topics::kInsertCredits);
+  TypedReader<wire::InsertCredit, wire::InsertCreditPubSubType> reader(&b, topics::kInsertCredits);
+  ASSERT_TRUE(writer.WaitForMatch(1, 10s));
+  for (int i = 0; i < 1000 && reader.matched() < 1; ++i) std::this_thread::sleep_for(10ms);
+  ASSERT_GE(reader.matched(), 1);
+  wire::InsertCredit c;
+  c.layout_hash(kInsertCreditVersion);
+  c.seq_no(1);
+  ASSERT_TRUE(writer.Write(c));
+  std::this_thread::sleep_for(1500ms);  // the reader's loop is busy elsewhere
+  const auto taken = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      std::chrono::system_clock::now().time_since_epoch());
+  std::chrono::nanoseconds received{0};
+  uint64_t from = 0;
+  ASSERT_EQ(reader.Take(
+                [&](wire::InsertCredit&, uint64_t w, std::chrono::nanoseconds at) {
+                  from = w;
+                  received = at;
+                },
+                1s),
+            1);
+  EXPECT_NE(from, 0u);
+  EXPECT_GT(taken - received, 750ms) << "the reception time is the time of the take";
+  EXPECT_LT(taken - received, 5s);
+}
+
+}  // namespace
+}  // namespace dtd3::dds

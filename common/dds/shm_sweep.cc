@@ -1,0 +1,64 @@
+#include "common/dds/shm_sweep.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cctype>
+#include <ctime>
+#include <filesystem>
+#include <system_error>
+
+namespace dtd3::dds {
+namespace {
+
+// "fastrtps_" followed by 16 hex digits: a participant's segment.
+bool IsParticipantSegment(const std::string& name) {
+  static const std::string kPrefix = "fastrtps_";
+  if (name.size() != kPrefix.size() + 16 || name.compare(0, kPrefix.size(), kPrefix) != 0) return false;
+  for (size_t i = kPrefix.size(); i < name.size(); ++i) {
+    if (!std::isxdigit(static_cast<unsigned char>(name[i]))) return false;
+  }
+  return true;
+}
+
+// Older than `age`, and changed at or after `since`.
+bool AgeBetween(const std::string& path, std::chrono::seconds age, std::chrono::system_clock::time_point since) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0) return false;
+  return std::time(nullptr) - st.st_mtime >= age.count() &&
+         st.st_mtime >= std::chrono::system_clock::to_time_t(since);
+}
+
+// True if nobody holds the lock file (we could take it, and let it go).
+bool Unlocked(const std::string& lock_path) {
+  const int fd = ::open(lock_path.c_str(), O_RDWR | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
+  if (free) ::flock(fd, LOCK_UN);
+  ::close(fd);
+  return free;
+}
+
+}  // namespace
+
+int RemoveDeadShmSegments(const std::string& dir, std::chrono::seconds min_age,
+                          std::chrono::system_clock::time_point since) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  int removed = 0;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!IsParticipantSegment(name)) continue;
+    const std::string segment = e.path().string(), lock = segment + "_el";
+    if (!AgeBetween(lock, min_age, since) || !AgeBetween(segment, min_age, {}) || !Unlocked(lock)) continue;
+    std::error_code rm;
+    fs::remove(segment, rm);
+    fs::remove(lock, rm);
+    ++removed;
+  }
+  return removed;
+}
+
+}  // namespace dtd3::dds

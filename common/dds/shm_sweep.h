@@ -1,0 +1,29 @@
+// Removes the Fast DDS shared-memory segments of processes that are gone.
+//
+// Each participant on the shm transport owns a segment /dev/shm/fastrtps_<id>
+// and holds a lock on fastrtps_<id>_el while it lives. A process killed by
+// a signal cannot remove them, and Fast DDS does not remove another's, so
+// every SIGKILLed role leaves its segment behind (found by deploy/soak.sh).
+// A segment whose lock nobody holds belongs to nobody (the same test as
+// Fast DDS's `fastdds shm clean`): `dtd3 launch` removes those created
+// since it started, once all its roles have stopped (not while they run:
+// their transports may still refer to a dead peer's segment). Files younger
+// than `min_age` are left alone, so a participant still creating its
+// segment is never raced; files older than `since` are another run's. The
+// port segments (fastrtps_port<N>) are shared by every participant of a
+// domain and stay.
+#ifndef DTD3_COMMON_DDS_SHM_SWEEP_H_
+#define DTD3_COMMON_DDS_SHM_SWEEP_H_
+
+#include <chrono>
+#include <string>
+
+namespace dtd3::dds {
+
+// Returns how many segments it removed (each with its lock file).
+int RemoveDeadShmSegments(const std::string& dir = "/dev/shm", std::chrono::seconds min_age = std::chrono::seconds(10),
+                          std::chrono::system_clock::time_point since = {});
+
+}  // namespace dtd3::dds
+
+#endif  // DTD3_COMMON_DDS_SHM_SWEEP_H_

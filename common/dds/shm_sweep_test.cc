@@ -1,0 +1,70 @@
+#include "common/dds/shm_sweep.h"
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+namespace dtd3::dds {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+class ShmSweepTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("dtd3_shm_sweep_" + std::to_string(getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // A segment and its lock file, `age` old.
+  void Segment(const std::string& name, std::chrono::seconds age) {
+    for (const std::string& f : {name, name + "_el"}) {
+      std::ofstream(dir_ / f) << "x";
+      fs::last_write_time(dir_ / f, fs::file_time_type::clock::now() - age);
+    }
+  }
+  bool Exists(const std::string& name) const { return fs::exists(dir_ / name) && fs::exists(dir_ / (name + "_el")); }
+
+  fs::path dir_;
+};
+
+TEST_F(ShmSweepTest, RemovesOnlyOldSegmentsWhoseLockNobodyHolds) {
+  Segment("fastrtps_0123456789abcdef", 60s);  // dead: removed
+  Segment("fastrtps_00000000000000aa", 60s);  // alive: its owner holds the lock
+  Segment("fastrtps_00000000000000bb", 0s);   // being created just now: left alone
+  Segment("fastrtps_port7400", 60s);          // a domain's port: never touched
+  const int held = ::open((dir_ / "fastrtps_00000000000000aa_el").c_str(), O_RDWR);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
+  // flock locks belong to the open file description: a second open in this
+  // process cannot take it either, as another process could not.
+  EXPECT_EQ(RemoveDeadShmSegments(dir_.string(), 10s), 1);
+  ::close(held);
+  EXPECT_FALSE(Exists("fastrtps_0123456789abcdef"));
+  EXPECT_TRUE(Exists("fastrtps_00000000000000aa"));
+  EXPECT_TRUE(Exists("fastrtps_00000000000000bb"));
+  EXPECT_TRUE(Exists("fastrtps_port7400"));
+}
+
+TEST_F(ShmSweepTest, SegmentsFromBeforeSinceAreAnotherRunsAndStay) {
+  Segment("fastrtps_0123456789abcdef", 600s);
+  EXPECT_EQ(RemoveDeadShmSegments(dir_.string(), 10s, std::chrono::system_clock::now() - 60s), 0);
+  EXPECT_TRUE(Exists("fastrtps_0123456789abcdef"));
+  EXPECT_EQ(RemoveDeadShmSegments(dir_.string(), 10s, std::chrono::system_clock::now() - 900s), 1);
+}
+
+TEST_F(ShmSweepTest, AMissingDirectoryRemovesNothing) {
+  EXPECT_EQ(RemoveDeadShmSegments((dir_ / "none").string(), 10s), 0);
+}
+
+}  // namespace
+}  // namespace dtd3::dds

@@ -1,0 +1,373 @@
+#!/usr/bin/env python3
+"""A chaos soak of a real cluster (docs/SOAK.md): `dtd3 launch` (replay,
+learner, --actors actors) trains while a seeded schedule SIGKILLs and
+SIGSTOPs/SIGCONTs its role processes at random moments and, as root, fills
+the run directory's filesystem (a small tmpfs) for a minute so checkpoints
+and snapshots fail to write. At the end it checks that every role is back,
+the learner's updates advance, the checkpoint and the snapshot load, the
+replay lost no more than its bound, resident memory grew by no more than a
+stated slope, and /dev/shm holds no segment of a dead process; it prints
+one table and exits 0 only if every check holds.
+
+    deploy/soak.sh --minutes M [--seed S] [--actors 4] [--dtd3 build/app/dtd3]
+"""
+import argparse
+import fcntl
+import glob
+import json
+import os
+import random
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+
+ROLES_FIXED = ["replay", "learner"]
+# Resident-memory growth allowed per role after the first third of the run
+# (the replay table fills, allocators warm up), MB per minute.
+RSS_SLOPE_LIMIT_MB_PER_MIN = 5.0
+
+
+def role_pids(run_dir):
+    """{role name: pid} of the live role processes of this run (from /proc)."""
+    out = {}
+    config = os.path.join(run_dir, "config.textproto")
+    for p in glob.glob("/proc/[0-9]*/cmdline"):
+        try:
+            argv = open(p, "rb").read().split(b"\0")
+        except OSError:
+            continue
+        args = [a.decode(errors="replace") for a in argv if a]
+        if len(args) < 3 or config not in args:
+            continue
+        pid = int(p.split("/")[2])
+        try:
+            state = open(f"/proc/{pid}/stat").read().split(")")[-1].split()[0]
+        except OSError:
+            continue
+        if state == "Z":
+            continue
+        role = args[1]
+        if role == "actor" and "--actor-id" in args:
+            role = "actor" + args[args.index("--actor-id") + 1]
+        if role in ("replay", "learner") or role.startswith("actor"):
+            out[role] = pid
+    return out
+
+
+def rss_mb(pid):
+    try:
+        for line in open(f"/proc/{pid}/status"):
+            if line.startswith("VmRSS:"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return None
+
+
+def latest_status(run_dir, role):
+    """The last status dict of `role` in metrics.jsonl (None if none)."""
+    last = None
+    try:
+        with open(os.path.join(run_dir, "metrics.jsonl")) as f:
+            for line in f:
+                if f'"role":"{role}"' not in line:
+                    continue
+                try:
+                    last = json.loads(line)["status"]
+                except (ValueError, KeyError):
+                    pass
+    except OSError:
+        pass
+    return last
+
+
+def statuses(run_dir, role):
+    """Every status of `role` in metrics.jsonl: [(time_s, incarnation, status)]."""
+    out = []
+    try:
+        with open(os.path.join(run_dir, "metrics.jsonl")) as f:
+            for line in f:
+                if f'"role":"{role}"' not in line:
+                    continue
+                try:
+                    m = json.loads(line)
+                    out.append((m["time_ns"] / 1e9, m.get("incarnation"), m["status"]))
+                except (ValueError, KeyError):
+                    pass
+    except OSError:
+        pass
+    return out
+
+
+def replay_losses(run_dir, kill_times):
+    """For each replay kill at wall time T: the items it had stored by its
+    last status before T that its successor did not restore (its `inserts`
+    counter is part of the snapshot), and the bound: what arrived between
+    its last successful snapshot and that status, plus 1 s of slack at the
+    insert rate. [(lost, bound)], None for a kill not followed by a start."""
+    hist = statuses(run_dir, "replay")
+    out = []
+    for t in kill_times:
+        before = [h for h in hist if h[0] <= t]
+        if not before:
+            out.append(None)
+            continue
+        bt, binc, bst = before[-1]
+        after = [h for h in hist if h[0] > t and h[1] != binc]
+        if not after:
+            out.append(None)
+            continue
+        ast = after[0][2]
+        lost = max(0, bst.get("inserts", 0) - ast.get("inserts", 0))
+        snap_s = bst.get("last_snapshot_unix_ns", 0) / 1e9
+        since = bt - snap_s if snap_s > 0 else bt - before[0][0]
+        ips = bst.get("inserts_per_s", 0.0)
+        out.append((lost, ips * (max(0.0, since) + 1.0) + 1))
+    return out
+
+
+def slope_mb_per_min(samples):
+    """Least-squares slope of [(t_s, mb)], MB per minute (0 if too few)."""
+    if len(samples) < 3:
+        return 0.0
+    n = len(samples)
+    mt = sum(t for t, _ in samples) / n
+    mm = sum(m for _, m in samples) / n
+    var = sum((t - mt) ** 2 for t, _ in samples)
+    if var == 0:
+        return 0.0
+    return 60.0 * sum((t - mt) * (m - mm) for t, m in samples) / var
+
+
+def stale_shm_segments(since):
+    """Fast DDS participant segments (/dev/shm/fastrtps_<16 hex>) created
+    since `since` (wall time) whose owner is gone: their lock file
+    (`<segment>_el`) can be locked by us, which a live owner prevents."""
+    stale = []
+    for lock in glob.glob("/dev/shm/fastrtps_" + "[0-9a-f]" * 16 + "_el"):
+        try:
+            if os.stat(lock).st_mtime < since:
+                continue
+            fd = os.open(lock, os.O_RDWR)
+        except OSError:
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            stale.append(lock[: -len("_el")])
+            fcntl.flock(fd, fcntl.LOCK_UN)
+        except OSError:
+            pass
+        finally:
+            os.close(fd)
+    return stale
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--minutes", type=float, required=True, help="how long the chaos runs (> 0)")
+    ap.add_argument("--seed", type=int, default=1, help="seed of the fault schedule")
+    ap.add_argument("--actors", type=int, default=4)
+    ap.add_argument("--dtd3", default="build/app/dtd3", help="the dtd3 binary")
+    ap.add_argument("--config", default="deploy/configs/easy.textproto")
+    ap.add_argument("--run-dir", default="", help="default: a new temporary directory (a tmpfs as root)")
+    ap.add_argument("--no-disk-full", action="store_true", help="skip the full-filesystem fault")
+    args = ap.parse_args()
+    if args.minutes <= 0:
+        print(f"soak: --minutes ({args.minutes}) must be > 0", file=sys.stderr)
+        return 2
+    if not os.access(args.dtd3, os.X_OK):
+        print(f"soak: --dtd3 {args.dtd3} is not an executable (build it first)", file=sys.stderr)
+        return 2
+    rng = random.Random(args.seed)
+    run_dir = args.run_dir or tempfile.mkdtemp(prefix="dtd3_soak_")
+    os.makedirs(run_dir, exist_ok=True)
+    tmpfs = False
+    if os.geteuid() == 0 and not args.no_disk_full and not args.run_dir:
+        # A small filesystem of its own, so filling it hurts nothing else.
+        tmpfs = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=256m", "tmpfs", run_dir]).returncode == 0
+    disk_full = tmpfs
+    domain = 200 + args.seed % 30
+    namespace = f"soak{os.getpid()}"
+    sets = [
+        f"transport.domain_id={domain}", f"transport.run_namespace={namespace}",
+        "run.budget_updates=0", "run.status_period_s=1",
+        "replay.capacity=50000", "replay.snapshot_every_s=10", "learner.checkpoint_every_s=10",
+    ]
+    cmd = [args.dtd3, "launch", "--actors", str(args.actors), "--config", args.config, "--run-dir", run_dir]
+    for s in sets:
+        cmd += ["--set", s]
+    log = open(os.path.join(run_dir, "soak_launch.log") if not tmpfs else "/tmp/dtd3_soak_launch.log", "w")
+    launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
+    roles = ROLES_FIXED + [f"actor{i}" for i in range(args.actors)]
+    start = time.time()
+    end = start + 60 * args.minutes
+    faults = {"SIGKILL": 0, "SIGSTOP+SIGCONT": 0, "disk full 60 s": 0}
+    survived = {k: 0 for k in faults}
+    checks = []
+    slopes = {}
+    rss = {r: [] for r in roles}  # role -> [(t, mb)] of its current process
+    rss_pid = {}
+    last_kill = {r: -1e9 for r in roles}
+    replay_kills = []  # wall times of the replay's SIGKILLs
+    stopped = []  # (pid, resume_at)
+    # Faults waiting to be judged: [kind, role, pid, deadline]; a SIGKILL
+    # is survived when the role runs again as another process within 30 s,
+    # a SIGSTOP when its process (or a replacement) runs 10 s after SIGCONT.
+    judging = []
+    filler = None
+    disk_full_at = start + (60 * args.minutes) / 3 if disk_full else None
+    next_fault = start + 20 + rng.uniform(0, 10)  # let it start first
+    try:
+        while time.time() < end:
+            now = time.time()
+            if launch.poll() is not None:
+                print(f"soak: launch exited with status {launch.returncode}", file=sys.stderr)
+                break
+            pids = role_pids(run_dir)
+            for j in list(judging):
+                kind, r, pid, deadline = j
+                if kind == "SIGKILL" and r in pids and pids[r] != pid:
+                    survived[kind] += 1
+                    judging.remove(j)
+                elif kind == "SIGSTOP+SIGCONT" and now >= deadline and r in pids:
+                    survived[kind] += 1
+                    judging.remove(j)
+                elif kind == "disk full 60 s" and now >= deadline:
+                    # Survived if every role runs and the learner trains
+                    # again 30 s after the filesystem has room again.
+                    st = latest_status(run_dir, "learner") or {}
+                    if all(x in pids for x in roles) and st.get("updates_per_s", 0) > 0:
+                        survived[kind] += 1
+                    judging.remove(j)
+                elif now >= deadline + 30:
+                    judging.remove(j)  # not back: not survived
+            for r, pid in pids.items():
+                if rss_pid.get(r) != pid:  # a new process: its own curve
+                    rss_pid[r] = pid
+                    rss[r] = []
+                m = rss_mb(pid)
+                if m is not None:
+                    rss[r].append((now - start, m))
+            for pid, at in list(stopped):
+                if now >= at:
+                    try:
+                        os.kill(pid, signal.SIGCONT)
+                    except ProcessLookupError:
+                        pass
+                    stopped.remove((pid, at))
+            if disk_full_at is not None and now >= disk_full_at and filler is None:
+                filler = os.path.join(run_dir, "soak_filler")
+                subprocess.run(["dd", "if=/dev/zero", f"of={filler}", "bs=1M"], stdout=subprocess.DEVNULL,
+                               stderr=subprocess.DEVNULL)
+                faults["disk full 60 s"] += 1
+                disk_until = now + 60
+                judging.append(["disk full 60 s", "learner", 0, now + 90])
+            if filler is not None and disk_full_at is not None and now >= disk_until:
+                os.remove(filler)
+                disk_full_at = None  # once
+            if now >= next_fault and pids:
+                # A role not killed in the last 15 s (launch restarts a
+                # process at most 5 times within 60 s).
+                candidates = [r for r in roles if r in pids and now - last_kill[r] >= 15]
+                if candidates:
+                    r = rng.choice(candidates)
+                    if rng.random() < 0.5:
+                        if r == "replay":
+                            replay_kills.append(now)
+                        os.kill(pids[r], signal.SIGKILL)
+                        faults["SIGKILL"] += 1
+                        judging.append(["SIGKILL", r, pids[r], now])
+                        last_kill[r] = now
+                    else:
+                        os.kill(pids[r], signal.SIGSTOP)
+                        resume = now + rng.uniform(1, 5)
+                        stopped.append((pids[r], resume))
+                        faults["SIGSTOP+SIGCONT"] += 1
+                        judging.append(["SIGSTOP+SIGCONT", r, pids[r], resume + 10])
+                next_fault = now + rng.uniform(5, 15)
+            time.sleep(1)
+        # Let the last faults heal, then look.
+        for pid, _ in stopped:
+            try:
+                os.kill(pid, signal.SIGCONT)
+            except ProcessLookupError:
+                pass
+        if filler is not None and os.path.exists(filler):
+            os.remove(filler)
+        time.sleep(25)
+        pids = role_pids(run_dir)
+        for kind, r, pid, _ in judging:  # the faults of the last seconds
+            if r in pids and (kind != "SIGKILL" or pids[r] != pid):
+                survived[kind] += 1
+        back = [r for r in roles if r in pids]
+        checks.append(("every role is back", len(back) == len(roles), f"{len(back)} of {len(roles)}"))
+        u0 = (latest_status(run_dir, "learner") or {}).get("updates", 0)
+        time.sleep(10)
+        u1 = (latest_status(run_dir, "learner") or {}).get("updates", 0)
+        checks.append(("learner updates advance", u1 > u0, f"{u0} -> {u1} in 10 s"))
+        # Restores: each replay start after the first logs what it restored.
+        logs = "".join(open(p, errors="replace").read() for p in glob.glob(os.path.join(run_dir, "logs", "replay-*.log")))
+        restored = logs.count("replay: restored")
+        bad_restore = logs.count("cannot be restored")
+        kills = len(replay_kills)
+        checks.append(("every replay restart restored its snapshot", bad_restore == 0 and restored >= min(kills, 1),
+                       f"{restored} restores, {bad_restore} refused, {kills} replay kills"))
+        ckpt = subprocess.run([args.dtd3, "eval", "--config", os.path.join(run_dir, "config.textproto"),
+                               "--checkpoint", os.path.join(run_dir, "checkpoint"), "--episodes", "2"],
+                              capture_output=True, text=True)
+        checks.append(("the checkpoint loads (dtd3 eval)", ckpt.returncode == 0, f"exit {ckpt.returncode}"))
+        losses = [x for x in replay_losses(run_dir, replay_kills) if x is not None]
+        lost = sum(x[0] for x in losses)
+        over = [x for x in losses if x[0] > x[1]]
+        checks.append(("each replay kill lost at most what arrived after its last snapshot", not over,
+                       f"{lost} items lost over {len(losses)} kills"
+                       + (f"; over the bound: {over}" if over else "")))
+        for r in roles:
+            # The role's current process, past its first minute (libraries
+            # load, the replay table and the allocators warm up) and past
+            # the first third of the run.
+            first = rss[r][0][0] if rss[r] else 0
+            samples = [(t, m) for t, m in rss[r] if t >= max(first + 60, 60 * args.minutes / 3)]
+            slopes[r] = slope_mb_per_min(samples)
+        worst = max(slopes, key=lambda k: slopes[k]) if slopes else ""
+        checks.append((f"resident memory grows <= {RSS_SLOPE_LIMIT_MB_PER_MIN} MB/min per role",
+                       all(s <= RSS_SLOPE_LIMIT_MB_PER_MIN for s in slopes.values()),
+                       f"worst {worst} {slopes.get(worst, 0):.2f} MB/min"))
+    finally:
+        launch.send_signal(signal.SIGINT)
+        try:
+            launch.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            launch.kill()
+    stale = stale_shm_segments(start)
+    checks.append(("/dev/shm holds no segment of a dead process", not stale, f"{len(stale)} stale"))
+
+    minutes = (time.time() - start) / 60
+    print(f"\nsoak: {args.minutes:g} min of faults (seed {args.seed}), {args.actors} actors, run dir {run_dir}"
+          f"{' (tmpfs 256 MB)' if tmpfs else ''}, {minutes:.1f} min in all")
+    print("\n| fault | injected | survived |")
+    print("|---|---|---|")
+    for k in faults:
+        print(f"| {k} | {faults[k]} | {survived[k]} |")
+    checks.append(("every fault survived", survived == faults, f"{sum(survived.values())} of {sum(faults.values())}"))
+    print("\n| check | holds | measured |")
+    print("|---|---|---|")
+    for name, ok, what in checks:
+        print(f"| {name} | {'yes' if ok else '**no**'} | {what} |")
+    print("\n| role | resident MB at the end | slope of its last process, after its first minute and the run's first third, MB/min |")
+    print("|---|---|---|")
+    for r in roles:
+        last = rss[r][-1][1] if rss[r] else float("nan")
+        print(f"| {r} | {last:.0f} | {slopes.get(r, 0):.2f} |")
+    if tmpfs:
+        subprocess.run(["umount", run_dir])
+    elif not args.run_dir:
+        shutil.rmtree(run_dir, ignore_errors=True)
+    return 0 if all(ok for _, ok, _ in checks) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
