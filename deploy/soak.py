@@ -69,19 +69,8 @@ def rss_mb(pid):
 
 def latest_status(run_dir, role):
     """The last status dict of `role` in metrics.jsonl (None if none)."""
-    last = None
-    try:
-        with open(os.path.join(run_dir, "metrics.jsonl")) as f:
-            for line in f:
-                if f'"role":"{role}"' not in line:
-                    continue
-                try:
-                    last = json.loads(line)["status"]
-                except (ValueError, KeyError):
-                    pass
-    except OSError:
-        pass
-    return last
+    all_ = statuses(run_dir, role)
+    return all_[-1][2] if all_ else None
 
 
 def statuses(run_dir, role):

@@ -120,6 +120,19 @@ class LearnerServiceTest : public ::testing::Test {
     return b;
   }
 
+  // A well-formed report of actor 0's episode `seq` (cost 1, return -5).
+  static wire::EpisodeReport EpisodeOf(uint64_t seq) {
+    wire::EpisodeReport e;
+    e.layout_hash(dds::kEpisodeReportVersion);
+    e.actor_id(0);
+    e.seq_no(seq);
+    e.outcome(0);
+    e.steps(10);
+    e.episode_cost(1.0);
+    e.episode_return(-5.0);
+    return e;
+  }
+
   using RequestReader = dds::TypedReader<wire::SampleRequest, wire::SampleRequestPubSubType>;
   using PriorityReader = dds::TypedReader<wire::PriorityUpdate, wire::PriorityUpdatePubSubType>;
   using BatchWriter = dds::TypedWriter<wire::SampleBatch, wire::SampleBatchPubSubType>;
@@ -228,29 +241,18 @@ TEST_F(LearnerServiceTest, RefusesMalformedBatchesAndTrainsOnTheNextGoodOne) {
 // An episode report with a negative cost, a non-finite return or another
 // format is refused and counted; good ones are taken.
 TEST_F(LearnerServiceTest, RefusesBadEpisodeReports) {
-  auto report = [](uint64_t seq) {
-    wire::EpisodeReport e;
-    e.layout_hash(dds::kEpisodeReportVersion);
-    e.actor_id(0);
-    e.seq_no(seq);
-    e.outcome(0);
-    e.steps(10);
-    e.episode_cost(1.0);
-    e.episode_return(-5.0);
-    return e;
-  };
-  wire::EpisodeReport good = report(1);
+  wire::EpisodeReport good = EpisodeOf(1);
   ASSERT_TRUE(episodes_->Write(good));
-  wire::EpisodeReport negative = report(2);
+  wire::EpisodeReport negative = EpisodeOf(2);
   negative.episode_cost(-1.0);
   ASSERT_TRUE(episodes_->Write(negative));
-  wire::EpisodeReport nan = report(3);
+  wire::EpisodeReport nan = EpisodeOf(3);
   nan.episode_return(std::numeric_limits<double>::quiet_NaN());
   ASSERT_TRUE(episodes_->Write(nan));
-  wire::EpisodeReport foreign = report(4);
+  wire::EpisodeReport foreign = EpisodeOf(4);
   foreign.layout_hash(12345);
   ASSERT_TRUE(episodes_->Write(foreign));
-  wire::EpisodeReport good2 = report(5);
+  wire::EpisodeReport good2 = EpisodeOf(5);
   ASSERT_TRUE(episodes_->Write(good2));
   ASSERT_TRUE(WaitUntil(
       [&] {
@@ -266,28 +268,17 @@ TEST_F(LearnerServiceTest, RefusesBadEpisodeReports) {
 // claiming the same actor far ahead, are its own and do not make the first
 // writer's next report look old.
 TEST_F(LearnerServiceTest, AResentEpisodeReportCountsOnceAndAnotherWritersNumbersAreItsOwn) {
-  auto report = [](uint64_t seq) {
-    wire::EpisodeReport e;
-    e.layout_hash(dds::kEpisodeReportVersion);
-    e.actor_id(0);
-    e.seq_no(seq);
-    e.outcome(0);
-    e.steps(10);
-    e.episode_cost(1.0);
-    e.episode_return(-5.0);
-    return e;
-  };
   for (uint64_t seq : {1, 2, 3, 2}) {
-    wire::EpisodeReport e = report(seq);
+    wire::EpisodeReport e = EpisodeOf(seq);
     ASSERT_TRUE(episodes_->Write(e));
   }
   dds::DdsContext forger(config_.transport(), "forger");
   EpisodeWriter forged(&forger, dds::topics::kEpisodes);
   ASSERT_TRUE(forged.WaitForMatch(1, 10s));
-  wire::EpisodeReport ahead = report(1000000);
+  wire::EpisodeReport ahead = EpisodeOf(1000000);
   ASSERT_TRUE(forged.Write(ahead));
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().episodes == 4; }, 10s));
-  wire::EpisodeReport next = report(4);
+  wire::EpisodeReport next = EpisodeOf(4);
   ASSERT_TRUE(episodes_->Write(next));
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().episodes == 5; }, 10s))
       << "episodes " << service_->Counters().episodes;
