@@ -5,7 +5,10 @@
 // and owning batches (replay_server/transition.h), the table's ring
 // (table.h), the snapshot's column blocks (snapshot.cc) and the span over a
 // received batch (batch_span.h). Adding a field is one line here plus the
-// code that fills and reads it.
+// code that fills and reads it, and a new layout version in
+// TransitionLayout::Hash (layout.h): the list is the wire format, and a
+// peer built with another list must be refused by its hash. The snapshot
+// format (replay_server/snapshot.cc) names its columns after the fields.
 //
 // X(name, element type, width), width one of
 //   kObs  obs_dim values (the policy's state),
