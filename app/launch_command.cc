@@ -173,8 +173,8 @@ int RunLaunch(const LaunchArgs& args) {
       metrics_failing = true;
       uint64_t suppressed = 0;
       if (metrics_log.ShouldLog(&suppressed)) {
-        spdlog::warn("launch: a status line could not be written to metrics.jsonl ({}); {} lost so far", metrics.last_error(),
-                     metrics.dropped());
+        spdlog::warn("launch: a status line could not be written to metrics.jsonl ({}); {} lost so far",
+                     metrics.last_error(), metrics.dropped());
       }
     } else if (metrics_failing) {
       metrics_failing = false;

@@ -490,7 +490,8 @@ class LearnerService::Impl {
         episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(), episodes_.MeanSteps(),
         static_cast<unsigned long long>(rejected_batches_), static_cast<unsigned long long>(rejected_episodes_),
         static_cast<unsigned long long>(batch_source_.refused()),
-        static_cast<unsigned long long>(episode_sequence_.duplicates()), static_cast<unsigned long long>(expired_requests_), static_cast<unsigned long long>(unsent_priority_updates_),
+        static_cast<unsigned long long>(episode_sequence_.duplicates()),
+        static_cast<unsigned long long>(expired_requests_), static_cast<unsigned long long>(unsent_priority_updates_),
         min_is_weight_);
     // The agent's own metrics go after the fixed fields, as
     // ,"name":value in the JSON and " name value" on the status line.

@@ -523,7 +523,8 @@ class ReplayService::Impl {
         "\"inserts_per_s\":%.1f,"
         "\"samples_per_s\":%.1f,\"rejected\":%llu,\"rejected_by_reason\":{%s},\"gap_batches\":%llu,"
         "\"duplicate_batches\":%llu,\"conflicting_batches\":%llu,\"senders\":%llu,\"stale_priority_updates\":%lld,"
-        "\"bad_priority_updates\":%llu,\"bad_requests\":%llu,\"foreign_requests\":%llu,\"foreign_priority_updates\":%llu,"
+        "\"bad_priority_updates\":%llu,\"bad_requests\":%llu,\"foreign_requests\":%llu,"
+        "\"foreign_priority_updates\":%llu,"
         "\"unsent_batches\":%llu,\"beta\":%.4f,\"priority_updates\":%lld,\"restored_items\":%lld,"
         "\"snapshots\":%llu,\"failed_snapshots\":%llu,\"last_snapshot_items\":%lld,\"last_snapshot_ms\":%.1f,"
         "\"last_snapshot_stall_ms\":%.3f,\"max_snapshot_stall_ms\":%.3f,\"last_snapshot_unix_ns\":%llu}",
@@ -534,7 +535,8 @@ class ReplayService::Impl {
         static_cast<unsigned long long>(duplicate_batches_.load()),
         static_cast<unsigned long long>(conflicting_batches_.load()), static_cast<unsigned long long>(senders_.load()),
         static_cast<long long>(s.stale_priority_updates), static_cast<unsigned long long>(bad_priority_updates_.load()),
-        static_cast<unsigned long long>(bad_requests_.load()), static_cast<unsigned long long>(foreign_requests_.load()),
+        static_cast<unsigned long long>(bad_requests_.load()),
+        static_cast<unsigned long long>(foreign_requests_.load()),
         static_cast<unsigned long long>(foreign_priority_updates_.load()),
         static_cast<unsigned long long>(unsent_batches_.load()),
         s.beta, static_cast<long long>(s.priority_updates), static_cast<long long>(restored_items_),
