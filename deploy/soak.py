@@ -163,6 +163,8 @@ def main():
     ap.add_argument("--config", default="deploy/configs/easy.textproto")
     ap.add_argument("--run-dir", default="", help="default: a new temporary directory (a tmpfs as root)")
     ap.add_argument("--no-disk-full", action="store_true", help="skip the full-filesystem fault")
+    ap.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
+                    help="a further setting for the cluster (e.g. transport.participant_profile=udp); repeatable")
     args = ap.parse_args()
     if args.minutes <= 0:
         print(f"soak: --minutes ({args.minutes}) must be > 0", file=sys.stderr)
@@ -186,7 +188,7 @@ def main():
         "replay.capacity=50000", "replay.snapshot_every_s=10", "learner.checkpoint_every_s=10",
     ]
     cmd = [args.dtd3, "launch", "--actors", str(args.actors), "--config", args.config, "--run-dir", run_dir]
-    for s in sets:
+    for s in sets + args.set:
         cmd += ["--set", s]
     log = open(os.path.join(run_dir, "soak_launch.log") if not tmpfs else "/tmp/dtd3_soak_launch.log", "w")
     launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
