@@ -18,7 +18,7 @@
 #include "actor/weights_bundle.h"
 #include "actor/weights_version_gate.h"
 #include "common/dds/endpoints.h"
-#include "common/dds/source_pin.h"
+#include "common/dds/logged_source_pin.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/weights_signature.h"
 #include "common/dds/wire_checks.h"
@@ -59,7 +59,9 @@ class ActorService::Impl {
         episodes_(dds_, dds::topics::kEpisodes, stop_),
         status_(dds_, "actor", actor_id, incarnation_, metrics),
         weights_(dds_, dds::topics::kWeights),
-        credits_(dds_, dds::topics::kInsertCredits) {
+        credits_(dds_, dds::topics::kInsertCredits),
+        credit_source_("actor " + std::to_string(actor_id), "insert credit", "replay server",
+                       std::chrono::milliseconds(1000)) {
     if (!config.transport().weights_key_file().empty()) {
       key_.emplace(dds::WeightsKey::FromFile(config.transport().weights_key_file()));
     }
@@ -199,21 +201,7 @@ class ActorService::Impl {
           // cannot hold this actor back (or let it run ahead) while it is
           // live (dds::SourcePin).
           const auto now = Clock::now();
-          const dds::SourcePin::Verdict v = credit_source_.Offer(writer, received);
-          if (v == dds::SourcePin::Verdict::kOtherWriter) {
-            uint64_t suppressed = 0;
-            if (credit_log_.ShouldLog(&suppressed)) {
-              spdlog::warn(
-                  "actor {}: ignored insert credits from a second writer on the credits topic while the replay "
-                  "server's writer is live (headroom {} claimed) [{} suppressed]",
-                  actor_id_, c.headroom(), suppressed);
-            }
-            return;
-          }
-          if (v == dds::SourcePin::Verdict::kNewlyPinned && credit_source_.takeovers() > 0) {
-            spdlog::info("actor {}: insert credits now come from a new writer (the replay server restarted?)",
-                         actor_id_);
-          }
+          if (credit_source_.Offer(writer, received) == dds::SourcePin::Verdict::kOtherWriter) return;
           gate_.OnCredit(c.headroom(), c.senders(), worker_.pending(), now);
         },
         timeout);
@@ -463,8 +451,7 @@ class ActorService::Impl {
   // The replay server's writer of credits; another is ignored while it is
   // live (a restarted server's new writer takes over after 1 s of silence,
   // half the gate's stale limit).
-  dds::SourcePin credit_source_{std::chrono::milliseconds(1000)};
-  util::RateLimitedLog credit_log_;
+  dds::LoggedSourcePin credit_source_;
   double credit_wait_s_ = 0.0;  // time spent waiting for insert credit
   wire::TransitionBatch msg_;   // reused: no allocation per batch in steady state
   util::RateLimitedLog weights_log_;

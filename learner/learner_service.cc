@@ -18,7 +18,7 @@
 #include "common/config/policy_input.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
-#include "common/dds/source_pin.h"
+#include "common/dds/logged_source_pin.h"
 #include "common/dds/writer_sequence.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/weights_signature.h"
@@ -123,7 +123,7 @@ class LearnerService::Impl {
             // samples are simply not used).
             if (budget > 0 && agent_->updates() >= budget) return;
             const auto t0 = Clock::now();
-            switch (FromTheReplayServer(writer, received)) {
+            switch (batch_source_.Offer(writer, received)) {
               case dds::SourcePin::Verdict::kOtherWriter:
                 held_batches_.Hold(writer, b);  // a restarted replay server's, if it takes over
                 return;
@@ -298,25 +298,6 @@ class LearnerService::Impl {
       if (!requests_.Write(r, 100ms)) break;  // replay not there yet: try next loop
       outstanding_[next_request_id_++] = now;
     }
-  }
-
-  // One replay server answers this learner's requests: a batch of another
-  // writer on the topic is refused (and counted) while the pinned one is
-  // live (dds::SourcePin); a restarted replay server's new writer takes
-  // over after 0.5 s of silence. Returns the pin's verdict.
-  dds::SourcePin::Verdict FromTheReplayServer(uint64_t writer, std::chrono::nanoseconds received) {
-    const dds::SourcePin::Verdict v = batch_source_.Offer(writer, received);
-    if (v == dds::SourcePin::Verdict::kOtherWriter) {
-      uint64_t suppressed = 0;
-      if (foreign_log_.ShouldLog(&suppressed)) {
-        spdlog::warn("learner: ignored a sample batch from a second writer while the replay server's is live [{} "
-                     "suppressed]",
-                     suppressed);
-      }
-    } else if (v == dds::SourcePin::Verdict::kNewlyPinned && batch_source_.takeovers() > 0) {
-      spdlog::info("learner: sample batches now come from a new writer (the replay server restarted?)");
-    }
-    return v;
   }
 
   void Reject(const std::string& why) {
@@ -610,10 +591,9 @@ class LearnerService::Impl {
   // writer takes over after 0.5 s of silence, and gets the answers refused
   // before that back (held_batches_: a refused answer is otherwise lost
   // until its request is re-issued after 30 s).
-  dds::SourcePin batch_source_{std::chrono::milliseconds(500)};
+  dds::LoggedSourcePin batch_source_{"learner", "sample batch", "replay server", std::chrono::milliseconds(500)};
   dds::HeldSamples<wire::SampleBatch> held_batches_{config::kMaxRequestsInFlight};
   dds::WriterSequence episode_sequence_;                           // each actor writer's last episode seq_no
-  util::RateLimitedLog foreign_log_;
   uint64_t expired_requests_ = 0;
   uint64_t unsent_priority_updates_ = 0;
   uint64_t unsent_weights_ = 0;

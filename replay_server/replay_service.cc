@@ -15,7 +15,7 @@
 
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
-#include "common/dds/source_pin.h"
+#include "common/dds/logged_source_pin.h"
 #include "common/dds/layout.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/wire_checks.h"
@@ -275,26 +275,6 @@ class ReplayService::Impl {
     }
   }
 
-  // One learner asks for samples and updates priorities: a sample of
-  // another writer on the topic is refused (and counted in `*foreign`)
-  // while the pinned learner writer is live (dds::SourcePin). Returns the
-  // pin's verdict.
-  dds::SourcePin::Verdict FromTheLearner(dds::SourcePin* pin, uint64_t writer, std::chrono::nanoseconds received,
-                                         const char* what, std::atomic<uint64_t>* foreign) {
-    const dds::SourcePin::Verdict v = pin->Offer(writer, received);
-    if (v == dds::SourcePin::Verdict::kOtherWriter) {
-      foreign->fetch_add(1, std::memory_order_relaxed);
-      uint64_t suppressed = 0;
-      if (foreign_log_.ShouldLog(&suppressed)) {
-        spdlog::warn("replay: ignored a {} from a second writer while the learner's writer is live [{} suppressed]",
-                     what, suppressed);
-      }
-    } else if (v == dds::SourcePin::Verdict::kNewlyPinned && pin->takeovers() > 0) {
-      spdlog::info("replay: {}s now come from a new writer (the learner restarted?)", what);
-    }
-    return v;
-  }
-
   void SampleLoop() {
     std::deque<wire::SampleRequest> pending;
     // Requests of a writer the pin refused, for when it takes over.
@@ -304,23 +284,25 @@ class ReplayService::Impl {
     std::vector<double> td;
     std::vector<int32_t> actor_ids;
     std::vector<int64_t> versions;
+    // A request taken off the topic (or held for a learner that took over).
+    auto accept = [&](const wire::SampleRequest& r) {
+      if (dds::SampleRequestLayoutOk(r, layout_.Hash())) {
+        pending.push_back(r);
+        return;
+      }
+      bad_requests_.fetch_add(1, std::memory_order_relaxed);
+      uint64_t suppressed = 0;
+      if (request_log_.ShouldLog(&suppressed)) {
+        spdlog::warn("replay: ignored sample request {} from learner {}: layout hash {} != {} [{} suppressed]",
+                     r.request_id(), r.learner_id(), r.layout_hash(), layout_.Hash(), suppressed);
+      }
+    };
     while (!stop_.StopRequested()) {
-      auto accept = [&](const wire::SampleRequest& r) {
-        if (dds::SampleRequestLayoutOk(r, layout_.Hash())) {
-          pending.push_back(r);
-          return;
-        }
-        bad_requests_.fetch_add(1, std::memory_order_relaxed);
-        uint64_t suppressed = 0;
-        if (request_log_.ShouldLog(&suppressed)) {
-          spdlog::warn("replay: ignored sample request {} from learner {}: layout hash {} != {} [{} suppressed]",
-                       r.request_id(), r.learner_id(), r.layout_hash(), layout_.Hash(), suppressed);
-        }
-      };
       requests_.Take(
           [&](wire::SampleRequest& r, uint64_t writer, std::chrono::nanoseconds received) {
-            switch (FromTheLearner(&request_source_, writer, received, "sample request", &foreign_requests_)) {
+            switch (request_source_.Offer(writer, received)) {
               case dds::SourcePin::Verdict::kOtherWriter:
+                foreign_requests_.fetch_add(1, std::memory_order_relaxed);
                 held_requests.Hold(writer, r);  // a restarted learner's, if it takes over
                 return;
               case dds::SourcePin::Verdict::kNewlyPinned:
@@ -336,8 +318,8 @@ class ReplayService::Impl {
           [&](wire::PriorityUpdate& u, uint64_t writer, std::chrono::nanoseconds received) {
             // A refused update is dropped, not held: priorities are estimates
             // the next sample of the item refreshes.
-            if (FromTheLearner(&priority_source_, writer, received, "priority update", &foreign_priority_updates_) ==
-                dds::SourcePin::Verdict::kOtherWriter) {
+            if (priority_source_.Offer(writer, received) == dds::SourcePin::Verdict::kOtherWriter) {
+              foreign_priority_updates_.fetch_add(1, std::memory_order_relaxed);
               return;
             }
             if (!dds::PriorityUpdateShapeOk(u, layout_.Hash())) {
@@ -589,9 +571,10 @@ class ReplayService::Impl {
   // thread only). A restarted learner's new writers take over after 0.5 s
   // of silence of the old ones; its requests refused before that are held
   // and served then (SampleLoop's held_requests).
-  dds::SourcePin request_source_{std::chrono::milliseconds(500)};
-  dds::SourcePin priority_source_{std::chrono::milliseconds(500)};
-  util::RateLimitedLog foreign_log_;
+  // One learner asks for samples and updates priorities: another writer's
+  // are refused while its writers are live (dds::SourcePin).
+  dds::LoggedSourcePin request_source_{"replay", "sample request", "learner", std::chrono::milliseconds(500)};
+  dds::LoggedSourcePin priority_source_{"replay", "priority update", "learner", std::chrono::milliseconds(500)};
   util::RateLimitedLog request_log_;  // sampling thread only
   std::atomic<uint64_t> unsent_batches_{0};
   mutable util::Mutex by_actor_mu_;

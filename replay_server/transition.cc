@@ -102,24 +102,24 @@ TransitionBatch::TransitionBatch(int64_t size, TransitionShape shape)
       shape_(shape) {
 }
 
-TransitionSpan TransitionBatch::Span() const {
-  TransitionSpan s;
-  s.size = size_;
-  s.shape = shape_;
-#define DTD3_X(name, type, width) s.name = name.data();
+namespace {
+
+// A view of type S over every field vector of `b` (const or not).
+template <typename S, typename B>
+S SpanOver(B& b, int64_t size, const TransitionShape& shape) {
+  S s;
+  s.size = size;
+  s.shape = shape;
+#define DTD3_X(name, type, width) s.name = b.name.data();
   DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
 #undef DTD3_X
   return s;
 }
 
-MutableTransitionSpan TransitionBatch::MutableSpan() {
-  MutableTransitionSpan s;
-  s.size = size_;
-  s.shape = shape_;
-#define DTD3_X(name, type, width) s.name = name.data();
-  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
-#undef DTD3_X
-  return s;
-}
+}  // namespace
+
+TransitionSpan TransitionBatch::Span() const { return SpanOver<TransitionSpan>(*this, size_, shape_); }
+
+MutableTransitionSpan TransitionBatch::MutableSpan() { return SpanOver<MutableTransitionSpan>(*this, size_, shape_); }
 
 }  // namespace dtd3::replay
