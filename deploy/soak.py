@@ -118,6 +118,24 @@ def replay_losses(run_dir, kill_times):
     return out
 
 
+def dump_backtraces(run_dir, pids, path):
+    """Every role's thread backtraces (gdb, if installed) and the /dev/shm
+    listing into `path`: what a stalled cluster was waiting on."""
+    with open(path, "w") as out:
+        out.write(subprocess.run(["ls", "-la", "/dev/shm"], capture_output=True, text=True).stdout)
+        if not shutil.which("gdb"):
+            out.write("gdb is not installed: no backtraces\n")
+            return
+        for role, pid in sorted(pids.items()):
+            out.write(f"=== {role} pid {pid}\n")
+            try:
+                bt = subprocess.run(["gdb", "-p", str(pid), "-batch", "-ex", "thread apply all bt 16"],
+                                    capture_output=True, text=True, timeout=120)
+                out.write(bt.stdout + bt.stderr)
+            except subprocess.TimeoutExpired:
+                out.write("gdb took more than 120 s\n")
+
+
 def slope_mb_per_min(samples):
     """Least-squares slope of [(t_s, mb)], MB per minute (0 if too few)."""
     if len(samples) < 3:
@@ -208,6 +226,13 @@ def main():
     # is survived when the role runs again as another process within 30 s,
     # a SIGSTOP when its process (or a replacement) runs 10 s after SIGCONT.
     judging = []
+    # Stalls: the learner's updates standing still for STALL_S while its
+    # statuses keep coming. The first one is dumped (backtraces) to a file
+    # outside the run directory.
+    STALL_S = 45
+    last_advance = [start, -1]  # (when the updates last grew, their value)
+    stalls = []
+    stall_dump = f"/tmp/dtd3_soak_stall_{os.getpid()}.txt"
     filler = None
     disk_full_at = start + (60 * args.minutes) / 3 if disk_full else None
     next_fault = start + 20 + rng.uniform(0, 10)  # let it start first
@@ -235,6 +260,19 @@ def main():
                     judging.remove(j)
                 elif now >= deadline + 30:
                     judging.remove(j)  # not back: not survived
+            hist = statuses(run_dir, "learner")[-1:]
+            if hist:
+                t_st, _, st = hist[0]
+                u = st.get("updates", 0)
+                if u != last_advance[1]:
+                    last_advance[:] = [now, u]
+                elif now - t_st < 5 and now - last_advance[0] > STALL_S and (
+                        not stalls or stalls[-1][1] is not None):
+                    stalls.append([now - start, None, u])
+                    if len(stalls) == 1:
+                        dump_backtraces(run_dir, pids, stall_dump)
+                if stalls and stalls[-1][1] is None and u != stalls[-1][2]:
+                    stalls[-1][1] = now - start  # trains again
             for r, pid in pids.items():
                 if rss_pid.get(r) != pid:  # a new process: its own curve
                     rss_pid[r] = pid
@@ -299,6 +337,10 @@ def main():
         time.sleep(10)
         u1 = (latest_status(run_dir, "learner") or {}).get("updates", 0)
         checks.append(("learner updates advance", u1 > u0, f"{u0} -> {u1} in 10 s"))
+        checks.append((f"the learner never stood still > {STALL_S} s", not stalls,
+                       "never" if not stalls else
+                       "; ".join(f"from {a:.0f} s " + (f"to {b:.0f} s" if b is not None else "to the end")
+                                 for a, b, _ in stalls) + f" (backtraces: {stall_dump})"))
         # Restores: each replay start after the first logs what it restored.
         logs = "".join(open(p, errors="replace").read() for p in glob.glob(os.path.join(run_dir, "logs", "replay-*.log")))
         restored = logs.count("replay: restored")
