@@ -38,7 +38,7 @@
 #include "learner/atrem_online.h"
 #include "learner/checkpoint.h"
 #include "learner/episode_window.h"
-#include "learner/teacher_block.h"
+#include "learner/batch_view.h"
 
 namespace dtd3::learner {
 namespace {
@@ -326,26 +326,9 @@ class LearnerService::Impl {
         b.is_weights().size() != n) {
       return Reject("inconsistent sizes for count " + std::to_string(n));
     }
-    terminated_.resize(n);
-    for (size_t i = 0; i < n; ++i) terminated_[i] = b.flags()[layout_.terminated(n) + i] ? 1.0f : 0.0f;
-    const float* d = b.data().data();
-    Batch batch;
-    batch.size = static_cast<int>(n);
-    batch.obs_dim = layout_.obs_dim;
-    batch.act_dim = layout_.act_dim;
-    batch.obs = d + layout_.obs(n);
-    batch.act = d + layout_.action(n);
-    if (layout_.expert_dim > 0) {  // [a, a_e, labelled] rows: the agent takes a and a_e apart
-      SplitTeacherBlock(layout_, d + layout_.action(n), n, &actions_, &expert_);
-      batch.act = actions_.data();
-      batch.expert_act = expert_.data();
-    }
-    batch.reward = d + layout_.reward(n);  // raw: the agent applies agent.reward_scale
-    batch.cost = d + layout_.cost(n);
-    batch.next_obs = d + layout_.next_obs(n);
-    batch.terminated = terminated_.data();
-    batch.is_weights =
-        config_.replay().sampler() == config::ReplayConfig::PRIORITIZED ? b.is_weights().data() : nullptr;
+    const Batch batch = batch_view_.Of(
+        layout_, b.data().data(), b.flags().data(),
+        config_.replay().sampler() == config::ReplayConfig::PRIORITIZED ? b.is_weights().data() : nullptr, n);
     if (batch.is_weights != nullptr) {
       // What the agent is given (status: min_is_weight): 1 everywhere means
       // the replay's priorities never reached the loss.
@@ -575,8 +558,7 @@ class LearnerService::Impl {
   std::map<uint64_t, Clock::time_point> outstanding_;
   std::deque<std::string> kept_;  // numbered checkpoint copies, oldest first
   uint64_t next_request_id_ = 1;
-  std::vector<float> terminated_;
-  std::vector<float> actions_, expert_;                        // [n, act_dim] each, with a teacher block
+  BatchView batch_view_;                                       // the agent's view of the batch being trained on
   float min_is_weight_ = 1.0f;                                 // of the last prioritized batch trained on
   std::vector<std::pair<std::string, double>> agent_metrics_;  // name, latest value
   wire::Weights weights_msg_;

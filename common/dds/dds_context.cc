@@ -4,7 +4,11 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include <fcntl.h>
+#include <sys/file.h>
 #include <unistd.h>
+
+#include <cerrno>
 
 #include <algorithm>
 #include <atomic>
@@ -14,6 +18,7 @@
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace dtd3::dds {
 
@@ -80,10 +85,55 @@ bool ShmPortUnused(int port) {
   return ::access(lock_file.c_str(), F_OK) != 0;
 }
 
+// The built-in discovery of a new participant on shared memory goes
+// through one port the whole domain shares (7400 + 250 domain), and that
+// port does not survive every SIGKILL in Fast DDS 2.9: a listener killed
+// while it was not waiting is never found dead, and the port's ring, which
+// keeps every message until each listener has taken it, then fills and
+// drops every announcement. Participants already matched keep talking over
+// their own ports; a new one is never found (seen as a restarted replay
+// server the learner and the actors never matched, docs/QOS.md). So a
+// participant of the shm profile also announces itself straight to the
+// discovery port of every live participant of its domain, found by the
+// lock a live listener holds on its port's file /dev/shm/fastrtps_port<N>_el
+// (flock()ed, as Fast DDS does); each of those answers on the new one's
+// port, and any that comes later finds this one the same way.
+bool ShmPortListenerAlive(int port) {
+  const std::string lock_file = "/dev/shm/fastrtps_port" + std::to_string(port) + "_el";
+  const int fd = ::open(lock_file.c_str(), O_RDONLY);
+  if (fd < 0) return false;
+  bool alive = false;
+  if (::flock(fd, LOCK_SH | LOCK_NB) == 0) {
+    ::flock(fd, LOCK_UN);  // nobody holds it: the owner is gone
+  } else {
+    alive = errno == EWOULDBLOCK;
+  }
+  ::close(fd);
+  return alive;
+}
+
+void AnnounceToLiveShmParticipants(int domain_id, int base, int max_ids, fdds::DomainParticipantQos* qos) {
+  auto& builtin = qos->wire_protocol().builtin;
+  if (builtin.discovery_config.discoveryProtocol != eprosima::fastrtps::rtps::DiscoveryProtocol_t::SIMPLE) return;
+  auto shm_locator = [](int port, char kind) {
+    eprosima::fastrtps::rtps::Locator_t l;
+    l.kind = LOCATOR_KIND_SHM;
+    l.port = static_cast<uint32_t>(port);
+    l.address[0] = static_cast<eprosima::fastrtps::rtps::octet>(kind);  // 'M'ulticast or 'U'nicast (as Fast DDS)
+    return l;
+  };
+  builtin.initialPeersList.clear();
+  builtin.initialPeersList.push_back(shm_locator(7400 + 250 * domain_id, 'M'));  // the default peer
+  for (int id = 0; id < max_ids; ++id) {
+    if (ShmPortListenerAlive(base + 2 * id)) builtin.initialPeersList.push_back(shm_locator(base + 2 * id, 'U'));
+  }
+}
+
 fdds::DomainParticipant* CreateWithUnusedShmPorts(fdds::DomainParticipantFactory* factory, int domain_id,
                                                   fdds::DomainParticipantQos* qos) {
   const int base = 7400 + 250 * domain_id + 10;
   const int max_ids = std::clamp((65535 - base - 1) / 2, 1, 120);  // ports stay below 65536
+  AnnounceToLiveShmParticipants(domain_id, base, max_ids, qos);
   static std::atomic<int> participants_in_process{0};
   const uint64_t h = static_cast<uint64_t>(::getpid()) * 0x9E3779B97F4A7C15ull;
   const int start = static_cast<int>(((h >> 32) + participants_in_process++) % static_cast<uint64_t>(max_ids));

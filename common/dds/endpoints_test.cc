@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <string>
 #include <thread>
 
@@ -51,6 +52,27 @@ TEST(EndpointsTest, ReceptionTimeIsWhenTheSampleArrivedNotWhenItWasTaken) {
   EXPECT_NE(from, 0u);
   EXPECT_GT(taken - received, 750ms) << "the reception time is the time of the take";
   EXPECT_LT(taken - received, 5s);
+}
+
+// The domain's shared discovery port on shared memory can be lost to a
+// killed process (docs/QOS.md, "The shared discovery port"); here it is
+// lost for good by removing its segment, so the first participant keeps
+// listening on a segment no newcomer ever writes to. The second one must
+// still find it, by announcing itself straight to the first one's port.
+TEST(DdsContextTest, ANewParticipantIsFoundWhenTheSharedDiscoveryPortIsLost) {
+  config::TransportConfig transport;
+  transport.set_domain_id(1 + getpid() % 230);
+  transport.set_run_namespace("lost" + std::to_string(getpid()));
+  transport.set_participant_profile("shm");
+  DdsContext a(transport, "first");
+  TypedWriter<wire::InsertCredit, wire::InsertCreditPubSubType> writer(&a, topics::kInsertCredits);
+  const std::string port = "/dev/shm/fastrtps_port" + std::to_string(7400 + 250 * transport.domain_id());
+  ASSERT_EQ(std::remove(port.c_str()), 0) << port << " should exist: the first participant listens on it";
+  DdsContext b(transport, "second");
+  TypedReader<wire::InsertCredit, wire::InsertCreditPubSubType> reader(&b, topics::kInsertCredits);
+  EXPECT_TRUE(writer.WaitForMatch(1, 10s)) << "the second participant was never found";
+  for (int i = 0; i < 500 && reader.matched() < 1; ++i) std::this_thread::sleep_for(10ms);
+  EXPECT_GE(reader.matched(), 1);
 }
 
 }  // namespace

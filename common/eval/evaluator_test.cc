@@ -9,7 +9,6 @@
 #include "common/config/config.h"
 #include "common/env/uav_env.h"
 #include "common/perception/perception_pipeline.h"
-#include "common/planners/apf_planner.h"
 #include "common/perception/pipeline_policy.h"
 #include "common/policy/state_dim.h"
 
@@ -62,49 +61,36 @@ TEST(EpisodesToCsvTest, OneRowPerEpisodeInOrderWithItsOutcomeAndCost) {
                      env::OutcomeName(env::Outcome::kCollision) + ",40,7,-0.100,0.000,4.00\n");
 }
 
-config::EnvConfig EmptyArena() {
-  config::Config c = config::LoadConfig("", {"env.static_obstacles=0", "env.dynamic_obstacles=0"});
-  return c.env();
-}
+// A policy of its own, so the evaluator's tests need no planner (the
+// planners' tests use the evaluator): the same action for every copy, full
+// speed ahead with a slight left turn, so episodes end in varied ways.
+class ConstantPolicy : public policy::BatchPolicy {
+ public:
+  explicit ConstantPolicy(int obs_dim) : obs_dim_(obs_dim) {}
+  std::string name() const override { return "constant"; }
+  int obs_dim() const override { return obs_dim_; }
+  int act_dim() const override { return 2; }
+  void Act(const float*, int n, float* actions) override {
+    for (int i = 0; i < n; ++i) {
+      actions[2 * i] = 1.0f;
+      actions[2 * i + 1] = 0.1f;
+    }
+  }
 
-TEST(EvaluatorTest, ApfReachesTheGoalInAnEmptyArena) {
-  const config::EnvConfig env = EmptyArena();
-  planners::ApfPlanner apf(env);
-  EvalOptions options;
-  options.episodes = 40;
-  options.seed = 3;
-  const EvalResult result = Evaluate(env, &apf, options);
-  const report::EvalReport r = Aggregate(result.episodes);
-  EXPECT_GE(r.success_rate(), 0.95);
-  // A straight flight of >= 60 m at <= 3 m/s takes >= 20 s.
-  EXPECT_GE(r.flight_time_s(), 20.0);
-}
-
-TEST(EvaluatorTest, ApfAvoidsStaticObstaclesBetterThanGoingStraight) {
-  config::Config c =
-      config::LoadConfig("", {"env.static_obstacles=3", "env.dynamic_obstacles=0", "env.sensor.noise=OFF"});
-  planners::ApfPlanner apf(c.env());
-  planners::ApfParams straight_params;
-  straight_params.repulsion = 0.0;
-  planners::ApfPlanner straight(c.env(), straight_params);
-  EvalOptions options;
-  options.episodes = 100;
-  const double apf_collisions = Aggregate(Evaluate(c.env(), &apf, options).episodes).collision_rate();
-  const double straight_collisions = Aggregate(Evaluate(c.env(), &straight, options).episodes).collision_rate();
-  EXPECT_LT(apf_collisions, straight_collisions);
-  EXPECT_GT(straight_collisions, 0.05);  // the obstacles do lie in the way sometimes
-}
+ private:
+  int obs_dim_;
+};
 
 TEST(EvaluatorTest, ResultDoesNotDependOnTheNumberOfCopies) {
   const config::Config c = config::LoadConfig("", {"env.dynamic_obstacles=3"});
-  planners::ApfPlanner apf(c.env());
+  ConstantPolicy constant(env::ObservationDim(c.env()));
   EvalOptions one;
   one.episodes = 12;
   one.num_envs = 1;
   EvalOptions many = one;
   many.num_envs = 5;
-  const EvalResult a = Evaluate(c.env(), &apf, one);
-  const EvalResult b = Evaluate(c.env(), &apf, many);
+  const EvalResult a = Evaluate(c.env(), &constant, one);
+  const EvalResult b = Evaluate(c.env(), &constant, many);
   for (int e = 0; e < one.episodes; ++e) {
     EXPECT_EQ(a.episodes[e].steps, b.episodes[e].steps) << e;
     EXPECT_EQ(a.episodes[e].outcome, b.episodes[e].outcome) << e;
@@ -114,11 +100,11 @@ TEST(EvaluatorTest, ResultDoesNotDependOnTheNumberOfCopies) {
 
 TEST(EvaluatorTest, TracesFollowTheEpisode) {
   const config::Config c = config::LoadConfig("", {"env.dynamic_obstacles=2"});
-  planners::ApfPlanner apf(c.env());
+  ConstantPolicy constant(env::ObservationDim(c.env()));
   EvalOptions options;
   options.episodes = 3;
   options.trace_episodes = 2;
-  const EvalResult r = Evaluate(c.env(), &apf, options);
+  const EvalResult r = Evaluate(c.env(), &constant, options);
   ASSERT_EQ(r.traces.size(), 2u);
   for (const auto& t : r.traces) {
     EXPECT_EQ(static_cast<int>(t.uav.size()), t.metrics.steps + 1);
@@ -297,8 +283,8 @@ TEST(EvaluatorTest, TracesOfAPerceptionPolicyCarryItsTrackEstimates) {
   // trace off by a step or built from another copy would be far worse.
   EXPECT_LT(std::sqrt(squared / points), 2.0);
 
-  planners::ApfPlanner apf(c.env());
-  const EvalResult plain = Evaluate(c.env(), &apf, options);
+  ConstantPolicy constant(env::ObservationDim(c.env()));
+  const EvalResult plain = Evaluate(c.env(), &constant, options);
   ASSERT_EQ(plain.traces.size(), 2u);
   EXPECT_TRUE(plain.traces[0].estimates.empty());
 }
