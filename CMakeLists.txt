@@ -19,9 +19,12 @@ set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1")
 #                     libFuzzer targets of tests/fuzz (deploy/fuzz.sh).
 #   DTD3_SANITIZE=ON  gcc or clang: everything with ASan + UBSan, for the
 #                     unit tests (deploy/sanitize.sh).
+#   DTD3_TSAN=ON      gcc or clang: everything with ThreadSanitizer, for
+#                     the in-process service and core tests (deploy/tsan.sh).
 # UBSan findings abort (-fno-sanitize-recover), so a test or fuzz run fails.
 option(DTD3_FUZZ "Build the libFuzzer targets (clang; ASan + UBSan everywhere)" OFF)
 option(DTD3_SANITIZE "Build everything with ASan + UBSan" OFF)
+option(DTD3_TSAN "Build everything with ThreadSanitizer" OFF)
 set(DTD3_SANITIZER_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
 if(DTD3_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
@@ -35,6 +38,9 @@ if(DTD3_FUZZ)
 elseif(DTD3_SANITIZE)
   add_compile_options(${DTD3_SANITIZER_FLAGS})
   add_link_options(-fsanitize=address,undefined)
+elseif(DTD3_TSAN)
+  add_compile_options(-fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
 endif()
 
 find_program(CCACHE_PROGRAM ccache)
@@ -90,6 +96,8 @@ function(dtd3_test name)
   endif()
   if(DTD3_SANITIZE)
     math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 3")  # sanitized code runs 2-5x slower
+  elseif(DTD3_TSAN)
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 5")  # ThreadSanitizer: 5-15x slower
   endif()
   # Paths tests need are compiled in (robust against ctest's list quoting).
   target_compile_definitions(${name} PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -370,6 +370,11 @@ def main():
                        all(s <= RSS_SLOPE_LIMIT_MB_PER_MIN for s in slopes.values()),
                        f"worst {worst} {slopes.get(worst, 0):.2f} MB/min"))
     finally:
+        for pid, _ in stopped:  # a role left stopped would never see the SIGINT
+            try:
+                os.kill(pid, signal.SIGCONT)
+            except ProcessLookupError:
+                pass
         launch.send_signal(signal.SIGINT)
         try:
             launch.wait(timeout=60)

@@ -4,6 +4,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
@@ -11,7 +12,6 @@
 #include <cerrno>
 
 #include <algorithm>
-#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -71,26 +71,75 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
 // Fast DDS 2.9 hands a SIGKILLed participant's participant id, and with it
 // its shared-memory ports, to the next participant that asks for one; that
 // one finds the ports left by a dead owner and removes their segments,
-// which the live peers still write into: the restarted process is matched
-// but never receives (seen in 4 of 9 learner restarts; eProsima/Fast-DDS
-// PR 4728, fixed after 2.9). Fast DDS marks a port's listener with an
-// flock()ed file /dev/shm/fastrtps_port<N>_el, removed on a clean close and
-// left behind, unlocked, by a killed process. So a participant of the shm
-// profile takes an id both of whose unicast ports (7400 + 250 domain + 10 +
-// 2 id, and + 1) have no such file: neither a live participant's nor a dead
-// one's. The search starts at an id derived from the pid (and a count of
-// this process's participants), so processes rarely probe the same ids.
+// while live peers that wrote to the dead one keep its segments mapped and
+// write into them: the new participant is matched but never hears them
+// (seen in 4 of 9 learner restarts; eProsima/Fast-DDS PR 4728, fixed after
+// 2.9). A port's listener holds an flock()ed file
+// /dev/shm/fastrtps_port<N>_el, but a killed one's file does not stay:
+// Fast DDS removes it when a peer checks the port, so an id whose files are
+// gone may still be mapped stale by a live peer (seen in the chaos soak: a
+// restarted actor took such an id, and the replay server's credits never
+// reached it). So a participant of the shm profile takes the ids of its
+// domain in turn, from a counter every process of the domain shares
+// (/dev/shm/dtd3_shm_ids_<domain>, read and advanced under an flock held
+// until the participant exists): an id comes back only after kMaxShmIds
+// others, long after any peer that knew its last owner dropped it. Ids whose
+// ports still have a lock file, and ids whose ports are some domain's
+// shared ports (7400 + 250 k and + 1), are skipped. The ports of ids past
+// the domain's first 120 lie in the next domains' ranges; a participant
+// there skips them the same way (or, under Fast DDS's own choice, finds
+// them locked and takes another).
+constexpr int kMaxShmIds = 4000;
+
 bool ShmPortUnused(int port) {
   const std::string lock_file = "/dev/shm/fastrtps_port" + std::to_string(port) + "_el";
   return ::access(lock_file.c_str(), F_OK) != 0;
 }
+
+bool IdHitsSharedPort(int id) { return id % 125 == 120; }  // 10 + 2 id == 0 (mod 250)
+
+class ShmIdCounter {
+ public:
+  explicit ShmIdCounter(int domain_id) {
+    const std::string path = "/dev/shm/dtd3_shm_ids_" + std::to_string(domain_id);
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0666);
+    if (fd_ >= 0 && ::flock(fd_, LOCK_EX) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+    }
+  }
+  ~ShmIdCounter() {
+    if (fd_ < 0) return;
+    ::flock(fd_, LOCK_UN);
+    ::close(fd_);
+  }
+  ShmIdCounter(const ShmIdCounter&) = delete;
+  ShmIdCounter& operator=(const ShmIdCounter&) = delete;
+
+  // The next id in turn; without the file (another user's, or no /dev/shm),
+  // one derived from the pid.
+  uint64_t Next() const {
+    uint64_t v = 0;
+    if (fd_ >= 0 && ::pread(fd_, &v, sizeof v, 0) == static_cast<ssize_t>(sizeof v)) return v;
+    return (static_cast<uint64_t>(::getpid()) * 0x9E3779B97F4A7C15ull) >> 32;
+  }
+  // Best effort: a failed write only means the next process may probe
+  // this id first, and find its lock file.
+  void Store(uint64_t v) const {
+    if (fd_ >= 0) (void)!::pwrite(fd_, &v, sizeof v, 0);
+  }
+
+ private:
+  int fd_ = -1;
+};
 
 // The built-in discovery of a new participant on shared memory goes
 // through one port the whole domain shares (7400 + 250 domain), and that
 // port does not survive every SIGKILL in Fast DDS 2.9: a listener killed
 // while it was not waiting is never found dead, and the port's ring, which
 // keeps every message until each listener has taken it, then fills and
-// drops every announcement. Participants already matched keep talking over
+// drops every announcement, or its segment is made anew under participants
+// that keep the old one. Participants already matched keep talking over
 // their own ports; a new one is never found (seen as a restarted replay
 // server the learner and the actors never matched, docs/QOS.md). So a
 // participant of the shm profile also announces itself straight to the
@@ -100,7 +149,7 @@ bool ShmPortUnused(int port) {
 // port, and any that comes later finds this one the same way.
 bool ShmPortListenerAlive(int port) {
   const std::string lock_file = "/dev/shm/fastrtps_port" + std::to_string(port) + "_el";
-  const int fd = ::open(lock_file.c_str(), O_RDONLY);
+  const int fd = ::open(lock_file.c_str(), O_RDONLY | O_CLOEXEC);
   if (fd < 0) return false;
   bool alive = false;
   if (::flock(fd, LOCK_SH | LOCK_NB) == 0) {
@@ -110,6 +159,26 @@ bool ShmPortListenerAlive(int port) {
   }
   ::close(fd);
   return alive;
+}
+
+// The discovery ports (base + 2 id, id < max_ids) that have a lock file.
+std::vector<int> ShmDiscoveryPortsWithLockFiles(int base, int max_ids) {
+  std::vector<int> ports;
+  DIR* dir = ::opendir("/dev/shm");
+  if (dir == nullptr) return ports;
+  constexpr char kPrefix[] = "fastrtps_port";
+  while (const dirent* e = ::readdir(dir)) {
+    const std::string name = e->d_name;
+    if (name.rfind(kPrefix, 0) != 0 || name.size() < sizeof kPrefix + 3 || name.compare(name.size() - 3, 3, "_el")) {
+      continue;
+    }
+    const std::string digits = name.substr(sizeof kPrefix - 1, name.size() - 3 - (sizeof kPrefix - 1));
+    if (digits.empty() || digits.size() > 5 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
+    const int port = std::stoi(digits);
+    if (port >= base && port < base + 2 * max_ids && (port - base) % 2 == 0) ports.push_back(port);
+  }
+  ::closedir(dir);
+  return ports;
 }
 
 void AnnounceToLiveShmParticipants(int domain_id, int base, int max_ids, fdds::DomainParticipantQos* qos) {
@@ -124,24 +193,26 @@ void AnnounceToLiveShmParticipants(int domain_id, int base, int max_ids, fdds::D
   };
   builtin.initialPeersList.clear();
   builtin.initialPeersList.push_back(shm_locator(7400 + 250 * domain_id, 'M'));  // the default peer
-  for (int id = 0; id < max_ids; ++id) {
-    if (ShmPortListenerAlive(base + 2 * id)) builtin.initialPeersList.push_back(shm_locator(base + 2 * id, 'U'));
+  for (const int port : ShmDiscoveryPortsWithLockFiles(base, max_ids)) {
+    if (ShmPortListenerAlive(port)) builtin.initialPeersList.push_back(shm_locator(port, 'U'));
   }
 }
 
 fdds::DomainParticipant* CreateWithUnusedShmPorts(fdds::DomainParticipantFactory* factory, int domain_id,
                                                   fdds::DomainParticipantQos* qos) {
   const int base = 7400 + 250 * domain_id + 10;
-  const int max_ids = std::clamp((65535 - base - 1) / 2, 1, 120);  // ports stay below 65536
+  const int max_ids = std::clamp((65535 - base - 1) / 2, 1, kMaxShmIds);  // ports stay below 65536
   AnnounceToLiveShmParticipants(domain_id, base, max_ids, qos);
-  static std::atomic<int> participants_in_process{0};
-  const uint64_t h = static_cast<uint64_t>(::getpid()) * 0x9E3779B97F4A7C15ull;
-  const int start = static_cast<int>(((h >> 32) + participants_in_process++) % static_cast<uint64_t>(max_ids));
+  const ShmIdCounter counter(domain_id);  // held until the participant exists
+  const uint64_t first = counter.Next();
   for (int k = 0; k < max_ids; ++k) {
-    const int id = (start + k) % max_ids;
-    if (!ShmPortUnused(base + 2 * id) || !ShmPortUnused(base + 2 * id + 1)) continue;
+    const int id = static_cast<int>((first + static_cast<uint64_t>(k)) % static_cast<uint64_t>(max_ids));
+    if (IdHitsSharedPort(id) || !ShmPortUnused(base + 2 * id) || !ShmPortUnused(base + 2 * id + 1)) continue;
     qos->wire_protocol().participant_id = id;
-    if (auto* p = factory->create_participant(domain_id, *qos)) return p;
+    if (auto* p = factory->create_participant(domain_id, *qos)) {
+      counter.Store(first + static_cast<uint64_t>(k) + 1);
+      return p;
+    }
   }
   qos->wire_protocol().participant_id = -1;  // every id taken or left behind: Fast DDS's own choice
   return factory->create_participant(domain_id, *qos);
