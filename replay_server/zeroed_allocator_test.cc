@@ -36,6 +36,9 @@ TEST(ZeroedAllocatorTest, AVectorIsZeroAndCopiesAndGrowsLikeStdVector) {
 // The replay server's default table (1M transitions of the 72-value
 // observation, ~600 MB of ring) takes memory as it fills, not at start.
 TEST(ZeroedAllocatorTest, AnEmptyLargeTableLeavesItsRingUntouched) {
+#if defined(__SANITIZE_THREAD__)
+  GTEST_SKIP() << "ThreadSanitizer's calloc writes the zeros itself, touching every page";
+#endif
   ReplayConfig config;
   config.set_capacity(1000000);
   const TransitionShape shape{72, 2};

@@ -15,6 +15,12 @@ dtd3_library(dtd3_perception
 target_link_libraries(dtd3_perception PRIVATE openblas)
 # The kernels vectorise only with these (atrem_kernels.h).
 set_source_files_properties(atrem_kernels.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math")
+if(DTD3_TSAN)
+  # GCC instruments the ifunc resolvers of target_clones, which run while the
+  # program is relocated, before TSan's runtime exists (a crash at start).
+  # The kernels share no state between threads.
+  set_source_files_properties(atrem_kernels.cc PROPERTIES COMPILE_OPTIONS "-O3;-fno-trapping-math;-fno-sanitize=thread")
+endif()
 
 # ATREM, the LibTorch trajectory predictor and its trainer. A separate
 # target so that code that only filters does not link LibTorch; torch is
