@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -39,6 +38,7 @@
 #include "learner/checkpoint.h"
 #include "learner/episode_window.h"
 #include "learner/batch_view.h"
+#include "learner/checkpoint_copies.h"
 
 namespace dtd3::learner {
 namespace {
@@ -381,7 +381,9 @@ class LearnerService::Impl {
   }
 
   // <run_dir>/checkpoint is always the newest (atomic replace); copies of
-  // the last learner.checkpoints_kept ones stay as checkpoint-<updates>.
+  // the last learner.checkpoints_kept ones stay as checkpoint-<updates>,
+  // counted on disk (learner/checkpoint_copies.h), so a restarted learner
+  // prunes its predecessors' copies too.
   void SaveCheckpoint() {
     namespace fs = std::filesystem;
     try {
@@ -408,11 +410,7 @@ class LearnerService::Impl {
       const std::string copy = checkpoint_dir_ + "-" + std::to_string(agent_->updates());
       fs::remove_all(copy);
       fs::copy(checkpoint_dir_, copy, fs::copy_options::recursive);
-      kept_.push_back(copy);
-      while (static_cast<int>(kept_.size()) > config_.learner().checkpoints_kept()) {
-        fs::remove_all(kept_.front());
-        kept_.pop_front();
-      }
+      PruneCheckpointCopies(checkpoint_dir_, config_.learner().checkpoints_kept());
     } catch (const std::exception& e) {
       spdlog::error("learner: checkpoint failed: {}", e.what());
     }
@@ -556,7 +554,6 @@ class LearnerService::Impl {
   static constexpr auto kRequestTimeout = std::chrono::seconds(30);
   bool replay_present_ = false;
   std::map<uint64_t, Clock::time_point> outstanding_;
-  std::deque<std::string> kept_;  // numbered checkpoint copies, oldest first
   uint64_t next_request_id_ = 1;
   BatchView batch_view_;                                       // the agent's view of the batch being trained on
   float min_is_weight_ = 1.0f;                                 // of the last prioritized batch trained on
