@@ -26,10 +26,5 @@ cmake --build "$BUILD_DIR" -j "$JOBS" --target "${TARGETS[@]}"
 export TSAN_OPTIONS=${TSAN_OPTIONS:-halt_on_error=1:second_deadlock_stack=1:ignore_noninstrumented_modules=1:suppressions=$PWD/deploy/tsan.supp}
 export OPENBLAS_NUM_THREADS=1
 # The binaries not built here are listed by ctest as <target>_NOT_BUILT.
-# ActorServiceTest.ASecondCreditWriter... is left out: it checks that the
-# actor follows the genuine replay server's credits within a 1 s window of
-# wall-clock time, which TSan's slowdown breaks (it failed 1 of 2 runs on
-# that bound, with no TSan report); it runs without TSan in CI.
 # shellcheck disable=SC2086
-ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -LE multiprocess \
-  -E '_NOT_BUILT|ActorServiceTest.ASecondCreditWriterCannotHoldItBackWhileTheReplayServerIsLive' ${CTEST_ARGS:-}
+ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$JOBS" -LE multiprocess -E _NOT_BUILT ${CTEST_ARGS:-}

@@ -93,9 +93,15 @@ fdds::DataReaderQos ReaderQos(Channel channel, int depth) {
       qos.resource_limits().allocated_samples = depth;
       break;
     case Channel::kLatest:
+      // The topics have no key: every writer's samples share the reader's
+      // `depth` slots. At 1, a second writer publishing faster than the
+      // genuine one pushed the genuine samples out before a slow reader
+      // took them, so the reader only ever saw the other writer's, and its
+      // source pin (source_pin.h) took the genuine one for silent (seen as
+      // an actor held back by forged credits under load).
       qos.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
       qos.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-      qos.history().depth = 1;
+      qos.history().depth = depth > 0 ? depth : 1;
       break;
     case Channel::kStatus:
       // The topic has no key: every process's statuses share one instance,

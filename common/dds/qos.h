@@ -21,7 +21,9 @@ enum class Channel {
   // learner's requests went unanswered for 30 s, docs/QOS.md).
   kReply,
   // Only the newest sample matters and late joiners need it at once
-  // (weights): RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1.
+  // (weights, credits): RELIABLE, TRANSIENT_LOCAL, writer KEEP_LAST 1,
+  // reader KEEP_LAST `depth` (the topic table's: room for other writers'
+  // samples beside the genuine one's, qos.cc).
   kLatest,
   // Periodic status, every message of which `dtd3 launch` records in
   // metrics.jsonl: RELIABLE, TRANSIENT_LOCAL; writer KEEP_LAST 8 (what a

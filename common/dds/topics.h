@@ -69,12 +69,19 @@ inline constexpr Topic<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> kPr
 // learner may have requests in flight (config::kMaxRequestsInFlight).
 inline constexpr Topic<wire::SampleBatch, wire::SampleBatchPubSubType> kSampleBatches{
     {"sample_batches", Channel::kReply, 64, 16, kReplayRole, kLearnerRole}};
-// Replay -> actors: how many more transitions each actor may insert.
+// Replay -> actors: how many more transitions each actor may insert. The
+// reader keeps 32, so a second writer publishing a few times faster cannot
+// push the replay server's credits out before the actor takes them (a flood
+// of more than 32 between two takes still can).
 inline constexpr Topic<wire::InsertCredit, wire::InsertCreditPubSubType> kInsertCredits{
     {"insert_credits", Channel::kLatest, 32, 32, kReplayRole, kActorRole}};
-// Learner -> actors: the newest policy (and ATREM) weights.
+// Learner -> actors: the newest policy (and ATREM) weights. The reader keeps
+// one bundle (the newest is all an actor applies; a bundle is 582 KB): a
+// forger flooding the topic can keep the genuine bundles from an actor while
+// it floods (a denial of service open DDS cannot prevent) but never get one
+// of its own applied (signed weights, docs/SECURITY.md).
 inline constexpr Topic<wire::Weights, wire::WeightsPubSubType> kWeights{
-    {"weights", Channel::kLatest, 32, 32, kLearnerRole, kActorRole}};
+    {"weights", Channel::kLatest, 32, 1, kLearnerRole, kActorRole}};
 // Every role -> observers (dtd3 launch, dtd3 monitor, benches): periodic status.
 inline constexpr Topic<wire::Status, wire::StatusPubSubType> kStatus{
     {"status", Channel::kStatus, 32, 64, kLearnerRole | kReplayRole | kActorRole, kObserverRole}};
