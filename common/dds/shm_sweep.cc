@@ -23,6 +23,21 @@ bool IsParticipantSegment(const std::string& name) {
   return true;
 }
 
+// "fastrtps_port" followed by a participant's own port number (7400 +
+// 250 domain + 10 + 2 id, and + 1); the domains' shared ports (7400 + 250
+// domain, and + 1) are not.
+bool IsParticipantPort(const std::string& name) {
+  static const std::string kPrefix = "fastrtps_port";
+  if (name.size() <= kPrefix.size() || name.size() > kPrefix.size() + 5 || name.compare(0, kPrefix.size(), kPrefix)) {
+    return false;
+  }
+  for (size_t i = kPrefix.size(); i < name.size(); ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(name[i]))) return false;
+  }
+  const int port = std::stoi(name.substr(kPrefix.size()));
+  return port >= 7400 && (port - 7400) % 250 >= 2;
+}
+
 // Older than `age`, and changed at or after `since`.
 bool AgeBetween(const std::string& path, std::chrono::seconds age, std::chrono::system_clock::time_point since) {
   struct stat st;
@@ -56,6 +71,22 @@ int RemoveDeadShmSegments(const std::string& dir, std::chrono::seconds min_age,
     std::error_code rm;
     fs::remove(segment, rm);
     fs::remove(lock, rm);
+    ++removed;
+  }
+  // A participant's own ports: the segment, its listener's lock file (gone
+  // already if a peer found the listener dead) and its named mutex. Since
+  // participants take new ids in turn (dds_context.cc), a killed one's
+  // ports are never taken again and would stay for good.
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (!IsParticipantPort(name)) continue;
+    const std::string segment = e.path().string(), lock = segment + "_el";
+    if (!AgeBetween(segment, min_age, since)) continue;
+    if (fs::exists(lock) && !Unlocked(lock)) continue;
+    std::error_code rm;
+    fs::remove(segment, rm);
+    fs::remove(lock, rm);
+    fs::remove(fs::path(dir) / ("sem." + name + "_mutex"), rm);
     ++removed;
   }
   return removed;

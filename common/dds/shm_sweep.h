@@ -9,9 +9,10 @@
 // since it started, once all its roles have stopped (not while they run:
 // their transports may still refer to a dead peer's segment). Files younger
 // than `min_age` are left alone, so a participant still creating its
-// segment is never raced; files older than `since` are another run's. The
-// port segments (fastrtps_port<N>) are shared by every participant of a
-// domain and stay.
+// segment is never raced; files older than `since` are another run's. A
+// participant's own port segments (fastrtps_port<N>, with their lock file
+// and named mutex) go the same way when no live listener holds their lock;
+// a domain's shared ports (7400 + 250 domain, and + 1) stay.
 #ifndef DTD3_COMMON_DDS_SHM_SWEEP_H_
 #define DTD3_COMMON_DDS_SHM_SWEEP_H_
 
@@ -20,7 +21,8 @@
 
 namespace dtd3::dds {
 
-// Returns how many segments it removed (each with its lock file).
+// Returns how many segments it removed (each with its lock file; ports
+// with their named mutex too).
 int RemoveDeadShmSegments(const std::string& dir = "/dev/shm", std::chrono::seconds min_age = std::chrono::seconds(10),
                           std::chrono::system_clock::time_point since = {});
 

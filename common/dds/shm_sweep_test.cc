@@ -41,7 +41,7 @@ TEST_F(ShmSweepTest, RemovesOnlyOldSegmentsWhoseLockNobodyHolds) {
   Segment("fastrtps_0123456789abcdef", 60s);  // dead: removed
   Segment("fastrtps_00000000000000aa", 60s);  // alive: its owner holds the lock
   Segment("fastrtps_00000000000000bb", 0s);   // being created just now: left alone
-  Segment("fastrtps_port7400", 60s);          // a domain's port: never touched
+  Segment("fastrtps_port7400", 60s);          // a domain's shared port: never touched
   const int held = ::open((dir_ / "fastrtps_00000000000000aa_el").c_str(), O_RDWR);
   ASSERT_GE(held, 0);
   ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
@@ -60,6 +60,30 @@ TEST_F(ShmSweepTest, SegmentsFromBeforeSinceAreAnotherRunsAndStay) {
   EXPECT_EQ(RemoveDeadShmSegments(dir_.string(), 10s, std::chrono::system_clock::now() - 60s), 0);
   EXPECT_TRUE(Exists("fastrtps_0123456789abcdef"));
   EXPECT_EQ(RemoveDeadShmSegments(dir_.string(), 10s, std::chrono::system_clock::now() - 900s), 1);
+}
+
+// A killed participant's own ports go; a live listener's and a domain's
+// shared ports stay.
+TEST_F(ShmSweepTest, RemovesDeadParticipantsPortsButNotLiveOnesOrTheSharedPorts) {
+  Segment("fastrtps_port57660", 60s);  // dead listener: lock file left, unlocked
+  std::ofstream(dir_ / "sem.fastrtps_port57660_mutex") << "x";
+  std::ofstream(dir_ / "fastrtps_port57661") << "x";  // lock file already removed by a peer
+  fs::last_write_time(dir_ / "fastrtps_port57661", fs::file_time_type::clock::now() - 60s);
+  Segment("fastrtps_port57662", 60s);  // live listener
+  Segment("fastrtps_port57650", 60s);  // domain 201's shared port
+  Segment("fastrtps_port57651", 60s);
+  const int held = ::open((dir_ / "fastrtps_port57662_el").c_str(), O_RDWR);
+  ASSERT_GE(held, 0);
+  ASSERT_EQ(::flock(held, LOCK_EX | LOCK_NB), 0);
+  EXPECT_EQ(RemoveDeadShmSegments(dir_.string(), 10s), 2);
+  ::close(held);
+  EXPECT_FALSE(fs::exists(dir_ / "fastrtps_port57660"));
+  EXPECT_FALSE(fs::exists(dir_ / "fastrtps_port57660_el"));
+  EXPECT_FALSE(fs::exists(dir_ / "sem.fastrtps_port57660_mutex"));
+  EXPECT_FALSE(fs::exists(dir_ / "fastrtps_port57661"));
+  EXPECT_TRUE(Exists("fastrtps_port57662"));
+  EXPECT_TRUE(Exists("fastrtps_port57650"));
+  EXPECT_TRUE(Exists("fastrtps_port57651"));
 }
 
 TEST_F(ShmSweepTest, AMissingDirectoryRemovesNothing) {
