@@ -217,6 +217,7 @@ def main():
     survived = {k: 0 for k in faults}
     checks = []
     slopes = {}
+    windows = {}  # role -> seconds its slope is taken over
     rss = {r: [] for r in roles}  # role -> [(t, mb)] of its current process
     rss_pid = {}
     last_kill = {r: -1e9 for r in roles}
@@ -358,17 +359,23 @@ def main():
         checks.append(("each replay kill lost at most what arrived after its last snapshot", not over,
                        f"{lost} items lost over {len(losses)} kills"
                        + (f"; over the bound: {over}" if over else "")))
+        # A slope over a short window is mostly a new process's start-up
+        # growth: only windows of at least min_window_s are judged.
+        min_window_s = min(300.0, 0.4 * 60 * args.minutes)
         for r in roles:
             # The role's current process, past its first minute (libraries
             # load, the replay table and the allocators warm up) and past
             # the first third of the run.
             first = rss[r][0][0] if rss[r] else 0
             samples = [(t, m) for t, m in rss[r] if t >= max(first + 60, 60 * args.minutes / 3)]
+            windows[r] = samples[-1][0] - samples[0][0] if len(samples) >= 2 else 0.0
             slopes[r] = slope_mb_per_min(samples)
-        worst = max(slopes, key=lambda k: slopes[k]) if slopes else ""
+        judged = {r: v for r, v in slopes.items() if windows[r] >= min_window_s}
+        worst = max(judged, key=lambda k: judged[k]) if judged else ""
         checks.append((f"resident memory grows <= {RSS_SLOPE_LIMIT_MB_PER_MIN} MB/min per role",
-                       all(s <= RSS_SLOPE_LIMIT_MB_PER_MIN for s in slopes.values()),
-                       f"worst {worst} {slopes.get(worst, 0):.2f} MB/min"))
+                       bool(judged) and all(v <= RSS_SLOPE_LIMIT_MB_PER_MIN for v in judged.values()),
+                       (f"worst {worst} {judged[worst]:.2f} MB/min" if judged else "no window long enough") +
+                       f" ({len(judged)} of {len(roles)} roles over >= {min_window_s / 60:.1f} min)"))
     finally:
         for pid, _ in stopped:  # a role left stopped would never see the SIGINT
             try:
@@ -395,11 +402,11 @@ def main():
     print("|---|---|---|")
     for name, ok, what in checks:
         print(f"| {name} | {'yes' if ok else '**no**'} | {what} |")
-    print("\n| role | resident MB at the end | slope of its last process, after its first minute and the run's first third, MB/min |")
-    print("|---|---|---|")
+    print("\n| role | resident MB at the end | slope of its last process, after its first minute and the run's first third, MB/min | over, min |")
+    print("|---|---|---|---|")
     for r in roles:
         last = rss[r][-1][1] if rss[r] else float("nan")
-        print(f"| {r} | {last:.0f} | {slopes.get(r, 0):.2f} |")
+        print(f"| {r} | {last:.0f} | {slopes.get(r, 0):.2f} | {windows.get(r, 0) / 60:.1f} |")
     if tmpfs:
         subprocess.run(["umount", run_dir])
     elif not args.run_dir:
