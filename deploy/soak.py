@@ -67,12 +67,6 @@ def rss_mb(pid):
     return None
 
 
-def latest_status(run_dir, role):
-    """The last status dict of `role` in metrics.jsonl (None if none)."""
-    all_ = statuses(run_dir, role)
-    return all_[-1][2] if all_ else None
-
-
 def statuses(run_dir, role):
     """Every status of `role` in metrics.jsonl: [(time_s, incarnation, status)]."""
     out = []
@@ -89,6 +83,49 @@ def statuses(run_dir, role):
     except OSError:
         pass
     return out
+
+
+class LatestStatus:
+    """The newest status of one role in metrics.jsonl, read incrementally:
+    each call parses only the lines written since the last (the soak asks
+    every second; the file grows to megabytes). A line not yet complete is
+    left for the next call."""
+
+    def __init__(self, run_dir, role):
+        self.path = os.path.join(run_dir, "metrics.jsonl")
+        self.key = f'"role":"{role}"'
+        self.offset = 0
+        self.latest = None  # (time_s, incarnation, status)
+
+    def __call__(self):
+        try:
+            with open(self.path, "rb") as f:
+                f.seek(self.offset)
+                chunk = f.read()
+        except OSError:
+            return self.latest
+        end = chunk.rfind(b"\n") + 1
+        self.offset += end
+        for line in chunk[:end].decode(errors="replace").splitlines():
+            if self.key not in line:
+                continue
+            try:
+                m = json.loads(line)
+                self.latest = (m["time_ns"] / 1e9, m.get("incarnation"), m["status"])
+            except (ValueError, KeyError):
+                pass
+        return self.latest
+
+
+def resume_stopped(stopped):
+    """SIGCONT every stopped role process (a stopped one would never see
+    launch's SIGINT) and forget them."""
+    for pid, _ in stopped:
+        try:
+            os.kill(pid, signal.SIGCONT)
+        except ProcessLookupError:
+            pass
+    stopped.clear()
 
 
 def replay_losses(run_dir, kill_times):
@@ -234,6 +271,7 @@ def main():
     last_advance = [start, -1]  # (when the updates last grew, their value)
     stalls = []
     stall_dump = f"/tmp/dtd3_soak_stall_{os.getpid()}.txt"
+    learner_status = LatestStatus(run_dir, "learner")
     filler = None
     disk_full_at = start + (60 * args.minutes) / 3 if disk_full else None
     next_fault = start + 20 + rng.uniform(0, 10)  # let it start first
@@ -255,15 +293,15 @@ def main():
                 elif kind == "disk full 60 s" and now >= deadline:
                     # Survived if every role runs and the learner trains
                     # again 30 s after the filesystem has room again.
-                    st = latest_status(run_dir, "learner") or {}
+                    st = (learner_status() or (0, None, {}))[2]
                     if all(x in pids for x in roles) and st.get("updates_per_s", 0) > 0:
                         survived[kind] += 1
                     judging.remove(j)
                 elif now >= deadline + 30:
                     judging.remove(j)  # not back: not survived
-            hist = statuses(run_dir, "learner")[-1:]
-            if hist:
-                t_st, _, st = hist[0]
+            newest = learner_status()
+            if newest:
+                t_st, _, st = newest
                 u = st.get("updates", 0)
                 if u != last_advance[1]:
                     last_advance[:] = [now, u]
@@ -320,11 +358,7 @@ def main():
                 next_fault = now + rng.uniform(5, 15)
             time.sleep(1)
         # Let the last faults heal, then look.
-        for pid, _ in stopped:
-            try:
-                os.kill(pid, signal.SIGCONT)
-            except ProcessLookupError:
-                pass
+        resume_stopped(stopped)
         if filler is not None and os.path.exists(filler):
             os.remove(filler)
         time.sleep(25)
@@ -334,9 +368,9 @@ def main():
                 survived[kind] += 1
         back = [r for r in roles if r in pids]
         checks.append(("every role is back", len(back) == len(roles), f"{len(back)} of {len(roles)}"))
-        u0 = (latest_status(run_dir, "learner") or {}).get("updates", 0)
+        u0 = (learner_status() or (0, None, {}))[2].get("updates", 0)
         time.sleep(10)
-        u1 = (latest_status(run_dir, "learner") or {}).get("updates", 0)
+        u1 = (learner_status() or (0, None, {}))[2].get("updates", 0)
         checks.append(("learner updates advance", u1 > u0, f"{u0} -> {u1} in 10 s"))
         checks.append((f"the learner never stood still > {STALL_S} s", not stalls,
                        "never" if not stalls else
@@ -377,11 +411,7 @@ def main():
                        (f"worst {worst} {judged[worst]:.2f} MB/min" if judged else "no window long enough") +
                        f" ({len(judged)} of {len(roles)} roles over >= {min_window_s / 60:.1f} min)"))
     finally:
-        for pid, _ in stopped:  # a role left stopped would never see the SIGINT
-            try:
-                os.kill(pid, signal.SIGCONT)
-            except ProcessLookupError:
-                pass
+        resume_stopped(stopped)
         launch.send_signal(signal.SIGINT)
         try:
             launch.wait(timeout=60)

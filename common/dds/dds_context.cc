@@ -4,21 +4,23 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
-#include <dirent.h>
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
 
-#include <cerrno>
 
 #include <algorithm>
 #include <cstdint>
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
+#include <system_error>
 #include <vector>
+
+#include "common/dds/shm_sweep.h"
 
 namespace dtd3::dds {
 
@@ -147,37 +149,16 @@ class ShmIdCounter {
 // lock a live listener holds on its port's file /dev/shm/fastrtps_port<N>_el
 // (flock()ed, as Fast DDS does); each of those answers on the new one's
 // port, and any that comes later finds this one the same way.
-bool ShmPortListenerAlive(int port) {
-  const std::string lock_file = "/dev/shm/fastrtps_port" + std::to_string(port) + "_el";
-  const int fd = ::open(lock_file.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return false;
-  bool alive = false;
-  if (::flock(fd, LOCK_SH | LOCK_NB) == 0) {
-    ::flock(fd, LOCK_UN);  // nobody holds it: the owner is gone
-  } else {
-    alive = errno == EWOULDBLOCK;
-  }
-  ::close(fd);
-  return alive;
-}
 
-// The discovery ports (base + 2 id, id < max_ids) that have a lock file.
-std::vector<int> ShmDiscoveryPortsWithLockFiles(int base, int max_ids) {
+// The discovery ports (base + 2 id, id < max_ids) whose listener is alive.
+std::vector<int> LiveShmDiscoveryPorts(int base, int max_ids) {
   std::vector<int> ports;
-  DIR* dir = ::opendir("/dev/shm");
-  if (dir == nullptr) return ports;
-  constexpr char kPrefix[] = "fastrtps_port";
-  while (const dirent* e = ::readdir(dir)) {
-    const std::string name = e->d_name;
-    if (name.rfind(kPrefix, 0) != 0 || name.size() < sizeof kPrefix + 3 || name.compare(name.size() - 3, 3, "_el")) {
-      continue;
-    }
-    const std::string digits = name.substr(sizeof kPrefix - 1, name.size() - 3 - (sizeof kPrefix - 1));
-    if (digits.empty() || digits.size() > 5 || digits.find_first_not_of("0123456789") != std::string::npos) continue;
-    const int port = std::stoi(digits);
-    if (port >= base && port < base + 2 * max_ids && (port - base) % 2 == 0) ports.push_back(port);
+  std::error_code ec;
+  for (const std::filesystem::directory_entry& e : std::filesystem::directory_iterator("/dev/shm", ec)) {
+    const int port = ShmPortOfFile(e.path().filename().string(), "_el");
+    if (port < base || port >= base + 2 * max_ids || (port - base) % 2 != 0) continue;
+    if (ShmLockState(e.path().string()) == ShmLock::kHeld) ports.push_back(port);
   }
-  ::closedir(dir);
   return ports;
 }
 
@@ -193,9 +174,7 @@ void AnnounceToLiveShmParticipants(int domain_id, int base, int max_ids, fdds::D
   };
   builtin.initialPeersList.clear();
   builtin.initialPeersList.push_back(shm_locator(7400 + 250 * domain_id, 'M'));  // the default peer
-  for (const int port : ShmDiscoveryPortsWithLockFiles(base, max_ids)) {
-    if (ShmPortListenerAlive(port)) builtin.initialPeersList.push_back(shm_locator(port, 'U'));
-  }
+  for (const int port : LiveShmDiscoveryPorts(base, max_ids)) builtin.initialPeersList.push_back(shm_locator(port, 'U'));
 }
 
 fdds::DomainParticipant* CreateWithUnusedShmPorts(fdds::DomainParticipantFactory* factory, int domain_id,

@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cctype>
+#include <cerrno>
 #include <ctime>
 #include <filesystem>
 #include <system_error>
@@ -23,18 +24,10 @@ bool IsParticipantSegment(const std::string& name) {
   return true;
 }
 
-// "fastrtps_port" followed by a participant's own port number (7400 +
-// 250 domain + 10 + 2 id, and + 1); the domains' shared ports (7400 + 250
-// domain, and + 1) are not.
+// A participant's own port (7400 + 250 domain + 10 + 2 id, and + 1), not
+// a domain's shared ports (7400 + 250 domain, and + 1).
 bool IsParticipantPort(const std::string& name) {
-  static const std::string kPrefix = "fastrtps_port";
-  if (name.size() <= kPrefix.size() || name.size() > kPrefix.size() + 5 || name.compare(0, kPrefix.size(), kPrefix)) {
-    return false;
-  }
-  for (size_t i = kPrefix.size(); i < name.size(); ++i) {
-    if (!std::isdigit(static_cast<unsigned char>(name[i]))) return false;
-  }
-  const int port = std::stoi(name.substr(kPrefix.size()));
+  const int port = ShmPortOfFile(name);
   return port >= 7400 && (port - 7400) % 250 >= 2;
 }
 
@@ -46,17 +39,36 @@ bool AgeBetween(const std::string& path, std::chrono::seconds age, std::chrono::
          st.st_mtime >= std::chrono::system_clock::to_time_t(since);
 }
 
-// True if nobody holds the lock file (we could take it, and let it go).
-bool Unlocked(const std::string& lock_path) {
-  const int fd = ::open(lock_path.c_str(), O_RDWR | O_CLOEXEC);
-  if (fd < 0) return false;
-  const bool free = ::flock(fd, LOCK_EX | LOCK_NB) == 0;
-  if (free) ::flock(fd, LOCK_UN);
+}  // namespace
+
+ShmLock ShmLockState(const std::string& lock_path) {
+  const int fd = ::open(lock_path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return errno == ENOENT ? ShmLock::kMissing : ShmLock::kHeld;  // unreadable: cannot tell, so held
+  ShmLock state = ShmLock::kHeld;
+  if (::flock(fd, LOCK_SH | LOCK_NB) == 0) {
+    ::flock(fd, LOCK_UN);
+    state = ShmLock::kFree;
+  } else if (errno != EWOULDBLOCK) {
+    state = ShmLock::kFree;  // not a lock anyone could hold
+  }
   ::close(fd);
-  return free;
+  return state;
 }
 
-}  // namespace
+int ShmPortOfFile(const std::string& name, const std::string& suffix) {
+  static const std::string kPrefix = "fastrtps_port";
+  if (name.size() <= kPrefix.size() + suffix.size() || name.size() > kPrefix.size() + 5 + suffix.size() ||
+      name.compare(0, kPrefix.size(), kPrefix) != 0 ||
+      name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0) {
+    return -1;
+  }
+  int port = 0;
+  for (size_t i = kPrefix.size(); i < name.size() - suffix.size(); ++i) {
+    if (!std::isdigit(static_cast<unsigned char>(name[i]))) return -1;
+    port = 10 * port + (name[i] - '0');
+  }
+  return port;
+}
 
 int RemoveDeadShmSegments(const std::string& dir, std::chrono::seconds min_age,
                           std::chrono::system_clock::time_point since) {
@@ -67,7 +79,10 @@ int RemoveDeadShmSegments(const std::string& dir, std::chrono::seconds min_age,
     const std::string name = e.path().filename().string();
     if (!IsParticipantSegment(name)) continue;
     const std::string segment = e.path().string(), lock = segment + "_el";
-    if (!AgeBetween(lock, min_age, since) || !AgeBetween(segment, min_age, {}) || !Unlocked(lock)) continue;
+    if (!AgeBetween(lock, min_age, since) || !AgeBetween(segment, min_age, {}) ||
+        ShmLockState(lock) != ShmLock::kFree) {
+      continue;
+    }
     std::error_code rm;
     fs::remove(segment, rm);
     fs::remove(lock, rm);
@@ -82,7 +97,7 @@ int RemoveDeadShmSegments(const std::string& dir, std::chrono::seconds min_age,
     if (!IsParticipantPort(name)) continue;
     const std::string segment = e.path().string(), lock = segment + "_el";
     if (!AgeBetween(segment, min_age, since)) continue;
-    if (fs::exists(lock) && !Unlocked(lock)) continue;
+    if (ShmLockState(lock) == ShmLock::kHeld) continue;
     std::error_code rm;
     fs::remove(segment, rm);
     fs::remove(lock, rm);

@@ -21,6 +21,17 @@
 
 namespace dtd3::dds {
 
+// The state of a Fast DDS lock file (a segment's or a port listener's
+// `..._el`): held by a live process (an flock), free (its owner is gone),
+// or missing. Probing takes a shared lock for an instant, as Fast DDS's own
+// check does with an exclusive one.
+enum class ShmLock { kMissing, kFree, kHeld };
+ShmLock ShmLockState(const std::string& lock_path);
+
+// N of a Fast DDS port file's name "fastrtps_port<N><suffix>" (suffix ""
+// for the port's segment, "_el" for its listener's lock file), else -1.
+int ShmPortOfFile(const std::string& name, const std::string& suffix = "");
+
 // Returns how many segments it removed (each with its lock file; ports
 // with their named mutex too).
 int RemoveDeadShmSegments(const std::string& dir = "/dev/shm", std::chrono::seconds min_age = std::chrono::seconds(10),
