@@ -51,10 +51,10 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
 // contradicting --set is refused. An older checkpoint without the record is
 // evaluated with the configuration as given, and the user is told what to
 // pass if it was trained otherwise.
-void TakePolicyInputFromCheckpoint(const EvalArgs& args, config::Config* cfg) {
+void TakePolicyInputFromCheckpoint(const EvalArgs& args, const std::string& resolved, config::Config* cfg) {
   config::Config saved;
   try {
-    if (!config::ReadPolicyInput(learner::ResolveCheckpointDir(args.checkpoint), &saved)) {
+    if (!config::ReadPolicyInput(resolved, &saved)) {
       std::fprintf(stderr,
                    "eval: warning: checkpoint %s does not record its policy-input settings (written by an older "
                    "build); evaluating it with this configuration's env.observation %s, perception.pag_kf %s, "
@@ -95,14 +95,16 @@ int RunEval(const EvalArgs& args) {
         kind == "mpc" ? planners::MpcPlanner::Mode::kObservation : planners::MpcPlanner::Mode::kOracle);
   } else if (kind == "checkpoint") {
     if (args.checkpoint.empty()) throw BadInput{"--policy checkpoint needs --checkpoint DIR"};
-    std::string kind_name;
-    try {
-      network = learner::LoadPolicyFromCheckpoint(args.checkpoint);
-      kind_name = learner::ReadManifest(learner::ResolveCheckpointDir(args.checkpoint)).kind;
-    } catch (const std::exception& e) {
-      throw BadInput{"--checkpoint " + args.checkpoint + ": " + e.what()};
-    }
-    TakePolicyInputFromCheckpoint(args, &cfg);
+    // Expected failures of the checkpoint's files are Statuses; here, at
+    // the app's boundary, they become bad input (exit status 2).
+    auto or_bad_input = [&args](auto result) {
+      if (!result.ok()) throw BadInput{"--checkpoint " + args.checkpoint + ": " + result.status().message()};
+      return std::move(result).value();
+    };
+    network = or_bad_input(learner::LoadPolicyFromCheckpoint(args.checkpoint));
+    const std::string resolved = or_bad_input(learner::ResolveCheckpointDir(args.checkpoint));
+    const std::string kind_name = or_bad_input(learner::ReadManifest(resolved)).kind;
+    TakePolicyInputFromCheckpoint(args, resolved, &cfg);
     const policy::PolicyStateLayout layout = policy::PolicyStateLayoutFor(cfg);
     if (network->obs_dim() != layout.size()) {
       throw BadInput{"--checkpoint " + args.checkpoint + ": its policy takes " + std::to_string(network->obs_dim()) +
@@ -123,7 +125,7 @@ int RunEval(const EvalArgs& args) {
       // policy by a learner that trained it online), else atrem_init.
       std::string atrem_dir;
       if (cfg.perception().atrem()) {
-        const std::string saved = learner::ResolveCheckpointDir(args.checkpoint) + "/atrem";
+        const std::string saved = resolved + "/atrem";
         if (std::filesystem::exists(saved + "/atrem_manifest.txt")) {
           atrem_dir = saved;
         } else if (cfg.perception().atrem_init().empty()) {

@@ -74,11 +74,10 @@ std::string SelfExe() {
 // Whether the run's checkpoint records at least `budget` (> 0) updates.
 bool LearnerReachedBudget(const std::string& run_dir, int64_t budget) {
   if (budget <= 0) return false;
-  try {
-    return learner::ReadManifest(learner::ResolveCheckpointDir(run_dir + "/checkpoint")).updates >= budget;
-  } catch (const std::runtime_error&) {
-    return false;  // no readable checkpoint: not finished
-  }
+  const util::StatusOr<std::string> dir = learner::ResolveCheckpointDir(run_dir + "/checkpoint");
+  if (!dir.ok()) return false;  // no checkpoint: not finished
+  const util::StatusOr<learner::CheckpointManifest> manifest = learner::ReadManifest(*dir);
+  return manifest.ok() && manifest->updates >= budget;  // an unreadable one: not finished
 }
 
 int RunLaunch(const LaunchArgs& args) {

@@ -218,6 +218,8 @@ def main():
     ap.add_argument("--config", default="deploy/configs/easy.textproto")
     ap.add_argument("--run-dir", default="", help="default: a new temporary directory (a tmpfs as root)")
     ap.add_argument("--no-disk-full", action="store_true", help="skip the full-filesystem fault")
+    ap.add_argument("--keep", default="", help="where the run's record is kept (faults.csv, rss.csv, the roles' "
+                    "logs, metrics.jsonl); default /tmp/dtd3_soak_<pid>")
     ap.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
                     help="a further setting for the cluster (e.g. transport.participant_profile=udp); repeatable")
     args = ap.parse_args()
@@ -228,6 +230,10 @@ def main():
         print(f"soak: --dtd3 {args.dtd3} is not an executable (build it first)", file=sys.stderr)
         return 2
     rng = random.Random(args.seed)
+    keep = args.keep or f"/tmp/dtd3_soak_{os.getpid()}"
+    os.makedirs(keep, exist_ok=True)
+    fault_log = []  # (seconds into the run, kind, role, pid)
+    rss_log = []  # (seconds into the run, role, pid, MB)
     run_dir = args.run_dir or tempfile.mkdtemp(prefix="dtd3_soak_")
     os.makedirs(run_dir, exist_ok=True)
     tmpfs = False
@@ -245,7 +251,7 @@ def main():
     cmd = [args.dtd3, "launch", "--actors", str(args.actors), "--config", args.config, "--run-dir", run_dir]
     for s in sets + args.set:
         cmd += ["--set", s]
-    log = open(os.path.join(run_dir, "soak_launch.log") if not tmpfs else "/tmp/dtd3_soak_launch.log", "w")
+    log = open(os.path.join(keep, "launch.log"), "w")
     launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
     roles = ROLES_FIXED + [f"actor{i}" for i in range(args.actors)]
     start = time.time()
@@ -309,6 +315,11 @@ def main():
                         not stalls or stalls[-1][1] is not None):
                     stalls.append([now - start, None, u])
                     if len(stalls) == 1:
+                        with open(stall_dump, "w") as out:
+                            out.write(f"stall at {now - start:.0f} s (updates {u} since "
+                                      f"{last_advance[0] - start:.0f} s); the faults before it:\n")
+                            for f in fault_log[-12:]:
+                                out.write("  %.0f s %s %s pid %d\n" % f)
                         dump_backtraces(run_dir, pids, stall_dump)
                 if stalls and stalls[-1][1] is None and u != stalls[-1][2]:
                     stalls[-1][1] = now - start  # trains again
@@ -319,6 +330,7 @@ def main():
                 m = rss_mb(pid)
                 if m is not None:
                     rss[r].append((now - start, m))
+                    rss_log.append((now - start, r, pid, m))
             for pid, at in list(stopped):
                 if now >= at:
                     try:
@@ -331,6 +343,7 @@ def main():
                 subprocess.run(["dd", "if=/dev/zero", f"of={filler}", "bs=1M"], stdout=subprocess.DEVNULL,
                                stderr=subprocess.DEVNULL)
                 faults["disk full 60 s"] += 1
+                fault_log.append((now - start, "disk full", "all", 0))
                 disk_until = now + 60
                 judging.append(["disk full 60 s", "learner", 0, now + 90])
             if filler is not None and disk_full_at is not None and now >= disk_until:
@@ -347,6 +360,7 @@ def main():
                             replay_kills.append(now)
                         os.kill(pids[r], signal.SIGKILL)
                         faults["SIGKILL"] += 1
+                        fault_log.append((now - start, "SIGKILL", r, pids[r]))
                         judging.append(["SIGKILL", r, pids[r], now])
                         last_kill[r] = now
                     else:
@@ -354,6 +368,7 @@ def main():
                         resume = now + rng.uniform(1, 5)
                         stopped.append((pids[r], resume))
                         faults["SIGSTOP+SIGCONT"] += 1
+                        fault_log.append((now - start, "SIGSTOP", r, pids[r]))
                         judging.append(["SIGSTOP+SIGCONT", r, pids[r], resume + 10])
                 next_fault = now + rng.uniform(5, 15)
             time.sleep(1)
@@ -437,6 +452,19 @@ def main():
     for r in roles:
         last = rss[r][-1][1] if rss[r] else float("nan")
         print(f"| {r} | {last:.0f} | {slopes.get(r, 0):.2f} | {windows.get(r, 0) / 60:.1f} |")
+    # The run's record, outside the run directory (a tmpfs that goes away).
+    with open(os.path.join(keep, "faults.csv"), "w") as out:
+        out.write("t_s,kind,role,pid\n")
+        out.writelines("%.1f,%s,%s,%d\n" % f for f in fault_log)
+    with open(os.path.join(keep, "rss.csv"), "w") as out:
+        out.write("t_s,role,pid,rss_mb\n")
+        out.writelines("%.1f,%s,%d,%.1f\n" % x for x in rss_log)
+    shutil.copytree(os.path.join(run_dir, "logs"), os.path.join(keep, "logs"), dirs_exist_ok=True)
+    for name in ("metrics.jsonl", "config.textproto"):
+        if os.path.exists(os.path.join(run_dir, name)):
+            shutil.copy(os.path.join(run_dir, name), keep)
+    log.close()
+    print(f"\nsoak: the run's record (faults.csv, rss.csv, logs, launch.log) is in {keep}")
     if tmpfs:
         subprocess.run(["umount", run_dir])
     elif not args.run_dir:

@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "common/util/status.h"
+
 namespace dtd3::config {
 class AgentConfig;
 }  // namespace dtd3::config
@@ -137,13 +139,14 @@ class Agent {
   // Writes a complete checkpoint (networks, targets, optimizers, RNG state,
   // update count, config) to directory `dir`, atomically: it is built in
   // "<dir>.tmp" and renamed over `dir`, so `dir` is always either the old
-  // or the new checkpoint. Throws std::runtime_error on I/O failure.
-  virtual void Save(const std::string& dir) const = 0;
+  // or the new checkpoint. INTERNAL on an I/O failure (`dir` unchanged).
+  [[nodiscard]] virtual util::Status Save(const std::string& dir) const = 0;
   // Restores a checkpoint written by Save of the same kind and dimensions,
   // so that the next Update equals the one the saved agent would have made.
-  // Throws std::runtime_error on a missing/corrupt checkpoint or a mismatch
-  // (the message names the field and both values).
-  virtual void Load(const std::string& dir) = 0;
+  // NOT_FOUND without a checkpoint, FAILED_PRECONDITION for another agent's
+  // (the message names the field and both values), DATA_LOSS for a corrupt
+  // one; after a failure the agent may be part-loaded: do not train it.
+  [[nodiscard]] virtual util::Status Load(const std::string& dir) = 0;
 
   // Number of Update calls so far (restored by Load).
   virtual int64_t updates() const = 0;

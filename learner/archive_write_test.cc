@@ -1,5 +1,5 @@
 // A checkpoint archive whose write fails (a full disk; /dev/full answers
-// every write with ENOSPC) is an exception the learner's checkpoint loop
+// every write with ENOSPC) is a Status the learner's checkpoint loop
 // reports and survives, not the end of the process: LibTorch's own file
 // writer terminates it (found by deploy/soak.sh filling the run's
 // filesystem; docs/SOAK.md).
@@ -7,7 +7,6 @@
 #include <torch/torch.h>
 
 #include <filesystem>
-#include <stdexcept>
 #include <string>
 
 #include <unistd.h>
@@ -17,18 +16,20 @@
 namespace dtd3::learner {
 namespace {
 
-TEST(ArchiveWriteTest, AFailedWriteIsAnExceptionNotAnAbort) {
+TEST(ArchiveWriteTest, AFailedWriteIsAStatusNotAnAbort) {
   if (!std::filesystem::exists("/dev/full")) GTEST_SKIP() << "no /dev/full";
   torch::serialize::OutputArchive archive;
   archive.write("x", torch::ones({100000}));
-  EXPECT_THROW(internal::SaveArchiveTo(archive, "/dev/full"), std::runtime_error);
+  const util::Status st = internal::SaveArchiveTo(archive, "/dev/full");
+  EXPECT_EQ(st.code(), util::StatusCode::kInternal) << st;
+  EXPECT_NE(st.message().find("/dev/full"), std::string::npos) << st;
 }
 
 TEST(ArchiveWriteTest, AWrittenArchiveLoadsBack) {
   const std::string path = std::filesystem::temp_directory_path() / ("dtd3_archive_" + std::to_string(getpid()));
   torch::serialize::OutputArchive archive;
   archive.write("x", torch::arange(10, torch::kFloat32));
-  internal::SaveArchiveTo(archive, path);
+  ASSERT_TRUE(internal::SaveArchiveTo(archive, path).ok());
   torch::serialize::InputArchive in;
   in.load_from(path);
   torch::Tensor x;

@@ -35,6 +35,8 @@
 #include <vector>
 
 #include "common/nn/policy.h"
+#include "common/util/status.h"
+#include "common/util/status_or.h"
 
 namespace dtd3::learner {
 
@@ -52,40 +54,55 @@ struct CheckpointManifest {
   int64_t updates = 0;
 };
 
+// Every call returns its expected failures (a missing, unreadable or
+// corrupt file; a full disk) as a Status naming the file and the cause
+// (docs/ARCHITECTURE.md, "Errors"): NOT_FOUND when there is no checkpoint,
+// DATA_LOSS when a file is corrupt or truncated, FAILED_PRECONDITION when
+// it belongs to another agent, INTERNAL when a write or rename fails.
+
 // Creates an empty "<dir>.tmp" (removing a stale one) and returns its path.
-std::string BeginCheckpoint(const std::string& dir);
+[[nodiscard]] util::StatusOr<std::string> BeginCheckpoint(const std::string& dir);
 // Fsyncs every file in "<dir>.tmp" and atomically replaces `dir` with it.
-void CommitCheckpoint(const std::string& dir);
+[[nodiscard]] util::Status CommitCheckpoint(const std::string& dir);
 // `dir` if it holds a manifest, else "<dir>.old" if that does (a crash
-// between CommitCheckpoint's renames); throws std::runtime_error otherwise.
-std::string ResolveCheckpointDir(const std::string& dir);
+// between CommitCheckpoint's renames); NOT_FOUND otherwise.
+[[nodiscard]] util::StatusOr<std::string> ResolveCheckpointDir(const std::string& dir);
+// True if `dir` (or "<dir>.old") holds a checkpoint to resume from.
+bool CheckpointExists(const std::string& dir);
 
-void WriteManifest(const std::string& checkpoint_dir, const CheckpointManifest& manifest);
-// Throws std::runtime_error naming the file and the missing/bad key.
-CheckpointManifest ReadManifest(const std::string& checkpoint_dir);
+[[nodiscard]] util::Status WriteManifest(const std::string& checkpoint_dir, const CheckpointManifest& manifest);
+// DATA_LOSS naming the file and the missing or bad key.
+[[nodiscard]] util::StatusOr<CheckpointManifest> ReadManifest(const std::string& checkpoint_dir);
 
-void WriteTextFile(const std::string& path, const std::string& text);
-void WritePolicyFile(const std::string& checkpoint_dir, const std::vector<float>& flat);
+[[nodiscard]] util::Status WriteTextFile(const std::string& path, const std::string& text);
+[[nodiscard]] util::Status WritePolicyFile(const std::string& checkpoint_dir, const std::vector<float>& flat);
 
 // What every agent's Save does after writing its state.pt into `tmp` (from
 // BeginCheckpoint(dir)): policy.f32 from `policy`, agent_config.textproto
 // from `agent_config_text`, the manifest last (with policy_floats set from
 // `policy`), then CommitCheckpoint(dir).
-void FinishCheckpoint(const std::string& tmp, const std::string& dir, const std::vector<float>& policy,
-                      const std::string& agent_config_text, CheckpointManifest manifest);
+[[nodiscard]] util::Status FinishCheckpoint(const std::string& tmp, const std::string& dir,
+                                            const std::vector<float>& policy, const std::string& agent_config_text,
+                                            CheckpointManifest manifest);
 
-// Throws std::runtime_error ("checkpoint DIR: FIELD (saved) does not match
-// the agent (expected)") unless `saved`'s kind, obs_dim, act_dim, hidden,
+// FAILED_PRECONDITION ("checkpoint DIR: FIELD (saved) does not match the
+// agent (expected)") unless `saved`'s kind, obs_dim, act_dim, hidden,
 // policy_head and network are `expected`'s.
-void CheckManifestMatches(const std::string& dir, const CheckpointManifest& saved,
-                          const CheckpointManifest& expected);
+[[nodiscard]] util::Status CheckManifestMatches(const std::string& dir, const CheckpointManifest& saved,
+                                                const CheckpointManifest& expected);
+
+// Resolves `dir`, reads its manifest and checks it against `expected`:
+// the directory to load the agent's files from. What every agent's Load
+// does first.
+[[nodiscard]] util::StatusOr<std::string> ResolveMatchingCheckpoint(const std::string& dir,
+                                                                    const CheckpointManifest& expected);
 
 // Evaluation loader: a PolicyNetwork with the checkpoint's dims, head,
 // network and actor weights (from manifest.txt + policy.f32; no optimizer state, no
 // torch archive). Its Forward is the deterministic policy for either head.
-// Throws std::runtime_error if the checkpoint is missing, its policy file
-// has the wrong size, or its layout hash does not match.
-std::unique_ptr<nn::PolicyNetwork> LoadPolicyFromCheckpoint(const std::string& dir);
+// Fails if the checkpoint is missing, its policy file has the wrong size,
+// or its layout hash does not match.
+[[nodiscard]] util::StatusOr<std::unique_ptr<nn::PolicyNetwork>> LoadPolicyFromCheckpoint(const std::string& dir);
 
 }  // namespace dtd3::learner
 

@@ -4,8 +4,10 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <stdexcept>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/nn/policy.h"
@@ -47,11 +49,11 @@ TEST(CheckpointTest, RoundTripRestoresNetworksAndTheNextUpdates) {
   const OwnedBatch b = RandomBatch(32, 6, 2, 1), probe = RandomBatch(16, 6, 2, 2);
   Td3Agent saved(SmallConfig(32, /*seed=*/1), 6, 2);
   for (int i = 0; i < 5; ++i) saved.Update(b.view());  // Adam moments, odd count
-  saved.Save(dir);
+  ASSERT_TRUE(saved.Save(dir).ok());
 
   Td3Agent loaded(SmallConfig(32, /*seed=*/99), 6, 2);
   ASSERT_FALSE(Take(loaded, probe) == Take(saved, probe));  // Load has work to do
-  loaded.Load(dir);
+  ASSERT_TRUE(loaded.Load(dir).ok());
   EXPECT_EQ(loaded.updates(), 5);
   EXPECT_TRUE(Take(loaded, probe) == Take(saved, probe));
 
@@ -75,8 +77,8 @@ TEST(CheckpointTest, EvaluationLoaderReturnsTheActor) {
   const OwnedBatch b = RandomBatch(32, 6, 2, 3), probe = RandomBatch(16, 6, 2, 4);
   Td3Agent agent(SmallConfig(24), 6, 2);
   agent.Update(b.view());
-  agent.Save(dir);
-  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir);
+  ASSERT_TRUE(agent.Save(dir).ok());
+  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir).value();
   EXPECT_EQ(policy->obs_dim(), 6);
   EXPECT_EQ(policy->act_dim(), 2);
   EXPECT_EQ(policy->hidden(), 24);
@@ -84,7 +86,7 @@ TEST(CheckpointTest, EvaluationLoaderReturnsTheActor) {
   agent.Act(probe.obs.data(), 16, expected.data());
   policy->Forward(probe.obs.data(), 16, actual.data());
   EXPECT_EQ(actual, expected);
-  const CheckpointManifest m = ReadManifest(dir);
+  const CheckpointManifest m = ReadManifest(dir).value();
   EXPECT_EQ(m.kind, "TD3");
   EXPECT_EQ(m.updates, 1);
   EXPECT_TRUE(fs::exists(dir + "/agent_config.textproto"));
@@ -110,10 +112,10 @@ TEST(CheckpointTest, ObservationStatisticsSurviveARoundTripAndReachActorAndEval)
   std::vector<float> flat;
   saved.ActorParameters(&flat);
   ASSERT_NEAR(flat[0], 40.0f, 8.0f);  // the statistics lead the flat vector: mean ~40, not 0
-  saved.Save(dir);
+  ASSERT_TRUE(saved.Save(dir).ok());
 
   Td3Agent loaded(SmallConfig(32, /*seed=*/99), 6, 2);
-  loaded.Load(dir);
+  ASSERT_TRUE(loaded.Load(dir).ok());
   EXPECT_TRUE(Take(loaded, probe) == Take(saved, probe));
   saved.Update(b.view());
   loaded.Update(b.view());
@@ -123,7 +125,7 @@ TEST(CheckpointTest, ObservationStatisticsSurviveARoundTripAndReachActorAndEval)
   for (int i = 0; i < 5; ++i) reference.Update(b.view());
   std::vector<float> learner_actions(probe.act.size()), eval_actions(probe.act.size()), actor_actions(probe.act.size());
   reference.Act(probe.obs.data(), probe.size, learner_actions.data());
-  LoadPolicyFromCheckpoint(dir)->Forward(probe.obs.data(), probe.size, eval_actions.data());
+  LoadPolicyFromCheckpoint(dir).value()->Forward(probe.obs.data(), probe.size, eval_actions.data());
   nn::PolicyNetwork actor(6, 2, 32);
   actor.LoadFlatParameters(flat);
   actor.Forward(probe.obs.data(), probe.size, actor_actions.data());
@@ -136,13 +138,13 @@ TEST(CheckpointTest, SaveReplacesAnOlderCheckpointAndLeavesNoTemporaries) {
   const std::string dir = scratch.path() + "/ckpt";
   const OwnedBatch b = RandomBatch(32, 6, 2, 5);
   Td3Agent agent(SmallConfig(), 6, 2);
-  agent.Save(dir);
+  ASSERT_TRUE(agent.Save(dir).ok());
   agent.Update(b.view());
-  agent.Save(dir);
-  EXPECT_EQ(ReadManifest(dir).updates, 1);
+  ASSERT_TRUE(agent.Save(dir).ok());
+  EXPECT_EQ(ReadManifest(dir)->updates, 1);
   std::vector<float> flat;
   agent.ActorParameters(&flat);
-  EXPECT_EQ(LoadPolicyFromCheckpoint(dir)->FlatParameters(), flat);
+  EXPECT_EQ(LoadPolicyFromCheckpoint(dir).value()->FlatParameters(), flat);
   EXPECT_FALSE(fs::exists(dir + ".tmp"));
   EXPECT_FALSE(fs::exists(dir + ".old"));
 }
@@ -151,13 +153,13 @@ TEST(CheckpointTest, ReadersFallBackToTheOldCheckpointAfterACrashBetweenRenames)
   const ScopedTestDir scratch("dtd3_ckpt_");
   const std::string dir = scratch.path() + "/ckpt";
   Td3Agent agent(SmallConfig(), 6, 2);
-  agent.Save(dir);
+  ASSERT_TRUE(agent.Save(dir).ok());
   fs::rename(dir, dir + ".old");  // as if the process died mid-commit
   fs::create_directories(dir + ".tmp");
   Td3Agent loaded(SmallConfig(32, 7), 6, 2);
-  EXPECT_NO_THROW(loaded.Load(dir));
-  EXPECT_NO_THROW(LoadPolicyFromCheckpoint(dir));
-  agent.Save(dir);  // the next save cleans up
+  EXPECT_TRUE(loaded.Load(dir).ok());
+  EXPECT_TRUE(LoadPolicyFromCheckpoint(dir).ok());
+  ASSERT_TRUE(agent.Save(dir).ok());  // the next save cleans up
   EXPECT_FALSE(fs::exists(dir + ".old"));
   EXPECT_FALSE(fs::exists(dir + ".tmp"));
 }
@@ -165,19 +167,52 @@ TEST(CheckpointTest, ReadersFallBackToTheOldCheckpointAfterACrashBetweenRenames)
 TEST(CheckpointTest, RejectsMismatchesAndMissingCheckpoints) {
   const ScopedTestDir scratch("dtd3_ckpt_");
   const std::string dir = scratch.path() + "/ckpt";
-  Td3Agent(SmallConfig(32), 6, 2).Save(dir);
+  ASSERT_TRUE(Td3Agent(SmallConfig(32), 6, 2).Save(dir).ok());
   Td3Agent wider(SmallConfig(64), 6, 2);
-  try {
-    wider.Load(dir);
-    ADD_FAILURE() << "loaded a hidden=32 checkpoint into a hidden=64 agent";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("hidden (32)"), std::string::npos) << e.what();
+  {
+    const util::Status st = wider.Load(dir);
+    ASSERT_FALSE(st.ok()) << "loaded a hidden=32 checkpoint into a hidden=64 agent";
+    EXPECT_NE(st.message().find("hidden (32)"), std::string::npos) << st;
   }
   Td3Agent other_obs(SmallConfig(32), 7, 2);
-  EXPECT_THROW(other_obs.Load(dir), std::runtime_error);
-  EXPECT_THROW(LoadPolicyFromCheckpoint(dir + "_missing"), std::runtime_error);
+  EXPECT_EQ(other_obs.Load(dir).code(), util::StatusCode::kFailedPrecondition);
+  EXPECT_EQ(other_obs.Load(dir + "_missing").code(), util::StatusCode::kNotFound);
+  EXPECT_EQ(LoadPolicyFromCheckpoint(dir + "_missing").status().code(), util::StatusCode::kNotFound);
   fs::resize_file(dir + "/policy.f32", 12);
-  EXPECT_THROW(LoadPolicyFromCheckpoint(dir), std::runtime_error);
+  EXPECT_EQ(LoadPolicyFromCheckpoint(dir).status().code(), util::StatusCode::kDataLoss);
+}
+
+// A manifest is read whole and strictly: a value with trailing garbage, an
+// unknown head or a missing key is DATA_LOSS naming the file and the key.
+TEST(CheckpointTest, AMalformedManifestIsDataLossNamingTheKey) {
+  const ScopedTestDir scratch("dtd3_ckpt_");
+  const std::string dir = scratch.path() + "/ckpt";
+  ASSERT_TRUE(Td3Agent(SmallConfig(32), 6, 2).Save(dir).ok());
+  const std::string manifest = dir + "/manifest.txt";
+  std::string text;
+  {
+    std::ifstream in(manifest);
+    text.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = text;
+    const size_t at = t.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) t.replace(at, from.size(), to);
+    std::ofstream(manifest, std::ios::trunc) << t;
+    return ReadManifest(dir).status();
+  };
+  for (const auto& [from, to, named] : std::vector<std::tuple<std::string, std::string, std::string>>{
+           {"hidden 32", "hidden 32x", "hidden"},
+           {"policy_head deterministic", "policy_head beta", "policy_head (beta)"},
+           {"network mlp", "network transformer", "network (transformer)"},
+           {"updates 0", "steps 0", "'updates'"}}) {
+    const util::Status st = with(from, to);
+    EXPECT_EQ(st.code(), util::StatusCode::kDataLoss) << from << " -> " << to << ": " << st;
+    EXPECT_NE(st.message().find(named), std::string::npos) << st;
+    EXPECT_NE(st.message().find(manifest), std::string::npos) << st;
+  }
+  EXPECT_TRUE(with("hidden 32", "hidden 32").ok());
 }
 
 // Found by fuzz_checkpoint (docs/FUZZING.md): a manifest claiming hidden
@@ -186,19 +221,19 @@ TEST(CheckpointTest, RejectsMismatchesAndMissingCheckpoints) {
 TEST(CheckpointTest, ManifestDimensionsMustAgreeWithThePolicyFileBeforeAnythingIsBuilt) {
   const ScopedTestDir scratch("dtd3_ckpt_");
   const std::string dir = scratch.path() + "/ckpt";
-  Td3Agent(SmallConfig(32), 6, 2).Save(dir);
-  CheckpointManifest m = ReadManifest(dir);
+  ASSERT_TRUE(Td3Agent(SmallConfig(32), 6, 2).Save(dir).ok());
+  CheckpointManifest m = ReadManifest(dir).value();
   m.hidden = 60000;
-  WriteManifest(dir, m);
-  try {
-    LoadPolicyFromCheckpoint(dir);
-    ADD_FAILURE() << "loaded a manifest whose dimensions do not match policy.f32";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("policy.f32 holds"), std::string::npos) << e.what();
+  ASSERT_TRUE(WriteManifest(dir, m).ok());
+  {
+    const auto loaded = LoadPolicyFromCheckpoint(dir);
+    ASSERT_FALSE(loaded.ok()) << "loaded a manifest whose dimensions do not match policy.f32";
+    EXPECT_EQ(loaded.status().code(), util::StatusCode::kDataLoss);
+    EXPECT_NE(loaded.status().message().find("policy.f32 holds"), std::string::npos) << loaded.status();
   }
   m.hidden = 0;
-  WriteManifest(dir, m);
-  EXPECT_THROW(LoadPolicyFromCheckpoint(dir), std::runtime_error);
+  ASSERT_TRUE(WriteManifest(dir, m).ok());
+  EXPECT_FALSE(LoadPolicyFromCheckpoint(dir).ok());
 }
 
 }  // namespace

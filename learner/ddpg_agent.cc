@@ -86,8 +86,8 @@ void DdpgAgent::SetNetworkParameters(const std::string& network, const std::vect
 
 void DdpgAgent::ActorParameters(std::vector<float>* out) const { impl_->core.ActorParameters(out); }
 uint64_t DdpgAgent::PolicyLayoutHash() const { return impl_->core.PolicyLayoutHash(); }
-void DdpgAgent::Save(const std::string& dir) const { impl_->core.Save(dir, nullptr); }
-void DdpgAgent::Load(const std::string& dir) { impl_->core.Load(dir, nullptr); }
+util::Status DdpgAgent::Save(const std::string& dir) const { return impl_->core.Save(dir, nullptr); }
+util::Status DdpgAgent::Load(const std::string& dir) { return impl_->core.Load(dir, nullptr); }
 int64_t DdpgAgent::updates() const { return impl_->core.updates; }
 int DdpgAgent::obs_dim() const { return impl_->core.obs_dim; }
 int DdpgAgent::act_dim() const { return impl_->core.act_dim; }

@@ -107,12 +107,12 @@ TEST(DdpgAgentTest, CheckpointResumesBitIdentically) {
   const OwnedBatch b = RandomBatch(32, 6, 2, 1);
   DdpgAgent saved(c, 6, 2);
   for (int i = 0; i < 5; ++i) saved.Update(b.view());
-  saved.Save(dir);
-  EXPECT_EQ(ReadManifest(dir).kind, "DDPG");
+  ASSERT_TRUE(saved.Save(dir).ok());
+  EXPECT_EQ(ReadManifest(dir)->kind, "DDPG");
   config::AgentConfig other = c;
   other.set_seed(99);
   DdpgAgent loaded(other, 6, 2);
-  loaded.Load(dir);
+  ASSERT_TRUE(loaded.Load(dir).ok());
   EXPECT_EQ(loaded.updates(), 5);
   for (int i = 0; i < 3; ++i) {
     const OwnedBatch next = RandomBatch(32, 6, 2, 10 + i);
@@ -127,8 +127,8 @@ TEST(DdpgAgentTest, CheckpointResumesBitIdentically) {
   }
   EXPECT_EQ(saved.ComputeTargets(b.view()), loaded.ComputeTargets(b.view()));
   // A TD3 checkpoint (twin critics) is not a DDPG one.
-  Td3Agent(SmallConfig(32), 6, 2).Save(dir + "_td3");
-  EXPECT_THROW(loaded.Load(dir + "_td3"), std::runtime_error);
+  ASSERT_TRUE(Td3Agent(SmallConfig(32), 6, 2).Save(dir + "_td3").ok());
+  EXPECT_FALSE(loaded.Load(dir + "_td3").ok());
 }
 
 TEST(DdpgAgentTest, MakeAgentBuildsItAndItRejectsMismatchedBatches) {

@@ -103,13 +103,8 @@ struct DynamicTd3Agent::Impl {
     internal::WriteDoubles(archive, kLagrangeKey, lagrange.State());
   }
 
-  void LoadLagrange(torch::serialize::InputArchive& archive, const std::string& dir) {
-    const std::vector<double> state = internal::ReadDoubles(archive, kLagrangeKey);
-    try {
-      lagrange.SetState(state);
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error("checkpoint " + dir + ": " + e.what());
-    }
+  util::Status LoadLagrange(torch::serialize::InputArchive& archive) {
+    return lagrange.SetState(internal::ReadDoubles(archive, kLagrangeKey));
   }
 
   internal::Td3Core core;
@@ -160,12 +155,12 @@ const LagrangeMultiplier& DynamicTd3Agent::lagrange() const { return impl_->lagr
 void DynamicTd3Agent::ActorParameters(std::vector<float>* out) const { impl_->core.ActorParameters(out); }
 uint64_t DynamicTd3Agent::PolicyLayoutHash() const { return impl_->core.PolicyLayoutHash(); }
 
-void DynamicTd3Agent::Save(const std::string& dir) const {
-  impl_->core.Save(dir, [this](torch::serialize::OutputArchive& a) { impl_->SaveLagrange(a); });
+util::Status DynamicTd3Agent::Save(const std::string& dir) const {
+  return impl_->core.Save(dir, [this](torch::serialize::OutputArchive& a) { impl_->SaveLagrange(a); });
 }
 
-void DynamicTd3Agent::Load(const std::string& dir) {
-  impl_->core.Load(dir, [this, &dir](torch::serialize::InputArchive& a) { impl_->LoadLagrange(a, dir); });
+util::Status DynamicTd3Agent::Load(const std::string& dir) {
+  return impl_->core.Load(dir, [this](torch::serialize::InputArchive& a) { return impl_->LoadLagrange(a); });
 }
 
 int64_t DynamicTd3Agent::updates() const { return impl_->core.updates; }

@@ -52,8 +52,8 @@ class DynamicTd3Agent final : public Agent {
   void Act(const float* obs, int batch, float* actions) const override;
   void ActorParameters(std::vector<float>* out) const override;
   uint64_t PolicyLayoutHash() const override;
-  void Save(const std::string& dir) const override;
-  void Load(const std::string& dir) override;
+  util::Status Save(const std::string& dir) const override;
+  util::Status Load(const std::string& dir) override;
   int64_t updates() const override;
   int obs_dim() const override;
   int act_dim() const override;

@@ -463,13 +463,13 @@ TEST(DynamicTd3AgentTest, CheckpointResumesBitIdenticallyIncludingLambda) {
     saved.OnEpisode(e);
   }
   ASSERT_GT(saved.lagrange().lambda(), 0.0);
-  saved.Save(dir);
-  EXPECT_EQ(ReadManifest(dir).kind, "DYNAMIC_TD3");
+  ASSERT_TRUE(saved.Save(dir).ok());
+  EXPECT_EQ(ReadManifest(dir)->kind, "DYNAMIC_TD3");
 
   config::AgentConfig other = c;
   other.set_seed(99);
   DynamicTd3Agent loaded(other, 6, 2);
-  loaded.Load(dir);
+  ASSERT_TRUE(loaded.Load(dir).ok());
   EXPECT_EQ(loaded.updates(), 5);
   EXPECT_EQ(loaded.lagrange().State(), saved.lagrange().State());
   for (int i = 0; i < 4; ++i) {
@@ -497,16 +497,15 @@ TEST(DynamicTd3AgentTest, CheckpointResumesBitIdenticallyIncludingLambda) {
   EXPECT_EQ(ta.cost, tb.cost);
 
   // A TD3 checkpoint is not a Dynamic-TD3 one, and the Lagrange state must fit.
-  Td3Agent(SmallConfig(32), 6, 2).Save(dir + "_td3");
-  EXPECT_THROW(loaded.Load(dir + "_td3"), std::runtime_error);
+  ASSERT_TRUE(Td3Agent(SmallConfig(32), 6, 2).Save(dir + "_td3").ok());
+  EXPECT_FALSE(loaded.Load(dir + "_td3").ok());
   config::AgentConfig wider_window = c;
   wider_window.mutable_lagrange()->set_window_episodes(5);
   DynamicTd3Agent mismatched(wider_window, 6, 2);
-  try {
-    mismatched.Load(dir);
-    ADD_FAILURE() << "loaded a window-4 multiplier into a window-5 one";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("window_episodes"), std::string::npos) << e.what();
+  {
+    const util::Status st = mismatched.Load(dir);
+    ASSERT_FALSE(st.ok()) << "loaded a window-4 multiplier into a window-5 one";
+    EXPECT_NE(st.message().find("window_episodes"), std::string::npos) << st;
   }
 }
 
@@ -520,9 +519,9 @@ TEST(MakeAgentTest, BuildsDynamicTd3AndPlainTd3WithoutTheSafeDecision) {
   EXPECT_NE(dynamic_cast<Td3Agent*>(plain.get()), nullptr);
   const ScopedTestDir scratch("dtd3_dyn_");
   const std::string dir = scratch.path() + "/ckpt";
-  plain->Save(dir);
-  EXPECT_EQ(ReadManifest(dir).kind, "TD3");  // it is TD3, and resumes as TD3
-  EXPECT_NO_THROW(MakeAgent(SmallConfig(), 5, 2)->Load(dir));
+  ASSERT_TRUE(plain->Save(dir).ok());
+  EXPECT_EQ(ReadManifest(dir)->kind, "TD3");  // it is TD3, and resumes as TD3
+  EXPECT_TRUE(MakeAgent(SmallConfig(), 5, 2)->Load(dir).ok());
 }
 
 }  // namespace

@@ -87,18 +87,19 @@ std::vector<double> EntropyBonus::State() const {
   return state;
 }
 
-void EntropyBonus::SetState(const std::vector<double>& state) {
+util::Status EntropyBonus::SetState(const std::vector<double>& state) {
   const size_t expected = 3 + w_.size();
   if (state.size() != expected || !(state[0] >= 0) || !(state[2] >= 0) ||
       !std::all_of(state.begin(), state.end(), [](double x) { return std::isfinite(x); })) {
-    throw std::invalid_argument("EntropyBonus::SetState: expected " + std::to_string(expected) +
-                                " finite values (count >= 0, mean, M2 >= 0, embedding), got " +
-                                std::to_string(state.size()));
+    return util::Status::DataLoss("entropy bonus state: expected " + std::to_string(expected) +
+                                  " finite values (count >= 0, mean, M2 >= 0, embedding), got " +
+                                  std::to_string(state.size()));
   }
   count_ = state[0];
   mean_ = state[1];
   m2_ = state[2];
   for (size_t i = 0; i < w_.size(); ++i) w_[i] = static_cast<float>(state[3 + i]);
+  return util::Status::Ok();
 }
 
 }  // namespace dtd3::learner

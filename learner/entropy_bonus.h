@@ -25,6 +25,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/util/status.h"
+
 namespace dtd3::learner {
 
 class EntropyBonus {
@@ -45,9 +47,9 @@ class EntropyBonus {
   // Everything a checkpoint needs: the running statistics (count, mean, M2)
   // followed by the embedding W (so a resumed agent need not share the seed).
   std::vector<double> State() const;
-  // Throws std::invalid_argument for a state of the wrong size, with a
+  // DATA_LOSS (nothing changed) for a state of the wrong size, with a
   // negative count / M2 or non-finite values.
-  void SetState(const std::vector<double>& state);
+  [[nodiscard]] util::Status SetState(const std::vector<double>& state);
 
   int state_dim() const { return state_dim_; }
   int embed_dim() const { return embed_dim_; }

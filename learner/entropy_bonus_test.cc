@@ -85,7 +85,7 @@ TEST(EntropyBonusTest, RunningStdNormalisesTheBonusToUnitSpread) {
   // The state round-trips (into a differently seeded one); without updates
   // the output is then reproducible.
   EntropyBonus restored(d, 32, 3, 2);
-  restored.SetState(bonus.State());
+  ASSERT_TRUE(restored.SetState(bonus.State()).ok());
   const std::vector<float> probe = GaussianStates(n, d, 999, 3.0f);
   std::vector<float> x(n), y(n);
   bonus.Compute(probe.data(), n, false, x.data());
@@ -103,9 +103,9 @@ TEST(EntropyBonusTest, SmallBatchesAndBadArguments) {
   EXPECT_THROW(EntropyBonus(2, 4, 0, 1), std::invalid_argument);
   std::vector<double> state = bonus.State();
   ASSERT_EQ(state.size(), 3u + 4 * 2);
-  EXPECT_THROW(bonus.SetState({1.0, 0.0, 0.0}), std::invalid_argument);
+  EXPECT_EQ(bonus.SetState({1.0, 0.0, 0.0}).code(), util::StatusCode::kDataLoss);
   state[0] = -1;
-  EXPECT_THROW(bonus.SetState(state), std::invalid_argument);
+  EXPECT_EQ(bonus.SetState(state).code(), util::StatusCode::kDataLoss);
 }
 
 }  // namespace

@@ -28,9 +28,9 @@ const config::LagrangeConfig& Validated(const config::LagrangeConfig& c) {
   return c;
 }
 
-[[noreturn]] void BadState(const std::string& field, double saved, double expected) {
-  throw std::invalid_argument("Lagrange state: " + field + " (" + std::to_string(saved) + ") does not match (" +
-                              std::to_string(expected) + ")");
+util::Status BadState(const std::string& field, double saved, double expected) {
+  return util::Status::DataLoss("Lagrange state: " + field + " (" + std::to_string(saved) + ") does not match (" +
+                                std::to_string(expected) + ")");
 }
 
 }  // namespace
@@ -113,22 +113,22 @@ std::vector<double> LagrangeMultiplier::State() const {
   return s;
 }
 
-void LagrangeMultiplier::SetState(const std::vector<double>& s) {
-  if (s.size() < kHeader) BadState("size", static_cast<double>(s.size()), static_cast<double>(kHeader));
-  if (s[0] != kStateVersion) BadState("version", s[0], kStateVersion);
-  if (s[1] != (pid_ ? 1.0 : 0.0)) BadState("mode (1 = PID)", s[1], pid_ ? 1.0 : 0.0);
-  if (s[2] != static_cast<double>(window_.size())) BadState("window_episodes", s[2], window_.size());
-  if (s[3] != static_cast<double>(delay_.size())) BadState("d_delay", s[3], delay_.size());
+util::Status LagrangeMultiplier::SetState(const std::vector<double>& s) {
+  if (s.size() < kHeader) return BadState("size", static_cast<double>(s.size()), static_cast<double>(kHeader));
+  if (s[0] != kStateVersion) return BadState("version", s[0], kStateVersion);
+  if (s[1] != (pid_ ? 1.0 : 0.0)) return BadState("mode (1 = PID)", s[1], pid_ ? 1.0 : 0.0);
+  if (s[2] != static_cast<double>(window_.size())) return BadState("window_episodes", s[2], window_.size());
+  if (s[3] != static_cast<double>(delay_.size())) return BadState("d_delay", s[3], delay_.size());
   const size_t expected = kHeader + window_.size() + delay_.size();
-  if (s.size() != expected) BadState("size", static_cast<double>(s.size()), static_cast<double>(expected));
+  if (s.size() != expected) return BadState("size", static_cast<double>(s.size()), static_cast<double>(expected));
   auto in = [](double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; };
-  if (!in(s[4], 0, lambda_max_)) BadState("lambda (must be in [0, lambda_max])", s[4], lambda_max_);
-  if (!in(s[5], 0, lambda_max_)) BadState("integral (must be in [0, lambda_max])", s[5], lambda_max_);
+  if (!in(s[4], 0, lambda_max_)) return BadState("lambda (must be in [0, lambda_max])", s[4], lambda_max_);
+  if (!in(s[5], 0, lambda_max_)) return BadState("integral (must be in [0, lambda_max])", s[5], lambda_max_);
   if (!in(s[11], 0, window_.size()) || !in(s[12], 0, window_.size() - 1) || !in(s[13], 0, delay_.size() - 1)) {
-    throw std::invalid_argument("Lagrange state: window/delay positions out of range");
+    return util::Status::DataLoss("Lagrange state: window/delay positions out of range");
   }
   for (size_t i = 4; i < expected; ++i) {
-    if (!std::isfinite(s[i])) throw std::invalid_argument("Lagrange state: non-finite value at " + std::to_string(i));
+    if (!std::isfinite(s[i])) return util::Status::DataLoss("Lagrange state: non-finite value at " + std::to_string(i));
   }
   lambda_ = s[4];
   integral_ = s[5];
@@ -143,6 +143,7 @@ void LagrangeMultiplier::SetState(const std::vector<double>& s) {
   std::copy(s.begin() + kHeader, s.begin() + kHeader + window_.size(), window_.begin());
   std::copy(s.begin() + kHeader + window_.size(), s.end(), delay_.begin());
   window_sum_ = s[14];
+  return util::Status::Ok();
 }
 
 }  // namespace dtd3::learner

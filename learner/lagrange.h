@@ -34,6 +34,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/util/status.h"
+
 namespace dtd3::config {
 class LagrangeConfig;
 }  // namespace dtd3::config
@@ -70,11 +72,11 @@ class LagrangeMultiplier {
   // Checkpointing: everything above as doubles (a version tag and the
   // window and delay sizes first).
   std::vector<double> State() const;
-  // Throws std::invalid_argument if `state` was not written by State() of a
+  // DATA_LOSS (nothing changed) if `state` was not written by State() of a
   // multiplier with the same mode, window_episodes and d_delay (the message
   // names the mismatching field and both values), or holds values outside
   // their bounds.
-  void SetState(const std::vector<double>& state);
+  [[nodiscard]] util::Status SetState(const std::vector<double>& state);
 
  private:
   void Step();

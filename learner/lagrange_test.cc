@@ -140,7 +140,7 @@ TEST(LagrangeTest, StateRoundTripContinuesBitIdentically) {
   for (const auto& config : {Dual(0.02), Pid()}) {
     LagrangeMultiplier a(config), b(config);
     for (int i = 0; i < 13; ++i) a.AddEpisode(3.0 * (i % 7) + 0.1 * i);
-    b.SetState(a.State());
+    ASSERT_TRUE(b.SetState(a.State()).ok());
     EXPECT_EQ(b.State(), a.State());
     for (int i = 0; i < 40; ++i) {
       a.AddEpisode(17.0 / (i + 1));
@@ -167,7 +167,7 @@ TEST(LagrangeTest, HugeCostsAreRefusedAndTheBoundKeepsTheStateFinite) {
     for (double v : m.State()) ASSERT_TRUE(std::isfinite(v));
     EXPECT_EQ(m.lambda(), m.lambda_max());
     LagrangeMultiplier resumed(config);
-    resumed.SetState(m.State());
+    ASSERT_TRUE(resumed.SetState(m.State()).ok());
     for (int i = 0; i < 400; ++i) m.AddEpisode(0.0);
     EXPECT_LT(m.lambda(), m.lambda_max()) << "recovers once the costs are back below the limit";
   }
@@ -176,20 +176,19 @@ TEST(LagrangeTest, HugeCostsAreRefusedAndTheBoundKeepsTheStateFinite) {
 TEST(LagrangeTest, SetStateRejectsAStateOfAnotherShape) {
   LagrangeMultiplier pid(Pid());
   LagrangeMultiplier dual(Dual());
-  EXPECT_THROW(dual.SetState(pid.State()), std::invalid_argument);
+  EXPECT_EQ(dual.SetState(pid.State()).code(), util::StatusCode::kDataLoss);
   config::LagrangeConfig longer = Pid();
   longer.set_window_episodes(6);
-  try {
-    LagrangeMultiplier(longer).SetState(pid.State());
-    ADD_FAILURE() << "accepted a window-5 state into a window-6 multiplier";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("window_episodes"), std::string::npos) << e.what();
-  }
+  const util::Status st = LagrangeMultiplier(longer).SetState(pid.State());
+  ASSERT_FALSE(st.ok()) << "accepted a window-5 state into a window-6 multiplier";
+  EXPECT_NE(st.message().find("window_episodes"), std::string::npos) << st;
   std::vector<double> bad = pid.State();
+  const double lambda_before = pid.lambda();
   bad[4] = -1;  // lambda
-  EXPECT_THROW(pid.SetState(bad), std::invalid_argument);
+  EXPECT_EQ(pid.SetState(bad).code(), util::StatusCode::kDataLoss);
+  EXPECT_EQ(pid.lambda(), lambda_before);  // nothing changed
   bad.pop_back();
-  EXPECT_THROW(pid.SetState(bad), std::invalid_argument);
+  EXPECT_EQ(pid.SetState(bad).code(), util::StatusCode::kDataLoss);
 }
 
 TEST(LagrangeTest, RejectsBadConfigurationAndBadCosts) {

@@ -84,10 +84,14 @@ class LearnerService::Impl {
   }
 
   int Run() {
-    if (std::filesystem::exists(checkpoint_dir_ + "/manifest.txt") ||
-        std::filesystem::exists(checkpoint_dir_ + ".old/manifest.txt")) {
-      CheckPolicyInputOfCheckpoint();
-      agent_->Load(checkpoint_dir_);
+    if (const util::StatusOr<std::string> resolved = ResolveCheckpointDir(checkpoint_dir_); resolved.ok()) {
+      CheckPolicyInputOfCheckpoint(*resolved);
+      if (const util::Status st = agent_->Load(checkpoint_dir_); !st.ok()) {
+        // The run's own checkpoint does not load (corrupt, or another
+        // agent's): training from scratch over it would lose it.
+        spdlog::error("learner: cannot resume: {}", st.message());
+        return 1;
+      }
       spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
     }
     if (atrem_samples_ != nullptr) StartAtrem();
@@ -205,9 +209,9 @@ class LearnerService::Impl {
   // A checkpoint trained on other policy-input settings (a same-size state
   // from the other front end, say) cannot be resumed: ConfigError naming
   // the setting and both values.
-  void CheckPolicyInputOfCheckpoint() const {
+  void CheckPolicyInputOfCheckpoint(const std::string& resolved) const {
     config::Config saved;
-    if (!config::ReadPolicyInput(ResolveCheckpointDir(checkpoint_dir_), &saved)) return;  // an older checkpoint
+    if (!config::ReadPolicyInput(resolved, &saved)) return;  // an older checkpoint
     const std::vector<config::InputDifference> diffs = config::DiffPolicyInput(saved, config_);
     if (diffs.empty()) return;
     const config::InputDifference& d = diffs.front();
@@ -222,8 +226,8 @@ class LearnerService::Impl {
   void StartAtrem() {
     std::string init = config_.perception().atrem_init();
     std::string from = init.empty() ? "its seed's initial weights" : "perception.atrem_init " + init;
-    try {
-      const std::string dir = ResolveCheckpointDir(checkpoint_dir_) + "/atrem";
+    if (const util::StatusOr<std::string> resolved = ResolveCheckpointDir(checkpoint_dir_); resolved.ok()) {
+      const std::string dir = *resolved + "/atrem";
       if (std::filesystem::exists(dir + "/atrem_manifest.txt")) {
         init = dir;
         from = "checkpoint " + dir;
@@ -236,9 +240,7 @@ class LearnerService::Impl {
       } else {
         spdlog::warn("learner: checkpoint {} has no ATREM model; ATREM starts from {}", checkpoint_dir_, from);
       }
-    } catch (const std::runtime_error&) {
-      // No checkpoint: a fresh run.
-    }
+    }  // else no checkpoint: a fresh run
     atrem_ = std::make_unique<AtremOnline>(config_, init);
     atrem_->ResumeSteps(resumed_atrem_steps_);
     spdlog::info(
@@ -387,7 +389,10 @@ class LearnerService::Impl {
   void SaveCheckpoint() {
     namespace fs = std::filesystem;
     try {
-      agent_->Save(checkpoint_dir_);
+      if (const util::Status st = agent_->Save(checkpoint_dir_); !st.ok()) {
+        spdlog::error("learner: checkpoint failed: {}", st.message());
+        return;
+      }
       // What the policy's input means (a crash before this line leaves a
       // checkpoint without it, read as one from an older build).
       config::WritePolicyInput(checkpoint_dir_, config_);

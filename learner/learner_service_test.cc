@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -391,6 +392,32 @@ TEST(LearnerServiceResumeTest, RefusesACheckpointOfAnotherPolicyInput) {
     EXPECT_NE(what.find("perception.pag_kf (false)"), std::string::npos) << what;
     EXPECT_NE(what.find("trained with perception.pag_kf true"), std::string::npos) << what;
   }
+}
+
+// The run's own checkpoint that does not load (here a truncated state.pt)
+// stops the learner with an error: training from scratch would overwrite
+// it at the first checkpoint.
+TEST(LearnerServiceResumeTest, ACheckpointThatDoesNotLoadStopsTheLearnerAndIsKept) {
+  testing::ScopedTestDir dir{"dtd3_learner_corrupt_"};
+  const config::Config c = config::LoadConfig(
+      std::string(DTD3_SOURCE_DIR) + "/deploy/configs/easy.textproto",
+      {"transport.domain_id=" + std::to_string(1 + (getpid() * 11) % 230),
+       "transport.run_namespace=lc" + std::to_string(getpid()), "run.run_dir=" + dir.path(), "agent.kind=TD3",
+       "agent.network=MLP", "agent.hidden=32", "actor.teacher_fraction=0"});
+  dds::DdsContext dds(c.transport(), "learner");
+  util::StopSource stopped;
+  stopped.RequestStop();
+  {
+    LearnerService first(c, 0, MakeLearnerAgent(c), &dds, stopped.token());
+    ASSERT_EQ(first.Run(), 0);
+  }
+  const std::string state = dir.path() + "/checkpoint/state.pt";
+  ASSERT_TRUE(std::filesystem::exists(state));
+  std::filesystem::resize_file(state, std::filesystem::file_size(state) / 2);
+  const auto truncated = std::filesystem::file_size(state);
+  LearnerService again(c, 0, MakeLearnerAgent(c), &dds, stopped.token());
+  EXPECT_NE(again.Run(), 0) << "trained over a checkpoint it could not load";
+  EXPECT_EQ(std::filesystem::file_size(state), truncated) << "the checkpoint was replaced";
 }
 
 TEST(LearnerServiceKeyTest, AMissingKeyFileIsAClearErrorAtStart) {

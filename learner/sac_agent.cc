@@ -268,8 +268,10 @@ struct SacAgent::Impl {
     throw std::invalid_argument("SAC SetNetworkParameters: unknown network '" + network + "'");
   }
 
-  void Save(const std::string& dir) {
-    const std::string tmp = BeginCheckpoint(dir);
+  util::Status Save(const std::string& dir) {
+    util::StatusOr<std::string> began = BeginCheckpoint(dir);
+    if (!began.ok()) return began.status();
+    const std::string& tmp = *began;
     try {
       torch::serialize::OutputArchive archive;
       auto put = [&archive](const char* key, const auto& saveable) {
@@ -289,15 +291,15 @@ struct SacAgent::Impl {
       archive.write("updates", c10::IValue(updates));
       internal::WriteDoubles(archive, "obs_norm_state", normalizer.State());
       archive.write("rng_state", generator.get_state());
-      internal::SaveArchiveTo(archive, tmp + "/state.pt");
+      DTD3_RETURN_IF_ERROR(internal::SaveArchiveTo(archive, tmp + "/state.pt"));
     } catch (const c10::Error& e) {
-      throw std::runtime_error("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
+      return util::Status::Internal("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
     }
     std::vector<float> flat;
     ActorParameters(&flat);
     std::string config_text;
     google::protobuf::TextFormat::PrintToString(config, &config_text);
-    FinishCheckpoint(tmp, dir, flat, config_text, Manifest());
+    return FinishCheckpoint(tmp, dir, flat, config_text, Manifest());
   }
 
   CheckpointManifest Manifest() {
@@ -313,9 +315,10 @@ struct SacAgent::Impl {
     return manifest;
   }
 
-  void Load(const std::string& dir) {
-    const std::string resolved = ResolveCheckpointDir(dir);
-    CheckManifestMatches(resolved, ReadManifest(resolved), Manifest());
+  util::Status Load(const std::string& dir) {
+    util::StatusOr<std::string> found = ResolveMatchingCheckpoint(dir, Manifest());
+    if (!found.ok()) return found.status();
+    const std::string& resolved = *found;
     try {
       torch::serialize::InputArchive archive;
       archive.load_from(resolved + "/state.pt");
@@ -338,7 +341,9 @@ struct SacAgent::Impl {
       c10::IValue saved_updates;
       archive.read("updates", saved_updates);
       archive.read("rng_state", rng_state);
-      normalizer.SetState(internal::ReadDoubles(archive, "obs_norm_state"));
+      if (util::Status st = normalizer.SetState(internal::ReadDoubles(archive, "obs_norm_state")); !st.ok()) {
+        return util::Status::DataLoss("checkpoint " + resolved + ": " + st.message());
+      }
       {
         torch::NoGradGuard no_grad;
         log_alpha.copy_(saved_log_alpha.reshape({1}));
@@ -346,9 +351,11 @@ struct SacAgent::Impl {
       generator.set_state(rng_state);
       updates = saved_updates.toInt();
     } catch (const c10::Error& e) {
-      throw std::runtime_error("checkpoint " + resolved + ": cannot load state.pt: " + e.what_without_backtrace());
+      return util::Status::DataLoss("checkpoint " + resolved + ": cannot load state.pt: " +
+                                    e.what_without_backtrace());
     }
     obs_n = torch::Tensor();  // scratch is rebuilt on the next update
+    return util::Status::Ok();
   }
 
   const config::AgentConfig config;
@@ -376,8 +383,8 @@ UpdateStats SacAgent::Update(const Batch& batch) { return impl_->Update(batch); 
 void SacAgent::Act(const float* obs, int batch, float* actions) const { impl_->Act(obs, batch, actions); }
 void SacAgent::ActorParameters(std::vector<float>* out) const { impl_->ActorParameters(out); }
 uint64_t SacAgent::PolicyLayoutHash() const { return impl_->LayoutHash(); }
-void SacAgent::Save(const std::string& dir) const { impl_->Save(dir); }
-void SacAgent::Load(const std::string& dir) { impl_->Load(dir); }
+util::Status SacAgent::Save(const std::string& dir) const { return impl_->Save(dir); }
+util::Status SacAgent::Load(const std::string& dir) { return impl_->Load(dir); }
 int64_t SacAgent::updates() const { return impl_->updates; }
 int SacAgent::obs_dim() const { return impl_->obs_dim; }
 int SacAgent::act_dim() const { return impl_->act_dim; }

@@ -363,13 +363,13 @@ TEST(SacAgentTest, CheckpointRoundTripResumesBitIdentically) {
   const OwnedBatch probe = RandomBatch(16, 6, 2, 2);
   SacAgent saved(c, 6, 2);
   for (int i = 0; i < 5; ++i) saved.Update(b.view());
-  saved.Save(dir);
+  ASSERT_TRUE(saved.Save(dir).ok());
 
   config::AgentConfig other = c;
   other.set_seed(99);
   SacAgent loaded(other, 6, 2);
   ASSERT_FALSE(Take(loaded, probe) == Take(saved, probe));  // Load has work to do
-  loaded.Load(dir);
+  ASSERT_TRUE(loaded.Load(dir).ok());
   EXPECT_EQ(loaded.updates(), 5);
   EXPECT_TRUE(Take(loaded, probe) == Take(saved, probe));
   // The next updates match bit for bit: optimisers (actor, critics,
@@ -394,11 +394,11 @@ TEST(SacAgentTest, EvaluationLoaderGivesTheDeterministicPolicy) {
   const OwnedBatch b = RandomBatch(32, 6, 2, 3), probe = RandomBatch(16, 6, 2, 4);
   SacAgent agent(SacConfig(24), 6, 2);
   agent.Update(b.view());
-  agent.Save(dir);
-  const CheckpointManifest m = ReadManifest(dir);
+  ASSERT_TRUE(agent.Save(dir).ok());
+  const CheckpointManifest m = ReadManifest(dir).value();
   EXPECT_EQ(m.kind, "SAC");
   EXPECT_EQ(m.policy_head, nn::PolicyHead::kGaussian);
-  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir);
+  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir).value();
   EXPECT_EQ(policy->head(), nn::PolicyHead::kGaussian);
   EXPECT_EQ(policy->act_dim(), 2);
   EXPECT_EQ(policy->hidden(), 24);
@@ -413,17 +413,16 @@ TEST(SacAgentTest, CheckpointsOfAnotherKindAreRejectedByName) {
   config::AgentConfig td3_config = SacConfig();
   td3_config.set_kind(config::AgentConfig::TD3);
   Td3Agent td3(td3_config, 5, 2);
-  td3.Save(td3_dir);
+  ASSERT_TRUE(td3.Save(td3_dir).ok());
   SacAgent sac(SacConfig(), 5, 2);
-  sac.Save(sac_dir);
-  try {
-    sac.Load(td3_dir);
-    ADD_FAILURE() << "SAC loaded a TD3 checkpoint";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("kind (TD3)"), std::string::npos) << e.what();
+  ASSERT_TRUE(sac.Save(sac_dir).ok());
+  {
+    const util::Status st = sac.Load(td3_dir);
+    ASSERT_FALSE(st.ok()) << "SAC loaded a TD3 checkpoint";
+    EXPECT_NE(st.message().find("kind (TD3)"), std::string::npos) << st;
   }
-  EXPECT_THROW(td3.Load(sac_dir), std::runtime_error);
-  EXPECT_EQ(ReadManifest(td3_dir).policy_head, nn::PolicyHead::kDeterministic);
+  EXPECT_FALSE(td3.Load(sac_dir).ok());
+  EXPECT_EQ(ReadManifest(td3_dir)->policy_head, nn::PolicyHead::kDeterministic);
 }
 
 // A manifest written before the head existed has no policy_head line: it
@@ -434,7 +433,7 @@ TEST(SacAgentTest, ManifestsWithoutAPolicyHeadLoadAsDeterministic) {
   config::AgentConfig c = SacConfig();
   c.set_kind(config::AgentConfig::TD3);
   Td3Agent td3(c, 5, 2);
-  td3.Save(dir);
+  ASSERT_TRUE(td3.Save(dir).ok());
   std::ifstream in(dir + "/manifest.txt");
   std::stringstream kept;
   std::string line;
@@ -449,8 +448,8 @@ TEST(SacAgentTest, ManifestsWithoutAPolicyHeadLoadAsDeterministic) {
   in.close();
   ASSERT_EQ(dropped, 1);
   std::ofstream(dir + "/manifest.txt", std::ios::trunc) << kept.str();
-  EXPECT_EQ(ReadManifest(dir).policy_head, nn::PolicyHead::kDeterministic);
-  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir);
+  EXPECT_EQ(ReadManifest(dir)->policy_head, nn::PolicyHead::kDeterministic);
+  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir).value();
   EXPECT_EQ(policy->head(), nn::PolicyHead::kDeterministic);
   std::vector<float> flat;
   td3.ActorParameters(&flat);

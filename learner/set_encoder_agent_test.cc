@@ -264,14 +264,7 @@ void EditManifest(const std::string& dir, const std::string& key, const std::str
   WriteText(dir + "/manifest.txt", out);
 }
 
-std::string LoadPolicyError(const std::string& dir) {
-  try {
-    LoadPolicyFromCheckpoint(dir);
-  } catch (const std::runtime_error& e) {
-    return e.what();
-  }
-  return "";
-}
+std::string LoadPolicyError(const std::string& dir) { return LoadPolicyFromCheckpoint(dir).status().message(); }
 
 TEST(SetEncoderAgentTest, CheckpointRoundTripRestoresTheEncoderAgent) {
   const ScopedTestDir scratch("dtd3_enc_");
@@ -279,13 +272,13 @@ TEST(SetEncoderAgentTest, CheckpointRoundTripRestoresTheEncoderAgent) {
   const int dim = EncoderStateDim(true);
   Td3Agent saved(EncoderConfig(config::AgentConfig::TD3), dim, kAct);
   Train(&saved, true);
-  saved.Save(dir);
-  const CheckpointManifest m = ReadManifest(dir);
+  ASSERT_TRUE(saved.Save(dir).ok());
+  const CheckpointManifest m = ReadManifest(dir).value();
   EXPECT_EQ(m.network, nn::NetworkKind::kSetEncoder);
   EXPECT_NE(ReadText(dir + "/manifest.txt").find("\nnetwork set_encoder\n"), std::string::npos);
 
   Td3Agent loaded(EncoderConfig(config::AgentConfig::TD3, 48, /*seed=*/99), dim, kAct);
-  loaded.Load(dir);
+  ASSERT_TRUE(loaded.Load(dir).ok());
   const Probe p = MakeProbe(true);
   const int n = static_cast<int>(p.actions.size()) / kAct;
   EXPECT_EQ(Actions(loaded, p.states), Actions(saved, p.states));  // bit-exact
@@ -305,8 +298,8 @@ TEST(SetEncoderAgentTest, CheckpointRoundTripRestoresTheEncoderAgent) {
   EXPECT_EQ(Actions(loaded, p.states), Actions(saved, p.states));
 
   // The evaluation loader builds the encoder policy from the manifest.
-  saved.Save(dir);
-  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir);
+  ASSERT_TRUE(saved.Save(dir).ok());
+  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir).value();
   EXPECT_EQ(policy->network(), nn::NetworkKind::kSetEncoder);
   EXPECT_EQ(policy->obs_dim(), dim);
   std::vector<float> eval(p.states.size() / dim * kAct);
@@ -317,12 +310,10 @@ TEST(SetEncoderAgentTest, CheckpointRoundTripRestoresTheEncoderAgent) {
   config::AgentConfig mlp = EncoderConfig(config::AgentConfig::TD3);
   mlp.set_network(config::AgentConfig::MLP);
   Td3Agent other(mlp, dim, kAct);
-  try {
-    other.Load(dir);
-    ADD_FAILURE() << "an MLP agent loaded a set-encoder checkpoint";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("network (set_encoder) does not match the agent (mlp)"), std::string::npos)
-        << e.what();
+  {
+    const util::Status st = other.Load(dir);
+    ASSERT_FALSE(st.ok()) << "an MLP agent loaded a set-encoder checkpoint";
+    EXPECT_NE(st.message().find("network (set_encoder) does not match the agent (mlp)"), std::string::npos) << st;
   }
 }
 
@@ -331,16 +322,16 @@ TEST(SetEncoderAgentTest, SacCheckpointRoundTripRestoresTheEncoderAgent) {
   const std::string dir = scratch.path() + "/ckpt";
   SacAgent saved(EncoderConfig(config::AgentConfig::SAC), 72, kAct);
   Train(&saved, false);
-  saved.Save(dir);
-  EXPECT_EQ(ReadManifest(dir).network, nn::NetworkKind::kSetEncoder);
+  ASSERT_TRUE(saved.Save(dir).ok());
+  EXPECT_EQ(ReadManifest(dir)->network, nn::NetworkKind::kSetEncoder);
   SacAgent loaded(EncoderConfig(config::AgentConfig::SAC, 48, /*seed=*/5), 72, kAct);
-  loaded.Load(dir);
+  ASSERT_TRUE(loaded.Load(dir).ok());
   const OwnedBatch b = EncoderBatch(32, false, 80);
   EXPECT_EQ(saved.Update(b.view()).critic_loss, loaded.Update(b.view()).critic_loss);
   const Probe p = MakeProbe(false);
   EXPECT_EQ(Actions(loaded, p.states), Actions(saved, p.states));
-  EXPECT_EQ(LoadPolicyFromCheckpoint(dir)->head(), nn::PolicyHead::kGaussian);
-  EXPECT_EQ(LoadPolicyFromCheckpoint(dir)->network(), nn::NetworkKind::kSetEncoder);
+  EXPECT_EQ(LoadPolicyFromCheckpoint(dir).value()->head(), nn::PolicyHead::kGaussian);
+  EXPECT_EQ(LoadPolicyFromCheckpoint(dir).value()->network(), nn::NetworkKind::kSetEncoder);
 }
 
 TEST(SetEncoderAgentTest, AManifestWithoutANetworkIsAnMlpCheckpoint) {
@@ -349,13 +340,13 @@ TEST(SetEncoderAgentTest, AManifestWithoutANetworkIsAnMlpCheckpoint) {
   config::AgentConfig mlp = SmallConfig(24);
   Td3Agent saved(mlp, 72, kAct);
   saved.Update(EncoderBatch(32, false, 1).view());
-  saved.Save(dir);
+  ASSERT_TRUE(saved.Save(dir).ok());
   EXPECT_NE(ReadText(dir + "/manifest.txt").find("\nnetwork mlp\n"), std::string::npos);
   EditManifest(dir, "network", "");  // as a build before the set encoder wrote it
-  EXPECT_EQ(ReadManifest(dir).network, nn::NetworkKind::kMlp);
+  EXPECT_EQ(ReadManifest(dir)->network, nn::NetworkKind::kMlp);
   Td3Agent loaded(mlp, 72, kAct);
-  EXPECT_NO_THROW(loaded.Load(dir));
-  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir);
+  EXPECT_TRUE(loaded.Load(dir).ok());
+  const std::unique_ptr<nn::PolicyNetwork> policy = LoadPolicyFromCheckpoint(dir).value();
   EXPECT_EQ(policy->network(), nn::NetworkKind::kMlp);
   const std::vector<float> probe = RandomEncoderStates(8, false, 2);
   std::vector<float> a(8 * kAct);
@@ -363,17 +354,17 @@ TEST(SetEncoderAgentTest, AManifestWithoutANetworkIsAnMlpCheckpoint) {
   EXPECT_EQ(a, Actions(saved, probe));
   // An encoder agent refuses it.
   Td3Agent encoder(EncoderConfig(config::AgentConfig::TD3, 24), 72, kAct);
-  EXPECT_THROW(encoder.Load(dir), std::runtime_error);
+  EXPECT_FALSE(encoder.Load(dir).ok());
 }
 
 TEST(SetEncoderAgentTest, TheEvaluationLoaderRejectsAPolicyOfTheOtherNetwork) {
   const ScopedTestDir scratch("dtd3_enc_");
   const std::string enc_dir = scratch.path() + "/enc", mlp_dir = scratch.path() + "/mlp";
   Td3Agent enc(EncoderConfig(config::AgentConfig::TD3, 24), 72, kAct);
-  enc.Save(enc_dir);
+  ASSERT_TRUE(enc.Save(enc_dir).ok());
   config::AgentConfig mlp = SmallConfig(24);
   Td3Agent plain(mlp, 72, kAct);
-  plain.Save(mlp_dir);
+  ASSERT_TRUE(plain.Save(mlp_dir).ok());
   ASSERT_EQ(LoadPolicyError(enc_dir), "");
   ASSERT_EQ(LoadPolicyError(mlp_dir), "");
 
@@ -391,7 +382,8 @@ TEST(SetEncoderAgentTest, TheEvaluationLoaderRejectsAPolicyOfTheOtherNetwork) {
             std::string::npos)
       << LoadPolicyError(enc_dir);
   EditManifest(enc_dir, "network", "network transformer");
-  EXPECT_NE(LoadPolicyError(enc_dir).find("malformed value"), std::string::npos) << LoadPolicyError(enc_dir);
+  EXPECT_NE(LoadPolicyError(enc_dir).find("network (transformer) is not mlp or set_encoder"), std::string::npos)
+      << LoadPolicyError(enc_dir);
 }
 
 }  // namespace

@@ -111,9 +111,9 @@ struct Td3Agent::Impl {
     if (!bonus) return;
     internal::WriteDoubles(archive, "entropy_bonus_state", bonus->State());
   }
-  void LoadExtra(torch::serialize::InputArchive& archive) {
-    if (!bonus) return;
-    bonus->SetState(internal::ReadDoubles(archive, "entropy_bonus_state"));
+  util::Status LoadExtra(torch::serialize::InputArchive& archive) {
+    if (!bonus) return util::Status::Ok();
+    return bonus->SetState(internal::ReadDoubles(archive, "entropy_bonus_state"));
   }
 
   internal::Td3Core core;
@@ -144,11 +144,11 @@ std::vector<float> Td3Agent::ComputeTargets(const Batch& batch) {
 
 void Td3Agent::ActorParameters(std::vector<float>* out) const { impl_->core.ActorParameters(out); }
 uint64_t Td3Agent::PolicyLayoutHash() const { return impl_->core.PolicyLayoutHash(); }
-void Td3Agent::Save(const std::string& dir) const {
-  impl_->core.Save(dir, [this](torch::serialize::OutputArchive& a) { impl_->SaveExtra(a); });
+util::Status Td3Agent::Save(const std::string& dir) const {
+  return impl_->core.Save(dir, [this](torch::serialize::OutputArchive& a) { impl_->SaveExtra(a); });
 }
-void Td3Agent::Load(const std::string& dir) {
-  impl_->core.Load(dir, [this](torch::serialize::InputArchive& a) { impl_->LoadExtra(a); });
+util::Status Td3Agent::Load(const std::string& dir) {
+  return impl_->core.Load(dir, [this](torch::serialize::InputArchive& a) { return impl_->LoadExtra(a); });
 }
 int64_t Td3Agent::updates() const { return impl_->core.updates; }
 int Td3Agent::obs_dim() const { return impl_->core.obs_dim; }

@@ -290,8 +290,10 @@ void Td3Core::SetNetworkParameters(const std::string& network, const std::vector
   throw std::invalid_argument(name + " SetNetworkParameters: unknown network '" + network + "'");
 }
 
-void Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {
-  const std::string tmp = BeginCheckpoint(dir);
+util::Status Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {
+  util::StatusOr<std::string> began = BeginCheckpoint(dir);
+  if (!began.ok()) return began.status();
+  const std::string& tmp = *began;
   try {
     torch::serialize::OutputArchive archive;
     auto put = [&archive](const char* key, const auto& saveable) {
@@ -313,15 +315,15 @@ void Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {
     WriteDoubles(archive, "obs_norm_state", normalizer.State());
     archive.write("rng_state", generator.get_state());
     if (save_extra) save_extra(archive);
-    internal::SaveArchiveTo(archive, tmp + "/state.pt");
+    DTD3_RETURN_IF_ERROR(internal::SaveArchiveTo(archive, tmp + "/state.pt"));
   } catch (const c10::Error& e) {
-    throw std::runtime_error("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
+    return util::Status::Internal("checkpoint " + tmp + ": torch archive failed: " + e.what_without_backtrace());
   }
   std::vector<float> flat;
   ActorParameters(&flat);
   std::string config_text;
   google::protobuf::TextFormat::PrintToString(config, &config_text);
-  FinishCheckpoint(tmp, dir, flat, config_text, Manifest());
+  return FinishCheckpoint(tmp, dir, flat, config_text, Manifest());
 }
 
 CheckpointManifest Td3Core::Manifest() {
@@ -336,9 +338,13 @@ CheckpointManifest Td3Core::Manifest() {
   return manifest;
 }
 
-void Td3Core::Load(const std::string& dir, const LoadHook& load_extra) {
-  const std::string resolved = ResolveCheckpointDir(dir);
-  CheckManifestMatches(resolved, ReadManifest(resolved), Manifest());
+util::Status Td3Core::Load(const std::string& dir, const LoadHook& load_extra) {
+  util::StatusOr<std::string> found = ResolveMatchingCheckpoint(dir, Manifest());
+  if (!found.ok()) return found.status();
+  const std::string& resolved = *found;
+  auto bad = [&resolved](const util::Status& st) {
+    return util::Status::DataLoss("checkpoint " + resolved + ": " + st.message());
+  };
   try {
     torch::serialize::InputArchive archive;
     archive.load_from(resolved + "/state.pt");
@@ -363,12 +369,15 @@ void Td3Core::Load(const std::string& dir, const LoadHook& load_extra) {
     archive.read("rng_state", rng_state);
     generator.set_state(rng_state);
     updates = saved_updates.toInt();
-    normalizer.SetState(ReadDoubles(archive, "obs_norm_state"));
-    if (load_extra) load_extra(archive);
+    if (util::Status st = normalizer.SetState(ReadDoubles(archive, "obs_norm_state")); !st.ok()) return bad(st);
+    if (load_extra) {
+      if (util::Status st = load_extra(archive); !st.ok()) return bad(st);
+    }
   } catch (const c10::Error& e) {
-    throw std::runtime_error("checkpoint " + resolved + ": cannot load state.pt: " + e.what_without_backtrace());
+    return util::Status::DataLoss("checkpoint " + resolved + ": cannot load state.pt: " + e.what_without_backtrace());
   }
   noise = torch::Tensor();  // scratch is rebuilt on the next update
+  return util::Status::Ok();
 }
 
 }  // namespace dtd3::learner::internal

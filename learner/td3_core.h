@@ -61,13 +61,12 @@ inline std::vector<double> ReadDoubles(torch::serialize::InputArchive& archive, 
 // Writes `archive` to `path` through memory. LibTorch's own file writer
 // ends the process when a write fails (on a full disk its destructor throws
 // again while the first exception unwinds, and std::terminate follows), so
-// the bytes are written here, where a failure is a std::runtime_error the
-// learner's checkpoint loop reports and survives (the previous checkpoint
-// stays).
-inline void SaveArchiveTo(torch::serialize::OutputArchive& archive, const std::string& path) {
+// the bytes are written here, where a failure is a Status the learner's
+// checkpoint loop reports and survives (the previous checkpoint stays).
+[[nodiscard]] inline util::Status SaveArchiveTo(torch::serialize::OutputArchive& archive, const std::string& path) {
   std::ostringstream bytes;
   archive.save_to(bytes);
-  WriteTextFile(path, bytes.str());
+  return WriteTextFile(path, bytes.str());
 }
 
 // Turns off weight gradients of a network for a scope (the actor step
@@ -228,12 +227,14 @@ struct Td3Core {
   // Throws std::invalid_argument for an unknown name or a wrong size.
   void SetNetworkParameters(const std::string& network, const std::vector<float>& flat);
 
+  // `save_extra` / `load_extra` add and read the agent's own entries in
+  // state.pt; torch's c10::Error from them is caught by Save / Load, a
+  // state that does not fit is load_extra's returned Status.
   using SaveHook = std::function<void(torch::serialize::OutputArchive&)>;
-  using LoadHook = std::function<void(torch::serialize::InputArchive&)>;
-  // The checkpoint of checkpoint.h; `save_extra` / `load_extra` add and read
-  // the agent's own entries in state.pt. Errors as in agent.h.
-  void Save(const std::string& dir, const SaveHook& save_extra);
-  void Load(const std::string& dir, const LoadHook& load_extra);
+  using LoadHook = std::function<util::Status(torch::serialize::InputArchive&)>;
+  // The checkpoint of checkpoint.h. Errors as in agent.h.
+  [[nodiscard]] util::Status Save(const std::string& dir, const SaveHook& save_extra);
+  [[nodiscard]] util::Status Load(const std::string& dir, const LoadHook& load_extra);
   // The manifest this agent writes (and expects to read, but for updates).
   CheckpointManifest Manifest();
 

@@ -75,13 +75,13 @@ TEST(Td3EeAgentTest, CheckpointResumesBitIdenticallyIncludingTheBonusStatistics)
   c.set_obs_norm(true);
   Td3Agent saved(c, 6, 2);
   for (int i = 0; i < 5; ++i) saved.Update(RandomBatch(32, 6, 2, i).view());
-  saved.Save(dir);
-  EXPECT_EQ(ReadManifest(dir).kind, "TD3_EE");
+  ASSERT_TRUE(saved.Save(dir).ok());
+  EXPECT_EQ(ReadManifest(dir)->kind, "TD3_EE");
   config::AgentConfig other = c;
   other.set_seed(99);
   Td3Agent loaded(other, 6, 2);
-  EXPECT_THROW(loaded.Load(dir + "_missing"), std::runtime_error);
-  loaded.Load(dir);
+  EXPECT_FALSE(loaded.Load(dir + "_missing").ok());
+  ASSERT_TRUE(loaded.Load(dir).ok());
   for (int i = 0; i < 3; ++i) {
     const OwnedBatch next = RandomBatch(32, 6, 2, 10 + i);
     const UpdateStats x = saved.Update(next.view()), y = loaded.Update(next.view());
@@ -92,8 +92,8 @@ TEST(Td3EeAgentTest, CheckpointResumesBitIdenticallyIncludingTheBonusStatistics)
     EXPECT_EQ(*x.metrics.Find("ee_beta"), *y.metrics.Find("ee_beta")) << i;
   }
   // A plain TD3 checkpoint is not a TD3-EE one.
-  Td3Agent(SmallConfig(32), 6, 2).Save(dir + "_td3");
-  EXPECT_THROW(loaded.Load(dir + "_td3"), std::runtime_error);
+  ASSERT_TRUE(Td3Agent(SmallConfig(32), 6, 2).Save(dir + "_td3").ok());
+  EXPECT_FALSE(loaded.Load(dir + "_td3").ok());
 }
 
 }  // namespace

@@ -63,16 +63,17 @@ std::vector<double> ObsNormalizer::State() const {
   return s;
 }
 
-void ObsNormalizer::SetState(const std::vector<double>& state) {
+util::Status ObsNormalizer::SetState(const std::vector<double>& state) {
   const size_t d = mean_.size();
   if (state.size() != 1 + 2 * d) {
-    throw std::invalid_argument("observation statistics have " + std::to_string(state.size()) + " values, expected " +
-                                std::to_string(1 + 2 * d));
+    return util::Status::DataLoss("observation statistics have " + std::to_string(state.size()) +
+                                  " values, expected " + std::to_string(1 + 2 * d));
   }
   count_ = state[0];
   std::copy(state.begin() + 1, state.begin() + 1 + d, mean_.begin());
   std::copy(state.begin() + 1 + d, state.end(), m2_.begin());
   Refresh();
+  return util::Status::Ok();
 }
 
 }  // namespace dtd3::nn

@@ -26,6 +26,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/util/status.h"
+
 namespace dtd3::nn {
 
 // Normalised values are clipped to [-kObsNormClip, kObsNormClip] (an outlier
@@ -53,8 +55,8 @@ class ObsNormalizer {
 
   // Checkpointing: the raw moments (count, mean, M2), all as doubles.
   std::vector<double> State() const;
-  // Throws std::invalid_argument if the state's size does not fit dim.
-  void SetState(const std::vector<double>& state);
+  // DATA_LOSS (nothing changed) if the state's size does not fit dim.
+  [[nodiscard]] util::Status SetState(const std::vector<double>& state);
 
  private:
   void Refresh();

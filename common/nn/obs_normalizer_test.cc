@@ -59,11 +59,11 @@ TEST(ObsNormalizerTest, StateRoundTripRestoresTheMap) {
   ObsNormalizer a(2), b(2);
   const float rows[6] = {1, 2, 3, 5, -1, 0};
   a.Update(rows, 3);
-  b.SetState(a.State());
+  ASSERT_TRUE(b.SetState(a.State()).ok());
   EXPECT_EQ(b.count(), a.count());
   EXPECT_EQ(b.mean(), a.mean());
   EXPECT_EQ(b.inv_std(), a.inv_std());
-  EXPECT_THROW(b.SetState({1.0, 2.0}), std::invalid_argument);
+  EXPECT_EQ(b.SetState({1.0, 2.0}).code(), util::StatusCode::kDataLoss);
 }
 
 // The policy network applies exactly the normaliser's map before its MLP:

@@ -123,11 +123,10 @@ const char* NetworkKindName(NetworkKind network) {
   return network == NetworkKind::kSetEncoder ? "set_encoder" : "mlp";
 }
 
-NetworkKind ParseNetworkKind(const char* name) {
-  const std::string s = name ? name : "";
-  if (s == "mlp") return NetworkKind::kMlp;
-  if (s == "set_encoder") return NetworkKind::kSetEncoder;
-  throw std::invalid_argument("network (" + s + ") must be mlp or set_encoder");
+std::optional<NetworkKind> ParseNetworkKind(std::string_view name) {
+  if (name == "mlp") return NetworkKind::kMlp;
+  if (name == "set_encoder") return NetworkKind::kSetEncoder;
+  return std::nullopt;
 }
 
 bool SetEncoderTakesStateDim(int state_dim) {
@@ -154,11 +153,10 @@ uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead h
   return n > (static_cast<unsigned __int128>(1) << 62) ? 0 : static_cast<uint64_t>(n);
 }
 
-PolicyHead ParsePolicyHead(const char* name) {
-  const std::string s = name ? name : "";
-  if (s == "deterministic") return PolicyHead::kDeterministic;
-  if (s == "gaussian") return PolicyHead::kGaussian;
-  throw std::invalid_argument("policy head (" + s + ") must be deterministic or gaussian");
+std::optional<PolicyHead> ParsePolicyHead(std::string_view name) {
+  if (name == "deterministic") return PolicyHead::kDeterministic;
+  if (name == "gaussian") return PolicyHead::kGaussian;
+  return std::nullopt;
 }
 
 namespace {

@@ -42,6 +42,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
+#include <string_view>
 #include <vector>
 
 namespace dtd3::nn {
@@ -58,8 +60,8 @@ inline constexpr float kGaussianLogStdMax = 2.0f;
 
 // "deterministic" / "gaussian" (the checkpoint manifest's policy_head).
 const char* PolicyHeadName(PolicyHead head);
-// Inverse of PolicyHeadName; throws std::invalid_argument naming `name`.
-PolicyHead ParsePolicyHead(const char* name);
+// Inverse of PolicyHeadName; nullopt for any other name.
+std::optional<PolicyHead> ParsePolicyHead(std::string_view name);
 
 // The network between the normalised state and the head (agent.network).
 enum class NetworkKind {
@@ -68,8 +70,8 @@ enum class NetworkKind {
 };
 // "mlp" / "set_encoder" (the checkpoint manifest's network).
 const char* NetworkKindName(NetworkKind network);
-// Inverse of NetworkKindName; throws std::invalid_argument naming `name`.
-NetworkKind ParseNetworkKind(const char* name);
+// Inverse of NetworkKindName; nullopt for any other name.
+std::optional<NetworkKind> ParseNetworkKind(std::string_view name);
 // The state sizes the set encoder takes: the EGOCENTRIC observation (72)
 // and that plus the 15 fused perception values (87).
 bool SetEncoderTakesStateDim(int state_dim);

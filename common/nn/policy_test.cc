@@ -155,7 +155,7 @@ TEST(PolicyNetworkTest, GaussianHeadHasTwiceTheOutputsAndItsOwnHash) {
   EXPECT_EQ(PolicyNetwork(44, 2, 256).head(), PolicyHead::kDeterministic);
   EXPECT_STREQ(PolicyHeadName(PolicyHead::kGaussian), "gaussian");
   EXPECT_EQ(ParsePolicyHead("deterministic"), PolicyHead::kDeterministic);
-  EXPECT_THROW(ParsePolicyHead("beta"), std::invalid_argument);
+  EXPECT_EQ(ParsePolicyHead("beta"), std::nullopt);
 }
 
 TEST(PolicyNetworkTest, GaussianForwardIsTanhOfTheMeanAndZeroNormalsSampleIt) {

@@ -188,7 +188,7 @@ TEST(SetEncoderPolicyTest, LayoutHashNamesTheNetworkSoMlpWeightsAreRejected) {
   EXPECT_STREQ(NetworkKindName(NetworkKind::kMlp), "mlp");
   EXPECT_EQ(ParseNetworkKind("set_encoder"), kEnc);
   EXPECT_EQ(ParseNetworkKind("mlp"), NetworkKind::kMlp);
-  EXPECT_THROW(ParseNetworkKind("transformer"), std::invalid_argument);
+  EXPECT_EQ(ParseNetworkKind("transformer"), std::nullopt);
 }
 
 TEST(SetEncoderPolicyTest, FlatParametersRoundTripGivesIdenticalOutputs) {

@@ -4,8 +4,8 @@
 // manifest's dimensions + policy.f32. The input is manifest.txt, a NUL
 // byte, then policy.f32 (without a NUL the whole input is the manifest
 // and policy.f32 is empty).
-// Contracts: a bad checkpoint fails with std::runtime_error naming the file
-// (no other exception, no crash, no allocation beyond what the files
+// Contracts: a bad checkpoint fails with a Status naming the file (no
+// exception, no crash, no allocation beyond what the files
 // hold); an accepted one gives a network whose weights are the file's.
 #include <unistd.h>
 
@@ -55,13 +55,12 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   WriteFile(dir + "/manifest.txt", data, manifest_size);
   const size_t policy_at = nul ? manifest_size + 1 : size;
   WriteFile(dir + "/policy.f32", data + policy_at, size - policy_at);
-  std::unique_ptr<nn::PolicyNetwork> policy;
-  try {
-    policy = learner::LoadPolicyFromCheckpoint(dir);
-  } catch (const std::runtime_error& e) {
-    DTD3_FUZZ_ASSERT(e.what()[0] != '\0');
+  util::StatusOr<std::unique_ptr<nn::PolicyNetwork>> loaded = learner::LoadPolicyFromCheckpoint(dir);
+  if (!loaded.ok()) {
+    DTD3_FUZZ_ASSERT(!loaded.status().message().empty());
     return 0;
   }
+  const std::unique_ptr<nn::PolicyNetwork>& policy = *loaded;
   const std::vector<float> flat = policy->FlatParameters();
   DTD3_FUZZ_ASSERT(flat.size() * sizeof(float) == size - policy_at);
   DTD3_FUZZ_ASSERT(std::memcmp(flat.data(), data + policy_at, size - policy_at) == 0);

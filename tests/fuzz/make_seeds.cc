@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -259,8 +260,10 @@ void Checkpoints() {
     m.policy_layout_hash = net.LayoutHash();
     m.policy_floats = net.num_parameters();
     m.updates = 1000;
-    learner::WriteManifest(tmp.string(), m);
-    learner::WritePolicyFile(tmp.string(), net.FlatParameters());
+    if (!learner::WriteManifest(tmp.string(), m).ok() ||
+        !learner::WritePolicyFile(tmp.string(), net.FlatParameters()).ok()) {
+      throw std::runtime_error("cannot write the checkpoint seed in " + tmp.string());
+    }
     Write(t, m.kind == "SAC" ? "gaussian" : "deterministic",
           ReadAll(tmp / "manifest.txt") + std::string(1, '\0') + ReadAll(tmp / "policy.f32"));
   }
