@@ -6,6 +6,7 @@
 
 #include "common/env/vec_env.h"
 #include "common/perception/pag_kf.h"
+#include "common/util/check.h"
 
 namespace dtd3::actor {
 AtremSampleCollector::AtremSampleCollector(const config::Config& config, int num_envs, uint64_t seed, int capacity)
@@ -13,10 +14,8 @@ AtremSampleCollector::AtremSampleCollector(const config::Config& config, int num
       fraction_(config.perception().online().sample_fraction()),
       capacity_(capacity),
       rng_(env::MixSeed(seed, 0xa7e3ull)) {
-  if (num_envs < 1 || capacity < 1) {
-    throw std::invalid_argument("AtremSampleCollector: num_envs (" + std::to_string(num_envs) + ") and capacity (" +
-                                std::to_string(capacity) + ") must be >= 1");
-  }
+  DTD3_CHECK(num_envs >= 1 && capacity >= 1) << "AtremSampleCollector: num_envs (" + std::to_string(num_envs) +
+                                                    ") and capacity (" + std::to_string(capacity) + ") must be >= 1";
   const auto shape = perception::AtremShape::FromConfig(config.perception(), config.env());
   const auto filter = perception::PagKfParams::FromConfig(config.perception().filter(), config.env());
   labelers_.reserve(num_envs);

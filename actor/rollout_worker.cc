@@ -5,6 +5,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "common/util/check.h"
+
 namespace dtd3::actor {
 namespace {
 
@@ -35,23 +37,18 @@ RolloutWorker::RolloutWorker(const config::EnvConfig& env, const config::ActorCo
       rng_state_(env::MixSeed(actor.seed(), 0x5eedull)),
       n_step_(n_step),
       gamma_(gamma) {
-  if (n_step < 1) throw std::invalid_argument("n_step (" + std::to_string(n_step) + ") must be >= 1");
-  if (policy_->obs_dim() != pipeline_->state_dim() || policy_->act_dim() != env::kActDim) {
-    throw std::invalid_argument("policy dimensions (" + std::to_string(policy_->obs_dim()) + ", " +
-                                std::to_string(policy_->act_dim()) + ") do not match the pipeline (" +
-                                std::to_string(pipeline_->state_dim()) + ", " + std::to_string(env::kActDim) + ")");
-  }
-  if (pipeline_->obs_dim() != vec_.obs_dim()) {
-    throw std::invalid_argument("pipeline obs_dim (" + std::to_string(pipeline_->obs_dim()) +
-                                ") does not match the environment's observation (" + std::to_string(vec_.obs_dim()) +
-                                ")");
-  }
-  if (teacher_ != nullptr && (teacher_->obs_dim() != vec_.obs_dim() || teacher_->act_dim() != env::kActDim)) {
-    throw std::invalid_argument("teacher " + teacher_->name() + " dimensions (" +
-                                std::to_string(teacher_->obs_dim()) + ", " + std::to_string(teacher_->act_dim()) +
-                                ") do not match the environment's (" + std::to_string(vec_.obs_dim()) + ", " +
-                                std::to_string(env::kActDim) + ")");
-  }
+  DTD3_CHECK(n_step >= 1) << "n_step (" + std::to_string(n_step) + ") must be >= 1";
+  DTD3_CHECK(policy_->obs_dim() == pipeline_->state_dim() && policy_->act_dim() == env::kActDim)
+      << "policy dimensions (" + std::to_string(policy_->obs_dim()) + ", " + std::to_string(policy_->act_dim()) +
+             ") do not match the pipeline (" + std::to_string(pipeline_->state_dim()) + ", " +
+             std::to_string(env::kActDim) + ")";
+  DTD3_CHECK(pipeline_->obs_dim() == vec_.obs_dim()) << "pipeline obs_dim (" + std::to_string(pipeline_->obs_dim()) +
+                                                            ") does not match the environment's observation (" +
+                                                            std::to_string(vec_.obs_dim()) + ")";
+  DTD3_CHECK(!(teacher_ != nullptr && (teacher_->obs_dim() != vec_.obs_dim() || teacher_->act_dim() != env::kActDim)))
+      << "teacher " + teacher_->name() + " dimensions (" + std::to_string(teacher_->obs_dim()) + ", " +
+             std::to_string(teacher_->act_dim()) + ") do not match the environment's (" +
+             std::to_string(vec_.obs_dim()) + ", " + std::to_string(env::kActDim) + ")";
   layout_ = {pipeline_->state_dim(), env::kActDim, n_step_, gamma_};
   const bool labels = teacher_ != nullptr && actor.teacher_fraction() > 0;
   layout_.expert_dim = dds::ExpertDim(labels, env::kActDim);

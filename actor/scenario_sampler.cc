@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <stdexcept>
 
+#include "common/util/check.h"
+
 namespace dtd3::actor {
 
 ScenarioSampler::ScenarioSampler(const config::ActorConfig& actor, uint64_t seed)
@@ -18,19 +20,16 @@ ScenarioSampler::ScenarioSampler(const config::ActorConfig& actor, uint64_t seed
   for (size_t i = 0; i < scenarios_.size(); ++i) {
     const auto& s = scenarios_[i];
     const std::string at = "actor.mixture[" + std::to_string(i) + "]";
-    if (s.static_obstacles() < 0 || s.dynamic_obstacles() < 0) {
-      throw std::invalid_argument(at + ": obstacle counts (" + std::to_string(s.static_obstacles()) + ", " +
-                                  std::to_string(s.dynamic_obstacles()) + ") must be >= 0");
-    }
-    if (!std::isfinite(s.weight()) || s.weight() < 0) {
-      throw std::invalid_argument(at + ".weight (" + std::to_string(s.weight()) + ") must be finite and >= 0");
-    }
+    DTD3_CHECK(s.static_obstacles() >= 0 && s.dynamic_obstacles() >= 0)
+        << at + ": obstacle counts (" + std::to_string(s.static_obstacles()) + ", " +
+               std::to_string(s.dynamic_obstacles()) + ") must be >= 0";
+    DTD3_CHECK(std::isfinite(s.weight()) && s.weight() >= 0)
+        << at + ".weight (" + std::to_string(s.weight()) + ") must be finite and >= 0";
     total += s.weight();
   }
-  if (!scenarios_.empty() && !(total > 0)) throw std::invalid_argument("actor.mixture: the weights must not all be 0");
-  if (!std::isfinite(floor_) || floor_ < 0) {
-    throw std::invalid_argument("actor.mixture_failure_floor (" + std::to_string(floor_) + ") must be >= 0");
-  }
+  DTD3_CHECK(scenarios_.empty() || total > 0) << "actor.mixture: the weights must not all be 0";
+  DTD3_CHECK(std::isfinite(floor_) && floor_ >= 0)
+      << "actor.mixture_failure_floor (" + std::to_string(floor_) + ") must be >= 0";
 }
 
 double ScenarioSampler::Weight(int i) const {

@@ -23,8 +23,9 @@ class ScenarioSampler {
  public:
   static constexpr double kFailureDecay = 0.98;
 
-  // Throws std::invalid_argument naming the field for a negative count or
-  // a non-finite or negative weight, or weights that sum to 0. An empty
+  // A negative count, a non-finite or negative weight, or weights that sum
+  // to 0 are DTD3_CHECKs naming the field (config::Validate refuses them
+  // first). An empty
   // actor.mixture gives an empty sampler (Draw must not be called).
   ScenarioSampler(const config::ActorConfig& actor, uint64_t seed);
 

@@ -64,13 +64,9 @@ TEST(ScenarioSamplerTest, FailureRateSamplingMovesEpisodesToTheScenarioThatFails
 }
 
 TEST(ScenarioSamplerTest, RejectsBadWeightsAndCountsByName) {
-  EXPECT_THROW(ScenarioSampler(Mixture(config::ActorConfig::FIXED_WEIGHTS, {0, 0}), 1), std::invalid_argument);
-  try {
-    ScenarioSampler(Mixture(config::ActorConfig::FIXED_WEIGHTS, {1, -1}), 1);
-    ADD_FAILURE() << "accepted a negative weight";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("actor.mixture[1].weight (-1"), std::string::npos) << e.what();
-  }
+  EXPECT_DEATH(ScenarioSampler(Mixture(config::ActorConfig::FIXED_WEIGHTS, {0, 0}), 1), "check failed");
+  EXPECT_DEATH(ScenarioSampler(Mixture(config::ActorConfig::FIXED_WEIGHTS, {1, -1}), 1),
+               "actor.mixture\\[1\\].weight \\(-1");
   EXPECT_TRUE(ScenarioSampler(config::ActorConfig(), 1).empty());
 }
 

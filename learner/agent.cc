@@ -4,13 +4,13 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/util/check.h"
+
 namespace dtd3::learner {
 
 void MetricList::Add(const char* name, double value) {
-  if (size_ == kCapacity) {
-    throw std::length_error("MetricList: more than " + std::to_string(kCapacity) + " metrics (adding '" +
-                            std::string(name ? name : "(null)") + "')");
-  }
+  DTD3_CHECK(size_ != kCapacity) << "MetricList: more than " + std::to_string(kCapacity) + " metrics (adding '" +
+                                        std::string(name ? name : "(null)") + "')";
   items_[static_cast<size_t>(size_++)] = Metric{name, value};
 }
 

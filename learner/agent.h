@@ -78,7 +78,7 @@ struct Metric {
 class MetricList {
  public:
   static constexpr int kCapacity = 16;
-  // Throws std::length_error when full (an agent reporting more than
+  // DTD3_CHECKs that it is not full (an agent reporting more than
   // kCapacity metrics is a programming error caught by its first test).
   void Add(const char* name, double value);
   int size() const { return size_; }
@@ -113,16 +113,18 @@ class Agent {
  public:
   virtual ~Agent() = default;
 
-  // One gradient step on `batch`. Throws std::invalid_argument if the batch
-  // dimensions do not match the agent or a required array is null.
+  // One gradient step on `batch`. A batch whose dimensions do not match
+  // the agent or a null required array is a DTD3_CHECK (the learner builds
+  // batches of the agent's dimensions, learner/batch_view.h).
   // The batch's rewards are raw: the agent applies agent.reward_scale
   // itself (costs are never scaled).
   virtual UpdateStats Update(const Batch& batch) = 0;
 
   // A finished episode an actor reported, in arrival order. Agents that do
   // not learn from episodes ignore it. Part of the agent's state for Save/
-  // Load where it matters (a constrained agent's multiplier). Throws
-  // std::invalid_argument for a negative or non-finite cost.
+  // Load where it matters (a constrained agent's multiplier). A negative or
+  // non-finite cost is a DTD3_CHECK (the wire check refuses such reports,
+  // common/dds/wire_checks.h).
   virtual void OnEpisode(const EpisodeReport& episode) { (void)episode; }
 
   // Deterministic policy (no exploration noise) for evaluation:

@@ -33,7 +33,8 @@ namespace dtd3::learner {
 
 class DdpgAgent final : public Agent {
  public:
-  // Throws std::invalid_argument for dims < 1 or invalid hyperparameters.
+  // Dims < 1 or invalid hyperparameters are a DTD3_CHECK (config::Validate
+  // refuses them first).
   DdpgAgent(const config::AgentConfig& config, int obs_dim, int act_dim);
   ~DdpgAgent() override;
 

@@ -132,10 +132,11 @@ TEST(DdpgAgentTest, CheckpointResumesBitIdentically) {
 }
 
 TEST(DdpgAgentTest, MakeAgentBuildsItAndItRejectsMismatchedBatches) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   const auto agent = MakeAgent(DdpgConfig(), 5, 2);
   EXPECT_NE(dynamic_cast<DdpgAgent*>(agent.get()), nullptr);
   OwnedBatch b = RandomBatch(8, 4, 2, 1);
-  EXPECT_THROW(agent->Update(b.view()), std::invalid_argument);
+  EXPECT_DEATH(agent->Update(b.view()), "check failed");
 }
 
 }  // namespace

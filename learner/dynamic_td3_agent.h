@@ -40,8 +40,9 @@ class LagrangeMultiplier;
 
 class DynamicTd3Agent final : public Agent {
  public:
-  // Throws std::invalid_argument for dims < 1 or invalid hyperparameters
-  // (including agent.lagrange, with the validation's field-path message).
+  // Dims < 1 or invalid hyperparameters (including agent.lagrange, with the
+  // validation's field-path message) are a DTD3_CHECK (config::Validate
+  // refuses them first).
   DynamicTd3Agent(const config::AgentConfig& config, int obs_dim, int act_dim);
   ~DynamicTd3Agent() override;
 

@@ -203,6 +203,7 @@ TEST(DynamicTd3AgentTest, LambdaMovesTheActorAndNotTheCriticsOfAnUpdate) {
 }
 
 TEST(DynamicTd3AgentTest, EpisodeReportsDriveLambda) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   config::AgentConfig c = DynamicConfig();
   c.mutable_lagrange()->set_cost_limit(2.0);
   DynamicTd3Agent agent(c, 5, 2);
@@ -217,7 +218,7 @@ TEST(DynamicTd3AgentTest, EpisodeReportsDriveLambda) {
   EXPECT_DOUBLE_EQ(MetricValue(stats, "cost_limit"), 2.0);
   EpisodeReport bad;
   bad.cost = -1;
-  EXPECT_THROW(agent.OnEpisode(bad), std::invalid_argument);
+  EXPECT_DEATH(agent.OnEpisode(bad), "check failed");
 }
 
 // With the default PID multiplier: lambda climbs while the measured episode
@@ -250,20 +251,16 @@ TEST(DynamicTd3AgentTest, LambdaRisesWhileTheCostIsAboveTheLimitAndFallsBackOnce
 }
 
 TEST(DynamicTd3AgentTest, RejectsBatchesWithoutCostsAndBadLagrangeSettings) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   DynamicTd3Agent agent(DynamicConfig(), 5, 2);
   const OwnedBatch b = RandomBatch(4, 5, 2, 9);
   Batch view = b.view();
   view.cost = nullptr;
-  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  EXPECT_DEATH(agent.Update(view), "check failed");
   EXPECT_NO_THROW(agent.Update(b.view(/*with_weights=*/false)));
   config::AgentConfig c = DynamicConfig();
   c.mutable_lagrange()->set_window_episodes(0);
-  try {
-    DynamicTd3Agent bad(c, 5, 2);
-    ADD_FAILURE() << "accepted window_episodes 0";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("agent.lagrange.window_episodes (0)"), std::string::npos) << e.what();
-  }
+  EXPECT_DEATH(DynamicTd3Agent bad(c, 5, 2), "agent.lagrange.window_episodes \\(0\\)");
 }
 
 TEST(DynamicTd3AgentTest, ActorParametersLoadBitExactlyIntoPolicyNetwork) {

@@ -6,14 +6,15 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/util/check.h"
+
 namespace dtd3::learner {
 
 EntropyBonus::EntropyBonus(int state_dim, int embed_dim, int k, uint64_t seed)
     : state_dim_(state_dim), embed_dim_(embed_dim), k_(k) {
-  if (state_dim < 1 || embed_dim < 1 || k < 1) {
-    throw std::invalid_argument("EntropyBonus: state_dim (" + std::to_string(state_dim) + "), embed_dim (" +
-                                std::to_string(embed_dim) + ") and k (" + std::to_string(k) + ") must be >= 1");
-  }
+  DTD3_CHECK(state_dim >= 1 && embed_dim >= 1 && k >= 1) << "EntropyBonus: state_dim (" + std::to_string(state_dim) +
+                                                                "), embed_dim (" + std::to_string(embed_dim) +
+                                                                ") and k (" + std::to_string(k) + ") must be >= 1";
   std::mt19937_64 rng(seed);
   std::normal_distribution<float> normal(0.0f, 1.0f / std::sqrt(static_cast<float>(state_dim)));
   w_.resize(static_cast<size_t>(embed_dim) * state_dim);
@@ -27,7 +28,7 @@ double EntropyBonus::running_std() const {
 }
 
 void EntropyBonus::Compute(const float* states, int n, bool update_statistics, float* bonus) {
-  if (n < 0) throw std::invalid_argument("EntropyBonus::Compute: n (" + std::to_string(n) + ") must be >= 0");
+  DTD3_CHECK(n >= 0) << "EntropyBonus::Compute: n (" + std::to_string(n) + ") must be >= 0";
   if (n < k_ + 1) {
     std::fill(bonus, bonus + n, 0.0f);
     last_mean_r_ = 0;

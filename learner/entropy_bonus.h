@@ -31,13 +31,13 @@ namespace dtd3::learner {
 
 class EntropyBonus {
  public:
-  // Throws std::invalid_argument for state_dim < 1, embed_dim < 1 or k < 1.
+  // state_dim, embed_dim and k must be >= 1 (DTD3_CHECK).
   EntropyBonus(int state_dim, int embed_dim, int k, uint64_t seed);
 
   // states [n, state_dim] -> bonus [n] (b_i above). `update_statistics`
   // folds this batch's r into the running std first (the learner's update
   // does; a diagnostic target computation does not). Until two values have
-  // been seen the std is taken as 1. Throws std::invalid_argument for n < 0.
+  // been seen the std is taken as 1. n < 0 is a DTD3_CHECK.
   void Compute(const float* states, int n, bool update_statistics, float* bonus);
 
   // Mean r (before normalisation) of the last Compute, for the status line.

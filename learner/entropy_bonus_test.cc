@@ -94,13 +94,14 @@ TEST(EntropyBonusTest, RunningStdNormalisesTheBonusToUnitSpread) {
 }
 
 TEST(EntropyBonusTest, SmallBatchesAndBadArguments) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   EntropyBonus bonus(2, 4, 3, 1);
   std::vector<float> s = GaussianStates(3, 2, 1), b(3, 9.0f);
   bonus.Compute(s.data(), 3, true, b.data());  // n < k + 1: no neighbour to measure
   for (float x : b) EXPECT_EQ(x, 0.0f);
-  EXPECT_THROW(bonus.Compute(s.data(), -1, true, b.data()), std::invalid_argument);
-  EXPECT_THROW(EntropyBonus(0, 4, 3, 1), std::invalid_argument);
-  EXPECT_THROW(EntropyBonus(2, 4, 0, 1), std::invalid_argument);
+  EXPECT_DEATH(bonus.Compute(s.data(), -1, true, b.data()), "check failed");
+  EXPECT_DEATH(EntropyBonus(0, 4, 3, 1), "check failed");
+  EXPECT_DEATH(EntropyBonus(2, 4, 0, 1), "check failed");
   std::vector<double> state = bonus.State();
   ASSERT_EQ(state.size(), 3u + 4 * 2);
   EXPECT_EQ(bonus.SetState({1.0, 0.0, 0.0}).code(), util::StatusCode::kDataLoss);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/config/config.h"
+#include "common/util/check.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::learner {
@@ -23,7 +24,7 @@ const config::LagrangeConfig& Validated(const config::LagrangeConfig& c) {
   try {
     config::ValidateLagrange(c, "agent.lagrange");
   } catch (const config::ConfigError& e) {
-    throw std::invalid_argument(e.what());
+    DTD3_CHECK(false) << e.what();
   }
   return c;
 }
@@ -56,10 +57,9 @@ double LagrangeMultiplier::windowed_cost() const {
 }
 
 void LagrangeMultiplier::AddEpisode(double cost) {
-  if (!std::isfinite(cost) || cost < 0 || cost > kMaxEpisodeCost) {
-    throw std::invalid_argument("Lagrange: episode cost (" + std::to_string(cost) + ") must be finite and in [0, " +
-                                std::to_string(kMaxEpisodeCost) + "]");
-  }
+  DTD3_CHECK(std::isfinite(cost) && cost >= 0 && cost <= kMaxEpisodeCost)
+      << "Lagrange: episode cost (" + std::to_string(cost) + ") must be finite and in [0, " +
+             std::to_string(kMaxEpisodeCost) + "]";
   window_sum_ += cost - window_[window_pos_];
   window_[window_pos_] = cost;
   window_pos_ = (window_pos_ + 1) % window_.size();

@@ -44,8 +44,8 @@ namespace dtd3::learner {
 
 class LagrangeMultiplier {
  public:
-  // Throws std::invalid_argument naming the field, its value and the rule
-  // (the rules of config::ValidateLagrange) for an invalid configuration.
+  // An invalid configuration is a DTD3_CHECK naming the field, its value and
+  // the rule (config::ValidateLagrange, which config::Validate runs first).
   explicit LagrangeMultiplier(const config::LagrangeConfig& config);
 
   // Largest episode cost taken: far above any episode's (steps x the
@@ -54,8 +54,9 @@ class LagrangeMultiplier {
   static constexpr double kMaxEpisodeCost = 1e12;
 
   // One finished episode's undiscounted cost, then one multiplier step.
-  // Throws std::invalid_argument for a cost that is negative, non-finite or
-  // above kMaxEpisodeCost.
+  // A cost that is negative, non-finite or above kMaxEpisodeCost is a
+  // DTD3_CHECK (the wire check refuses such episode reports,
+  // dds::kMaxEpisodeMagnitude == kMaxEpisodeCost).
   void AddEpisode(double cost);
 
   double lambda() const { return lambda_; }

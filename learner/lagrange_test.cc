@@ -160,8 +160,8 @@ TEST(LagrangeTest, StateRoundTripContinuesBitIdentically) {
 TEST(LagrangeTest, HugeCostsAreRefusedAndTheBoundKeepsTheStateFinite) {
   for (const auto& config : {Dual(0.02), Pid()}) {
     LagrangeMultiplier m(config);
-    EXPECT_THROW(m.AddEpisode(1e308), std::invalid_argument);
-    EXPECT_THROW(m.AddEpisode(LagrangeMultiplier::kMaxEpisodeCost * 1.5), std::invalid_argument);
+    EXPECT_DEATH(m.AddEpisode(1e308), "check failed");
+    EXPECT_DEATH(m.AddEpisode(LagrangeMultiplier::kMaxEpisodeCost * 1.5), "check failed");
     EXPECT_EQ(m.episodes(), 0);
     for (int i = 0; i < 12; ++i) m.AddEpisode(LagrangeMultiplier::kMaxEpisodeCost);
     for (double v : m.State()) ASSERT_TRUE(std::isfinite(v));
@@ -194,19 +194,13 @@ TEST(LagrangeTest, SetStateRejectsAStateOfAnotherShape) {
 TEST(LagrangeTest, RejectsBadConfigurationAndBadCosts) {
   config::LagrangeConfig c = Pid();
   c.set_ema_decay(1.0);
-  try {
-    LagrangeMultiplier m(c);
-    ADD_FAILURE() << "accepted ema_decay 1";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("agent.lagrange.ema_decay (1) must be in [0, 1)"), std::string::npos)
-        << e.what();
-  }
+  EXPECT_DEATH(LagrangeMultiplier m(c), "agent.lagrange.ema_decay \\(1\\) must be in \\[0, 1\\)");
   c = Dual();
   c.set_lambda_init(-1);
-  EXPECT_THROW(LagrangeMultiplier m(c), std::invalid_argument);
+  EXPECT_DEATH(LagrangeMultiplier m(c), "check failed");
   LagrangeMultiplier m(Dual());
-  EXPECT_THROW(m.AddEpisode(-1), std::invalid_argument);
-  EXPECT_THROW(m.AddEpisode(std::nan("")), std::invalid_argument);
+  EXPECT_DEATH(m.AddEpisode(-1), "check failed");
+  EXPECT_DEATH(m.AddEpisode(std::nan("")), "check failed");
   EXPECT_EQ(m.episodes(), 0);
 }
 

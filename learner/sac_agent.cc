@@ -17,6 +17,7 @@
 #include "common/nn/network.h"
 #include "common/nn/obs_normalizer.h"
 #include "common/policy/policy_head.h"
+#include "common/util/check.h"
 #include "idl/config.pb.h"
 #include "learner/checkpoint.h"
 #include "learner/td3_core.h"
@@ -33,11 +34,9 @@ using nn::WrapRows;
 constexpr char kKind[] = "SAC";
 
 const config::AgentConfig& Checked(const config::AgentConfig& c, int obs_dim, int act_dim) {
-  if (obs_dim < 1 || act_dim < 1) {
-    throw std::invalid_argument("SAC: obs_dim (" + std::to_string(obs_dim) + ") and act_dim (" +
-                                std::to_string(act_dim) + ") must be >= 1");
-  }
-  if (c.hidden() < 1) throw std::invalid_argument("agent.hidden (" + std::to_string(c.hidden()) + ") must be >= 1");
+  DTD3_CHECK(obs_dim >= 1 && act_dim >= 1)
+      << "SAC: obs_dim (" + std::to_string(obs_dim) + ") and act_dim (" + std::to_string(act_dim) + ") must be >= 1";
+  DTD3_CHECK(c.hidden() >= 1) << "agent.hidden (" + std::to_string(c.hidden()) + ") must be >= 1";
   internal::CheckNetwork(c, obs_dim, "SAC");
   return c;
 }
@@ -99,7 +98,7 @@ struct SacAgent::Impl {
   double Alpha() const { return std::exp(static_cast<double>(log_alpha.item<float>())); }
 
   void CheckBatch(const Batch& b) const {
-    auto fail = [](const std::string& what) { throw std::invalid_argument("SAC batch: " + what); };
+    auto fail = [](const std::string& what) { DTD3_CHECK(false) << "SAC batch: " << what; };
     if (b.size < 1) fail("size (" + std::to_string(b.size) + ") must be >= 1");
     if (b.obs_dim != obs_dim) {
       fail("obs_dim (" + std::to_string(b.obs_dim) + ") must equal the agent's (" + std::to_string(obs_dim) + ")");
@@ -221,7 +220,7 @@ struct SacAgent::Impl {
   }
 
   void Act(const float* obs, int n, float* actions) {
-    if (n < 0) throw std::invalid_argument("SAC Act: batch (" + std::to_string(n) + ") must be >= 0");
+    DTD3_CHECK(n >= 0) << "SAC Act: batch (" + std::to_string(n) + ") must be >= 0";
     if (n == 0) return;
     std::vector<float> normalised;
     c10::InferenceMode inference;
@@ -230,7 +229,7 @@ struct SacAgent::Impl {
   }
 
   void SampleActions(const float* obs, int n, const float* normals, float* actions, float* log_probs) {
-    if (n < 0) throw std::invalid_argument("SAC SampleActions: n (" + std::to_string(n) + ") must be >= 0");
+    DTD3_CHECK(n >= 0) << "SAC SampleActions: n (" + std::to_string(n) + ") must be >= 0";
     if (n == 0) return;
     std::vector<float> normalised;
     c10::InferenceMode inference;
@@ -240,7 +239,7 @@ struct SacAgent::Impl {
   }
 
   void QValues(const float* obs, const float* act, int n, float* q1, float* q2) {
-    if (n < 0) throw std::invalid_argument("SAC QValues: n (" + std::to_string(n) + ") must be >= 0");
+    DTD3_CHECK(n >= 0) << "SAC QValues: n (" + std::to_string(n) + ") must be >= 0";
     if (n == 0) return;
     std::vector<float> normalised(static_cast<size_t>(n) * obs_dim);
     normalizer.Apply(obs, n, normalised.data());
@@ -265,7 +264,7 @@ struct SacAgent::Impl {
     for (auto& [key, net] : networks) {
       if (network == key) return nn::LoadFlatParameters(net, flat.data(), flat.size());
     }
-    throw std::invalid_argument("SAC SetNetworkParameters: unknown network '" + network + "'");
+    DTD3_CHECK(false) << "SAC SetNetworkParameters: unknown network '" + network + "'";
   }
 
   util::Status Save(const std::string& dir) {

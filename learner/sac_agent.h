@@ -58,7 +58,7 @@ inline constexpr double kSacAlphaLr = 3e-4;
 
 class SacAgent final : public Agent {
  public:
-  // Throws std::invalid_argument naming the field for dims < 1 or hidden < 1.
+  // Dims < 1 or hidden < 1 are a DTD3_CHECK naming the field.
   SacAgent(const config::AgentConfig& config, int obs_dim, int act_dim);
   ~SacAgent() override;
 
@@ -85,8 +85,8 @@ class SacAgent final : public Agent {
   std::vector<float> ComputeTargets(const Batch& batch);
   // Overwrites the actor ("actor") or a critic ("critic1", "critic2",
   // "critic1_target", "critic2_target") with a flat vector in
-  // nn::FlattenParameters order. Throws std::invalid_argument for an unknown
-  // name or a wrong size.
+  // nn::FlattenParameters order. An unknown name or a wrong size is a
+  // DTD3_CHECK.
   void SetNetworkParameters(const std::string& network, const std::vector<float>& flat);
 
  private:

@@ -314,21 +314,22 @@ TEST(SacAgentTest, SameSeedAndBatchesGiveTheSameRun) {
 }
 
 TEST(SacAgentTest, RejectsMismatchedBatchesAndBadDimensions) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   SacAgent agent(SacConfig(), 5, 2);
   OwnedBatch b = RandomBatch(4, 5, 2, 9);
   Batch view = b.view();
   view.act_dim = 3;
-  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  EXPECT_DEATH(agent.Update(view), "check failed");
   view = b.view();
   view.terminated = nullptr;
-  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  EXPECT_DEATH(agent.Update(view), "check failed");
   view = b.view();
   view.size = 0;
-  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  EXPECT_DEATH(agent.Update(view), "check failed");
   EXPECT_NO_THROW(agent.Update(b.view(/*with_weights=*/false)));
-  EXPECT_THROW(SacAgent(SacConfig(), 0, 2), std::invalid_argument);
-  EXPECT_THROW(SacAgent(SacConfig(0), 5, 2), std::invalid_argument);
-  EXPECT_THROW(agent.SetNetworkParameters("actor_target", {}), std::invalid_argument);
+  EXPECT_DEATH(SacAgent(SacConfig(), 0, 2), "check failed");
+  EXPECT_DEATH(SacAgent(SacConfig(0), 5, 2), "check failed");
+  EXPECT_DEATH(agent.SetNetworkParameters("actor_target", {}), "check failed");
 }
 
 // -------------------------------------------------------------- checkpoint

@@ -221,17 +221,13 @@ TEST(SetEncoderAgentTest, SacActorParametersLoadIntoAGaussianEncoderPolicyNetwor
 }
 
 TEST(SetEncoderAgentTest, EveryKindRejectsAStateTheEncoderCannotRead) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   for (auto kind : {config::AgentConfig::TD3, config::AgentConfig::DDPG, config::AgentConfig::SAC,
                     config::AgentConfig::DYNAMIC_TD3, config::AgentConfig::TD3_EE}) {
-    try {
-      MakeAgent(EncoderConfig(kind), 29, kAct);
-      ADD_FAILURE() << config::AgentConfig::Kind_Name(kind) << " accepted 29 values";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_NE(std::string(e.what()).find("agent.network SET_ENCODER takes the EGOCENTRIC state (72 values, 87 with "
-                                           "perception.pag_kf), not obs_dim 29"),
-                std::string::npos)
-          << e.what();
-    }
+    EXPECT_DEATH(MakeAgent(EncoderConfig(kind), 29, kAct),
+                 "agent.network SET_ENCODER takes the EGOCENTRIC state \\(72 values, 87 with perception.pag_kf\\), "
+                 "not obs_dim 29")
+        << config::AgentConfig::Kind_Name(kind);
     EXPECT_NE(MakeAgent(EncoderConfig(kind), 72, kAct), nullptr) << config::AgentConfig::Kind_Name(kind);
   }
 }

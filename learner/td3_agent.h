@@ -41,7 +41,8 @@ namespace dtd3::learner {
 
 class Td3Agent final : public Agent {
  public:
-  // Throws std::invalid_argument for dims < 1 or invalid hyperparameters.
+  // Dims < 1 or invalid hyperparameters are a DTD3_CHECK (config::Validate
+  // refuses them first).
   Td3Agent(const config::AgentConfig& config, int obs_dim, int act_dim);
   ~Td3Agent() override;
 

@@ -386,17 +386,18 @@ TEST(Td3AgentTest, SameSeedAndBatchesGiveTheSameRun) {
 }
 
 TEST(Td3AgentTest, RejectsMismatchedBatches) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   Td3Agent agent(SmallConfig(), 5, 2);
   OwnedBatch b = RandomBatch(4, 5, 2, 9);
   Batch view = b.view();
   view.obs_dim = 6;
-  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  EXPECT_DEATH(agent.Update(view), "check failed");
   view = b.view();
   view.next_obs = nullptr;
-  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  EXPECT_DEATH(agent.Update(view), "check failed");
   view = b.view();
   view.size = 0;
-  EXPECT_THROW(agent.Update(view), std::invalid_argument);
+  EXPECT_DEATH(agent.Update(view), "check failed");
   EXPECT_NO_THROW(agent.Update(b.view(/*with_weights=*/false)));
 }
 
@@ -437,6 +438,7 @@ TEST(MakeAgentTest, BuildsTd3ForTd3Itd3AndTd3Ee) {
 }
 
 TEST(MakeAgentTest, BuildsEveryKindAndRejectsBadDimensionsAndUnknownKinds) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   config::AgentConfig c = SmallConfig();
   for (int k = config::AgentConfig::Kind_MIN; k <= config::AgentConfig::Kind_MAX; ++k) {
     if (!config::AgentConfig::Kind_IsValid(k)) continue;
@@ -444,9 +446,9 @@ TEST(MakeAgentTest, BuildsEveryKindAndRejectsBadDimensionsAndUnknownKinds) {
     EXPECT_NE(MakeAgent(c, 5, 2), nullptr) << config::AgentConfig::Kind_Name(c.kind());
   }
   c.set_kind(config::AgentConfig::TD3);
-  EXPECT_THROW(MakeAgent(c, 0, 2), std::invalid_argument);
+  EXPECT_DEATH(MakeAgent(c, 0, 2), "check failed");
   c.set_policy_delay(0);
-  EXPECT_THROW(MakeAgent(c, 5, 2), std::invalid_argument);
+  EXPECT_DEATH(MakeAgent(c, 5, 2), "check failed");
 }
 
 }  // namespace

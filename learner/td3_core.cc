@@ -8,6 +8,7 @@
 #include <string>
 
 #include "common/policy/policy_head.h"
+#include "common/util/check.h"
 #include "learner/checkpoint.h"
 
 namespace dtd3::learner::internal {
@@ -42,10 +43,9 @@ void FromTensor(torch::serialize::InputArchive& archive, const char* key, std::v
 }  // namespace
 
 void CheckNetwork(const config::AgentConfig& c, int obs_dim, const char* name) {
-  if (policy::NetworkKindFor(c) == nn::NetworkKind::kSetEncoder && !nn::SetEncoderTakesStateDim(obs_dim)) {
-    throw std::invalid_argument(std::string(name) + ": agent.network SET_ENCODER takes the EGOCENTRIC state (72 " +
-                                "values, 87 with perception.pag_kf), not obs_dim " + std::to_string(obs_dim));
-  }
+  DTD3_CHECK(policy::NetworkKindFor(c) != nn::NetworkKind::kSetEncoder || nn::SetEncoderTakesStateDim(obs_dim))
+      << std::string(name) + ": agent.network SET_ENCODER takes the EGOCENTRIC state (72 " +
+             "values, 87 with perception.pag_kf), not obs_dim " + std::to_string(obs_dim);
 }
 
 namespace {
@@ -55,17 +55,12 @@ namespace {
 // would otherwise be undefined behaviour here.
 const config::AgentConfig& Checked(const config::AgentConfig& c, int obs_dim, int act_dim, const char* name,
                                    int critics) {
-  if (critics != 1 && critics != 2) {
-    throw std::invalid_argument(std::string(name) + ": critics (" + std::to_string(critics) + ") must be 1 or 2");
-  }
-  if (obs_dim < 1 || act_dim < 1) {
-    throw std::invalid_argument(std::string(name) + ": obs_dim (" + std::to_string(obs_dim) + ") and act_dim (" +
-                                std::to_string(act_dim) + ") must be >= 1");
-  }
-  if (c.hidden() < 1) throw std::invalid_argument("agent.hidden (" + std::to_string(c.hidden()) + ") must be >= 1");
-  if (c.policy_delay() < 1) {
-    throw std::invalid_argument("agent.policy_delay (" + std::to_string(c.policy_delay()) + ") must be >= 1");
-  }
+  DTD3_CHECK(critics == 1 || critics == 2)
+      << std::string(name) + ": critics (" + std::to_string(critics) + ") must be 1 or 2";
+  DTD3_CHECK(obs_dim >= 1 && act_dim >= 1) << std::string(name) + ": obs_dim (" + std::to_string(obs_dim) +
+                                                  ") and act_dim (" + std::to_string(act_dim) + ") must be >= 1";
+  DTD3_CHECK(c.hidden() >= 1) << "agent.hidden (" + std::to_string(c.hidden()) + ") must be >= 1";
+  DTD3_CHECK(c.policy_delay() >= 1) << "agent.policy_delay (" + std::to_string(c.policy_delay()) + ") must be >= 1";
   CheckNetwork(c, obs_dim, name);
   return c;
 }
@@ -153,7 +148,7 @@ Td3Core::Td3Core(const config::AgentConfig& cfg, int obs, int act, int outputs, 
 }
 
 void Td3Core::CheckBatch(const Batch& b, bool needs_cost) const {
-  auto fail = [this](const std::string& what) { throw std::invalid_argument(name + " batch: " + what); };
+  auto fail = [this](const std::string& what) { DTD3_CHECK(false) << name << " batch: " << what; };
   if (b.size < 1) fail("size (" + std::to_string(b.size) + ") must be >= 1");
   if (b.obs_dim != obs_dim) {
     fail("obs_dim (" + std::to_string(b.obs_dim) + ") must equal the agent's (" + std::to_string(obs_dim) + ")");
@@ -249,7 +244,7 @@ void Td3Core::UpdateTargets() {
 }
 
 void Td3Core::Act(const float* obs, int n, float* actions) {
-  if (n < 0) throw std::invalid_argument(name + " Act: batch (" + std::to_string(n) + ") must be >= 0");
+  DTD3_CHECK(n >= 0) << name + " Act: batch (" + std::to_string(n) + ") must be >= 0";
   if (n == 0) return;
   std::vector<float> normalised(static_cast<size_t>(n) * obs_dim);
   normalizer.Apply(obs, n, normalised.data());
@@ -259,7 +254,7 @@ void Td3Core::Act(const float* obs, int n, float* actions) {
 }
 
 void Td3Core::CriticValues(const float* obs, const float* act, int n, float* q1, float* q2) {
-  if (n < 0) throw std::invalid_argument(name + " QValues: n (" + std::to_string(n) + ") must be >= 0");
+  DTD3_CHECK(n >= 0) << name + " QValues: n (" + std::to_string(n) + ") must be >= 0";
   if (n == 0) return;
   std::vector<float> normalised(static_cast<size_t>(n) * obs_dim);
   normalizer.Apply(obs, n, normalised.data());
@@ -287,7 +282,7 @@ void Td3Core::SetNetworkParameters(const std::string& network, const std::vector
   for (auto& [key, net] : networks) {
     if (network == key && !net.is_empty()) return nn::LoadFlatParameters(net, flat.data(), flat.size());
   }
-  throw std::invalid_argument(name + " SetNetworkParameters: unknown network '" + network + "'");
+  DTD3_CHECK(false) << name + " SetNetworkParameters: unknown network '" + network + "'";
 }
 
 util::Status Td3Core::Save(const std::string& dir, const SaveHook& save_extra) {

@@ -108,20 +108,20 @@ class ParameterAdam {
 // run is plain TD3, and its checkpoint loads as one).
 std::string CheckpointKind(const config::AgentConfig& config);
 
-// Throws std::invalid_argument ("<name>: agent.network SET_ENCODER takes
-// ...") if the configured set encoder does not take obs_dim (every agent
-// checks before it builds a network).
+// DTD3_CHECKs ("<name>: agent.network SET_ENCODER takes ...") that the
+// configured set encoder takes obs_dim (every agent checks before it builds
+// a network; config::Validate refuses the combination first).
 void CheckNetwork(const config::AgentConfig& config, int obs_dim, const char* name);
 
 struct Td3Core {
   // `name` prefixes error messages ("TD3", "Dynamic-TD3"). `critics` is 2
-  // (twin critics) or 1 (DDPG). Throws std::invalid_argument for dims < 1,
-  // hidden < 1, policy_delay < 1, critics not in {1, 2}, or a set encoder
-  // (agent.network) that does not take obs_dim.
+  // (twin critics) or 1 (DDPG). Dims < 1, hidden < 1, policy_delay < 1,
+  // critics not in {1, 2}, or a set encoder (agent.network) that does not
+  // take obs_dim are DTD3_CHECKs.
   Td3Core(const config::AgentConfig& config, int obs_dim, int act_dim, int critic_outputs, const char* name,
           int critics = 2);
 
-  // Throws std::invalid_argument naming the field for a batch that does not
+  // DTD3_CHECKs, naming the field, a batch that does not
   // fit (dims, size < 1, a null required array; cost is required iff
   // `needs_cost`).
   void CheckBatch(const Batch& b, bool needs_cost) const;
@@ -224,7 +224,7 @@ struct Td3Core {
   // Diagnostics for tests: overwrites one network's parameters ("actor",
   // "critic1", "critic2", "actor_target", "critic1_target",
   // "critic2_target") with a flat vector in nn::FlattenParameters order.
-  // Throws std::invalid_argument for an unknown name or a wrong size.
+  // An unknown name or a wrong size is a DTD3_CHECK.
   void SetNetworkParameters(const std::string& network, const std::vector<float>& flat);
 
   // `save_extra` / `load_extra` add and read the agent's own entries in

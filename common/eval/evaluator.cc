@@ -8,6 +8,7 @@
 
 #include "common/env/uav_env.h"
 #include "common/env/vec_env.h"
+#include "common/util/check.h"
 
 namespace dtd3::eval {
 namespace {
@@ -45,11 +46,10 @@ class GroundTruthAttachment {
 
 EvalResult Evaluate(const config::EnvConfig& env_config, policy::BatchPolicy* policy, const EvalOptions& options) {
   const int obs_dim = env::ObservationDim(env_config);
-  if (policy->obs_dim() != obs_dim || policy->act_dim() != env::kActDim) {
-    throw std::invalid_argument("policy " + policy->name() + " has obs_dim " + std::to_string(policy->obs_dim()) +
-                                ", act_dim " + std::to_string(policy->act_dim()) + "; the environment needs " +
-                                std::to_string(obs_dim) + ", " + std::to_string(env::kActDim));
-  }
+  DTD3_CHECK(policy->obs_dim() == obs_dim && policy->act_dim() == env::kActDim)
+      << "policy " + policy->name() + " has obs_dim " + std::to_string(policy->obs_dim()) + ", act_dim " +
+             std::to_string(policy->act_dim()) + "; the environment needs " + std::to_string(obs_dim) + ", " +
+             std::to_string(env::kActDim);
   EvalResult result;
   result.episodes.resize(options.episodes);
   result.traces.resize(std::min(options.trace_episodes, options.episodes));

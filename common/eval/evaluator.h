@@ -39,7 +39,8 @@ struct EvalResult {
   double decision_ms = 0.0;                   // mean wall-clock ms of the policy per decision
 };
 
-// Throws std::invalid_argument if the policy's dimensions do not fit.
+// The policy's dimensions must fit the environment (a DTD3_CHECK; `dtd3
+// eval` checks a checkpoint's first).
 EvalResult Evaluate(const config::EnvConfig& env, policy::BatchPolicy* policy, const EvalOptions& options);
 
 // Table I aggregation: rates over all episodes; flight time, trajectory and

@@ -218,6 +218,7 @@ class StateRecordingPolicy : public policy::BatchPolicy {
 // pipeline's states: one pipeline call per tick, the episode starts passed
 // on, and the states carry the filtered fields and the future block.
 TEST(EvaluatorTest, FeedsAPipelinePolicyTheSensorFramesAndEpisodeStarts) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   const config::Config c =
       config::LoadConfig("", {"env.dynamic_obstacles=2", "env.max_steps=30", "perception.pag_kf=true"});
   const int d = env::ObservationDim(c.env()), sd = policy::PolicyStateDim(c);
@@ -244,7 +245,7 @@ TEST(EvaluatorTest, FeedsAPipelinePolicyTheSensorFramesAndEpisodeStarts) {
   EXPECT_EQ(with_future, static_cast<int>(inner.rows.size()));
   // A mismatched inner policy is refused.
   StateRecordingPolicy wrong(d);
-  EXPECT_THROW(perception::PipelinePolicy(perception::MakeObservationPipeline(c), &wrong), std::invalid_argument);
+  EXPECT_DEATH(perception::PipelinePolicy(perception::MakeObservationPipeline(c), &wrong), "check failed");
 }
 
 // Traced episodes of a perception policy carry what its front end believed

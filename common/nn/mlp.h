@@ -53,8 +53,8 @@ size_t CountParameters(const MlpImpl& mlp);
 // Writes all parameters, in the order above, into out[0 .. CountParameters).
 void FlattenParameters(const MlpImpl& mlp, float* out);
 
-// Inverse of FlattenParameters. `n` must equal CountParameters (else
-// std::invalid_argument naming both numbers).
+// Inverse of FlattenParameters. `n` must equal CountParameters (a
+// DTD3_CHECK naming both numbers).
 void LoadFlatParameters(MlpImpl& mlp, const float* flat, size_t n);
 
 // The policy's flat vector (see policy.h): obs_mean [in], obs_inv_std [in],

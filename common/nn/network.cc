@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/env/types.h"
+#include "common/util/check.h"
 #include "common/util/fnv1a.h"
 
 namespace dtd3::nn {
@@ -62,17 +63,14 @@ SetEncoderImpl::SetEncoderImpl(int state_dim, int act_in, int hidden, int out_di
       hidden_(hidden),
       out_dim_(out_dim),
       fused_(state_dim == env::kObsDimEgocentric + kSetEncoderFusedExtraDim) {
-  if (!SetEncoderTakesStateDim(state_dim)) {
-    throw std::invalid_argument("set encoder: state_dim (" + std::to_string(state_dim) + ") must be " +
-                                std::to_string(env::kObsDimEgocentric) + " (env.observation EGOCENTRIC) or " +
-                                std::to_string(env::kObsDimEgocentric + kSetEncoderFusedExtraDim) +
-                                " (EGOCENTRIC with the 15 fused perception values)");
-  }
-  if (act_in < 0 || hidden < 1 || out_dim < 1) {
-    throw std::invalid_argument("set encoder dimensions (act_in " + std::to_string(act_in) + ", hidden " +
-                                std::to_string(hidden) + ", out " + std::to_string(out_dim) +
-                                ") must be >= 0, >= 1, >= 1");
-  }
+  DTD3_CHECK(SetEncoderTakesStateDim(state_dim))
+      << "set encoder: state_dim (" + std::to_string(state_dim) + ") must be " +
+             std::to_string(env::kObsDimEgocentric) + " (env.observation EGOCENTRIC) or " +
+             std::to_string(env::kObsDimEgocentric + kSetEncoderFusedExtraDim) +
+             " (EGOCENTRIC with the 15 fused perception values)";
+  DTD3_CHECK(act_in >= 0 && hidden >= 1 && out_dim >= 1) << "set encoder dimensions (act_in " + std::to_string(act_in) +
+                                                                ", hidden " + std::to_string(hidden) + ", out " +
+                                                                std::to_string(out_dim) + ") must be >= 0, >= 1, >= 1";
   std::vector<int64_t> global;
   for (int c = env::kObsUavPos; c < env::kObsStatic; ++c) global.push_back(c);  // UAV, goal: 0..8
   for (int c : {env::kObsHeading, env::kObsHeading + 1}) global.push_back(c);
@@ -174,7 +172,7 @@ Network::Network(NetworkKind kind, int state_dim, int act_in, int hidden, int ou
     encoder_ = m.get();
     module_ = std::move(m);
   } else {
-    throw std::invalid_argument("network kind (" + std::to_string(static_cast<int>(kind)) + ") is unknown");
+    DTD3_CHECK(false) << "network kind (" + std::to_string(static_cast<int>(kind)) + ") is unknown";
   }
 }
 
@@ -222,10 +220,8 @@ void FlattenParameters(const Network& net, float* out) {
 void LoadFlatParameters(Network& net, const float* flat, size_t n) {
   if (net.mlp()) return LoadFlatParameters(*net.mlp(), flat, n);
   const size_t expected = CountModule(*net);
-  if (n != expected) {
-    throw std::invalid_argument("flat parameter vector has " + std::to_string(n) + " floats, the network needs " +
-                                std::to_string(expected));
-  }
+  DTD3_CHECK(n == expected) << "flat parameter vector has " + std::to_string(n) + " floats, the network needs " +
+                                   std::to_string(expected);
   torch::NoGradGuard no_grad;
   for (auto& p : net->parameters()) {
     p.copy_(WrapRows(flat, 1, p.numel()).view(p.sizes()));

@@ -89,8 +89,8 @@ class RawState {
 
 class SetEncoderImpl : public torch::nn::Module {
  public:
-  // Throws std::invalid_argument unless SetEncoderTakesStateDim(state_dim),
-  // act_in >= 0, hidden >= 1 and out_dim >= 1.
+  // Needs SetEncoderTakesStateDim(state_dim), act_in >= 0, hidden >= 1 and
+  // out_dim >= 1 (DTD3_CHECKs: the configuration was validated).
   SetEncoderImpl(int state_dim, int act_in, int hidden, int out_dim);
 
   // Throws c10::Error unless raw's rows are [input rows, state_dim].
@@ -131,8 +131,8 @@ class Network {
  public:
   Network() = default;
   Network(std::nullptr_t) {}  // NOLINT: empty, like Mlp(nullptr)
-  // MLP: Mlp(state_dim + act_in, hidden, out_dim). Throws
-  // std::invalid_argument for bad dimensions.
+  // MLP: Mlp(state_dim + act_in, hidden, out_dim). Bad dimensions are a
+  // DTD3_CHECK.
   Network(NetworkKind kind, int state_dim, int act_in, int hidden, int out_dim);
 
   bool is_empty() const { return module_ == nullptr; }

@@ -5,10 +5,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "common/util/check.h"
+
 namespace dtd3::nn {
 
 ObsNormalizer::ObsNormalizer(int dim) {
-  if (dim < 1) throw std::invalid_argument("ObsNormalizer dim (" + std::to_string(dim) + ") must be >= 1");
+  DTD3_CHECK(dim >= 1) << "ObsNormalizer dim (" + std::to_string(dim) + ") must be >= 1";
   mean_.assign(dim, 0.0);
   m2_.assign(dim, 0.0);
   mean_f_.assign(dim, 0.0f);

@@ -14,19 +14,19 @@
 
 #include "common/env/types.h"
 #include "common/nn/mlp.h"
-#include "common/util/fnv1a.h"
 #include "common/nn/network.h"
 #include "common/nn/obs_normalizer.h"
+#include "common/util/check.h"
+#include "common/util/fnv1a.h"
 
 namespace dtd3::nn {
 
 // ---------------------------------------------------------------- mlp.h
 
 MlpImpl::MlpImpl(int in_dim, int hidden, int out_dim) : in_dim_(in_dim), hidden_(hidden), out_dim_(out_dim) {
-  if (in_dim < 1 || hidden < 1 || out_dim < 1) {
-    throw std::invalid_argument("Mlp dimensions (in " + std::to_string(in_dim) + ", hidden " + std::to_string(hidden) +
-                                ", out " + std::to_string(out_dim) + ") must be >= 1");
-  }
+  DTD3_CHECK(in_dim >= 1 && hidden >= 1 && out_dim >= 1) << "Mlp dimensions (in " + std::to_string(in_dim) +
+                                                                ", hidden " + std::to_string(hidden) + ", out " +
+                                                                std::to_string(out_dim) + ") must be >= 1";
   fc1_ = register_module("fc1", torch::nn::Linear(in_dim, hidden));
   fc2_ = register_module("fc2", torch::nn::Linear(hidden, hidden));
   fc3_ = register_module("fc3", torch::nn::Linear(hidden, out_dim));
@@ -72,10 +72,8 @@ void FlattenParameters(const MlpImpl& mlp, float* out) {
 
 void LoadFlatParameters(MlpImpl& mlp, const float* flat, size_t n) {
   const size_t expected = CountParameters(mlp);
-  if (n != expected) {
-    throw std::invalid_argument("flat parameter vector has " + std::to_string(n) + " floats, the network needs " +
-                                std::to_string(expected));
-  }
+  DTD3_CHECK(n == expected) << "flat parameter vector has " + std::to_string(n) + " floats, the network needs " +
+                                   std::to_string(expected);
   torch::NoGradGuard no_grad;
   for (auto& p : mlp.parameters()) {
     p.copy_(WrapRows(flat, 1, p.numel()).view(p.sizes()));
@@ -162,10 +160,9 @@ std::optional<PolicyHead> ParsePolicyHead(std::string_view name) {
 namespace {
 
 int HeadOutputs(int act_dim, PolicyHead head) {
-  if (act_dim < 1) throw std::invalid_argument("PolicyNetwork act_dim (" + std::to_string(act_dim) + ") must be >= 1");
-  if (head != PolicyHead::kDeterministic && head != PolicyHead::kGaussian) {
-    throw std::invalid_argument("PolicyNetwork head (" + std::to_string(static_cast<int>(head)) + ") is unknown");
-  }
+  DTD3_CHECK(act_dim >= 1) << "PolicyNetwork act_dim (" + std::to_string(act_dim) + ") must be >= 1";
+  DTD3_CHECK(head == PolicyHead::kDeterministic || head == PolicyHead::kGaussian)
+      << "PolicyNetwork head (" + std::to_string(static_cast<int>(head)) + ") is unknown";
   return head == PolicyHead::kGaussian ? 2 * act_dim : act_dim;
 }
 
@@ -203,8 +200,7 @@ PolicyNetwork::PolicyNetwork(PolicyNetwork&&) noexcept = default;
 PolicyNetwork& PolicyNetwork::operator=(PolicyNetwork&&) noexcept = default;
 
 void PolicyNetwork::Forward(const float* obs, int batch, float* actions_out) const {
-  if (batch < 0)
-    throw std::invalid_argument("PolicyNetwork::Forward batch (" + std::to_string(batch) + ") must be >= 0");
+  DTD3_CHECK(batch >= 0) << "PolicyNetwork::Forward batch (" + std::to_string(batch) + ") must be >= 0";
   if (batch == 0) return;
   c10::InferenceMode inference;
   torch::Tensor out = torch::from_blob(actions_out, {batch, impl_->act_dim}, torch::kFloat32);
@@ -213,12 +209,9 @@ void PolicyNetwork::Forward(const float* obs, int batch, float* actions_out) con
 }
 
 void PolicyNetwork::Sample(const float* obs, int batch, const float* standard_normals, float* actions_out) const {
-  if (impl_->head != PolicyHead::kGaussian) {
-    throw std::logic_error("PolicyNetwork::Sample needs the Gaussian head; this policy is deterministic");
-  }
-  if (batch < 0) {
-    throw std::invalid_argument("PolicyNetwork::Sample batch (" + std::to_string(batch) + ") must be >= 0");
-  }
+  DTD3_CHECK(impl_->head == PolicyHead::kGaussian)
+      << "PolicyNetwork::Sample needs the Gaussian head; this policy is deterministic";
+  DTD3_CHECK(batch >= 0) << "PolicyNetwork::Sample batch (" + std::to_string(batch) + ") must be >= 0";
   if (batch == 0) return;
   c10::InferenceMode inference;
   torch::Tensor out = torch::from_blob(actions_out, {batch, impl_->act_dim}, torch::kFloat32);
@@ -239,10 +232,8 @@ std::vector<float> PolicyNetwork::FlatParameters() const {
 
 void PolicyNetwork::LoadFlatParameters(const float* flat, size_t n) {
   const size_t d = static_cast<size_t>(impl_->net.state_dim());
-  if (n != num_parameters()) {
-    throw std::invalid_argument("flat parameter vector has " + std::to_string(n) + " floats, the policy needs " +
-                                std::to_string(num_parameters()));
-  }
+  DTD3_CHECK(n == num_parameters()) << "flat parameter vector has " + std::to_string(n) + " floats, the policy needs " +
+                                           std::to_string(num_parameters());
   nn::LoadFlatParameters(impl_->net, flat + 2 * d, n - 2 * d);
   std::memcpy(impl_->obs_mean.data_ptr<float>(), flat, d * sizeof(float));
   std::memcpy(impl_->obs_inv_std.data_ptr<float>(), flat + d, d * sizeof(float));
@@ -257,9 +248,7 @@ NetworkKind PolicyNetwork::network() const { return impl_->net.kind(); }
 int PolicyNetwork::hidden() const { return impl_->net.hidden(); }
 
 void SetTorchThreads(int n) {
-  if (n < 1) {
-    throw std::invalid_argument("torch thread count (" + std::to_string(n) + ") must be >= 1");
-  }
+  DTD3_CHECK(n >= 1) << "torch thread count (" + std::to_string(n) + ") must be >= 1";
   torch::set_num_threads(n);
   static std::once_flag interop_once;
   std::call_once(interop_once, [n] { at::set_num_interop_threads(n); });

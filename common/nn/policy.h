@@ -86,8 +86,8 @@ uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead h
 
 class PolicyNetwork {
  public:
-  // Throws std::invalid_argument if a dimension is < 1 or the set encoder
-  // does not take obs_dim. Initial weights are
+  // A dimension < 1 or a set encoder that does not take obs_dim is a
+  // DTD3_CHECK (the checkpoint loader checks them first). Initial weights are
   // PyTorch's default Linear init drawn from a private generator seeded with
   // `seed`, with the identity normalisation (mean 0, 1/std 1); they are
   // normally overwritten by LoadFlatParameters.
@@ -102,20 +102,21 @@ class PolicyNetwork {
   // obs: [batch, obs_dim] row-major; actions_out: [batch, act_dim], each in
   // [-1, 1]. Runs under c10::InferenceMode and writes straight into
   // actions_out (no copy of the output). batch == 0 is a no-op; batch < 0
-  // throws std::invalid_argument. Cost: one MLP pass, O(batch * h * (obs+h+act)).
+  // is a DTD3_CHECK. Cost: one MLP pass, O(batch * h * (obs+h+act)).
   // Deterministic for both heads (the Gaussian head's tanh(mean)).
   void Forward(const float* obs, int batch, float* actions_out) const;
 
   // Gaussian head only: actions_out = tanh(mean + exp(log_std) * eps) with
   // eps = standard_normals [batch, act_dim] (row-major, the caller's draws),
   // so zero normals give exactly Forward's actions. Same cost and batch rules
-  // as Forward; throws std::logic_error for the deterministic head.
+  // as Forward; the deterministic head is a DTD3_CHECK.
   void Sample(const float* obs, int batch, const float* standard_normals, float* actions_out) const;
 
   // All parameters in the fixed order above (the set encoder's: the
   // statistics, then its modules in network.h's order); size num_parameters().
   std::vector<float> FlatParameters() const;
-  // Throws std::invalid_argument if n != num_parameters() (weights unchanged).
+  // n must be num_parameters() (a DTD3_CHECK; actors check a bundle's sizes
+  // first, actor/weights_bundle.h).
   void LoadFlatParameters(const float* flat, size_t n);
   void LoadFlatParameters(const std::vector<float>& flat) { LoadFlatParameters(flat.data(), flat.size()); }
 
@@ -138,8 +139,7 @@ class PolicyNetwork {
   std::unique_ptr<Impl> impl_;
 };
 
-// Sets LibTorch's intra-op thread count to n (n >= 1, else
-// std::invalid_argument) and, on the first call only, the inter-op count to
+// Sets LibTorch's intra-op thread count to n (n >= 1, a DTD3_CHECK) and, on the first call only, the inter-op count to
 // n as well (LibTorch allows that once, before any inter-op work). If the
 // process's BLAS is OpenBLAS, its pool is also set to n. Call it from main()
 // before any network runs. OPENBLAS_NUM_THREADS should still be set in the

@@ -91,14 +91,15 @@ TEST(PolicyNetworkTest, FlatOrderIsFc1WeightFirst) {
 }
 
 TEST(PolicyNetworkTest, RejectsWrongSizeWithoutChangingWeights) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   PolicyNetwork net(4, 2, 8);
   const std::vector<float> before = net.FlatParameters();
   std::vector<float> wrong(before.size() + 1, 0.5f);
-  EXPECT_THROW(net.LoadFlatParameters(wrong), std::invalid_argument);
+  EXPECT_DEATH(net.LoadFlatParameters(wrong), "check failed");
   EXPECT_EQ(net.FlatParameters(), before);
-  EXPECT_THROW(PolicyNetwork(0, 2, 8), std::invalid_argument);
+  EXPECT_DEATH(PolicyNetwork(0, 2, 8), "check failed");
   float out[2];
-  EXPECT_THROW(net.Forward(nullptr, -1, out), std::invalid_argument);
+  EXPECT_DEATH(net.Forward(nullptr, -1, out), "check failed");
 }
 
 TEST(PolicyNetworkTest, LayoutHashDependsOnShapeOnly) {
@@ -179,6 +180,7 @@ TEST(PolicyNetworkTest, GaussianForwardIsTanhOfTheMeanAndZeroNormalsSampleIt) {
 }
 
 TEST(PolicyNetworkTest, GaussianSamplesHaveThePolicysMeanAndClampedStd) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   // log_std 10 is clamped to kGaussianLogStdMax (std e^2); log_std -20 to e^-5.
   const PolicyNetwork c = ConstantGaussian(2, {0.2f, -0.1f, 0.0f}, {std::log(0.3f), 10.0f, -20.0f});
   const int n = 4000;
@@ -205,12 +207,13 @@ TEST(PolicyNetworkTest, GaussianSamplesHaveThePolicysMeanAndClampedStd) {
   EXPECT_NEAR(mean, 0.2, 0.02);
   EXPECT_NEAR(std, 0.3, 0.02);
   PolicyNetwork det(2, 3, 8);
-  EXPECT_THROW(det.Sample(obs.data(), 1, eps.data(), act.data()), std::logic_error);
-  EXPECT_THROW(c.Sample(obs.data(), -1, eps.data(), act.data()), std::invalid_argument);
+  EXPECT_DEATH(det.Sample(obs.data(), 1, eps.data(), act.data()), "check failed");
+  EXPECT_DEATH(c.Sample(obs.data(), -1, eps.data(), act.data()), "check failed");
 }
 
 TEST(PolicyNetworkTest, SetTorchThreadsValidates) {
-  EXPECT_THROW(SetTorchThreads(0), std::invalid_argument);
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
+  EXPECT_DEATH(SetTorchThreads(0), "check failed");
   SetTorchThreads(1);
   SetTorchThreads(1);  // a second call is allowed (inter-op is set once)
 }

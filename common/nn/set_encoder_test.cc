@@ -75,20 +75,16 @@ TEST(SetEncoderPolicyTest, ParameterCountWithoutBuildingMatchesTheNetwork) {
 }
 
 TEST(SetEncoderPolicyTest, TakesOnlyTheEgocentricStates) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   for (int dim : {29, 34, 44, 71, 73, 86, 88}) {
     EXPECT_FALSE(SetEncoderTakesStateDim(dim)) << dim;
     EXPECT_EQ(PolicyParameterCount(dim, 2, 8, PolicyHead::kDeterministic, kEnc), 0u) << dim;
-    EXPECT_THROW(PolicyNetwork(dim, 2, 8, 0, PolicyHead::kDeterministic, kEnc), std::invalid_argument) << dim;
+    EXPECT_DEATH(PolicyNetwork(dim, 2, 8, 0, PolicyHead::kDeterministic, kEnc),
+                 "state_dim \\(" + std::to_string(dim) + "\\) must be 72 \\(env.observation EGOCENTRIC\\) or 87")
+        << dim;
   }
   EXPECT_TRUE(SetEncoderTakesStateDim(72));
   EXPECT_TRUE(SetEncoderTakesStateDim(87));
-  try {
-    PolicyNetwork(44, 2, 8, 0, PolicyHead::kDeterministic, kEnc);
-  } catch (const std::invalid_argument& e) {
-    EXPECT_NE(std::string(e.what()).find("state_dim (44) must be 72 (env.observation EGOCENTRIC) or 87"),
-              std::string::npos)
-        << e.what();
-  }
   EXPECT_EQ(PolicyParameterCount(72, 2, 8, PolicyHead::kDeterministic, static_cast<NetworkKind>(5)), 0u);
 }
 
@@ -168,6 +164,7 @@ TEST(SetEncoderPolicyTest, EmptySlotsAndTheNearestThreatFieldsAreNotRead) {
 }
 
 TEST(SetEncoderPolicyTest, LayoutHashNamesTheNetworkSoMlpWeightsAreRejected) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   for (int dim : {72, 87}) {
     const PolicyNetwork enc(dim, 2, 256, 0, PolicyHead::kDeterministic, kEnc);
     const PolicyNetwork mlp(dim, 2, 256);
@@ -182,7 +179,7 @@ TEST(SetEncoderPolicyTest, LayoutHashNamesTheNetworkSoMlpWeightsAreRejected) {
   // Nor would the floats fit.
   PolicyNetwork enc(72, 2, 64, 0, PolicyHead::kDeterministic, kEnc);
   const std::vector<float> before = enc.FlatParameters();
-  EXPECT_THROW(enc.LoadFlatParameters(PolicyNetwork(72, 2, 64).FlatParameters()), std::invalid_argument);
+  EXPECT_DEATH(enc.LoadFlatParameters(PolicyNetwork(72, 2, 64).FlatParameters()), "check failed");
   EXPECT_EQ(enc.FlatParameters(), before);
   EXPECT_STREQ(NetworkKindName(kEnc), "set_encoder");
   EXPECT_STREQ(NetworkKindName(NetworkKind::kMlp), "mlp");

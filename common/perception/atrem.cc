@@ -11,9 +11,10 @@
 #include <string>
 
 #include "common/env/rng.h"
-#include "common/util/fnv1a.h"
 #include "common/perception/atrem_inference.h"
 #include "common/perception/atrem_trainer.h"
+#include "common/util/check.h"
+#include "common/util/fnv1a.h"
 
 namespace dtd3::perception {
 namespace {
@@ -142,20 +143,18 @@ AtremPredictor::AtremPredictor(AtremPredictor&&) noexcept = default;
 AtremPredictor& AtremPredictor::operator=(AtremPredictor&&) noexcept = default;
 
 void AtremPredictor::Forward(const float* inputs, int n, const AtremOutputs& out) {
-  if (n < 0) throw std::invalid_argument("AtremPredictor::Forward n (" + std::to_string(n) + ") must be >= 0");
+  DTD3_CHECK(n >= 0) << "AtremPredictor::Forward n (" + std::to_string(n) + ") must be >= 0";
   if (n == 0) return;
-  if (!inputs || !out.displacement_m || !out.sigma_m || !out.confidence) {
-    throw std::invalid_argument("AtremPredictor::Forward: inputs and every output pointer must be non-null");
-  }
+  DTD3_CHECK(inputs && out.displacement_m && out.sigma_m && out.confidence)
+      << "AtremPredictor::Forward: inputs and every output pointer must be non-null";
   impl_->Inference().Forward(inputs, n, out);
 }
 
 void AtremPredictor::TorchForward(const float* inputs, int n, const AtremOutputs& out) {
-  if (n < 0) throw std::invalid_argument("AtremPredictor::TorchForward n (" + std::to_string(n) + ") must be >= 0");
+  DTD3_CHECK(n >= 0) << "AtremPredictor::TorchForward n (" + std::to_string(n) + ") must be >= 0";
   if (n == 0) return;
-  if (!inputs || !out.displacement_m || !out.sigma_m || !out.confidence) {
-    throw std::invalid_argument("AtremPredictor::TorchForward: inputs and every output pointer must be non-null");
-  }
+  DTD3_CHECK(inputs && out.displacement_m && out.sigma_m && out.confidence)
+      << "AtremPredictor::TorchForward: inputs and every output pointer must be non-null";
   c10::InferenceMode inference;
   const AtremShape& s = impl_->shape;
   const torch::Tensor x =
@@ -183,10 +182,8 @@ void AtremPredictor::FlatParametersInto(std::vector<float>* out) const {
 }
 
 void AtremPredictor::LoadFlatParameters(const float* flat, size_t n) {
-  if (n != num_parameters()) {
-    throw std::invalid_argument("ATREM flat parameter vector has " + std::to_string(n) + " floats, the network needs " +
-                                std::to_string(num_parameters()));
-  }
+  DTD3_CHECK(n == num_parameters()) << "ATREM flat parameter vector has " + std::to_string(n) +
+                                           " floats, the network needs " + std::to_string(num_parameters());
   torch::NoGradGuard no_grad;
   for (auto& p : impl_->net->parameters()) {
     p.copy_(torch::from_blob(const_cast<float*>(flat), p.sizes(), torch::kFloat32));
@@ -232,17 +229,16 @@ struct AtremTrainer::Impl {
 };
 
 AtremTrainer::AtremTrainer(AtremPredictor* predictor, double learning_rate, uint64_t seed) {
-  if (predictor == nullptr) throw std::invalid_argument("AtremTrainer: predictor must be non-null");
-  if (!std::isfinite(learning_rate) || learning_rate <= 0) {
-    throw std::invalid_argument("AtremTrainer learning_rate (" + std::to_string(learning_rate) + ") must be > 0");
-  }
+  DTD3_CHECK(predictor != nullptr) << "AtremTrainer: predictor must be non-null";
+  DTD3_CHECK(std::isfinite(learning_rate) && learning_rate > 0)
+      << "AtremTrainer learning_rate (" + std::to_string(learning_rate) + ") must be > 0";
   impl_ = std::make_unique<Impl>(predictor, learning_rate, seed);
 }
 AtremTrainer::~AtremTrainer() = default;
 
 double AtremTrainer::Step(const float* inputs, const float* targets_m, int n) {
-  if (n < 1) throw std::invalid_argument("AtremTrainer::Step n (" + std::to_string(n) + ") must be >= 1");
-  if (!inputs || !targets_m) throw std::invalid_argument("AtremTrainer::Step: inputs and targets must be non-null");
+  DTD3_CHECK(n >= 1) << "AtremTrainer::Step n (" + std::to_string(n) + ") must be >= 1";
+  DTD3_CHECK(inputs && targets_m) << "AtremTrainer::Step: inputs and targets must be non-null";
   AtremNet& net = impl_->predictor->impl_->net;
   const AtremShape& s = impl_->predictor->shape();
   net->train();
@@ -265,15 +261,13 @@ double AtremTrainer::Step(const float* inputs, const float* targets_m, int n) {
 }
 
 double AtremTrainer::StepOnSample(const AtremDataset& data, int batch) {
-  if (batch < 1 || data.size() < 1) {
-    throw std::invalid_argument("AtremTrainer::StepOnSample batch (" + std::to_string(batch) + ") and data size (" +
-                                std::to_string(data.size()) + ") must be >= 1");
-  }
+  DTD3_CHECK(batch >= 1 && data.size() >= 1) << "AtremTrainer::StepOnSample batch (" + std::to_string(batch) +
+                                                    ") and data size (" + std::to_string(data.size()) +
+                                                    ") must be >= 1";
   const int f = impl_->predictor->shape().input_floats();
-  if (data.input_floats != f) {
-    throw std::invalid_argument("AtremTrainer::StepOnSample data input_floats (" + std::to_string(data.input_floats) +
-                                ") must equal the predictor's (" + std::to_string(f) + ")");
-  }
+  DTD3_CHECK(data.input_floats == f) << "AtremTrainer::StepOnSample data input_floats (" +
+                                            std::to_string(data.input_floats) + ") must equal the predictor's (" +
+                                            std::to_string(f) + ")";
   impl_->batch_inputs.resize(static_cast<size_t>(batch) * f);
   impl_->batch_targets.resize(2 * static_cast<size_t>(batch));
   for (int b = 0; b < batch; ++b) {

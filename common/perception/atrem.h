@@ -80,7 +80,7 @@ class AtremPredictor {
 
   // inputs: [n, T x 6] row-major (AtremHistory::Encode rows), read in
   // place. Every pointer of `out` must be non-null. n == 0 is a no-op; n < 0
-  // or a null pointer throws std::invalid_argument.
+  // or a null pointer is a DTD3_CHECK.
   void Forward(const float* inputs, int n, const AtremOutputs& out);
   // The same through the LibTorch module (same contract; allocates). Equal
   // to Forward up to float32 rounding (atrem_inference_test.cc).
@@ -89,7 +89,7 @@ class AtremPredictor {
   std::vector<float> FlatParameters() const;
   // The same into *out (resized; no allocation once it has the capacity).
   void FlatParametersInto(std::vector<float>* out) const;
-  // Throws std::invalid_argument if n != num_parameters() (weights unchanged).
+  // n must be num_parameters() (a DTD3_CHECK).
   void LoadFlatParameters(const float* flat, size_t n);
   void LoadFlatParameters(const std::vector<float>& flat) { LoadFlatParameters(flat.data(), flat.size()); }
   size_t num_parameters() const;

@@ -26,6 +26,7 @@
 #include <string>
 
 #include "common/perception/atrem_kernels.h"
+#include "common/util/check.h"
 
 namespace dtd3::perception {
 namespace {
@@ -138,10 +139,9 @@ AtremInference::AtremInference(const AtremShape& shape, const float* flat, size_
 }
 
 void AtremInference::LoadFlatParameters(const float* flat, size_t n) {
-  if (n != NumParameters(shape_) || flat == nullptr) {
-    throw std::invalid_argument("AtremInference: flat parameter vector has " + std::to_string(n) +
-                                " floats, the network needs " + std::to_string(NumParameters(shape_)));
-  }
+  DTD3_CHECK(n == NumParameters(shape_) && flat != nullptr) << "AtremInference: flat parameter vector has " +
+                                                                   std::to_string(n) + " floats, the network needs " +
+                                                                   std::to_string(NumParameters(shape_));
   const size_t h4 = 4 * static_cast<size_t>(h_);
   FlatReader r(flat);
   r.Into(&gate_);
@@ -191,11 +191,10 @@ void AtremInference::Reserve(int n) {
 }
 
 void AtremInference::Forward(const float* inputs, int n, const AtremOutputs& out) {
-  if (n < 0) throw std::invalid_argument("AtremInference::Forward n (" + std::to_string(n) + ") must be >= 0");
+  DTD3_CHECK(n >= 0) << "AtremInference::Forward n (" + std::to_string(n) + ") must be >= 0";
   if (n == 0) return;
-  if (!inputs || !out.displacement_m || !out.sigma_m || !out.confidence) {
-    throw std::invalid_argument("AtremInference::Forward: inputs and every output pointer must be non-null");
-  }
+  DTD3_CHECK(inputs && out.displacement_m && out.sigma_m && out.confidence)
+      << "AtremInference::Forward: inputs and every output pointer must be non-null";
   Reserve(n);
   for (int first = 0; first < n; first += kBlockTracks) {
     const size_t at = static_cast<size_t>(first);

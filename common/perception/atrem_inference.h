@@ -56,19 +56,19 @@ class AtremInference {
   // (~0.63 MFLOP at the defaults T = 10, d = 32, H = 32, E = 64).
   static double FlopsPerTrack(const AtremShape& shape);
 
-  // Throws std::invalid_argument for a bad shape (AtremShape::Check) or
-  // n != NumParameters(shape).
+  // Throws std::invalid_argument for a bad shape (AtremShape::Check);
+  // n != NumParameters(shape) is a DTD3_CHECK.
   AtremInference(const AtremShape& shape, const float* flat, size_t n);
   AtremInference(const AtremShape& shape, const std::vector<float>& flat)
       : AtremInference(shape, flat.data(), flat.size()) {}
 
-  // Replaces the weights (same shape). Throws std::invalid_argument if
-  // n != NumParameters(shape()) (weights unchanged). Does not allocate.
+  // Replaces the weights (same shape). n must be NumParameters(shape()) (a
+  // DTD3_CHECK). Does not allocate.
   void LoadFlatParameters(const float* flat, size_t n);
 
   // The contract of AtremPredictor::Forward: inputs [n, T x 6] row-major,
   // every output pointer non-null; n == 0 is a no-op; n < 0 or a null
-  // pointer throws std::invalid_argument.
+  // pointer is a DTD3_CHECK.
   void Forward(const float* inputs, int n, const AtremOutputs& out);
 
   // Forward runs blocks of at most this many tracks, so that the buffers

@@ -193,20 +193,21 @@ TEST_F(AtremInferenceTest, PicksUpNewWeightsAfterTrainerStepsAndLoads) {
 }
 
 TEST_F(AtremInferenceTest, RejectsBadArguments) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   const AtremShape shape = AtremShape::Default();
   std::vector<float> flat(AtremInference::NumParameters(shape), 0.01f);
-  EXPECT_THROW(AtremInference(shape, flat.data(), flat.size() - 1), std::invalid_argument);
+  EXPECT_DEATH(AtremInference(shape, flat.data(), flat.size() - 1), "check failed");
   AtremShape bad = shape;
   bad.attention_heads = 5;
   EXPECT_THROW(AtremInference(bad, flat), std::invalid_argument);
   AtremInference inference(shape, flat);
   float in[60] = {}, d[2], s, c;
-  EXPECT_THROW(inference.Forward(in, -1, {d, &s, &c}), std::invalid_argument);
-  EXPECT_THROW(inference.Forward(in, 1, {d, &s, nullptr}), std::invalid_argument);
+  EXPECT_DEATH(inference.Forward(in, -1, {d, &s, &c}), "check failed");
+  EXPECT_DEATH(inference.Forward(in, 1, {d, &s, nullptr}), "check failed");
   EXPECT_NO_THROW(inference.Forward(nullptr, 0, {}));
-  EXPECT_THROW(inference.LoadFlatParameters(flat.data(), 3), std::invalid_argument);
+  EXPECT_DEATH(inference.LoadFlatParameters(flat.data(), 3), "check failed");
   AtremPredictor p(shape);
-  EXPECT_THROW(p.TorchForward(in, -1, {d, &s, &c}), std::invalid_argument);
+  EXPECT_DEATH(p.TorchForward(in, -1, {d, &s, &c}), "check failed");
 }
 
 }  // namespace

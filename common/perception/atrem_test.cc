@@ -102,6 +102,7 @@ TEST(AtremShapeTest, BadSizesAreRejectedWithFieldAndValue) {
 }
 
 TEST(AtremPredictorTest, FlatParametersRoundTripBitIdentically) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   nn::SetTorchThreads(1);
   const AtremShape shape = AtremShape::Default();
   AtremPredictor a(shape, 1), b(shape, 2);
@@ -140,19 +141,20 @@ TEST(AtremPredictorTest, FlatParametersRoundTripBitIdentically) {
   other = shape;
   other.horizon_steps = 6;  // same tensors, different meaning
   EXPECT_NE(AtremPredictor(other).LayoutHash(), a.LayoutHash());
-  EXPECT_THROW(b.LoadFlatParameters(flat.data(), flat.size() - 1), std::invalid_argument);
+  EXPECT_DEATH(b.LoadFlatParameters(flat.data(), flat.size() - 1), "check failed");
   EXPECT_EQ(b.FlatParameters(), flat);
 }
 
 TEST(AtremPredictorTest, ForwardRejectsBadArguments) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   AtremPredictor p(AtremShape::Default());
   float in[60] = {}, d[2], s, c;
-  EXPECT_THROW(p.Forward(in, -1, {d, &s, &c}), std::invalid_argument);
-  EXPECT_THROW(p.Forward(in, 1, {d, nullptr, &c}), std::invalid_argument);
+  EXPECT_DEATH(p.Forward(in, -1, {d, &s, &c}), "check failed");
+  EXPECT_DEATH(p.Forward(in, 1, {d, nullptr, &c}), "check failed");
   EXPECT_NO_THROW(p.Forward(nullptr, 0, {}));
-  EXPECT_THROW(AtremTrainer(&p, 0.0), std::invalid_argument);
+  EXPECT_DEATH(AtremTrainer(&p, 0.0), "check failed");
   AtremTrainer trainer(&p, 1e-3);
-  EXPECT_THROW(trainer.Step(in, d, 0), std::invalid_argument);
+  EXPECT_DEATH(trainer.Step(in, d, 0), "check failed");
 }
 
 TEST(AtremHistoryTest, EncodesRelativeToTheLatestStateAndPadsTheFront) {

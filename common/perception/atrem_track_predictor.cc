@@ -25,7 +25,7 @@ AtremTrackPredictor::Entry& AtremTrackPredictor::Find(CopyHistories& copy, int t
 }
 
 void AtremTrackPredictor::Predict(const PredictorTrack* tracks, int n, TrackPrediction* out) {
-  if (n < 0) throw std::invalid_argument("AtremTrackPredictor::Predict: n (" + std::to_string(n) + ") must be >= 0");
+  DTD3_CHECK(n >= 0) << "AtremTrackPredictor::Predict: n (" + std::to_string(n) + ") must be >= 0";
   ++calls_;
   if (n == 0) return;
   const int width = network_.shape().input_floats();

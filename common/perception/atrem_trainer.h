@@ -29,7 +29,7 @@ class AtremTrainer {
  public:
   static constexpr double kClipNorm = 1.0;
 
-  // Throws std::invalid_argument if learning_rate is not > 0.
+  // learning_rate must be > 0 and `predictor` non-null (DTD3_CHECKs).
   AtremTrainer(AtremPredictor* predictor, double learning_rate, uint64_t seed = 1);
   ~AtremTrainer();
   AtremTrainer(const AtremTrainer&) = delete;
@@ -37,7 +37,7 @@ class AtremTrainer {
 
   // One step on n >= 1 samples: inputs [n, T x 6], targets_m [n, 2] (true
   // displacement from the anchor, metres). Returns the loss L above before
-  // the step. Throws std::invalid_argument for n < 1 or null pointers.
+  // the step. n < 1 or a null pointer is a DTD3_CHECK.
   double Step(const float* inputs, const float* targets_m, int n);
 
   // One step on `batch` samples drawn uniformly with replacement from

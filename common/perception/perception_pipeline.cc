@@ -37,13 +37,10 @@ PerceptionPipeline::PerceptionPipeline(const config::Config& config, int expecte
       egocentric_(config.env().observation() == config::EnvConfig::EGOCENTRIC),
       uav_radius_m_(config.env().uav_radius_m()),
       threat_radius_m_(config.env().threat().radius_m()) {
-  if (config.perception().atrem() && predictor_ == nullptr) {
-    throw std::invalid_argument(
-        "perception.atrem (true) needs a track predictor: ATREM is not built yet; set perception.atrem: false");
-  }
-  if (!config.perception().atrem() && predictor_ != nullptr) {
-    throw std::invalid_argument("a track predictor was given but perception.atrem is false");
-  }
+  DTD3_CHECK(!(config.perception().atrem() && predictor_ == nullptr))
+      << "perception.atrem (true) needs a track predictor: ATREM is not built yet; set perception.atrem: false";
+  DTD3_CHECK(config.perception().atrem() || predictor_ == nullptr)
+      << "a track predictor was given but perception.atrem is false";
   banks_.reserve(std::max(expected_copies, 1));
   started_.reserve(std::max(expected_copies, 1));
   in_call_.reserve(std::max(expected_copies, 1));
@@ -242,7 +239,7 @@ int PerceptionPipeline::TrackEstimates(int copy, env::TrackEstimate* out, int ca
 std::unique_ptr<ObservationPipeline> MakeObservationPipeline(const config::Config& config, int expected_copies,
                                                              TrackPredictor* predictor) {
   if (policy::PolicyStateLayoutFor(config).raw()) {
-    if (predictor != nullptr) throw std::invalid_argument("a track predictor was given but perception.atrem is false");
+    DTD3_CHECK(predictor == nullptr) << "a track predictor was given but perception.atrem is false";
     return std::make_unique<IdentityPipeline>(env::ObservationDim(config.env()));
   }
   return std::make_unique<PerceptionPipeline>(config, expected_copies, predictor);

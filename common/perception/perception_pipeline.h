@@ -70,8 +70,8 @@ class PerceptionPipeline : public ObservationPipeline {
  public:
   // `config` must have passed config::Validate, except that perception.atrem
   // may be on when `predictor` (borrowed, outlives the pipeline) is given.
-  // Throws std::invalid_argument when atrem is on without a predictor, or a
-  // predictor is given with atrem off. `expected_copies` only reserves.
+  // atrem on without a predictor, or a predictor with atrem off, is a
+  // DTD3_CHECK (the front end's builder pairs them, front_end.h). `expected_copies` only reserves.
   explicit PerceptionPipeline(const config::Config& config, int expected_copies = 1,
                               TrackPredictor* predictor = nullptr);
 

@@ -352,14 +352,15 @@ class FixedOffsetPredictor : public TrackPredictor {
 
 // A test predictor stands in for ATREM; the switches are set after loading.
 TEST(PerceptionPipelineTest, APredictorEntersThroughOneCallPerTickAndIsFused) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   for (const bool pag_kf : {true, false}) {
     config::Config c = S3d5Config();
     c.mutable_perception()->set_pag_kf(pag_kf);
     c.mutable_perception()->set_atrem(true);
     ASSERT_EQ(policy::PolicyStateDim(c), env::ObservationDim(c.env()) + 15);
-    EXPECT_THROW(PerceptionPipeline{c}, std::invalid_argument);  // atrem without a predictor
+    EXPECT_DEATH(PerceptionPipeline{c}, "check failed");  // atrem without a predictor
     FixedOffsetPredictor predictor;
-    EXPECT_THROW(PerceptionPipeline(S3d5Config({"perception.pag_kf=true"}), 1, &predictor), std::invalid_argument);
+    EXPECT_DEATH(PerceptionPipeline(S3d5Config({"perception.pag_kf=true"}), 1, &predictor), "check failed");
     PerceptionPipeline pipeline(c, 3, &predictor);
     const int d = env::ObservationDim(c.env()), sd = d + 15, k = 3;
     const double arena = c.env().arena_size_m();
@@ -400,6 +401,7 @@ TEST(PerceptionPipelineTest, APredictorEntersThroughOneCallPerTickAndIsFused) {
 // The pipeline's contract on its caller: a copy's first row starts an
 // episode, and a copy appears at most once per call.
 TEST(PerceptionPipelineDeathTest, AFirstRowWithoutStartOrARepeatedCopyIsACheckFailure) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   const config::Config c = S3d5Config({"perception.pag_kf=true"});
   env::UavEnv env(c.env());
   const int d = env::ObservationDim(c.env());

@@ -22,7 +22,6 @@
 #include <cstdint>
 #include <memory>
 #include <numeric>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -34,14 +33,12 @@ namespace dtd3::perception {
 
 class PipelinePolicy : public policy::BatchPolicy {
  public:
-  // Throws std::invalid_argument when inner->obs_dim() != pipeline->state_dim().
+  // inner->obs_dim() must be pipeline->state_dim() (a DTD3_CHECK).
   PipelinePolicy(std::unique_ptr<ObservationPipeline> pipeline, policy::BatchPolicy* inner)
       : pipeline_(std::move(pipeline)), inner_(inner) {
-    if (inner_->obs_dim() != pipeline_->state_dim()) {
-      throw std::invalid_argument("policy " + inner_->name() + " takes " + std::to_string(inner_->obs_dim()) +
-                                  " inputs but the perception pipeline gives states of " +
-                                  std::to_string(pipeline_->state_dim()));
-    }
+    DTD3_CHECK(inner_->obs_dim() == pipeline_->state_dim())
+        << "policy " + inner_->name() + " takes " + std::to_string(inner_->obs_dim()) +
+               " inputs but the perception pipeline gives states of " + std::to_string(pipeline_->state_dim());
   }
 
   std::string name() const override { return inner_->name(); }

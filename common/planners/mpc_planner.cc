@@ -8,6 +8,7 @@
 
 #include "common/env/geometry.h"
 #include "common/env/uav_env.h"
+#include "common/util/check.h"
 
 namespace dtd3::planners {
 namespace {
@@ -41,9 +42,8 @@ uint64_t FloatBits(float f) {
 
 MpcPlanner::MpcPlanner(const config::EnvConfig& env, const config::MpcConfig& mpc, Mode mode)
     : env_(env), mpc_(mpc), mode_(mode), track_params_(TrackFilterParams::FromConfig(env, mpc.track_accel_std_mps2())) {
-  if (mpc.horizon_steps() <= 0 || mpc.samples() <= 0 || mpc.iterations() <= 0) {
-    throw std::invalid_argument("mpc: horizon_steps, samples and iterations must be > 0");
-  }
+  DTD3_CHECK(mpc.horizon_steps() > 0 && mpc.samples() > 0 && mpc.iterations() > 0)
+      << "mpc: horizon_steps, samples and iterations must be > 0";
   horizon_ = mpc.horizon_steps();
   dt_ = env.dt_s();
   arena_ = env.arena_size_m();
@@ -69,7 +69,7 @@ int MpcPlanner::obs_dim() const { return obs_dim_; }
 int MpcPlanner::act_dim() const { return env::kActDim; }
 
 MpcPlanner::CopyState& MpcPlanner::Copy(int copy) {
-  if (copy < 0) throw std::invalid_argument("mpc: copy id " + std::to_string(copy) + " must be >= 0");
+  DTD3_CHECK(copy >= 0) << "mpc: copy id " + std::to_string(copy) + " must be >= 0";
   while (static_cast<int>(copies_.size()) <= copy) {
     CopyState s;
     s.tracks = TrackFilter(track_params_);
@@ -251,10 +251,8 @@ void MpcPlanner::ActOne(const float* obs, int copy, float* action) {
   if (s.fresh) StartEpisode(obs, &s);
   World w;
   if (mode_ == Mode::kOracle) {
-    if (truth_ == nullptr || copy >= num_truth_) {
-      throw std::logic_error("mpc-oracle: no ground truth attached for copy " + std::to_string(copy) +
-                             " (only `dtd3 eval` provides it)");
-    }
+    DTD3_CHECK(truth_ != nullptr && copy < num_truth_)
+        << "mpc-oracle: no ground truth attached for copy " + std::to_string(copy) + " (only `dtd3 eval` provides it)";
     ObserveTruth(truth_[copy], &w);
     s.pos = {w.x, w.y};
     s.speed_mps = w.v;

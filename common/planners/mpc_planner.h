@@ -55,9 +55,9 @@
 // 0.2-0.4 ms with the defaults on one core); no allocation in Act once every
 // copy has been seen (buffers are sized in the constructor, per-copy state
 // when a copy id first appears). Not thread-safe.
-// Errors: std::invalid_argument for a bad MpcConfig (the config validator
-// rejects them first), std::logic_error when the oracle acts without ground
-// truth or on a copy id outside it.
+// Errors are DTD3_CHECKs: a bad MpcConfig (the config validator rejects
+// them first), the oracle acting without ground truth or on a copy id
+// outside it.
 #ifndef DTD3_COMMON_PLANNERS_MPC_PLANNER_H_
 #define DTD3_COMMON_PLANNERS_MPC_PLANNER_H_
 

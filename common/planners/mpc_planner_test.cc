@@ -154,7 +154,7 @@ TEST(MpcPlannerTest, OracleReadsTheGroundTruth) {
   std::vector<env::UavEnv> envs(1, env::UavEnv(c.env()));
   float obs[env::kMaxObsDim], action[2];
   envs[0].Reset(5, obs);
-  EXPECT_THROW(oracle.Act(obs, 1, action), std::logic_error);
+  EXPECT_DEATH(oracle.Act(obs, 1, action), "check failed");
   oracle.AttachGroundTruth(envs.data(), 1);
   oracle.BeginEpisode(0);
   for (int t = 0; t < 5; ++t) {
@@ -165,7 +165,7 @@ TEST(MpcPlannerTest, OracleReadsTheGroundTruth) {
   oracle.Act(obs, 1, action);
   EXPECT_DOUBLE_EQ(oracle.estimate(0).heading_rad, envs[0].uav().heading_rad);
   oracle.AttachGroundTruth(nullptr, 0);
-  EXPECT_THROW(oracle.Act(obs, 1, action), std::logic_error);
+  EXPECT_DEATH(oracle.Act(obs, 1, action), "check failed");
 }
 
 }  // namespace

@@ -19,7 +19,7 @@
 // actor then calls Sample with standard normal draws from its own
 // generator, and adds no exploration noise of its own. Act stays the
 // deterministic (evaluation) action. Every other policy keeps the defaults
-// (false; Sample throws), and actors add their Gaussian noise to Act.
+// (false; calling Sample is a bug), and actors add their Gaussian noise to Act.
 //
 // Policies with a perception front end can say what it believes about each
 // track (TrackEstimates), for pictures; the default says nothing.
@@ -32,8 +32,9 @@
 #ifndef DTD3_COMMON_POLICY_BATCH_POLICY_H_
 #define DTD3_COMMON_POLICY_BATCH_POLICY_H_
 
-#include <stdexcept>
 #include <string>
+
+#include "common/util/check.h"
 
 namespace dtd3::env {
 class UavEnv;
@@ -60,10 +61,10 @@ class BatchPolicy {
   virtual bool samples_exploration() const { return false; }
   // obs [n, obs_dim], standard_normals [n, act_dim] (N(0, 1) draws the
   // caller supplies) -> sampled actions [n, act_dim] in [-1, 1]; row i is
-  // copy i. Only for policies whose samples_exploration() is true; the
-  // default throws std::logic_error.
+  // copy i. Only for policies whose samples_exploration() is true; calling
+  // the default is a bug (DTD3_CHECK).
   virtual void Sample(const float* /*obs*/, int /*n*/, const float* /*standard_normals*/, float* /*actions*/) {
-    throw std::logic_error("policy " + name() + " does not sample its own exploration");
+    DTD3_CHECK(false) << "policy " + name() + " does not sample its own exploration";
   }
 
   // Copy `copy` has just been reset: its next row is the first observation

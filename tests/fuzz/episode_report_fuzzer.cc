@@ -2,7 +2,7 @@
 // path (learner_service.cc): CDR decode, dds::EpisodeReportOk, then the
 // constrained agent's Lagrange multiplier (learner/lagrange.h, PID and
 // dual ascent) learning from the accepted cost.
-// Contracts: an accepted report never makes AddEpisode throw, and lambda
+// Contracts: an accepted report never trips AddEpisode's check (a crash), and lambda
 // stays finite in [0, lambda_max].
 #include <cmath>
 
