@@ -157,7 +157,7 @@ class ActorService::Impl {
     // wait until it is acknowledged so nothing is cut off at exit.
     if (worker_.pending() > 0) SendBatch(worker_.pending());
     SendEpisodes();
-    if (!transitions_.WaitForAcks(5s)) spdlog::warn("actor {}: not every transition was acknowledged", actor_id_);
+    if (!transitions_.WaitForAcks(5s).ok()) spdlog::warn("actor {}: not every transition was acknowledged", actor_id_);
     episodes_.WaitForAcks(1s);
     Report(0);
     status_.Flush();
@@ -309,7 +309,7 @@ class ActorService::Impl {
       const int n = collector_->Take(batch, &atrem_msg_.inputs(), &atrem_msg_.targets_m(), &atrem_msg_.baseline_m());
       atrem_msg_.seq_no(atrem_seq_no_);
       atrem_msg_.count(static_cast<uint32_t>(n));
-      if (!atrem_writer_->Write(atrem_msg_, 100ms)) {
+      if (!atrem_writer_->Write(atrem_msg_, 100ms).ok()) {
         atrem_unsent_ += n;
         return;
       }
@@ -324,7 +324,7 @@ class ActorService::Impl {
     if (transitions_.matched() > 0) return true;
     spdlog::info("actor {}: waiting for a replay server", actor_id_);
     while (!stop_.StopRequested()) {
-      if (transitions_.WaitForMatch(1, 100ms)) {
+      if (transitions_.WaitForMatch(1, 100ms).ok()) {
         spdlog::info("actor {}: replay server found", actor_id_);
         // Its first insert credit follows at once: wait for it (bounded), so
         // the actor does not overfill the rate limiter before it knows the
@@ -355,9 +355,11 @@ class ActorService::Impl {
     msg_.count(static_cast<uint32_t>(got));
     // Backpressure: Write blocks while the replay server's queue is full.
     // A batch that still cannot be queued is counted, never hidden.
-    if (!transitions_.Write(msg_, 30s)) {
+    if (const util::Status st = transitions_.Write(msg_, 30s); !st.ok()) {
       unsent_transitions_ += got;
-      spdlog::warn("actor {}: could not send {} transitions within 30 s (replay server gone?)", actor_id_, got);
+      if (st.code() != util::StatusCode::kCancelled) {
+        spdlog::warn("actor {}: {} transitions not sent (replay server gone?): {}", actor_id_, got, st.message());
+      }
       return false;
     }
     ++seq_no_;
@@ -380,7 +382,7 @@ class ActorService::Impl {
       e.episode_cost(m.episode_cost);
       e.episode_return(m.episode_return);
       e.min_gap_m(std::isfinite(m.min_gap_m) ? m.min_gap_m : 1e9);
-      if (!episodes_.Write(e, 1s)) ++unsent_episodes_;
+      if (!episodes_.Write(e, 1s).ok()) ++unsent_episodes_;
     }
   }
 

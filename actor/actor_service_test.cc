@@ -71,8 +71,8 @@ class ActorServiceTest : public ::testing::Test {
     transitions_ = std::make_unique<TransitionReader>(peer_.get(), dds::topics::kTransitions);
     weights_ = std::make_unique<WeightsWriter>(peer_.get(), dds::topics::kWeights);
     credits_ = std::make_unique<CreditWriter>(peer_.get(), dds::topics::kInsertCredits);
-    ASSERT_TRUE(weights_->WaitForMatch(1, 10s));
-    ASSERT_TRUE(credits_->WaitForMatch(1, 10s));
+    ASSERT_TRUE(weights_->WaitForMatch(1, 10s).ok());
+    ASSERT_TRUE(credits_->WaitForMatch(1, 10s).ok());
     // Unlimited headroom to start with: an actor that finds a replay
     // server waits (up to 2 s) for its first credit.
     Credit(InsertCreditGate::kUnlimitedHeadroom);
@@ -113,7 +113,7 @@ class ActorServiceTest : public ::testing::Test {
     c.seq_no(++credit_seq_);
     c.headroom(headroom);
     c.senders(1);
-    ASSERT_TRUE(credits_->Write(c, 1s));
+    ASSERT_TRUE(credits_->Write(c, 1s).ok());
   }
 
   using TransitionReader = dds::TypedReader<wire::TransitionBatch, wire::TransitionBatchPubSubType>;
@@ -166,21 +166,21 @@ TEST_F(ActorServiceTest, SendsNumberedBatchesOfItsSteps) {
 TEST_F(ActorServiceTest, AppliesAFittingBundleAndRefusesTheOthers) {
   wire::Weights misfit = GoodBundle(5, 1);
   misfit.parts()[0].layout_hash(misfit.parts()[0].layout_hash() ^ 1);
-  ASSERT_TRUE(weights_->Write(misfit));
+  ASSERT_TRUE(weights_->Write(misfit).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_rejected == 1; }, 10s));
   EXPECT_EQ(service_->Counters().policy_version, 0u);
 
   wire::Weights good = GoodBundle(5, 2);
-  ASSERT_TRUE(weights_->Write(good));
+  ASSERT_TRUE(weights_->Write(good).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().policy_version == 2; }, 10s));
   EXPECT_EQ(service_->Counters().policy_incarnation, 5u);
 
   wire::Weights other = GoodBundle(6, 1);
   other.learner_id(7);
-  ASSERT_TRUE(weights_->Write(other));
+  ASSERT_TRUE(weights_->Write(other).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_rejected == 2; }, 10s));
   wire::Weights earlier = GoodBundle(4, 9);
-  ASSERT_TRUE(weights_->Write(earlier));
+  ASSERT_TRUE(weights_->Write(earlier).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_dropped == 1; }, 10s));
   const ActorCounters c = service_->Counters();
   EXPECT_EQ(c.policy_incarnation, 5u);
@@ -251,7 +251,7 @@ TEST_F(ActorServiceTest, ASecondCreditWriterCannotHoldItBackWhileTheReplayServer
     c.seq_no(++forged_seq);
     c.headroom(0);
     c.senders(1);
-    EXPECT_TRUE(forged.Write(c, 1s));
+    EXPECT_TRUE(forged.Write(c, 1s).ok());
   };
   ASSERT_TRUE(WaitUntil(
       [&] {
@@ -345,24 +345,24 @@ class SignedActorServiceTest : public ActorServiceTest {
 TEST_F(SignedActorServiceTest, AppliesOnlyBundlesSignedWithTheRunsKey) {
   const dds::WeightsKey key = dds::WeightsKey::FromFile(key_file_.path());
   wire::Weights unsigned_ahead = GoodBundle(uint64_t{1} << 60, 1000000);
-  ASSERT_TRUE(weights_->Write(unsigned_ahead));
+  ASSERT_TRUE(weights_->Write(unsigned_ahead).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_bad_signature == 1; }, 10s));
   wire::Weights other_key = GoodBundle(uint64_t{1} << 60, 1000001);
   dds::WeightsKey(std::vector<uint8_t>(32, 1)).Sign(&other_key);
-  ASSERT_TRUE(weights_->Write(other_key));
+  ASSERT_TRUE(weights_->Write(other_key).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_bad_signature == 2; }, 10s));
   // A genuine bundle signed, then changed after signing (its version).
   wire::Weights altered = GoodBundle(5, 1);
   key.Sign(&altered);
   altered.version(999);
-  ASSERT_TRUE(weights_->Write(altered));
+  ASSERT_TRUE(weights_->Write(altered).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().weights_bad_signature == 3; }, 10s));
   EXPECT_EQ(service_->Counters().policy_version, 0u) << "a forged bundle was applied";
   EXPECT_EQ(service_->Counters().weights_applied, 0u);
 
   wire::Weights genuine = GoodBundle(5, 2);
   key.Sign(&genuine);
-  ASSERT_TRUE(weights_->Write(genuine));
+  ASSERT_TRUE(weights_->Write(genuine).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().policy_version == 2; }, 10s));
   const ActorCounters c = service_->Counters();
   EXPECT_EQ(c.policy_incarnation, 5u);

@@ -297,7 +297,7 @@ class LearnerService::Impl {
       r.learner_id(static_cast<uint32_t>(learner_id_));
       r.request_id(next_request_id_);
       r.batch_size(static_cast<uint32_t>(config_.agent().batch_size()));
-      if (!requests_.Write(r, 100ms)) break;  // replay not there yet: try next loop
+      if (!requests_.Write(r, 100ms).ok()) break;  // replay not there yet: try next loop
       outstanding_[next_request_id_++] = now;
     }
   }
@@ -351,7 +351,7 @@ class LearnerService::Impl {
       priority_msg_.seq_no(priority_seq_++);
       priority_msg_.keys(b.keys());
       priority_msg_.td_errors(stats.td_errors);
-      if (!priorities_.Write(priority_msg_, 1s)) ++unsent_priority_updates_;
+      if (!priorities_.Write(priority_msg_, 1s).ok()) ++unsent_priority_updates_;
     }
     if (agent_->updates() % config_.learner().publish_every_updates() == 0) PublishWeights();
   }
@@ -376,9 +376,11 @@ class LearnerService::Impl {
     }
     weights_msg_.publish_time_ns(util::WallNanos());
     if (key_.has_value()) key_->Sign(&weights_msg_);  // last: the signature covers all of it
-    if (!weights_.Write(weights_msg_, 1s)) {
+    if (const util::Status st = weights_.Write(weights_msg_, 1s); !st.ok()) {
       ++unsent_weights_;
-      spdlog::warn("learner: weights version {} could not be published", version_);
+      if (st.code() != util::StatusCode::kCancelled) {
+        spdlog::warn("learner: weights version {} not published: {}", version_, st.message());
+      }
     }
   }
 

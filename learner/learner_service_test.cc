@@ -73,8 +73,8 @@ class LearnerServiceTest : public ::testing::Test {
     batches_ = std::make_unique<BatchWriter>(peer_.get(), dds::topics::kSampleBatches);
     weights_ = std::make_unique<WeightsReader>(peer_.get(), dds::topics::kWeights);
     episodes_ = std::make_unique<EpisodeWriter>(peer_.get(), dds::topics::kEpisodes);
-    ASSERT_TRUE(batches_->WaitForMatch(1, 10s));
-    ASSERT_TRUE(episodes_->WaitForMatch(1, 10s));
+    ASSERT_TRUE(batches_->WaitForMatch(1, 10s).ok());
+    ASSERT_TRUE(episodes_->WaitForMatch(1, 10s).ok());
   }
 
   void TearDown() override {
@@ -94,7 +94,7 @@ class LearnerServiceTest : public ::testing::Test {
         [&](wire::SampleRequest& r) {
           wire::SampleBatch b = Batch(r);
           answer(r, &b);
-          EXPECT_TRUE(batches_->Write(b));
+          EXPECT_TRUE(batches_->Write(b).ok());
           ++n;
         },
         5ms, max);
@@ -243,18 +243,18 @@ TEST_F(LearnerServiceTest, RefusesMalformedBatchesAndTrainsOnTheNextGoodOne) {
 // format is refused and counted; good ones are taken.
 TEST_F(LearnerServiceTest, RefusesBadEpisodeReports) {
   wire::EpisodeReport good = EpisodeOf(1);
-  ASSERT_TRUE(episodes_->Write(good));
+  ASSERT_TRUE(episodes_->Write(good).ok());
   wire::EpisodeReport negative = EpisodeOf(2);
   negative.episode_cost(-1.0);
-  ASSERT_TRUE(episodes_->Write(negative));
+  ASSERT_TRUE(episodes_->Write(negative).ok());
   wire::EpisodeReport nan = EpisodeOf(3);
   nan.episode_return(std::numeric_limits<double>::quiet_NaN());
-  ASSERT_TRUE(episodes_->Write(nan));
+  ASSERT_TRUE(episodes_->Write(nan).ok());
   wire::EpisodeReport foreign = EpisodeOf(4);
   foreign.layout_hash(12345);
-  ASSERT_TRUE(episodes_->Write(foreign));
+  ASSERT_TRUE(episodes_->Write(foreign).ok());
   wire::EpisodeReport good2 = EpisodeOf(5);
-  ASSERT_TRUE(episodes_->Write(good2));
+  ASSERT_TRUE(episodes_->Write(good2).ok());
   ASSERT_TRUE(WaitUntil(
       [&] {
         const LearnerCounters c = service_->Counters();
@@ -271,16 +271,16 @@ TEST_F(LearnerServiceTest, RefusesBadEpisodeReports) {
 TEST_F(LearnerServiceTest, AResentEpisodeReportCountsOnceAndAnotherWritersNumbersAreItsOwn) {
   for (uint64_t seq : {1, 2, 3, 2}) {
     wire::EpisodeReport e = EpisodeOf(seq);
-    ASSERT_TRUE(episodes_->Write(e));
+    ASSERT_TRUE(episodes_->Write(e).ok());
   }
   dds::DdsContext forger(config_.transport(), "forger");
   EpisodeWriter forged(&forger, dds::topics::kEpisodes);
-  ASSERT_TRUE(forged.WaitForMatch(1, 10s));
+  ASSERT_TRUE(forged.WaitForMatch(1, 10s).ok());
   wire::EpisodeReport ahead = EpisodeOf(1000000);
-  ASSERT_TRUE(forged.Write(ahead));
+  ASSERT_TRUE(forged.Write(ahead).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().episodes == 4; }, 10s));
   wire::EpisodeReport next = EpisodeOf(4);
-  ASSERT_TRUE(episodes_->Write(next));
+  ASSERT_TRUE(episodes_->Write(next).ok());
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().episodes == 5; }, 10s))
       << "episodes " << service_->Counters().episodes;
   EXPECT_EQ(service_->Counters().duplicate_episodes, 1u);
@@ -310,7 +310,7 @@ TEST_F(LearnerServiceTest, ASecondBatchWriterCannotFeedItWhileTheReplayServerIsL
       [&] {
         genuine += Serve([&](const wire::SampleRequest&, wire::SampleBatch* b) {
           wire::SampleBatch copy = *b;  // the same request answered again, by the forger
-          EXPECT_TRUE(forged.Write(copy));
+          EXPECT_TRUE(forged.Write(copy).ok());
         });
         return service_->Counters().foreign_batches >= 10;
       },

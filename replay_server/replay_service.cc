@@ -163,7 +163,9 @@ class ReplayService::Impl {
       senders_.store(registry_.Live(Clock::now()), std::memory_order_relaxed);
     }
     credit_.senders(static_cast<uint32_t>(senders_.load(std::memory_order_relaxed)));
-    if (!credits_.Write(credit_, 100ms)) spdlog::warn("replay: could not publish an insert credit");
+    if (const util::Status st = credits_.Write(credit_, 100ms); !st.ok() && st.code() != StatusCode::kCancelled) {
+      spdlog::warn("replay: insert credit not published: {}", st.message());
+    }
   }
 
   void CountReject(Reject reason, const std::string& detail) {
@@ -369,9 +371,11 @@ class ReplayService::Impl {
         pending.pop_front();
         continue;
       }
-      if (!batches_.Write(out, 2s)) {
+      if (const util::Status st = batches_.Write(out, 2s); !st.ok()) {
         unsent_batches_.fetch_add(1, std::memory_order_relaxed);
-        spdlog::warn("replay: sample batch {} could not be sent within 2 s (learner gone?)", r.request_id());
+        if (st.code() != StatusCode::kCancelled) {
+          spdlog::warn("replay: sample batch {} not sent (learner gone?): {}", r.request_id(), st.message());
+        }
       }
       pending.pop_front();
     }

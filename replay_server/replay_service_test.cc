@@ -66,9 +66,9 @@ class ReplayServiceTest : public ::testing::Test {
     priorities_ = std::make_unique<PriorityWriter>(peer_.get(), dds::topics::kPriorities);
     batches_ = std::make_unique<BatchReader>(peer_.get(), dds::topics::kSampleBatches);
     credits_ = std::make_unique<CreditReader>(peer_.get(), dds::topics::kInsertCredits);
-    ASSERT_TRUE(transitions_->WaitForMatch(1, 10s));
-    ASSERT_TRUE(requests_->WaitForMatch(1, 10s));
-    ASSERT_TRUE(priorities_->WaitForMatch(1, 10s));
+    ASSERT_TRUE(transitions_->WaitForMatch(1, 10s).ok());
+    ASSERT_TRUE(requests_->WaitForMatch(1, 10s).ok());
+    ASSERT_TRUE(priorities_->WaitForMatch(1, 10s).ok());
   }
 
   // The service stops on its own stop source, within a bound, with status 0.
@@ -132,7 +132,7 @@ class ReplayServiceTest : public ::testing::Test {
     return got;
   }
 
-  void Write(wire::TransitionBatch b) { ASSERT_TRUE(transitions_->Write(b)); }
+  void Write(wire::TransitionBatch b) { ASSERT_TRUE(transitions_->Write(b).ok()); }
 
   using TransitionWriter = dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType>;
   using RequestWriter = dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType>;
@@ -161,7 +161,7 @@ TEST_F(ReplayServiceTest, StoresBatchesAndAnswersARequestWithTransitionsItStored
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().inserts == 4 * kBatch; }, 10s))
       << "stored " << service_->Counters().inserts;
   wire::SampleRequest r = Request(1, 16);
-  ASSERT_TRUE(requests_->Write(r));
+  ASSERT_TRUE(requests_->Write(r).ok());
   wire::SampleBatch b;
   ASSERT_TRUE(Answer(1, &b, 10s)) << "no answer to sample request 1";
   EXPECT_EQ(b.layout_hash(), layout_.Hash());
@@ -218,9 +218,9 @@ TEST_F(ReplayServiceTest, RefusesEachBadBatchByItsReasonAndStoresTheGoodOnes) {
   // good one is.
   wire::SampleRequest bad = Request(1, 4);
   bad.layout_hash(layout_.Hash() ^ 2);
-  ASSERT_TRUE(requests_->Write(bad));
+  ASSERT_TRUE(requests_->Write(bad).ok());
   wire::SampleRequest good = Request(2, 4);
-  ASSERT_TRUE(requests_->Write(good));
+  ASSERT_TRUE(requests_->Write(good).ok());
   wire::SampleBatch b;
   ASSERT_TRUE(Answer(2, &b, 10s));
   EXPECT_EQ(service_->Counters().bad_requests, 1u);
@@ -236,10 +236,10 @@ TEST_F(ReplayServiceTest, ASecondWriterClaimingAnActorsIdentityCannotMoveItsSequ
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().inserts == 3 * kBatch; }, 10s));
   dds::DdsContext forger_dds(config_.transport(), "forger");
   TransitionWriter forger(&forger_dds, dds::topics::kTransitions);
-  ASSERT_TRUE(forger.WaitForMatch(1, 10s));
+  ASSERT_TRUE(forger.WaitForMatch(1, 10s).ok());
   for (uint64_t seq : {uint64_t{1000000}, uint64_t{1} << 21}) {
     wire::TransitionBatch b = Batch(0, seq);
-    ASSERT_TRUE(forger.Write(b));
+    ASSERT_TRUE(forger.Write(b).ok());
   }
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().conflicting_batches >= 2; }, 10s));
   const int64_t before = service_->Counters().inserts;
@@ -281,7 +281,7 @@ TEST_F(ReplayServiceTest, PriorityUpdatesSteerThePrioritizedSampler) {
   for (uint64_t seq = 0; seq < 4; ++seq) Write(Batch(4, seq));
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().inserts == 4 * kBatch; }, 10s));
   wire::SampleRequest r = Request(1, 4 * kBatch);
-  ASSERT_TRUE(requests_->Write(r));
+  ASSERT_TRUE(requests_->Write(r).ok());
   wire::SampleBatch b;
   ASSERT_TRUE(Answer(1, &b, 10s));
   // The keys of the distinct items sampled, by identity.
@@ -297,11 +297,11 @@ TEST_F(ReplayServiceTest, PriorityUpdatesSteerThePrioritizedSampler) {
     u.keys().push_back(key);
     u.td_errors().push_back(key == favourite ? 1000.0f : 1e-4f);
   }
-  ASSERT_TRUE(priorities_->Write(u));
+  ASSERT_TRUE(priorities_->Write(u).ok());
   ASSERT_TRUE(
       WaitUntil([&] { return service_->Counters().priority_updates >= static_cast<int64_t>(key_of.size()); }, 10s));
   wire::SampleRequest r2 = Request(2, 64);
-  ASSERT_TRUE(requests_->Write(r2));
+  ASSERT_TRUE(requests_->Write(r2).ok());
   ASSERT_TRUE(Answer(2, &b, 10s));
   int favourite_rows = 0;
   for (size_t i = 0; i < b.count(); ++i) favourite_rows += b.keys()[i] == favourite;
@@ -320,7 +320,7 @@ TEST_F(ReplayServiceTest, ASecondWriterCannotRequestOrReprioritiseWhileTheLearne
   for (uint64_t seq = 0; seq < 4; ++seq) Write(Batch(4, seq));
   ASSERT_TRUE(WaitUntil([&] { return service_->Counters().inserts == 4 * kBatch; }, 10s));
   wire::SampleRequest first = Request(1, 4);
-  ASSERT_TRUE(requests_->Write(first));
+  ASSERT_TRUE(requests_->Write(first).ok());
   wire::SampleBatch b;
   ASSERT_TRUE(Answer(1, &b, 10s));
   const uint64_t key = b.keys()[0];
@@ -333,7 +333,7 @@ TEST_F(ReplayServiceTest, ASecondWriterCannotRequestOrReprioritiseWhileTheLearne
     u.seq_no(id);
     u.keys().push_back(key);
     u.td_errors().push_back(td);
-    return requests->Write(r) && priorities->Write(u);
+    return requests->Write(r).ok() && priorities->Write(u).ok();
   };
   bool forged_answered = false;
   auto take_answers = [&] {

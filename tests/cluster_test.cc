@@ -321,7 +321,7 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   dds::DdsContext rogue(run.config.transport(), "rogue");
   dds::TypedWriter<wire::TransitionBatch, wire::TransitionBatchPubSubType> tx(&rogue, dds::topics::kTransitions);
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, dds::topics::kWeights);
-  ASSERT_TRUE(tx.WaitForMatch(1, 10s));
+  ASSERT_TRUE(tx.WaitForMatch(1, 10s).ok());
   const dds::TransitionLayout layout = policy::TransitionLayoutFor(run.config);
   auto batch = [&](uint64_t seq) {
     wire::TransitionBatch b;
@@ -337,37 +337,37 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
     return b;
   };
   wire::TransitionBatch good = batch(0);
-  ASSERT_TRUE(tx.Write(good));
+  ASSERT_TRUE(tx.Write(good).ok());
   wire::TransitionBatch nan = batch(1);
   nan.data()[5] = std::numeric_limits<float>::quiet_NaN();
-  ASSERT_TRUE(tx.Write(nan));
+  ASSERT_TRUE(tx.Write(nan).ok());
   wire::TransitionBatch dims = batch(2);
   dims.obs_dim(30);
-  ASSERT_TRUE(tx.Write(dims));
+  ASSERT_TRUE(tx.Write(dims).ok());
   wire::TransitionBatch hash = batch(3);
   hash.layout_hash(layout.Hash() ^ 1);
-  ASSERT_TRUE(tx.Write(hash));
+  ASSERT_TRUE(tx.Write(hash).ok());
   wire::TransitionBatch size = batch(4);
   size.count(9);
-  ASSERT_TRUE(tx.Write(size));
+  ASSERT_TRUE(tx.Write(size).ok());
   wire::TransitionBatch replayed = batch(0);  // seq_no 0 again: a duplicate, dropped and counted as one
-  ASSERT_TRUE(tx.Write(replayed));
+  ASSERT_TRUE(tx.Write(replayed).ok());
   // Well-formed but numbered far ahead: rejected, and it must not move the
   // sender's state, or its next genuine batch would be refused.
   wire::TransitionBatch forged = batch(1 + (uint64_t{1} << 21));
-  ASSERT_TRUE(tx.Write(forged));
+  ASSERT_TRUE(tx.Write(forged).ok());
   // seq_no 1 again: the NaN batch above was rejected, so it left no trace.
   wire::TransitionBatch genuine = batch(1);
-  ASSERT_TRUE(tx.Write(genuine));
+  ASSERT_TRUE(tx.Write(genuine).ok());
 
   dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> rx(&rogue, dds::topics::kSampleRequests);
-  ASSERT_TRUE(rx.WaitForMatch(1, 10s));
+  ASSERT_TRUE(rx.WaitForMatch(1, 10s).ok());
   wire::SampleRequest request;
   request.layout_hash(layout.Hash() ^ 2);
   request.learner_id(0);
   request.request_id(1);
   request.batch_size(64);
-  ASSERT_TRUE(rx.Write(request));
+  ASSERT_TRUE(rx.Write(request).ok());
 
   wire::Weights w;
   w.incarnation(uint64_t{1} << 62);  // newer than the learner's: only its content can refuse it
@@ -376,17 +376,17 @@ TEST_F(ClusterTest, RogueInputIsRejectedAndTrainingGoesOn) {
   w.parts()[0].name("policy");
   w.parts()[0].layout_hash(12345);
   w.parts()[0].params(std::vector<float>(100, 1.0f));
-  ASSERT_TRUE(wx.WaitForMatch(1, 10s));
+  ASSERT_TRUE(wx.WaitForMatch(1, 10s).ok());
   // The weights topic keeps the last sample only, so the learner's next
   // publish can replace the rogue's before the actor polls: the rogue keeps
   // writing (every 200 ms) until the actor has seen and rejected one.
   auto last_rogue_write = std::chrono::steady_clock::now();
-  ASSERT_TRUE(wx.Write(w));
+  ASSERT_TRUE(wx.Write(w).ok());
   auto rogue_weights_rejected = [&] {
     if (status.Number("actor", 0, "weights_rejected") >= 1) return true;
     if (std::chrono::steady_clock::now() - last_rogue_write >= 200ms) {
       last_rogue_write = std::chrono::steady_clock::now();
-      wx.Write(w);
+      (void)wx.Write(w);  // a forger does not care whether it was queued
     }
     return false;
   };
@@ -439,7 +439,7 @@ TEST_F(ClusterTest, AForgedBundleIsNeverAppliedInALaunchedRun) {
                                   policy::NetworkKindFor(run.config.agent()));
   dds::DdsContext rogue(run.config.transport(), "rogue");
   dds::TypedWriter<wire::Weights, wire::WeightsPubSubType> wx(&rogue, dds::topics::kWeights);
-  ASSERT_TRUE(wx.WaitForMatch(1, 10s));
+  ASSERT_TRUE(wx.WaitForMatch(1, 10s).ok());
   wire::Weights forged;
   forged.incarnation(uint64_t{1} << 60);
   forged.version(1000000);
@@ -456,8 +456,8 @@ TEST_F(ClusterTest, AForgedBundleIsNeverAppliedInALaunchedRun) {
   double worst = 0;
   const auto until = std::chrono::steady_clock::now() + 3s;
   while (std::chrono::steady_clock::now() < until) {
-    wx.Write(forged);
-    wx.Write(other_key);
+    (void)wx.Write(forged);  // the forger's writes: queued or not, they must not be run
+    (void)wx.Write(other_key);
     worst = std::max(worst, status.Number("actor", 0, "policy_version"));
     std::this_thread::sleep_for(100ms);
   }

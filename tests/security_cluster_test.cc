@@ -86,7 +86,7 @@ class SecurityClusterTest : public ClusterFixture<> {
       weights.Take([&](wire::Weights&) { ++o.weights_received; }, 50ms);
       status.Take([&](wire::Status&) { ++o.status_received; }, 0ms);
       b.seq_no(seq++);
-      tx.Write(b, 10ms);
+      (void)tx.Write(b, 10ms);  // an intruder: it is not matched, so nothing is queued
       o.transitions_matched = std::max(o.transitions_matched, static_cast<size_t>(tx.matched()));
     }
     return o;

@@ -103,7 +103,7 @@ int RunWriter(const ChildArgs& a) {
   dds::TypedWriter<Batch, BatchType> writer(&ctx, dds::topics::kTransitions, kDepth);
   Batch msg = MakeBatch(layout, cfg.actor().batch_transitions(), id, WallNanos() ^ (uint64_t(getpid()) << 40));
   std::string result;
-  if (!writer.WaitForMatch(1, 30s)) {
+  if (!writer.WaitForMatch(1, 30s).ok()) {
     WriteFileAtomic(a.at("out"), "matched 0\n");
     return 1;
   }
@@ -116,13 +116,13 @@ int RunWriter(const ChildArgs& a) {
   uint64_t seq = 0, failed = 0;
   while (WallNanos() < end_ns && !util::StopRequested()) {
     msg.seq_no(seq);
-    if (!writer.Write(msg, 30s)) {
+    if (!writer.Write(msg, 30s).ok()) {
       ++failed;
       break;
     }
     ++seq;
   }
-  const bool acked = writer.WaitForAcks(20s);
+  const bool acked = writer.WaitForAcks(20s).ok();
   const uint64_t t1 = WallNanos();
   char buf[512];
   std::snprintf(buf, sizeof buf,
@@ -169,7 +169,7 @@ int RunSampler(const ChildArgs& a) {
   dds::TypedWriter<wire::SampleRequest, wire::SampleRequestPubSubType> requests(&ctx, dds::topics::kSampleRequests);
   dds::TypedWriter<wire::PriorityUpdate, wire::PriorityUpdatePubSubType> priorities(&ctx, dds::topics::kPriorities);
   dds::TypedReader<wire::SampleBatch, wire::SampleBatchPubSubType> batches(&ctx, dds::topics::kSampleBatches);
-  if (!requests.WaitForMatch(1, 30s) || !priorities.WaitForMatch(1, 30s)) {
+  if (!requests.WaitForMatch(1, 30s).ok() || !priorities.WaitForMatch(1, 30s).ok()) {
     WriteFileAtomic(a.at("out"), "matched 0\n");
     return 1;
   }
@@ -195,7 +195,7 @@ int RunSampler(const ChildArgs& a) {
     update.keys(b.keys());
     update.td_errors().resize(b.keys().size());
     for (float& x : update.td_errors()) x = td(rng);
-    if (priorities.Write(update, 1s)) {
+    if (priorities.Write(update, 1s).ok()) {
       ++updates;
     } else {
       ++failed;
@@ -204,7 +204,7 @@ int RunSampler(const ChildArgs& a) {
   while (WallNanos() < end_ns && !util::StopRequested()) {
     while (next_id - 1 - received < kInFlight) {
       request.request_id(next_id);
-      if (!requests.Write(request, 1s)) {
+      if (!requests.Write(request, 1s).ok()) {
         ++failed;
         break;
       }
@@ -212,7 +212,7 @@ int RunSampler(const ChildArgs& a) {
     }
     batches.Take(on_batch, 5ms);
   }
-  const bool acked = priorities.WaitForAcks(20s);
+  const bool acked = priorities.WaitForAcks(20s).ok();
   char buf[384];
   // The sampling window runs from the first batch (the table reaches
   // min_size_to_sample some time after the start) to the last.

@@ -138,7 +138,7 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
         "weights", {{"role", "subscriber"}, {"config", config_path}, {"id", id}, {"out", dir + "/sub" + id + ".txt"}},
         dir + "/sub" + id + ".log"));
   }
-  const bool matched = writer.WaitForMatch(subscribers, 30s);
+  const bool matched = writer.WaitForMatch(subscribers, 30s).ok();
   std::this_thread::sleep_for(500ms);  // let the readers' side of discovery finish too
   const int versions = std::max(100, static_cast<int>(seconds * 20));
   int unsent = 0;
@@ -156,7 +156,7 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
       key->Sign(&msg);
       sign_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
     }
-    if (!writer.Write(msg, 1s)) ++unsent;
+    if (!writer.Write(msg, 1s).ok()) ++unsent;
   }
   writer.WaitForAcks(2s);
   std::this_thread::sleep_for(200ms);

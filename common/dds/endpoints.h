@@ -24,6 +24,7 @@
 #include "common/dds/qos.h"
 #include "common/dds/topics.h"
 #include "common/util/shutdown.h"
+#include "common/util/status.h"
 #include "common/util/stop_token.h"
 
 namespace dtd3::dds {
@@ -41,30 +42,35 @@ class TypedWriter {
   explicit TypedWriter(DdsContext* ctx, const Topic<T, PubSubType>& topic, util::StopToken stop = {})
       : TypedWriter(ctx, topic, topic.info.writer_depth, std::move(stop)) {}
   TypedWriter(DdsContext* ctx, const Topic<T, PubSubType>& topic, int depth, util::StopToken stop = {})
-      : ctx_(ctx), stop_(std::move(stop)) {
+      : ctx_(ctx), stop_(std::move(stop)), name_(topic.info.name) {
     namespace fdds = eprosima::fastdds::dds;
-    const std::string name(topic.info.name);
-    fdds::Topic* t = ctx->GetTopic(name, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
+    fdds::Topic* t = ctx->GetTopic(name_, fdds::TypeSupport(new CheckedPubSubType<PubSubType>()));
     writer_ = ctx->publisher()->create_datawriter(t, WriterQos(topic.info.channel, depth));
-    if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on " + name);
+    if (writer_ == nullptr) throw std::runtime_error("cannot create DDS writer on " + name_);
   }
   ~TypedWriter() { ctx_->publisher()->delete_datawriter(writer_); }
   TypedWriter(const TypedWriter&) = delete;
   TypedWriter& operator=(const TypedWriter&) = delete;
 
-  // True once queued. False if it could not be queued within `timeout` or
-  // the writer's stop token (or the process) is stopping (the caller counts
-  // it; nothing is dropped silently). Each attempt blocks at most the QoS
+  // OK once queued; DEADLINE_EXCEEDED if it could not be queued within
+  // `timeout` (the readers' queues stayed full), CANCELLED if the writer's
+  // stop token (or the process) is stopping. The caller counts a failure;
+  // nothing is dropped silently. Each attempt blocks at most the QoS
   // max_blocking_time.
-  bool Write(T& sample, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
+  [[nodiscard]] util::Status Write(T& sample, std::chrono::milliseconds timeout = std::chrono::seconds(10)) {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     // Under backpressure 2.9's write() often returns false at once instead
     // of blocking; back off exponentially so a waiting writer costs no CPU.
     auto backoff = std::chrono::microseconds(50);
     while (true) {
-      if (writer_->write(&sample)) return true;  // bool in Fast DDS 2.9, not a ReturnCode_t
+      if (writer_->write(&sample)) return util::Status::Ok();  // bool in Fast DDS 2.9, not a ReturnCode_t
       retries_.fetch_add(1, std::memory_order_relaxed);
-      if (std::chrono::steady_clock::now() >= deadline || stop_.StopRequested()) return false;
+      if (stop_.StopRequested()) return util::Status::Cancelled("DDS write on " + name_ + ": stopping");
+      if (std::chrono::steady_clock::now() >= deadline) {
+        return util::Status::DeadlineExceeded("DDS write on " + name_ + ": not queued within " +
+                                              std::to_string(timeout.count()) +
+                                              " ms (the readers' queues stayed full)");
+      }
       std::this_thread::sleep_for(backoff);
       backoff = std::min(backoff * 2, std::chrono::microseconds(5000));
     }
@@ -75,29 +81,40 @@ class TypedWriter {
     writer_->get_publication_matched_status(status);
     return status.current_count;
   }
-  // Waits until at least `n` readers are matched. False on timeout.
-  bool WaitForMatch(int n, std::chrono::milliseconds timeout) const {
+  // Waits until at least `n` readers are matched: DEADLINE_EXCEEDED
+  // (saying how many matched) on timeout.
+  [[nodiscard]] util::Status WaitForMatch(int n, std::chrono::milliseconds timeout) const {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (matched() < n) {
-      if (std::chrono::steady_clock::now() >= deadline) return false;
+      if (std::chrono::steady_clock::now() >= deadline) {
+        return util::Status::DeadlineExceeded("DDS writer on " + name_ + ": " + std::to_string(matched()) + " of " +
+                                              std::to_string(n) + " readers matched within " +
+                                              std::to_string(timeout.count()) + " ms");
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    return true;
+    return util::Status::Ok();
   }
   uint64_t retries() const { return retries_.load(std::memory_order_relaxed); }
 
-  // Blocks until every matched reader acknowledged everything written, or
-  // `timeout`. Call before exiting so reliable data is not cut off.
-  bool WaitForAcks(std::chrono::milliseconds timeout) {
+  // Blocks until every matched reader acknowledged everything written:
+  // DEADLINE_EXCEEDED after `timeout`. Call before exiting so reliable data
+  // is not cut off.
+  util::Status WaitForAcks(std::chrono::milliseconds timeout) {
     const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(timeout).count();
-    return writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
-                                                                            static_cast<uint32_t>(ns % 1000000000))) ==
-           ReturnCode_t::RETCODE_OK;
+    if (writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(static_cast<int32_t>(ns / 1000000000),
+                                                                         static_cast<uint32_t>(ns % 1000000000))) ==
+        ReturnCode_t::RETCODE_OK) {
+      return util::Status::Ok();
+    }
+    return util::Status::DeadlineExceeded("DDS writer on " + name_ + ": not every sample acknowledged within " +
+                                          std::to_string(timeout.count()) + " ms");
   }
 
  private:
   DdsContext* ctx_;
   const util::StopToken stop_;
+  const std::string name_;  // the topic's, for messages
   eprosima::fastdds::dds::DataWriter* writer_ = nullptr;
   std::atomic<uint64_t> retries_{0};
 };

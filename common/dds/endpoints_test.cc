@@ -12,7 +12,9 @@
 #include <string>
 #include <thread>
 
+#include "common/dds/checked_type.h"
 #include "common/dds/dds_context.h"
+#include "common/dds/qos.h"
 #include "common/dds/topics.h"
 #include "common/dds/wire_checks.h"
 #include "idl/config.pb.h"
@@ -30,13 +32,13 @@ TEST(EndpointsTest, ReceptionTimeIsWhenTheSampleArrivedNotWhenItWasTaken) {
   DdsContext a(transport, "writer"), b(transport, "reader");
   TypedWriter<wire::InsertCredit, wire::InsertCreditPubSubType> writer(&a, topics::kInsertCredits);
   TypedReader<wire::InsertCredit, wire::InsertCreditPubSubType> reader(&b, topics::kInsertCredits);
-  ASSERT_TRUE(writer.WaitForMatch(1, 10s));
+  ASSERT_TRUE(writer.WaitForMatch(1, 10s).ok());
   for (int i = 0; i < 1000 && reader.matched() < 1; ++i) std::this_thread::sleep_for(10ms);
   ASSERT_GE(reader.matched(), 1);
   wire::InsertCredit c;
   c.layout_hash(kInsertCreditVersion);
   c.seq_no(1);
-  ASSERT_TRUE(writer.Write(c));
+  ASSERT_TRUE(writer.Write(c).ok());
   std::this_thread::sleep_for(1500ms);  // the reader's loop is busy elsewhere
   const auto taken = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::system_clock::now().time_since_epoch());
@@ -52,6 +54,46 @@ TEST(EndpointsTest, ReceptionTimeIsWhenTheSampleArrivedNotWhenItWasTaken) {
   EXPECT_NE(from, 0u);
   EXPECT_GT(taken - received, 750ms) << "the reception time is the time of the take";
   EXPECT_LT(taken - received, 5s);
+}
+
+// A write that cannot be queued says why: DEADLINE_EXCEEDED naming the
+// topic when the reader's queue stays full, CANCELLED when the writer's
+// stop token is set (a stopping service does not wait out its timeout).
+TEST(EndpointsTest, AWriteThatCannotBeQueuedSaysWhy) {
+  config::TransportConfig transport;
+  transport.set_domain_id(1 + (getpid() * 13) % 230);
+  transport.set_run_namespace("ew" + std::to_string(getpid()));
+  DdsContext a(transport, "writer"), b(transport, "reader");
+  util::StopSource stop;
+  TypedWriter<wire::EpisodeReport, wire::EpisodeReportPubSubType> writer(&a, topics::kEpisodes, 4, stop.token());
+  // A reader that never takes, with a KEEP_ALL queue of 4 (the service
+  // readers' ceiling is 65,536, common/dds/qos.cc): the writer's history
+  // fills behind it, then writes block.
+  namespace fdds = eprosima::fastdds::dds;
+  fdds::DataReaderQos qos = ReaderQos(Channel::kStream, 4);
+  qos.resource_limits().max_samples = qos.resource_limits().max_samples_per_instance = 4;
+  fdds::DataReader* reader = b.subscriber()->create_datareader(
+      b.GetTopic(std::string(topics::kEpisodes.info.name),
+                 fdds::TypeSupport(new CheckedPubSubType<wire::EpisodeReportPubSubType>())),
+      qos);
+  ASSERT_NE(reader, nullptr);
+  ASSERT_TRUE(writer.WaitForMatch(1, 10s).ok());
+  const util::Status unmatched = writer.WaitForMatch(2, 50ms);
+  EXPECT_EQ(unmatched.code(), util::StatusCode::kDeadlineExceeded);
+  EXPECT_NE(unmatched.message().find("1 of 2 readers"), std::string::npos) << unmatched;
+  wire::EpisodeReport e;
+  util::Status st;
+  int queued = 0;
+  for (; queued < 200 && (st = writer.Write(e, 50ms)).ok(); ++queued) {
+  }
+  ASSERT_FALSE(st.ok()) << queued << " samples queued to a reader that never takes";
+  EXPECT_EQ(st.code(), util::StatusCode::kDeadlineExceeded) << st;
+  EXPECT_NE(st.message().find("episodes"), std::string::npos) << st;
+  stop.RequestStop();
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(writer.Write(e, 10s).code(), util::StatusCode::kCancelled);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 5s) << "a stopped writer waited out its timeout";
+  b.subscriber()->delete_datareader(reader);
 }
 
 // The domain's shared discovery port on shared memory can be lost to a
@@ -70,7 +112,7 @@ TEST(DdsContextTest, ANewParticipantIsFoundWhenTheSharedDiscoveryPortIsLost) {
   ASSERT_EQ(std::remove(port.c_str()), 0) << port << " should exist: the first participant listens on it";
   DdsContext b(transport, "second");
   TypedReader<wire::InsertCredit, wire::InsertCreditPubSubType> reader(&b, topics::kInsertCredits);
-  EXPECT_TRUE(writer.WaitForMatch(1, 10s)) << "the second participant was never found";
+  EXPECT_TRUE(writer.WaitForMatch(1, 10s).ok()) << "the second participant was never found";
   for (int i = 0; i < 500 && reader.matched() < 1; ++i) std::this_thread::sleep_for(10ms);
   EXPECT_GE(reader.matched(), 1);
 }

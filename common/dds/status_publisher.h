@@ -47,7 +47,9 @@ class StatusPublisher {
     msg.time_ns(util::WallNanos());
     msg.json(json);
     if (metrics_ != nullptr) metrics_->Update(json);
-    writer_.Write(msg, std::chrono::milliseconds(100));
+    // A status that cannot be queued is superseded by the next one; its
+    // seq_no gap shows readers it was missed.
+    (void)writer_.Write(msg, std::chrono::milliseconds(100));
   }
   // Before exiting: lets the final status reach its readers.
   void Flush() { writer_.WaitForAcks(std::chrono::milliseconds(500)); }
