@@ -17,11 +17,12 @@ namespace dtd3::replay {
 namespace {
 
 const ReplayConfig& CheckedConfig(const ReplayConfig& config, const TransitionShape& shape) {
-  if (Status st = ValidateReplayConfig(config); !st.ok()) throw std::invalid_argument(st.message());
-  if (shape.obs_dim <= 0 || shape.act_dim <= 0) {
-    throw std::invalid_argument("table shape (obs_dim " + std::to_string(shape.obs_dim) + ", act_dim " +
-                                std::to_string(shape.act_dim) + ") must have positive dims");
-  }
+  // Validated at the boundary (config::Validate, or the service's builder):
+  // here a bad one is a bug.
+  const Status st = ValidateReplayConfig(config);
+  DTD3_CHECK(st.ok()) << st.message();
+  DTD3_CHECK(shape.obs_dim > 0 && shape.act_dim > 0)
+      << "table shape (obs_dim " << shape.obs_dim << ", act_dim " << shape.act_dim << ") must have positive dims";
   return config;
 }
 

@@ -374,15 +374,13 @@ TEST(TableTest, ConcurrentInsertSampleAndUpdateKeepInvariants) {
   for (Key k = stats.next_key - kCapacity; k < stats.next_key; ++k) ASSERT_TRUE(table.Contains(k));
 }
 
-TEST(TableTest, InvalidConfigThrowsNamingTheField) {
+// The service validates the configuration first (ValidateReplayConfig);
+// a table built from a bad one is a bug, and says which field.
+TEST(TableDeathTest, AnInvalidConfigIsABugNamingTheField) {
   ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 0);
-  try {
-    Table table(config, kShape);
-    FAIL() << "expected std::invalid_argument";
-  } catch (const std::invalid_argument& e) {
-    EXPECT_STREQ(e.what(), "replay.capacity (0) must be in [1, 2^31 - 1]");
-  }
-  EXPECT_THROW(Table(MakeConfig(ReplayConfig::UNIFORM, 10), TransitionShape{0, 2}), std::invalid_argument);
+  EXPECT_EQ(ValidateReplayConfig(config).message(), "replay.capacity (0) must be in [1, 2^31 - 1]");
+  EXPECT_DEATH(Table(config, kShape), "replay.capacity \\(0\\) must be in \\[1, 2\\^31 - 1\\]");
+  EXPECT_DEATH(Table(MakeConfig(ReplayConfig::UNIFORM, 10), TransitionShape{0, 2}), "must have positive dims");
 }
 
 }  // namespace

@@ -3,11 +3,9 @@
 #include <fastdds/rtps/attributes/ServerAttributes.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
-
 #include <fcntl.h>
 #include <sys/file.h>
 #include <unistd.h>
-
 
 #include <algorithm>
 #include <cstdint>
@@ -20,6 +18,7 @@
 #include <system_error>
 #include <vector>
 
+#include "common/config/config.h"
 #include "common/dds/shm_sweep.h"
 
 namespace dtd3::dds {
@@ -64,8 +63,8 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
     qos.transport().send_socket_buffer_size = kUdpSocketBufferBytes;
     qos.transport().listen_socket_buffer_size = kUdpSocketBufferBytes;
   } else if (name != "default") {
-    throw std::invalid_argument("transport.participant_profile (" + name +
-                                ") must be shm, udp or default when no profiles file is given");
+    throw config::ConfigError("transport.participant_profile (" + name +
+                              ") must be shm, udp or default when no profiles file is given");
   }
   return qos;
 }
@@ -212,8 +211,8 @@ void UseDiscoveryServers(const std::string& servers, fdds::DomainParticipantQos*
   auto& d = qos->wire_protocol().builtin.discovery_config;
   d.m_DiscoveryServers.clear();
   if (!frtps::load_environment_server_info(servers, d.m_DiscoveryServers) || d.m_DiscoveryServers.empty()) {
-    throw std::invalid_argument("transport.discovery_server (\"" + servers +
-                                "\") must be IPv4:PORT entries separated by ';'");
+    throw config::ConfigError("transport.discovery_server (\"" + servers +
+                              "\") must be IPv4:PORT entries separated by ';'");
   }
   d.discoveryProtocol = eprosima::fastrtps::rtps::DiscoveryProtocol_t::CLIENT;
   // A client pings its servers every 450 ms until they answer (the default):
@@ -235,12 +234,12 @@ DdsContext::DdsContext(const config::TransportConfig& transport, const std::stri
   }
   if (!profiles_file.empty()) {
     if (factory->load_XML_profiles_file(profiles_file) != ReturnCode_t::RETCODE_OK) {
-      throw std::invalid_argument("transport.profiles_file (" + profiles_file + ") cannot be loaded as Fast DDS XML");
+      throw config::ConfigError("transport.profiles_file (" + profiles_file + ") cannot be loaded as Fast DDS XML");
     }
     fdds::DomainParticipantQos qos;
     if (factory->get_participant_qos_from_profile(profile_, qos) != ReturnCode_t::RETCODE_OK) {
-      throw std::invalid_argument("transport.participant_profile (" + profile_ + ") is not a participant profile in " +
-                                  profiles_file);
+      throw config::ConfigError("transport.participant_profile (" + profile_ + ") is not a participant profile in " +
+                                profiles_file);
     }
     qos.name(participant_name);
     if (secure_) ApplySecurity(transport.security_dir(), role, &qos);

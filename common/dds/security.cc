@@ -6,6 +6,8 @@
 #include <utility>
 #include <vector>
 
+#include "common/config/config.h"
+
 namespace dtd3::dds {
 
 const char* SecurityRoleName(SecurityRole role) {
@@ -32,9 +34,9 @@ void ApplySecurity(const std::string& security_dir, SecurityRole role,
     const fs::path path = dir / name;
     std::ifstream in(path);
     if (!in) {
-      throw std::invalid_argument("transport.security_dir (" + security_dir + ") has no readable " + name +
-                                  " (for the " + SecurityRoleName(role) +
-                                  " role); create the directory with deploy/security/make_pki.sh DIR");
+      throw config::ConfigError("transport.security_dir (" + security_dir + ") has no readable " + name + " (for the " +
+                                SecurityRoleName(role) +
+                                " role); create the directory with deploy/security/make_pki.sh DIR");
     }
     return "file://" + path.string();
   };

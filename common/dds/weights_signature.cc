@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "common/config/config.h"
+#include "common/util/check.h"
 
 namespace dtd3::dds {
 
@@ -61,7 +62,7 @@ class Hmac {
 }  // namespace
 
 WeightsKey::WeightsKey(std::vector<uint8_t> bytes) : key_(std::move(bytes)) {
-  if (key_.size() < kMinBytes) throw std::invalid_argument("a weights key needs at least 32 bytes");
+  DTD3_CHECK(key_.size() >= kMinBytes) << "a weights key needs at least " << kMinBytes << " bytes";
 }
 
 WeightsKey WeightsKey::FromFile(const std::string& path) {
