@@ -88,10 +88,8 @@ int RunPretrain(const PretrainArgs& args) {
   char note[256];
   std::snprintf(note, sizeof(note), "pretrain-atrem: %d steps on %d samples from %d episodes, final loss %.3f",
                 args.steps, train.size(), args.episodes, loss);
-  try {
-    perception::SaveAtremModel(args.out, predictor, note);
-  } catch (const std::runtime_error& e) {
-    spdlog::error("{}", e.what());
+  if (const util::Status st = perception::SaveAtremModel(args.out, predictor, note); !st.ok()) {
+    spdlog::error("{}", st.message());
     return kExitFailure;
   }
   std::printf(

@@ -18,16 +18,16 @@ double Seconds(Clock::time_point since) { return std::chrono::duration<double>(C
 
 }  // namespace
 
-AtremOnline::AtremOnline(const config::Config& config, const std::string& init_dir)
+AtremOnline::AtremOnline(const config::Config& config)
     : input_floats_(perception::AtremShape::FromConfig(config.perception(), config.env()).input_floats()),
       capacity_(config.perception().online().buffer_samples()),
       min_samples_(config.perception().online().min_samples()),
       every_(config.perception().online().train_every_updates()),
       batch_(config.perception().predictor().batch_size()),
       network_(std::make_unique<perception::AtremPredictor>(
-          perception::AtremShape::FromConfig(config.perception(), config.env()), config.perception().predictor().seed())),
+          perception::AtremShape::FromConfig(config.perception(), config.env()),
+          config.perception().predictor().seed())),
       rng_(env::MixSeed(config.perception().predictor().seed(), 0x0a11e5ull)) {
-  if (!init_dir.empty()) perception::LoadAtremModel(init_dir, network_.get());
   trainer_ = std::make_unique<perception::AtremTrainer>(network_.get(), config.perception().predictor().learning_rate(),
                                                         config.perception().predictor().seed());
   inputs_.resize(static_cast<size_t>(capacity_) * input_floats_);
@@ -37,6 +37,8 @@ AtremOnline::AtremOnline(const config::Config& config, const std::string& init_d
 }
 
 AtremOnline::~AtremOnline() = default;
+
+util::Status AtremOnline::LoadModel(const std::string& dir) { return perception::LoadAtremModel(dir, network_.get()); }
 
 std::string AtremOnline::Add(const float* inputs, const float* targets_m, const float* baseline_m, int n,
                              int input_floats) {

@@ -30,6 +30,7 @@
 #include "common/env/rng.h"
 #include "common/perception/atrem.h"
 #include "common/perception/atrem_trainer.h"
+#include "common/util/status.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::learner {
@@ -57,9 +58,14 @@ struct AtremDrift {
 class AtremOnline {
  public:
   // `config` must have passed config::Validate, with perception.atrem on.
-  // Throws std::runtime_error if `init_dir` cannot be loaded.
-  AtremOnline(const config::Config& config, const std::string& init_dir);
+  // The network starts from perception.predictor.seed's weights.
+  explicit AtremOnline(const config::Config& config);
   ~AtremOnline();
+
+  // Replaces the network's weights with a saved model's (before training;
+  // the trainer's moments start at zero either way). The errors of
+  // perception::LoadAtremModel; the network is unchanged then.
+  [[nodiscard]] util::Status LoadModel(const std::string& dir);
 
   // n samples in the wire layout (AtremSamples). Returns "" when added, or
   // why they were refused (nothing is added then).

@@ -34,7 +34,7 @@ void Stream(const perception::AtremDataset& data, AtremOnline* online) {
 
 TEST(AtremOnlineTest, RefusesMalformedSamplesAndAddsNothing) {
   nn::SetTorchThreads(1);
-  AtremOnline online(S3d5(), "");
+  AtremOnline online(S3d5());
   const int f = 10 * 6;
   std::vector<float> in(2 * f, 0.1f), target(4, 0.5f), cv(4, 0.4f);
   EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 2, f - 6), "input_floats 54 != 60");
@@ -57,7 +57,7 @@ TEST(AtremOnlineTest, TrainsOnlyOnceEnoughSamplesAreBufferedAndOnlyEveryKthUpdat
                                  "perception.online.buffer_samples=500", "perception.predictor.batch_size=16"});
   const perception::AtremDataset data = perception::GenerateAtremDataset(c, {8, 1});
   ASSERT_GT(data.size(), 600);
-  AtremOnline online(c, "");
+  AtremOnline online(c);
   perception::AtremDataset first;
   first.input_floats = data.input_floats;
   for (int i = 0; i < 200; ++i) first.AppendFrom(data, i);
@@ -84,7 +84,7 @@ TEST(AtremOnlineTest, TheDriftProbeMeasuresHowFarPredictionsMoveAsItTrains) {
                                  "perception.predictor.batch_size=64"});
   const perception::AtremDataset data = perception::GenerateAtremDataset(c, {8, 1});
   ASSERT_GT(data.size(), 600);
-  AtremOnline online(c, "");
+  AtremOnline online(c);
   perception::AtremDataset first;
   first.input_floats = data.input_floats;
   for (int i = 0; i < AtremOnline::kProbeSamples - 1; ++i) first.AppendFrom(data, i);
@@ -118,7 +118,7 @@ TEST(AtremOnlineTest, ProgressiveValidationShowsItLearnsBeyondConstantVelocity) 
   const config::Config c = S3d5({"perception.online.min_samples=1000", "perception.online.train_every_updates=1"});
   const perception::AtremDataset train = perception::GenerateAtremDataset(c, {200, 1});
   const perception::AtremDataset held_out = perception::GenerateAtremDataset(c, {50, 100001});
-  AtremOnline online(c, "");
+  AtremOnline online(c);
   Stream(train, &online);
   const AtremValidation before = online.TakeValidation();
   EXPECT_EQ(before.samples, train.size());
@@ -146,7 +146,7 @@ TEST(AtremOnlineTest, PublishedParametersReproduceThePredictionsBitForBit) {
   nn::SetTorchThreads(1);
   const config::Config c = S3d5({"perception.online.min_samples=100", "perception.predictor.batch_size=32"});
   const perception::AtremDataset data = perception::GenerateAtremDataset(c, {4, 1});
-  AtremOnline online(c, "");
+  AtremOnline online(c);
   Stream(data, &online);
   for (int u = 1; u <= 20; ++u) online.AfterPolicyUpdate(u);
   perception::AtremPredictor actor_side(perception::AtremShape::FromConfig(c.perception(), c.env()), 99);

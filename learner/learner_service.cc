@@ -94,7 +94,12 @@ class LearnerService::Impl {
       }
       spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
     }
-    if (atrem_samples_ != nullptr) StartAtrem();
+    if (atrem_samples_ != nullptr) {
+      if (const util::Status st = StartAtrem(); !st.ok()) {
+        spdlog::error("learner: cannot start: {}", st.message());
+        return 1;
+      }
+    }
     spdlog::info(
         "learner (host {} pid {} incarnation {}): agent {} state dim {} batch {} in flight {} publish every {} "
         "updates, domain {} namespace '{}' profile {}",
@@ -222,8 +227,9 @@ class LearnerService::Impl {
 
   // ATREM starts from the checkpoint's model if the learner resumed (the
   // bundle it last published), else from perception.atrem_init, else from
-  // its seed.
-  void StartAtrem() {
+  // its seed. A model that does not load stops the learner (the run's own
+  // checkpoint, or a configured perception.atrem_init).
+  [[nodiscard]] util::Status StartAtrem() {
     std::string init = config_.perception().atrem_init();
     std::string from = init.empty() ? "its seed's initial weights" : "perception.atrem_init " + init;
     if (const util::StatusOr<std::string> resolved = ResolveCheckpointDir(checkpoint_dir_); resolved.ok()) {
@@ -241,13 +247,19 @@ class LearnerService::Impl {
         spdlog::warn("learner: checkpoint {} has no ATREM model; ATREM starts from {}", checkpoint_dir_, from);
       }
     }  // else no checkpoint: a fresh run
-    atrem_ = std::make_unique<AtremOnline>(config_, init);
+    atrem_ = std::make_unique<AtremOnline>(config_);
+    if (!init.empty()) {
+      if (util::Status st = atrem_->LoadModel(init); !st.ok()) {
+        return util::Status(st.code(), "ATREM from " + from + ": " + st.message());
+      }
+    }
     atrem_->ResumeSteps(resumed_atrem_steps_);
     spdlog::info(
         "learner: training ATREM online from {} ({} parameters): one step of {} samples after every {} policy "
         "updates once {} samples are buffered",
         from, atrem_->network().num_parameters(), config_.perception().predictor().batch_size(),
         config_.perception().online().train_every_updates(), config_.perception().online().min_samples());
+    return util::Status::Ok();
   }
 
   void AddAtremSamples(const wire::AtremSamples& m) {
@@ -401,9 +413,14 @@ class LearnerService::Impl {
       // The bundle's ATREM part beside the agent (a crash between the two
       // leaves a checkpoint without it: StartAtrem then says so).
       if (atrem_ != nullptr) {
-        perception::SaveAtremModel(checkpoint_dir_ + "/atrem", atrem_->network(),
-                                   "online training: " + std::to_string(atrem_->steps()) + " steps, learner update " +
-                                       std::to_string(agent_->updates()));
+        if (const util::Status st =
+                perception::SaveAtremModel(checkpoint_dir_ + "/atrem", atrem_->network(),
+                                           "online training: " + std::to_string(atrem_->steps()) +
+                                               " steps, learner update " + std::to_string(agent_->updates()));
+            !st.ok()) {
+          spdlog::error("learner: checkpoint's ATREM model not saved: {}", st.message());
+          return;
+        }
         // Its step count, so a resumed learner's bundles go on counting.
         const std::string steps_file = checkpoint_dir_ + "/atrem/" + kAtremStepsFile;
         {

@@ -68,7 +68,7 @@ class AtremPredictor {
   static constexpr double kMinLogVar = -12.0;  // sigma >= S_d e^-6 (1 cm)
   static constexpr double kMaxLogVar = 6.0;    // sigma <= S_d e^3 (80 m)
 
-  // Throws std::invalid_argument for a bad shape (AtremShape::Check).
+  // A bad shape is a DTD3_CHECK (AtremShape::Check).
   // Initial weights are drawn from a private generator seeded with `seed`
   // (no global RNG state is touched).
   explicit AtremPredictor(const AtremShape& shape, uint64_t seed = 1);

@@ -56,8 +56,8 @@ class AtremInference {
   // (~0.63 MFLOP at the defaults T = 10, d = 32, H = 32, E = 64).
   static double FlopsPerTrack(const AtremShape& shape);
 
-  // Throws std::invalid_argument for a bad shape (AtremShape::Check);
-  // n != NumParameters(shape) is a DTD3_CHECK.
+  // A bad shape (AtremShape::Check) or n != NumParameters(shape) is a
+  // DTD3_CHECK.
   AtremInference(const AtremShape& shape, const float* flat, size_t n);
   AtremInference(const AtremShape& shape, const std::vector<float>& flat)
       : AtremInference(shape, flat.data(), flat.size()) {}

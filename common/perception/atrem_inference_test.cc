@@ -199,7 +199,7 @@ TEST_F(AtremInferenceTest, RejectsBadArguments) {
   EXPECT_DEATH(AtremInference(shape, flat.data(), flat.size() - 1), "check failed");
   AtremShape bad = shape;
   bad.attention_heads = 5;
-  EXPECT_THROW(AtremInference(bad, flat), std::invalid_argument);
+  EXPECT_DEATH(AtremInference(bad, flat), "attention_heads \\(5\\)");
   AtremInference inference(shape, flat);
   float in[60] = {}, d[2], s, c;
   EXPECT_DEATH(inference.Forward(in, -1, {d, &s, &c}), "check failed");

@@ -10,12 +10,11 @@
 namespace dtd3::perception {
 namespace {
 
+// Shapes come from a validated configuration (perception.predictor,
+// common/config/validate.cc): a bad one here is a bug.
 template <typename T>
 void Require(bool ok, const char* field, T value, const std::string& rule) {
-  if (ok) return;
-  std::ostringstream out;
-  out << "AtremShape." << field << " (" << value << ") " << rule;
-  throw std::invalid_argument(out.str());
+  DTD3_CHECK(ok) << "AtremShape." << field << " (" << value << ") " << rule;
 }
 
 }  // namespace
@@ -59,9 +58,7 @@ TrackKinematics TrackKinematics::FromFilter(const PagKalmanFilter& filter) {
 }
 
 AtremHistory::AtremHistory(int history_steps) {
-  if (history_steps < 1) {
-    throw std::invalid_argument("AtremHistory history_steps (" + std::to_string(history_steps) + ") must be >= 1");
-  }
+  DTD3_CHECK(history_steps >= 1) << "AtremHistory history_steps (" << history_steps << ") must be >= 1";
   ring_.resize(history_steps);
 }
 

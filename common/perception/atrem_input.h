@@ -50,8 +50,8 @@ struct AtremShape {
   // FromConfig of the default configuration.
   static AtremShape Default();
 
-  // Throws std::invalid_argument naming the first bad field and its value
-  // (the same rules as config::Validate, for shapes built by hand).
+  // DTD3_CHECKs, naming the first bad field and its value, the rules
+  // config::Validate applies to perception.predictor first.
   void Check() const;
 
   int input_floats() const { return history_steps * kAtremStepFeatures; }
@@ -72,7 +72,7 @@ struct TrackKinematics {
 // and Encode are O(1) / O(T) and never allocate. Not thread-safe.
 class AtremHistory {
  public:
-  // Throws std::invalid_argument if history_steps < 1.
+  // history_steps must be >= 1 (a DTD3_CHECK).
   explicit AtremHistory(int history_steps);
 
   void Reset();  // forgets every state (new track)

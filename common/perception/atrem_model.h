@@ -17,6 +17,8 @@
 #include <vector>
 
 #include "common/perception/atrem.h"
+#include "common/util/status.h"
+#include "common/util/status_or.h"
 
 namespace dtd3::perception {
 
@@ -27,17 +29,19 @@ struct AtremModelInfo {
   std::string note;   // e.g. "pretrain-atrem: 600 steps on 100 episodes of s3d5"
 };
 
-// Throws std::runtime_error on I/O failure.
-void SaveAtremModel(const std::string& dir, const AtremPredictor& predictor, const std::string& note);
+// INTERNAL on an I/O failure (an existing model at DIR stays).
+[[nodiscard]] util::Status SaveAtremModel(const std::string& dir, const AtremPredictor& predictor,
+                                          const std::string& note);
 
-// Reads the manifest. Throws std::runtime_error naming the file for a
-// missing or malformed one.
-AtremModelInfo ReadAtremModelInfo(const std::string& dir);
+// Reads the manifest: NOT_FOUND naming the file (and how to write one)
+// when there is none, DATA_LOSS for a malformed one.
+[[nodiscard]] util::StatusOr<AtremModelInfo> ReadAtremModelInfo(const std::string& dir);
 
-// Loads DIR's weights into `predictor`. Throws std::runtime_error when the
-// directory is missing or malformed, or its layout (hash, size) is not the
-// predictor's; the message names both shapes. `predictor` is unchanged then.
-void LoadAtremModel(const std::string& dir, AtremPredictor* predictor);
+// Loads DIR's weights into `predictor`. As ReadAtremModelInfo when the
+// directory is missing or malformed; FAILED_PRECONDITION naming both
+// shapes when its layout (hash, size) is not the predictor's; DATA_LOSS
+// for a truncated weights file. `predictor` is unchanged then.
+[[nodiscard]] util::Status LoadAtremModel(const std::string& dir, AtremPredictor* predictor);
 
 }  // namespace dtd3::perception
 

@@ -23,15 +23,6 @@ config::Config S3d5Config() {
   return config::LoadConfig(std::string(DTD3_SOURCE_DIR) + "/deploy/configs/s3d5.textproto", {});
 }
 
-std::string ErrorOf(const AtremShape& shape) {
-  try {
-    AtremPredictor predictor(shape);
-  } catch (const std::invalid_argument& e) {
-    return e.what();
-  }
-  return "";
-}
-
 // Average ranks (ties share the mean rank), for Spearman's rho.
 std::vector<double> Ranks(const std::vector<double>& v) {
   std::vector<int> order(v.size());
@@ -79,26 +70,26 @@ TEST(AtremShapeTest, DefaultsComeFromTheConfiguration) {
   EXPECT_NO_THROW(s.Check());
 }
 
-TEST(AtremShapeTest, BadSizesAreRejectedWithFieldAndValue) {
+TEST(AtremShapeDeathTest, BadSizesAreABugNamingFieldAndValue) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   auto with = [](auto edit) {
     AtremShape s = AtremShape::Default();
     edit(s);
-    return ErrorOf(s);
+    return s;
   };
-  EXPECT_EQ(with([](AtremShape&) {}), "");
-  EXPECT_NE(with([](AtremShape& s) { s.attention_heads = 5; })
-                .find("AtremShape.attention_heads (5) must be >= 1 and divide 2 * lstm_hidden (64)"),
-            std::string::npos);
-  EXPECT_NE(with([](AtremShape& s) { s.attention_heads = 0; }).find("attention_heads (0)"), std::string::npos);
-  EXPECT_NE(with([](AtremShape& s) { s.history_steps = 1; }).find("history_steps (1) must be in [2, 64]"),
-            std::string::npos);
-  EXPECT_NE(with([](AtremShape& s) { s.embed_width = 0; }).find("embed_width (0)"), std::string::npos);
-  EXPECT_NE(with([](AtremShape& s) { s.lstm_hidden = -1; }).find("lstm_hidden (-1)"), std::string::npos);
-  EXPECT_NE(with([](AtremShape& s) { s.horizon_steps = 0; }).find("horizon_steps (0)"), std::string::npos);
-  EXPECT_NE(with([](AtremShape& s) { s.dt_s = 0; }).find("dt_s (0)"), std::string::npos);
-  EXPECT_NE(with([](AtremShape& s) { s.confidence_sigma_ref_m = NAN; }).find("confidence_sigma_ref_m (nan)"),
-            std::string::npos);
-  EXPECT_THROW(AtremHistory(0), std::invalid_argument);
+  AtremPredictor fine(with([](AtremShape&) {}));  // the default shape builds
+  EXPECT_DEATH(AtremPredictor(with([](AtremShape& s) { s.attention_heads = 5; })),
+               "AtremShape.attention_heads \\(5\\) must be >= 1 and divide 2 \\* lstm_hidden \\(64\\)");
+  EXPECT_DEATH(AtremPredictor(with([](AtremShape& s) { s.attention_heads = 0; })), "attention_heads \\(0\\)");
+  EXPECT_DEATH(AtremPredictor(with([](AtremShape& s) { s.history_steps = 1; })),
+               "history_steps \\(1\\) must be in \\[2, 64\\]");
+  EXPECT_DEATH(AtremPredictor(with([](AtremShape& s) { s.embed_width = 0; })), "embed_width \\(0\\)");
+  EXPECT_DEATH(AtremPredictor(with([](AtremShape& s) { s.lstm_hidden = -1; })), "lstm_hidden \\(-1\\)");
+  EXPECT_DEATH(AtremPredictor(with([](AtremShape& s) { s.horizon_steps = 0; })), "horizon_steps \\(0\\)");
+  EXPECT_DEATH(AtremPredictor(with([](AtremShape& s) { s.dt_s = 0; })), "dt_s \\(0\\)");
+  EXPECT_DEATH(AtremPredictor(with([](AtremShape& s) { s.confidence_sigma_ref_m = NAN; })),
+               "confidence_sigma_ref_m \\(nan\\)");
+  EXPECT_DEATH(AtremHistory(0), "history_steps \\(0\\) must be >= 1");
 }
 
 TEST(AtremPredictorTest, FlatParametersRoundTripBitIdentically) {

@@ -34,7 +34,7 @@ namespace dtd3::perception {
 class AtremTrackPredictor final : public TrackPredictor {
  public:
   // The network starts from the seed's weights; load trained ones with
-  // network().LoadFlatParameters. Throws std::invalid_argument for a bad shape.
+  // network().LoadFlatParameters. A bad shape is a DTD3_CHECK.
   explicit AtremTrackPredictor(const AtremShape& shape, uint64_t seed = 1);
 
   void Predict(const PredictorTrack* tracks, int n, TrackPrediction* out) override;

@@ -122,24 +122,25 @@ TEST(AtremModelTest, RoundTripGivesIdenticalPredictionsAndAMismatchIsRefusedBySh
   const std::string dir = (std::filesystem::path(::testing::TempDir()) / "dtd3_atrem_model_test").string();
   const AtremShape shape = SmallShape();
   AtremPredictor saved(shape, 11), loaded(shape, 12);
-  SaveAtremModel(dir, saved, "test");
-  EXPECT_EQ(ReadAtremModelInfo(dir).note, "test");
+  ASSERT_TRUE(SaveAtremModel(dir, saved, "test").ok());
+  EXPECT_EQ(ReadAtremModelInfo(dir)->note, "test");
   EXPECT_NE(loaded.FlatParameters(), saved.FlatParameters());
-  LoadAtremModel(dir, &loaded);
+  ASSERT_TRUE(LoadAtremModel(dir, &loaded).ok());
   EXPECT_EQ(loaded.FlatParameters(), saved.FlatParameters());
 
   AtremShape wider = shape;
   wider.lstm_hidden = 16;
   AtremPredictor other(wider, 1);
   const std::vector<float> before = other.FlatParameters();
-  try {
-    LoadAtremModel(dir, &other);
-    ADD_FAILURE() << "loaded a model of another shape";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("lstm"), std::string::npos) << e.what();
-  }
+  const util::Status other_shape = LoadAtremModel(dir, &other);
+  EXPECT_EQ(other_shape.code(), util::StatusCode::kFailedPrecondition) << "loaded a model of another shape";
+  EXPECT_NE(other_shape.message().find("lstm"), std::string::npos) << other_shape;
   EXPECT_EQ(other.FlatParameters(), before);
-  EXPECT_THROW(LoadAtremModel(dir + "_missing", &loaded), std::runtime_error);
+  const util::Status missing = LoadAtremModel(dir + "_missing", &loaded);
+  EXPECT_EQ(missing.code(), util::StatusCode::kNotFound) << missing;
+  EXPECT_NE(missing.message().find("dtd3 pretrain-atrem --out"), std::string::npos) << missing;
+  std::filesystem::resize_file(dir + "/atrem.bin", 8);
+  EXPECT_EQ(LoadAtremModel(dir, &loaded).code(), util::StatusCode::kDataLoss);
   std::filesystem::remove_all(dir);
 }
 
@@ -150,9 +151,15 @@ TEST(PerceptionFrontEndTest, AtremOnRunsTheLoadedNetworkInThePipeline) {
   config::Config on = off;
   on.mutable_perception()->set_atrem(true);
   on.mutable_perception()->set_atrem_init(dir);
-  EXPECT_THROW(MakePerceptionFrontEnd(on, 1), std::runtime_error);  // no model there yet
+  try {
+    MakePerceptionFrontEnd(on, 1);  // no model there yet: a start-up error naming the setting
+    ADD_FAILURE() << "built a front end without its model";
+  } catch (const config::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("perception.atrem_init (" + dir + ") cannot be loaded"), std::string::npos)
+        << e.what();
+  }
   AtremPredictor net(AtremShape::FromConfig(on.perception(), on.env()), 5);
-  SaveAtremModel(dir, net, "front end test");
+  ASSERT_TRUE(SaveAtremModel(dir, net, "front end test").ok());
   const auto with_atrem = MakePerceptionFrontEnd(on, 1);
   const auto without = MakePerceptionFrontEnd(off, 1);
   ASSERT_EQ(with_atrem->state_dim(), without->state_dim());

@@ -2,6 +2,7 @@
 
 #include <memory>
 
+#include "common/config/config.h"
 #include "common/perception/atrem_model.h"
 #include "common/perception/atrem_track_predictor.h"
 #include "common/perception/perception_pipeline.h"
@@ -15,7 +16,16 @@ class AtremFrontEnd final : public ObservationPipeline {
   AtremFrontEnd(const config::Config& config, int expected_copies, const std::string& model_dir)
       : predictor_(std::make_unique<AtremTrackPredictor>(AtremShape::FromConfig(config.perception(), config.env()),
                                                          config.perception().predictor().seed())) {
-    if (!model_dir.empty()) LoadAtremModel(model_dir, &predictor_->network());
+    if (!model_dir.empty()) {
+      // A model the process cannot start without: its start-up error, naming
+      // the setting when the directory came from the configuration.
+      if (const util::Status st = LoadAtremModel(model_dir, &predictor_->network()); !st.ok()) {
+        throw config::ConfigError((model_dir == config.perception().atrem_init()
+                                       ? "perception.atrem_init (" + model_dir + ") cannot be loaded: "
+                                       : std::string()) +
+                                  st.message());
+      }
+    }
     pipeline_ = std::make_unique<PerceptionPipeline>(config, expected_copies, predictor_.get());
   }
   int obs_dim() const override { return pipeline_->obs_dim(); }

@@ -31,8 +31,9 @@ struct PerceptionFrontEnd {
 
 // `config` must have passed config::Validate. `atrem_model_dir` (may be
 // empty) overrides perception.atrem_init, e.g. the "atrem" directory of a
-// checkpoint. Throws std::runtime_error when the model directory cannot be
-// loaded into the configured network (atrem_model.h).
+// checkpoint. Throws config::ConfigError (a start-up error, exit 2) when
+// the model directory cannot be loaded into the configured network
+// (atrem_model.h), naming perception.atrem_init when it came from there.
 PerceptionFrontEnd BuildPerceptionFrontEnd(const config::Config& config, int expected_copies,
                                            const std::string& atrem_model_dir = "");
 
