@@ -52,9 +52,10 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
 // evaluated with the configuration as given, and the user is told what to
 // pass if it was trained otherwise.
 void TakePolicyInputFromCheckpoint(const EvalArgs& args, const std::string& resolved, config::Config* cfg) {
-  config::Config saved;
+  const util::StatusOr<std::optional<config::Config>> record = config::ReadPolicyInput(resolved);
+  if (!record.ok()) throw BadInput{"--checkpoint " + args.checkpoint + ": " + record.status().message()};
   try {
-    if (!config::ReadPolicyInput(resolved, &saved)) {
+    if (!record->has_value()) {
       std::fprintf(stderr,
                    "eval: warning: checkpoint %s does not record its policy-input settings (written by an older "
                    "build); evaluating it with this configuration's env.observation %s, perception.pag_kf %s, "
@@ -64,7 +65,7 @@ void TakePolicyInputFromCheckpoint(const EvalArgs& args, const std::string& reso
                    cfg->perception().pag_kf() ? "true" : "false", cfg->perception().atrem() ? "true" : "false");
       return;
     }
-    for (const config::InputDifference& d : config::ResolvePolicyInput(saved, args.config.overrides, cfg)) {
+    for (const config::InputDifference& d : config::ResolvePolicyInput(**record, args.config.overrides, cfg)) {
       std::fprintf(stderr, "eval: %s %s, as the checkpoint was trained (the configuration says %s)\n", d.field.c_str(),
                    d.saved.c_str(), d.given.c_str());
     }

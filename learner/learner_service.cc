@@ -85,8 +85,9 @@ class LearnerService::Impl {
 
   int Run() {
     if (const util::StatusOr<std::string> resolved = ResolveCheckpointDir(checkpoint_dir_); resolved.ok()) {
-      CheckPolicyInputOfCheckpoint(*resolved);
-      if (const util::Status st = agent_->Load(checkpoint_dir_); !st.ok()) {
+      util::Status st = CheckPolicyInputOfCheckpoint(*resolved);
+      if (st.ok()) st = agent_->Load(checkpoint_dir_);
+      if (!st.ok()) {
         // The run's own checkpoint does not load (corrupt, or another
         // agent's): training from scratch over it would lose it.
         spdlog::error("learner: cannot resume: {}", st.message());
@@ -213,12 +214,15 @@ class LearnerService::Impl {
 
   // A checkpoint trained on other policy-input settings (a same-size state
   // from the other front end, say) cannot be resumed: ConfigError naming
-  // the setting and both values.
-  void CheckPolicyInputOfCheckpoint(const std::string& resolved) const {
-    config::Config saved;
-    if (!config::ReadPolicyInput(resolved, &saved)) return;  // an older checkpoint
+  // the setting and both values (a contradiction of the configuration);
+  // a record that does not parse is DATA_LOSS.
+  [[nodiscard]] util::Status CheckPolicyInputOfCheckpoint(const std::string& resolved) const {
+    const util::StatusOr<std::optional<config::Config>> record = config::ReadPolicyInput(resolved);
+    if (!record.ok()) return record.status();
+    if (!record->has_value()) return util::Status::Ok();  // an older checkpoint
+    const config::Config& saved = **record;
     const std::vector<config::InputDifference> diffs = config::DiffPolicyInput(saved, config_);
-    if (diffs.empty()) return;
+    if (diffs.empty()) return util::Status::Ok();
     const config::InputDifference& d = diffs.front();
     throw config::ConfigError(d.field + " (" + d.given + ") does not match the checkpoint in " + checkpoint_dir_ +
                               ", trained with " + d.field + " " + d.saved + " (" + std::to_string(diffs.size()) +
@@ -409,7 +413,10 @@ class LearnerService::Impl {
       }
       // What the policy's input means (a crash before this line leaves a
       // checkpoint without it, read as one from an older build).
-      config::WritePolicyInput(checkpoint_dir_, config_);
+      if (const util::Status st = config::WritePolicyInput(checkpoint_dir_, config_); !st.ok()) {
+        spdlog::error("learner: checkpoint's policy-input record not written: {}", st.message());
+        return;
+      }
       // The bundle's ATREM part beside the agent (a crash between the two
       // leaves a checkpoint without it: StartAtrem then says so).
       if (atrem_ != nullptr) {

@@ -376,9 +376,9 @@ TEST(LearnerServiceResumeTest, RefusesACheckpointOfAnotherPolicyInput) {
     LearnerService first(kf, 0, MakeLearnerAgent(kf), &dds, stopped.token());
     ASSERT_EQ(first.Run(), 0);
   }
-  config::Config saved;
-  ASSERT_TRUE(config::ReadPolicyInput(dir.path() + "/checkpoint", &saved));
-  EXPECT_TRUE(saved.perception().pag_kf());
+  const util::StatusOr<std::optional<config::Config>> saved = config::ReadPolicyInput(dir.path() + "/checkpoint");
+  ASSERT_TRUE(saved.ok() && saved->has_value()) << saved.status();
+  EXPECT_TRUE((*saved)->perception().pag_kf());
   {
     LearnerService again(kf, 0, MakeLearnerAgent(kf), &dds, stopped.token());
     EXPECT_EQ(again.Run(), 0) << "the same run did not resume";

@@ -106,7 +106,7 @@ void AdoptPolicyInput(const Config& saved, Config* config) {
   *p->mutable_predictor() = in.perception().predictor();
 }
 
-void WritePolicyInput(const std::string& dir, const Config& config) {
+util::Status WritePolicyInput(const std::string& dir, const Config& config) {
   const std::string path = (std::filesystem::path(dir) / kPolicyInputFile).string();
   const std::string tmp = path + ".tmp";
   {
@@ -115,16 +115,23 @@ void WritePolicyInput(const std::string& dir, const Config& config) {
            "# The settings that make this checkpoint's policy input (docs/TRAINING.md).\n"
         << ToText(PolicyInputOf(config));
     out.close();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
+    if (!out) return util::Status::Internal("cannot write " + tmp);
   }
-  std::filesystem::rename(tmp, path);
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) return util::Status::Internal("cannot rename " + tmp + " to " + path + ": " + ec.message());
+  return util::Status::Ok();
 }
 
-bool ReadPolicyInput(const std::string& dir, Config* saved) {
+util::StatusOr<std::optional<Config>> ReadPolicyInput(const std::string& dir) {
   const std::string path = (std::filesystem::path(dir) / kPolicyInputFile).string();
-  if (!std::filesystem::exists(path)) return false;
-  *saved = ParseConfigFile(path);
-  return true;
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return std::optional<Config>();
+  try {
+    return std::optional<Config>(ParseConfigFile(path));
+  } catch (const ConfigError& e) {  // the parser's own error type: the file is not a record
+    return util::Status::DataLoss(std::string("policy-input record: ") + e.what());
+  }
 }
 
 std::vector<InputDifference> ResolvePolicyInput(const Config& saved, const std::vector<std::string>& overrides,

@@ -9,9 +9,12 @@
 #ifndef DTD3_COMMON_CONFIG_POLICY_INPUT_H_
 #define DTD3_COMMON_CONFIG_POLICY_INPUT_H_
 
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "common/util/status.h"
+#include "common/util/status_or.h"
 #include "idl/config.pb.h"
 
 namespace dtd3::config {
@@ -40,12 +43,14 @@ std::vector<InputDifference> DiffPolicyInput(const Config& saved, const Config& 
 void AdoptPolicyInput(const Config& saved, Config* config);
 
 // Writes PolicyInputOf(config) to DIR/policy_input.textproto (through a
-// temporary file and a rename). Throws std::runtime_error if it cannot.
-void WritePolicyInput(const std::string& dir, const Config& config);
+// temporary file and a rename). INTERNAL if it cannot (the previous record
+// stays).
+[[nodiscard]] util::Status WritePolicyInput(const std::string& dir, const Config& config);
 
-// True and `*saved` if DIR/policy_input.textproto exists (a checkpoint from
-// before the record has none); throws ConfigError if it cannot be parsed.
-bool ReadPolicyInput(const std::string& dir, Config* saved);
+// The record in DIR/policy_input.textproto; nullopt when there is none (a
+// checkpoint from before the record), DATA_LOSS naming the file when it
+// cannot be parsed.
+[[nodiscard]] util::StatusOr<std::optional<Config>> ReadPolicyInput(const std::string& dir);
 
 // What `dtd3 eval` does with a checkpoint's record: every policy-input
 // setting of `config` that differs from `saved` takes `saved`'s value, and

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -57,16 +58,25 @@ TEST(PolicyInputTest, TheRecordStatesDefaultsAndReadsBackEqual) {
       std::filesystem::temp_directory_path() / ("dtd3_policy_input_" + std::to_string(getpid()));
   std::filesystem::create_directories(dir);
   const Config saved = With({"perception.pag_kf=true", "perception.filter.gate_eta=7.5"});
-  WritePolicyInput(dir.string(), saved);
-  Config back;
-  ASSERT_TRUE(ReadPolicyInput(dir.string(), &back));
+  ASSERT_TRUE(WritePolicyInput(dir.string(), saved).ok());
+  const util::StatusOr<std::optional<Config>> record = ReadPolicyInput(dir.string());
+  ASSERT_TRUE(record.ok()) << record.status();
+  ASSERT_TRUE(record->has_value());
+  const Config& back = **record;
   EXPECT_TRUE(DiffPolicyInput(saved, back).empty());
   EXPECT_TRUE(back.perception().filter().has_window()) << "a default left implicit";
   EXPECT_EQ(back.perception().filter().window(), saved.perception().filter().window());
   EXPECT_DOUBLE_EQ(back.perception().filter().gate_eta(), 7.5);
   EXPECT_FALSE(back.perception().has_online()) << "training-only settings recorded";
+  {
+    std::ofstream(dir / kPolicyInputFile, std::ios::trunc) << "perception { pag_kf: maybe }\n";
+    const util::StatusOr<std::optional<Config>> bad = ReadPolicyInput(dir.string());
+    EXPECT_EQ(bad.status().code(), util::StatusCode::kDataLoss) << "a record that does not parse";
+  }
   std::filesystem::remove_all(dir);
-  EXPECT_FALSE(ReadPolicyInput(dir.string(), &back)) << "a checkpoint without the record";
+  const util::StatusOr<std::optional<Config>> none = ReadPolicyInput(dir.string());
+  ASSERT_TRUE(none.ok()) << none.status();
+  EXPECT_FALSE(none->has_value()) << "a checkpoint without the record";
 }
 
 // A differing setting from the configuration file is taken from the
