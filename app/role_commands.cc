@@ -49,14 +49,13 @@ void AddRoleOptions(CLI::App* app, RoleArgs* args) {
 // Declared after `registry` by the caller, so it stops before it.
 std::unique_ptr<metrics::MetricsServer> StartMetrics(const RoleArgs& args, const metrics::Registry* registry) {
   if (args.metrics_port == 0) return nullptr;
-  std::string error;
-  auto server = metrics::MetricsServer::Start(
-      args.metrics_address, args.metrics_port, [registry] { return registry->Render(); }, &error);
-  if (server == nullptr) {
-    throw BadInput{"--metrics-port (" + std::to_string(args.metrics_port) + "): " + error};
+  util::StatusOr<std::unique_ptr<metrics::MetricsServer>> server =
+      metrics::MetricsServer::Start(args.metrics_address, args.metrics_port, [registry] { return registry->Render(); });
+  if (!server.ok()) {
+    throw BadInput{"--metrics-port (" + std::to_string(args.metrics_port) + "): " + server.status().message()};
   }
-  spdlog::info("metrics on http://{}:{}/metrics", args.metrics_address, server->port());
-  return server;
+  spdlog::info("metrics on http://{}:{}/metrics", args.metrics_address, (*server)->port());
+  return std::move(server).value();
 }
 
 // Threads on purpose: one intra-op thread per role unless configured (two

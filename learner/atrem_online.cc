@@ -40,19 +40,21 @@ AtremOnline::~AtremOnline() = default;
 
 util::Status AtremOnline::LoadModel(const std::string& dir) { return perception::LoadAtremModel(dir, network_.get()); }
 
-std::string AtremOnline::Add(const float* inputs, const float* targets_m, const float* baseline_m, int n,
-                             int input_floats) {
+util::Status AtremOnline::Add(const float* inputs, const float* targets_m, const float* baseline_m, int n,
+                              int input_floats) {
   if (input_floats != input_floats_) {
-    return "input_floats " + std::to_string(input_floats) + " != " + std::to_string(input_floats_);
+    return util::Status::InvalidArgument("input_floats " + std::to_string(input_floats) +
+                                         " != " + std::to_string(input_floats_));
   }
-  if (n < 1) return "count " + std::to_string(n);
+  if (n < 1) return util::Status::InvalidArgument("count " + std::to_string(n));
   const size_t in = static_cast<size_t>(n) * input_floats_;
   for (size_t i = 0; i < in; ++i) {
-    if (!std::isfinite(inputs[i])) return "inputs[" + std::to_string(i) + "] is not finite";
+    if (!std::isfinite(inputs[i]))
+      return util::Status::InvalidArgument("inputs[" + std::to_string(i) + "] is not finite");
   }
   for (int i = 0; i < 2 * n; ++i) {
     if (!std::isfinite(targets_m[i]) || !std::isfinite(baseline_m[i])) {
-      return "targets_m/baseline_m[" + std::to_string(i) + "] is not finite";
+      return util::Status::InvalidArgument("targets_m/baseline_m[" + std::to_string(i) + "] is not finite");
     }
   }
   // Progressive validation: the network has never trained on these.
@@ -88,7 +90,7 @@ std::string AtremOnline::Add(const float* inputs, const float* targets_m, const 
     probe_in_.insert(probe_in_.end(), inputs, inputs + take * input_floats_);
   }
   added_ += n;
-  return "";
+  return util::Status::Ok();
 }
 
 AtremDrift AtremOnline::ProbeDrift() {

@@ -67,9 +67,10 @@ class AtremOnline {
   // perception::LoadAtremModel; the network is unchanged then.
   [[nodiscard]] util::Status LoadModel(const std::string& dir);
 
-  // n samples in the wire layout (AtremSamples). Returns "" when added, or
+  // n samples in the wire layout (AtremSamples). INVALID_ARGUMENT saying
   // why they were refused (nothing is added then).
-  std::string Add(const float* inputs, const float* targets_m, const float* baseline_m, int n, int input_floats);
+  [[nodiscard]] util::Status Add(const float* inputs, const float* targets_m, const float* baseline_m, int n,
+                                 int input_floats);
   // Call after every policy update; returns whether an ATREM step ran.
   bool AfterPolicyUpdate(int64_t updates);
 

@@ -26,8 +26,10 @@ config::Config S3d5(const std::vector<std::string>& extra = {}) {
 void Stream(const perception::AtremDataset& data, AtremOnline* online) {
   for (int first = 0; first < data.size(); first += 128) {
     const int n = std::min(128, data.size() - first);
-    ASSERT_EQ(online->Add(data.inputs.data() + static_cast<size_t>(first) * data.input_floats,
-                          data.target_m.data() + 2 * first, data.cv_m.data() + 2 * first, n, data.input_floats),
+    ASSERT_EQ(online
+                  ->Add(data.inputs.data() + static_cast<size_t>(first) * data.input_floats,
+                        data.target_m.data() + 2 * first, data.cv_m.data() + 2 * first, n, data.input_floats)
+                  .message(),
               "");
   }
 }
@@ -37,17 +39,17 @@ TEST(AtremOnlineTest, RefusesMalformedSamplesAndAddsNothing) {
   AtremOnline online(S3d5());
   const int f = 10 * 6;
   std::vector<float> in(2 * f, 0.1f), target(4, 0.5f), cv(4, 0.4f);
-  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 2, f - 6), "input_floats 54 != 60");
-  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 0, f), "count 0");
+  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 2, f - 6).message(), "input_floats 54 != 60");
+  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 0, f).message(), "count 0");
   in[f + 3] = std::numeric_limits<float>::infinity();
-  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 2, f), "inputs[63] is not finite");
+  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 2, f).message(), "inputs[63] is not finite");
   in[f + 3] = 0.1f;
   target[2] = std::numeric_limits<float>::quiet_NaN();
-  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 2, f), "targets_m/baseline_m[2] is not finite");
+  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 2, f).message(), "targets_m/baseline_m[2] is not finite");
   EXPECT_EQ(online.samples_added(), 0);
   EXPECT_EQ(online.buffered(), 0);
   target[2] = 0.5f;
-  EXPECT_EQ(online.Add(in.data(), target.data(), cv.data(), 2, f), "");
+  EXPECT_TRUE(online.Add(in.data(), target.data(), cv.data(), 2, f).ok());
   EXPECT_EQ(online.buffered(), 2);
 }
 

@@ -274,9 +274,10 @@ class LearnerService::Impl {
     } else if (n == 0 || m.inputs().size() != n * m.input_floats() || m.targets_m().size() != 2 * n ||
                m.baseline_m().size() != 2 * n) {
       why = "inconsistent sizes for count " + std::to_string(n);
-    } else {
-      why = atrem_->Add(m.inputs().data(), m.targets_m().data(), m.baseline_m().data(), static_cast<int>(n),
-                        m.input_floats());
+    } else if (const util::Status st = atrem_->Add(m.inputs().data(), m.targets_m().data(), m.baseline_m().data(),
+                                                   static_cast<int>(n), m.input_floats());
+               !st.ok()) {
+      why = st.message();
     }
     if (why.empty()) return;
     ++rejected_atrem_samples_;

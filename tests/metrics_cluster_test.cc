@@ -101,10 +101,9 @@ TEST_F(MetricsClusterTest, ReplayServesItsStatusCountersOnMetricsPort) {
 TEST_F(MetricsClusterTest, TakenMetricsPortStopsTheRoleAtStartWithExitTwo) {
   TestRun run("metrics_taken");
   const std::string config = run.WriteConfig("s1d1", kFast);
-  std::string error;
-  auto squatter = metrics::MetricsServer::Start("127.0.0.1", 0, [] { return std::string(); }, &error);
-  ASSERT_NE(squatter, nullptr) << error;
-  const std::string port = std::to_string(squatter->port());
+  auto squatter = metrics::MetricsServer::Start("127.0.0.1", 0, [] { return std::string(); });
+  ASSERT_TRUE(squatter.ok()) << squatter.status();
+  const std::string port = std::to_string((*squatter)->port());
   for (const std::string role : {"replay", "actor"}) {
     const Result r = RunDtd3(role + " --config " + config + " --metrics-address 127.0.0.1 --metrics-port " + port);
     EXPECT_EQ(r.status, 2) << r.output;

@@ -17,8 +17,8 @@ struct MetricsServer::Impl {
   std::thread thread;
 };
 
-std::unique_ptr<MetricsServer> MetricsServer::Start(const std::string& address, int port, Render render,
-                                                    std::string* error) {
+util::StatusOr<std::unique_ptr<MetricsServer>> MetricsServer::Start(const std::string& address, int port,
+                                                                    Render render) {
   auto impl = std::make_unique<Impl>();
   httplib::Server& s = impl->server;
   // A scrape is one small GET: two connection threads, no keep-alive (a
@@ -45,9 +45,8 @@ std::unique_ptr<MetricsServer> MetricsServer::Start(const std::string& address, 
   }
   if (!ok) {
     const int e = errno;
-    *error = "cannot listen on " + address + ":" + std::to_string(port) + ": " +
-             (e != 0 ? std::strerror(e) : "not an address of this host");
-    return nullptr;
+    return util::Status::InvalidArgument("cannot listen on " + address + ":" + std::to_string(port) + ": " +
+                                         (e != 0 ? std::strerror(e) : "not an address of this host"));
   }
   impl->thread = std::thread([srv = &impl->server] { srv->listen_after_bind(); });
   return std::unique_ptr<MetricsServer>(new MetricsServer(std::move(impl), bound));

@@ -15,6 +15,8 @@
 #include <memory>
 #include <string>
 
+#include "common/util/status_or.h"
+
 namespace dtd3::metrics {
 
 class MetricsServer {
@@ -22,10 +24,10 @@ class MetricsServer {
   using Render = std::function<std::string()>;
 
   // Binds `address`:`port` (port 0: any free port, see port()) and starts
-  // serving. Returns nullptr and sets `*error` ("cannot listen on
-  // 127.0.0.1:9100: Address already in use") if the port cannot be bound.
-  static std::unique_ptr<MetricsServer> Start(const std::string& address, int port, Render render,
-                                              std::string* error);
+  // serving. INVALID_ARGUMENT ("cannot listen on 127.0.0.1:9100: Address
+  // already in use") if the port cannot be bound.
+  [[nodiscard]] static util::StatusOr<std::unique_ptr<MetricsServer>> Start(const std::string& address, int port,
+                                                                            Render render);
   ~MetricsServer();
   MetricsServer(const MetricsServer&) = delete;
   MetricsServer& operator=(const MetricsServer&) = delete;

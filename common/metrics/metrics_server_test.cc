@@ -10,10 +10,9 @@ namespace {
 
 TEST(MetricsServerTest, ServesRenderedTextOnGetMetrics) {
   std::atomic<int> calls{0};
-  std::string error;
-  auto server = MetricsServer::Start(
-      "127.0.0.1", 0, [&] { return "m " + std::to_string(++calls) + "\n"; }, &error);
-  ASSERT_NE(server, nullptr) << error;
+  auto started = MetricsServer::Start("127.0.0.1", 0, [&] { return "m " + std::to_string(++calls) + "\n"; });
+  ASSERT_TRUE(started.ok()) << started.status();
+  const auto& server = *started;
   ASSERT_GT(server->port(), 0);
   httplib::Client client("127.0.0.1", server->port());
   client.set_connection_timeout(2, 0);
@@ -32,28 +31,26 @@ TEST(MetricsServerTest, ServesRenderedTextOnGetMetrics) {
 }
 
 TEST(MetricsServerTest, TakenPortIsAClearError) {
-  std::string error;
-  auto first = MetricsServer::Start("127.0.0.1", 0, [] { return std::string(); }, &error);
-  ASSERT_NE(first, nullptr) << error;
-  auto second = MetricsServer::Start("127.0.0.1", first->port(), [] { return std::string(); }, &error);
-  EXPECT_EQ(second, nullptr);
-  EXPECT_NE(error.find("cannot listen on 127.0.0.1:" + std::to_string(first->port())), std::string::npos) << error;
+  auto first = MetricsServer::Start("127.0.0.1", 0, [] { return std::string(); });
+  ASSERT_TRUE(first.ok()) << first.status();
+  auto second = MetricsServer::Start("127.0.0.1", (*first)->port(), [] { return std::string(); });
+  EXPECT_EQ(second.status().code(), util::StatusCode::kInvalidArgument);
+  const std::string error = second.status().message();
+  EXPECT_NE(error.find("cannot listen on 127.0.0.1:" + std::to_string((*first)->port())), std::string::npos) << error;
   EXPECT_NE(error.find("in use"), std::string::npos) << error;
 }
 
 TEST(MetricsServerTest, StopsPromptlyRightAfterStart) {
   for (int i = 0; i < 20; ++i) {
-    std::string error;
-    auto server = MetricsServer::Start("127.0.0.1", 0, [] { return std::string(); }, &error);
-    ASSERT_NE(server, nullptr) << error;
+    auto server = MetricsServer::Start("127.0.0.1", 0, [] { return std::string(); });
+    ASSERT_TRUE(server.ok()) << server.status();
   }  // destructors join; ctest's timeout bounds a hang
 }
 
 TEST(MetricsServerTest, BadAddressIsAClearError) {
-  std::string error;
-  auto server = MetricsServer::Start("203.0.113.77", 0, [] { return std::string(); }, &error);
-  EXPECT_EQ(server, nullptr);
-  EXPECT_NE(error.find("cannot listen on 203.0.113.77:0"), std::string::npos) << error;
+  auto server = MetricsServer::Start("203.0.113.77", 0, [] { return std::string(); });
+  EXPECT_FALSE(server.ok());
+  EXPECT_NE(server.status().message().find("cannot listen on 203.0.113.77:0"), std::string::npos) << server.status();
 }
 
 }  // namespace
