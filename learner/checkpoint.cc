@@ -97,8 +97,6 @@ StatusOr<std::string> ResolveCheckpointDir(const std::string& dir) {
   return Status::NotFound("checkpoint: no checkpoint at " + dir + " (no " + kManifest + ")");
 }
 
-bool CheckpointExists(const std::string& dir) { return ResolveCheckpointDir(dir).ok(); }
-
 Status WriteTextFile(const std::string& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out << text;

@@ -67,8 +67,6 @@ struct CheckpointManifest {
 // `dir` if it holds a manifest, else "<dir>.old" if that does (a crash
 // between CommitCheckpoint's renames); NOT_FOUND otherwise.
 [[nodiscard]] util::StatusOr<std::string> ResolveCheckpointDir(const std::string& dir);
-// True if `dir` (or "<dir>.old") holds a checkpoint to resume from.
-bool CheckpointExists(const std::string& dir);
 
 [[nodiscard]] util::Status WriteManifest(const std::string& checkpoint_dir, const CheckpointManifest& manifest);
 // DATA_LOSS naming the file and the missing or bad key.
