@@ -497,6 +497,7 @@ ActorCounters ActorService::Counters() const { return impl_->Counters(); }
 
 int RunActorService(const config::Config& config, int actor_id, int64_t max_env_steps, metrics::Registry* metrics) {
   dds::DdsContext dds(config.transport(), "actor-" + std::to_string(actor_id), dds::SecurityRole::kActor);
+  dds.WatchOwnShmPorts();  // a process cut off from later peers restarts (docs/QOS.md)
   ActorService service(config, actor_id, std::make_unique<ActorCore>(config, actor_id), &dds, util::StopToken(),
                        metrics);
   return service.Run(max_env_steps);

@@ -16,6 +16,9 @@ namespace dtd3::app {
 inline constexpr int kExitOk = 0;
 inline constexpr int kExitFailure = 1;
 inline constexpr int kExitBadInput = 2;
+// The role stopped to be started again (EX_TEMPFAIL): dtd3 launch
+// restarts it like any failure (a shared-memory port cut off, docs/QOS.md).
+inline constexpr int kExitRestart = 75;
 
 struct Command {
   CLI::App* app = nullptr;

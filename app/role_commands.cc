@@ -65,6 +65,10 @@ void SetThreads(int n) {
   nn::SetTorchThreads(n);
 }
 
+// A role that stopped to be started again (util::RequestRestart) exits
+// with kExitRestart, whatever its service returned.
+int ExitStatus(int service_status) { return util::RestartRequested() ? kExitRestart : service_status; }
+
 }  // namespace
 
 Command AddReplayCommand(CLI::App* parent) {
@@ -81,7 +85,7 @@ Command AddReplayCommand(CLI::App* parent) {
             metrics::Registry registry;
             const auto server = StartMetrics(*args, &registry);
             util::InstallStopSignalHandlers();
-            return replay::RunReplayService(c, policy::TransitionLayoutFor(c), *options, &registry);
+            return ExitStatus(replay::RunReplayService(c, policy::TransitionLayoutFor(c), *options, &registry));
           }};
 }
 
@@ -96,7 +100,7 @@ Command AddLearnerCommand(CLI::App* parent) {
             const auto server = StartMetrics(*args, &registry);
             util::InstallStopSignalHandlers();
             SetThreads(c.learner().torch_threads());
-            return learner::RunLearnerService(c, 0, &registry);
+            return ExitStatus(learner::RunLearnerService(c, 0, &registry));
           }};
 }
 
@@ -114,7 +118,7 @@ Command AddActorCommand(CLI::App* parent) {
             const auto server = StartMetrics(*args, &registry);
             util::InstallStopSignalHandlers();
             SetThreads(c.actor().torch_threads());
-            return actor::RunActorService(c, args->id, args->max_env_steps, &registry);
+            return ExitStatus(actor::RunActorService(c, args->id, args->max_env_steps, &registry));
           }};
 }
 

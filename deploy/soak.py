@@ -157,8 +157,8 @@ def replay_losses(run_dir, kill_times):
 
 def dump_backtraces(run_dir, pids, path):
     """Every role's thread backtraces (gdb, if installed) and the /dev/shm
-    listing into `path`: what a stalled cluster was waiting on."""
-    with open(path, "w") as out:
+    listing, appended to `path`: what a stalled cluster was waiting on."""
+    with open(path, "a") as out:
         out.write(subprocess.run(["ls", "-la", "/dev/shm"], capture_output=True, text=True).stdout)
         if not shutil.which("gdb"):
             out.write("gdb is not installed: no backtraces\n")
@@ -409,16 +409,25 @@ def main():
                        f"{lost} items lost over {len(losses)} kills"
                        + (f"; over the bound: {over}" if over else "")))
         # A slope over a short window is mostly a new process's start-up
-        # growth: only windows of at least min_window_s are judged.
-        min_window_s = min(300.0, 0.4 * 60 * args.minutes)
+        # growth: only windows of at least min_window_s are judged. With a
+        # kill every 5-15 s among six roles a role's last process seldom
+        # lives that long, so each role is judged by its longest-lived
+        # process of the run, past that process's first minute (libraries
+        # load, peers' segments are mapped, the replay table and the
+        # allocators warm up).
+        min_window_s = min(240.0, 0.4 * 60 * args.minutes)
+        by_process = {}
+        for t, r, pid, m in rss_log:
+            by_process.setdefault((r, pid), []).append((t, m))
         for r in roles:
-            # The role's current process, past its first minute (libraries
-            # load, the replay table and the allocators warm up) and past
-            # the first third of the run.
-            first = rss[r][0][0] if rss[r] else 0
-            samples = [(t, m) for t, m in rss[r] if t >= max(first + 60, 60 * args.minutes / 3)]
-            windows[r] = samples[-1][0] - samples[0][0] if len(samples) >= 2 else 0.0
-            slopes[r] = slope_mb_per_min(samples)
+            windows[r], slopes[r] = 0.0, 0.0
+            for (role, _), curve in by_process.items():
+                if role != r:
+                    continue
+                samples = [(t, m) for t, m in curve if t >= curve[0][0] + 60]
+                w = samples[-1][0] - samples[0][0] if len(samples) >= 2 else 0.0
+                if w > windows[r]:
+                    windows[r], slopes[r] = w, slope_mb_per_min(samples)
         judged = {r: v for r, v in slopes.items() if windows[r] >= min_window_s}
         worst = max(judged, key=lambda k: judged[k]) if judged else ""
         checks.append((f"resident memory grows <= {RSS_SLOPE_LIMIT_MB_PER_MIN} MB/min per role",
@@ -447,7 +456,7 @@ def main():
     print("|---|---|---|")
     for name, ok, what in checks:
         print(f"| {name} | {'yes' if ok else '**no**'} | {what} |")
-    print("\n| role | resident MB at the end | slope of its last process, after its first minute and the run's first third, MB/min | over, min |")
+    print("\n| role | resident MB at the end | slope of its longest-lived process, after its first minute, MB/min | over, min |")
     print("|---|---|---|---|")
     for r in roles:
         last = rss[r][-1][1] if rss[r] else float("nan")

@@ -630,6 +630,7 @@ std::unique_ptr<Agent> MakeLearnerAgent(const config::Config& config) {
 
 int RunLearnerService(const config::Config& config, int learner_id, metrics::Registry* metrics) {
   dds::DdsContext dds(config.transport(), "learner-" + std::to_string(learner_id), dds::SecurityRole::kLearner);
+  dds.WatchOwnShmPorts();  // a process cut off from later peers restarts (docs/QOS.md)
   LearnerService service(config, learner_id, MakeLearnerAgent(config), &dds, util::StopToken(), metrics);
   return service.Run();
 }

@@ -611,6 +611,7 @@ std::unique_ptr<Table> MakeReplayTable(const config::Config& config, const dds::
 int RunReplayService(const config::Config& config, const dds::TransitionLayout& layout,
                      const ReplayServiceOptions& options, metrics::Registry* metrics) {
   dds::DdsContext dds(config.transport(), "replay", dds::SecurityRole::kReplay);
+  dds.WatchOwnShmPorts();  // a process cut off from later peers restarts (docs/QOS.md)
   ReplayService service(config, layout, MakeReplayTable(config, layout), &dds, util::StopToken(), options, metrics);
   return service.Run();
 }

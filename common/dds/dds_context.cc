@@ -4,6 +4,7 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fcntl.h>
+#include <spdlog/spdlog.h>
 #include <sys/file.h>
 #include <unistd.h>
 
@@ -12,7 +13,9 @@
 #include <cstdlib>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <filesystem>
+#include <fstream>
 #include <memory>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <system_error>
@@ -20,6 +23,7 @@
 
 #include "common/config/config.h"
 #include "common/dds/shm_sweep.h"
+#include "common/util/shutdown.h"
 
 namespace dtd3::dds {
 
@@ -31,6 +35,14 @@ namespace {
 constexpr uint32_t kShmSegmentBytes = 16u << 20;    // 16 MB segment (docs/QOS.md)
 constexpr uint32_t kShmMaxMessageBytes = 2u << 20;  // 2 MB message, <= segment
 constexpr uint32_t kUdpSocketBufferBytes = 4u << 20;
+// How long a peer that opens one of our shm ports waits for its listeners
+// to show they are alive before it removes the port and makes it anew
+// (Fast DDS's default: 1 s). A listener stopped longer than this (SIGSTOP,
+// a debugger, a machine that did not schedule it) is cut off from every
+// later peer, so it is well above a short stop; the price is a new
+// participant's wait on the port of a listener that really died (once per
+// death: the port is made anew then). Longer stops: WatchOwnShmPorts.
+constexpr uint32_t kShmHealthyCheckMs = 8000;
 
 // Discovery tuned for processes that come and go: announce often at start
 // (the default 5 x 100 ms is easily missed while peers are still starting,
@@ -52,6 +64,7 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
     auto shm = std::make_shared<frtps::SharedMemTransportDescriptor>();
     shm->segment_size(kShmSegmentBytes);
     shm->max_message_size(kShmMaxMessageBytes);
+    shm->healthy_check_timeout_ms(kShmHealthyCheckMs);
     qos.transport().user_transports.push_back(shm);
     qos.transport().use_builtin_transports = false;
   } else if (name == "udp") {
@@ -177,7 +190,7 @@ void AnnounceToLiveShmParticipants(int domain_id, int base, int max_ids, fdds::D
 }
 
 fdds::DomainParticipant* CreateWithUnusedShmPorts(fdds::DomainParticipantFactory* factory, int domain_id,
-                                                  fdds::DomainParticipantQos* qos) {
+                                                  fdds::DomainParticipantQos* qos, std::vector<int>* own_ports) {
   const int base = 7400 + 250 * domain_id + 10;
   const int max_ids = std::clamp((65535 - base - 1) / 2, 1, kMaxShmIds);  // ports stay below 65536
   AnnounceToLiveShmParticipants(domain_id, base, max_ids, qos);
@@ -189,6 +202,7 @@ fdds::DomainParticipant* CreateWithUnusedShmPorts(fdds::DomainParticipantFactory
     qos->wire_protocol().participant_id = id;
     if (auto* p = factory->create_participant(domain_id, *qos)) {
       counter.Store(first + static_cast<uint64_t>(k) + 1);
+      *own_ports = {base + 2 * id, base + 2 * id + 1};  // discovery (metatraffic) and data unicast
       return p;
     }
   }
@@ -251,7 +265,7 @@ DdsContext::DdsContext(const config::TransportConfig& transport, const std::stri
     if (secure_) ApplySecurity(transport.security_dir(), role, &qos);
     UseDiscoveryServers(transport.discovery_server(), &qos);
     if (profile_ == "shm") {
-      participant_ = CreateWithUnusedShmPorts(factory, transport.domain_id(), &qos);
+      participant_ = CreateWithUnusedShmPorts(factory, transport.domain_id(), &qos, &own_shm_ports_);
     } else {
       participant_ = factory->create_participant(transport.domain_id(), qos);
     }
@@ -274,9 +288,53 @@ DdsContext::DdsContext(const config::TransportConfig& transport, const std::stri
 }
 
 DdsContext::~DdsContext() {
+  if (watch_.joinable()) {
+    {
+      util::MutexLock lock(watch_mu_);
+      watch_stop_ = true;
+    }
+    watch_cv_.NotifyAll();
+    watch_.join();
+  }
   if (participant_ != nullptr) {
     participant_->delete_contained_entities();
     fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
+}
+
+std::vector<int> DdsContext::OrphanedShmPorts() const {
+  if (own_shm_ports_.empty()) return {};
+  std::ifstream in("/proc/self/maps");
+  std::ostringstream maps;
+  maps << in.rdbuf();
+  std::vector<int> orphaned;
+  for (const int port : DeletedShmPorts(maps.str())) {
+    if (std::find(own_shm_ports_.begin(), own_shm_ports_.end(), port) != own_shm_ports_.end()) {
+      orphaned.push_back(port);
+    }
+  }
+  return orphaned;
+}
+
+void DdsContext::WatchOwnShmPorts(std::chrono::milliseconds period) {
+  if (own_shm_ports_.empty() || watch_.joinable()) return;
+  watch_ = std::thread([this, period] { WatchLoop(period); });
+}
+
+void DdsContext::WatchLoop(std::chrono::milliseconds period) {
+  util::UniqueLock lock(watch_mu_);
+  while (!watch_stop_) {
+    watch_cv_.WaitUntil(lock, std::chrono::steady_clock::now() + period);
+    if (watch_stop_) return;
+    const std::vector<int> orphaned = OrphanedShmPorts();
+    if (orphaned.empty()) continue;
+    spdlog::error(
+        "dds: the shared-memory port {} this process listens on was removed and made anew by a peer (this "
+        "process did not answer its health check: stopped?); peers that start from now on would never reach "
+        "it, so it stops to be started again (docs/QOS.md)",
+        orphaned.front());
+    util::RequestRestart();
+    return;
   }
 }
 

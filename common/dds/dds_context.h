@@ -21,6 +21,7 @@
 #ifndef DTD3_COMMON_DDS_DDS_CONTEXT_H_
 #define DTD3_COMMON_DDS_DDS_CONTEXT_H_
 
+#include <chrono>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/Subscriber.hpp>
@@ -28,6 +29,8 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <map>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "common/dds/security.h"
 #include "common/util/mutex.h"
@@ -55,15 +58,41 @@ class DdsContext {
   const std::string& profile() const { return profile_; }
   bool secure() const { return secure_; }
 
+  // The shm profile's own ports of this participant: the discovery and the
+  // data port it alone listens on (empty on other profiles, or when Fast
+  // DDS chose the participant id).
+  const std::vector<int>& own_shm_ports() const { return own_shm_ports_; }
+  // Those own ports whose segment was removed from /dev/shm under this
+  // process (DeletedShmPorts of /proc/self/maps). Fast DDS removes and
+  // makes anew the port of a listener that does not answer its health
+  // check, such as a process stopped (SIGSTOP, a debugger) longer than the
+  // check's timeout: this process then listens on a segment nobody can
+  // open any more, and every peer that comes later never reaches it
+  // (docs/QOS.md, "A stopped process's ports").
+  std::vector<int> OrphanedShmPorts() const;
+  // Checks OrphanedShmPorts every `period` on a thread of its own and, the
+  // first time any is found, logs it and calls util::RequestRestart(): the
+  // role stops as on SIGTERM and exits for launch to start it again, found
+  // by every peer. For the role processes (not for tests that share a
+  // process). No-op without own shm ports.
+  void WatchOwnShmPorts(std::chrono::milliseconds period = std::chrono::seconds(2));
+
  private:
+  void WatchLoop(std::chrono::milliseconds period);
+
   std::string namespace_;
   std::string profile_;
   bool secure_ = false;
   eprosima::fastdds::dds::DomainParticipant* participant_ = nullptr;
   eprosima::fastdds::dds::Publisher* publisher_ = nullptr;
   eprosima::fastdds::dds::Subscriber* subscriber_ = nullptr;
+  std::vector<int> own_shm_ports_;
   util::Mutex mu_;
   std::map<std::string, eprosima::fastdds::dds::Topic*> topics_ GUARDED_BY(mu_);
+  util::Mutex watch_mu_;
+  util::CondVar watch_cv_;
+  bool watch_stop_ GUARDED_BY(watch_mu_) = false;
+  std::thread watch_;
 };
 
 }  // namespace dtd3::dds

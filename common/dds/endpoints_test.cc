@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "common/dds/checked_type.h"
 #include "common/dds/dds_context.h"
@@ -115,6 +116,28 @@ TEST(DdsContextTest, ANewParticipantIsFoundWhenTheSharedDiscoveryPortIsLost) {
   EXPECT_TRUE(writer.WaitForMatch(1, 10s).ok()) << "the second participant was never found";
   for (int i = 0; i < 500 && reader.matched() < 1; ++i) std::this_thread::sleep_for(10ms);
   EXPECT_GE(reader.matched(), 1);
+}
+
+// A peer whose health check a listener does not answer (a process stopped
+// past the check's timeout) removes the listener's port and makes it anew;
+// the listener keeps a segment nobody can open any more. Here the removal
+// is done by hand: the participant must see its own port cut off (the
+// watchdog then restarts the role), and not a port it does not own.
+TEST(DdsContextTest, AnOwnPortRemovedUnderTheParticipantIsFoundCutOff) {
+  config::TransportConfig transport;
+  transport.set_domain_id(1 + (getpid() * 17) % 230);
+  transport.set_run_namespace("cut" + std::to_string(getpid()));
+  transport.set_participant_profile("shm");
+  DdsContext a(transport, "listener");
+  ASSERT_EQ(a.own_shm_ports().size(), 2u);
+  EXPECT_TRUE(a.OrphanedShmPorts().empty());
+  const std::string shared = "/dev/shm/fastrtps_port" + std::to_string(7400 + 250 * transport.domain_id());
+  ASSERT_EQ(std::remove(shared.c_str()), 0) << shared;
+  EXPECT_TRUE(a.OrphanedShmPorts().empty()) << "the shared discovery port is not this participant's own";
+  const int own = a.own_shm_ports().front();
+  const std::string port = "/dev/shm/fastrtps_port" + std::to_string(own);
+  ASSERT_EQ(std::remove(port.c_str()), 0) << port << " should exist: the participant listens on it";
+  EXPECT_EQ(a.OrphanedShmPorts(), std::vector<int>{own});
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
 #include <ctime>
@@ -68,6 +69,27 @@ int ShmPortOfFile(const std::string& name, const std::string& suffix) {
     port = 10 * port + (name[i] - '0');
   }
   return port;
+}
+
+std::vector<int> DeletedShmPorts(const std::string& proc_maps) {
+  static const std::string kPrefix = "/dev/shm/fastrtps_port", kDeleted = " (deleted)";
+  std::vector<int> ports;
+  size_t start = 0;
+  while (start < proc_maps.size()) {
+    size_t end = proc_maps.find('\n', start);
+    if (end == std::string::npos) end = proc_maps.size();
+    const std::string line = proc_maps.substr(start, end - start);
+    start = end + 1;
+    const size_t at = line.find(kPrefix);
+    if (at == std::string::npos || line.size() < kDeleted.size() ||
+        line.compare(line.size() - kDeleted.size(), kDeleted.size(), kDeleted) != 0) {
+      continue;
+    }
+    const std::string file = line.substr(at + 9, line.size() - kDeleted.size() - at - 9);  // "fastrtps_port<N>"
+    const int port = ShmPortOfFile(file);
+    if (port >= 0 && std::find(ports.begin(), ports.end(), port) == ports.end()) ports.push_back(port);
+  }
+  return ports;
 }
 
 int RemoveDeadShmSegments(const std::string& dir, std::chrono::seconds min_age,

@@ -18,6 +18,7 @@
 
 #include <chrono>
 #include <string>
+#include <vector>
 
 namespace dtd3::dds {
 
@@ -31,6 +32,13 @@ ShmLock ShmLockState(const std::string& lock_path);
 // N of a Fast DDS port file's name "fastrtps_port<N><suffix>" (suffix ""
 // for the port's segment, "_el" for its listener's lock file), else -1.
 int ShmPortOfFile(const std::string& name, const std::string& suffix = "");
+
+// The ports N whose segment "/dev/shm/fastrtps_port<N>" is mapped in
+// `proc_maps` (the text of /proc/<pid>/maps) but was removed from
+// /dev/shm: the kernel marks such a mapping " (deleted)". A listener whose
+// own port is in this list is deaf to every peer that opens the port
+// after the removal (DdsContext's watchdog, docs/QOS.md).
+std::vector<int> DeletedShmPorts(const std::string& proc_maps);
 
 // Returns how many segments it removed (each with its lock file; ports
 // with their named mutex too).

@@ -1,15 +1,15 @@
 #include "common/dds/shm_sweep.h"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/file.h>
 #include <unistd.h>
-
-#include <gtest/gtest.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 namespace dtd3::dds {
 namespace {
@@ -84,6 +84,21 @@ TEST_F(ShmSweepTest, RemovesDeadParticipantsPortsButNotLiveOnesOrTheSharedPorts)
   EXPECT_TRUE(Exists("fastrtps_port57662"));
   EXPECT_TRUE(Exists("fastrtps_port57650"));
   EXPECT_TRUE(Exists("fastrtps_port57651"));
+}
+
+// A mapping of a port segment that was removed from /dev/shm is marked
+// " (deleted)" by the kernel; only those count, each port once.
+TEST(DeletedShmPortsTest, FindsThePortSegmentsRemovedUnderTheProcess) {
+  const std::string maps =
+      "7f00-7f10 rw-s 00000000 00:1a 11 /dev/shm/fastrtps_port7412 (deleted)\n"
+      "7f10-7f20 rw-s 00000000 00:1a 12 /dev/shm/fastrtps_port7413\n"
+      "7f20-7f30 rw-s 00000000 00:1a 13 /dev/shm/fastrtps_3f2a9c11d0e4b5a6 (deleted)\n"
+      "7f30-7f40 rw-s 00001000 00:1a 11 /dev/shm/fastrtps_port7412 (deleted)\n"
+      "7f40-7f50 r-xp 00000000 08:01 99 /usr/lib/libfastrtps.so.2.9 (deleted)\n"
+      "7f50-7f60 rw-s 00000000 00:1a 14 /dev/shm/fastrtps_port7400 (deleted)";
+  EXPECT_EQ(DeletedShmPorts(maps), (std::vector<int>{7412, 7400}));
+  EXPECT_TRUE(DeletedShmPorts("").empty());
+  EXPECT_TRUE(DeletedShmPorts("7f00-7f10 rw-s 0 00:1a 11 /dev/shm/fastrtps_port7412\n").empty());
 }
 
 TEST_F(ShmSweepTest, AMissingDirectoryRemovesNothing) {

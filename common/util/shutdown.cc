@@ -7,6 +7,7 @@ namespace dtd3::util {
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;
+std::atomic<bool> g_restart{false};
 
 extern "C" void OnStopSignal(int) { g_stop = 1; }
 
@@ -23,5 +24,10 @@ void InstallStopSignalHandlers() {
 
 bool StopRequested() { return g_stop != 0; }
 void RequestStop() { g_stop = 1; }
+void RequestRestart() {
+  g_restart.store(true);
+  g_stop = 1;
+}
+bool RestartRequested() { return g_restart.load(); }
 
 }  // namespace dtd3::util

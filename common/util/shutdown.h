@@ -8,6 +8,10 @@ namespace dtd3::util {
 void InstallStopSignalHandlers();
 bool StopRequested();
 void RequestStop();  // for in-process stops (budgets, fatal errors)
+// A stop after which the process wants to be started again (its role
+// command exits with app::kExitRestart, which dtd3 launch restarts).
+void RequestRestart();
+bool RestartRequested();
 
 }  // namespace dtd3::util
 
