@@ -6,10 +6,14 @@
 namespace dtd3::util {
 namespace {
 
-volatile std::sig_atomic_t g_stop = 0;
+// Written by the signal handler and by other threads (RequestStop, the DDS
+// port watchdog): a lock-free atomic is safe in both (a volatile
+// sig_atomic_t is not, between threads).
+std::atomic<int> g_stop{0};
+static_assert(std::atomic<int>::is_always_lock_free);
 std::atomic<bool> g_restart{false};
 
-extern "C" void OnStopSignal(int) { g_stop = 1; }
+extern "C" void OnStopSignal(int) { g_stop.store(1); }
 
 }  // namespace
 
@@ -22,11 +26,11 @@ void InstallStopSignalHandlers() {
   sigaction(SIGTERM, &action, nullptr);
 }
 
-bool StopRequested() { return g_stop != 0; }
-void RequestStop() { g_stop = 1; }
+bool StopRequested() { return g_stop.load() != 0; }
+void RequestStop() { g_stop.store(1); }
 void RequestRestart() {
   g_restart.store(true);
-  g_stop = 1;
+  g_stop.store(1);
 }
 bool RestartRequested() { return g_restart.load(); }
 
