@@ -35,14 +35,6 @@ namespace {
 constexpr uint32_t kShmSegmentBytes = 16u << 20;    // 16 MB segment (docs/QOS.md)
 constexpr uint32_t kShmMaxMessageBytes = 2u << 20;  // 2 MB message, <= segment
 constexpr uint32_t kUdpSocketBufferBytes = 4u << 20;
-// How long a peer that opens one of our shm ports waits for its listeners
-// to show they are alive before it removes the port and makes it anew
-// (Fast DDS's default: 1 s). A listener stopped longer than this (SIGSTOP,
-// a debugger, a machine that did not schedule it) is cut off from every
-// later peer, so it is well above a short stop; the price is a new
-// participant's wait on the port of a listener that really died (once per
-// death: the port is made anew then). Longer stops: WatchOwnShmPorts.
-constexpr uint32_t kShmHealthyCheckMs = 8000;
 
 // Discovery tuned for processes that come and go: announce often at start
 // (the default 5 x 100 ms is easily missed while peers are still starting,
@@ -64,7 +56,6 @@ fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::st
     auto shm = std::make_shared<frtps::SharedMemTransportDescriptor>();
     shm->segment_size(kShmSegmentBytes);
     shm->max_message_size(kShmMaxMessageBytes);
-    shm->healthy_check_timeout_ms(kShmHealthyCheckMs);
     qos.transport().user_transports.push_back(shm);
     qos.transport().use_builtin_transports = false;
   } else if (name == "udp") {
