@@ -261,8 +261,6 @@ def main():
     checks = []
     slopes = {}
     windows = {}  # role -> seconds its slope is taken over
-    rss = {r: [] for r in roles}  # role -> [(t, mb)] of its current process
-    rss_pid = {}
     last_kill = {r: -1e9 for r in roles}
     replay_kills = []  # wall times of the replay's SIGKILLs
     stopped = []  # (pid, resume_at)
@@ -324,12 +322,8 @@ def main():
                 if stalls and stalls[-1][1] is None and u != stalls[-1][2]:
                     stalls[-1][1] = now - start  # trains again
             for r, pid in pids.items():
-                if rss_pid.get(r) != pid:  # a new process: its own curve
-                    rss_pid[r] = pid
-                    rss[r] = []
                 m = rss_mb(pid)
                 if m is not None:
-                    rss[r].append((now - start, m))
                     rss_log.append((now - start, r, pid, m))
             for pid, at in list(stopped):
                 if now >= at:
@@ -458,8 +452,9 @@ def main():
         print(f"| {name} | {'yes' if ok else '**no**'} | {what} |")
     print("\n| role | resident MB at the end | slope of its longest-lived process, after its first minute, MB/min | over, min |")
     print("|---|---|---|---|")
+    last_mb = {r: m for _, r, _, m in rss_log}  # each role's newest sample
     for r in roles:
-        last = rss[r][-1][1] if rss[r] else float("nan")
+        last = last_mb.get(r, float("nan"))
         print(f"| {r} | {last:.0f} | {slopes.get(r, 0):.2f} | {windows.get(r, 0) / 60:.1f} |")
     # The run's record, outside the run directory (a tmpfs that goes away).
     with open(os.path.join(keep, "faults.csv"), "w") as out:

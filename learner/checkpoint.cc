@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <charconv>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -12,6 +11,7 @@
 #include <sstream>
 
 #include "common/util/check.h"
+#include "common/util/parse_int.h"
 
 namespace dtd3::learner {
 namespace {
@@ -45,14 +45,6 @@ StatusOr<std::string> ReadWholeFile(const std::string& path) {
   text << in.rdbuf();
   if (in.bad()) return Status::DataLoss("checkpoint: read error in " + path);
   return text.str();
-}
-
-// A decimal integer field of the manifest: the whole value, in range.
-template <typename Int>
-bool ParseInt(const std::string& text, Int* out) {
-  const char* end = text.data() + text.size();
-  auto [ptr, ec] = std::from_chars(text.data(), end, *out);
-  return ec == std::errc() && ptr == end;
 }
 
 }  // namespace
@@ -137,7 +129,8 @@ StatusOr<CheckpointManifest> ReadManifest(const std::string& checkpoint_dir) {
   CheckpointManifest m;
   m.kind = values["kind"];
   auto integer = [&](const char* k, auto* out) -> Status {
-    if (!ParseInt(values[k], out)) return bad(std::string("malformed value of ") + k + " (" + values[k] + ")");
+    if (!util::ParseWholeInt(values[k], out))
+      return bad(std::string("malformed value of ") + k + " (" + values[k] + ")");
     return Status::Ok();
   };
   DTD3_RETURN_IF_ERROR(integer("obs_dim", &m.obs_dim));

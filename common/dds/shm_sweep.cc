@@ -72,7 +72,7 @@ int ShmPortOfFile(const std::string& name, const std::string& suffix) {
 }
 
 std::vector<int> DeletedShmPorts(const std::string& proc_maps) {
-  static const std::string kPrefix = "/dev/shm/fastrtps_port", kDeleted = " (deleted)";
+  static const std::string kDir = "/dev/shm/", kDeleted = " (deleted)";
   std::vector<int> ports;
   size_t start = 0;
   while (start < proc_maps.size()) {
@@ -80,12 +80,13 @@ std::vector<int> DeletedShmPorts(const std::string& proc_maps) {
     if (end == std::string::npos) end = proc_maps.size();
     const std::string line = proc_maps.substr(start, end - start);
     start = end + 1;
-    const size_t at = line.find(kPrefix);
+    const size_t at = line.find(kDir + "fastrtps_port");
     if (at == std::string::npos || line.size() < kDeleted.size() ||
         line.compare(line.size() - kDeleted.size(), kDeleted.size(), kDeleted) != 0) {
       continue;
     }
-    const std::string file = line.substr(at + 9, line.size() - kDeleted.size() - at - 9);  // "fastrtps_port<N>"
+    const size_t name_at = at + kDir.size();  // "fastrtps_port<N>"
+    const std::string file = line.substr(name_at, line.size() - kDeleted.size() - name_at);
     const int port = ShmPortOfFile(file);
     if (port >= 0 && std::find(ports.begin(), ports.end(), port) == ports.end()) ports.push_back(port);
   }

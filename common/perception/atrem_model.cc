@@ -1,9 +1,10 @@
 #include "common/perception/atrem_model.h"
 
-#include <charconv>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+
+#include "common/util/parse_int.h"
 
 namespace dtd3::perception {
 namespace {
@@ -60,18 +61,14 @@ StatusOr<AtremModelInfo> ReadAtremModelInfo(const std::string& dir) {
   AtremModelInfo info;
   std::string line, format;
   bool have_hash = false, have_floats = false;
-  auto integer = [](const std::string& text, uint64_t* out) {
-    auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), *out);
-    return ec == std::errc() && ptr == text.data() + text.size();
-  };
   while (std::getline(in, line)) {
     const size_t space = line.find(' ');
     const std::string key = line.substr(0, space), value = space == std::string::npos ? "" : line.substr(space + 1);
     if (key == "format") format = value;
-    if (key == "layout_hash" && !(have_hash = integer(value, &info.layout_hash))) {
+    if (key == "layout_hash" && !(have_hash = util::ParseWholeInt(value, &info.layout_hash))) {
       return bad("malformed layout_hash (" + value + ")");
     }
-    if (key == "floats" && !(have_floats = integer(value, &info.floats)))
+    if (key == "floats" && !(have_floats = util::ParseWholeInt(value, &info.floats)))
       return bad("malformed floats (" + value + ")");
     if (key == "shape") info.shape = value;
     if (key == "note") info.note = value;
