@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 #include <string>
 
 #include "common/util/check.h"
@@ -12,21 +11,6 @@ namespace dtd3::replay {
 namespace {
 constexpr std::chrono::nanoseconds kMaxWait = std::chrono::hours(24 * 365 * 100);
 }  // namespace
-
-RateLimiter::Params RateLimiter::ParamsFromConfig(const ReplayConfig& config) {
-  Params p;
-  p.samples_per_insert = config.samples_per_insert();
-  p.min_size_to_sample = config.min_size_to_sample();
-  if (p.samples_per_insert == 0.0) {
-    p.min_diff = -std::numeric_limits<double>::infinity();
-    p.max_diff = std::numeric_limits<double>::infinity();
-  } else {
-    const double center = p.samples_per_insert * static_cast<double>(p.min_size_to_sample);
-    p.min_diff = center - config.samples_per_insert_error_buffer();
-    p.max_diff = center + config.samples_per_insert_error_buffer();
-  }
-  return p;
-}
 
 RateLimiter::RateLimiter(util::Mutex* mu, const Params& params) : mu_(mu), params_(params) {
   DTD3_CHECK(mu != nullptr);

@@ -7,7 +7,8 @@
 //   CanInsert(n): size + n <= min_size_to_sample (filling up is free), or
 //                 diff + n * samples_per_insert <= max_diff
 //
-// With samples_per_insert = spi > 0 and error buffer e (FromConfig):
+// With samples_per_insert = spi > 0 and error buffer e (replay_config.h,
+// TablePartsFrom):
 // min_diff = spi * min_size - e, max_diff = spi * min_size + e, so once past
 // min size, samples stay within +-e of spi per insert. spi = 0 means no
 // ratio: min_diff = -inf, max_diff = +inf (sampling needs only min size,
@@ -33,7 +34,6 @@
 #include <cstdint>
 
 #include "common/util/mutex.h"
-#include "replay_server/replay_config.h"
 #include "replay_server/status.h"
 
 namespace dtd3::replay {
@@ -48,9 +48,6 @@ class RateLimiter {
     double min_diff = 0.0;
     double max_diff = 0.0;
   };
-  // Params of a validated ReplayConfig (see the header comment).
-  static Params ParamsFromConfig(const ReplayConfig& config);
-
   // `mu` is the table's mutex; it must outlive the limiter. CHECKs
   // min_size_to_sample >= 1, samples_per_insert >= 0, min_diff <= max_diff.
   RateLimiter(util::Mutex* mu, const Params& params);

@@ -7,6 +7,8 @@
 #include <limits>
 #include <thread>
 
+#include "replay_server/replay_config.h"
+
 namespace dtd3::replay {
 namespace {
 
@@ -24,7 +26,7 @@ RateLimiter::Params Ratio(double spi, int64_t min_size, double error_buffer) {
   config.set_samples_per_insert(spi);
   config.set_min_size_to_sample(min_size);
   config.set_samples_per_insert_error_buffer(error_buffer);
-  return RateLimiter::ParamsFromConfig(config);
+  return RateLimiterParamsFrom(config);
 }
 
 TEST(RateLimiterTest, ParamsFromConfigFollowReverb) {

@@ -1,17 +1,19 @@
 #include "replay_server/replay_bench.h"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <random>
-#include <thread>
-#include <unistd.h>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "common/util/check.h"
+#include "replay_server/replay_config.h"
 #include "replay_server/snapshot.h"
 #include "replay_server/table.h"
 
@@ -68,7 +70,7 @@ void RunReplayBench(std::ostream& out) {
   config.set_capacity(kCapacity);
   config.set_min_size_to_sample(1);
   config.set_samples_per_insert(0.0);  // no rate limiting: measure the core
-  Table table(config, shape);
+  Table table(TablePartsFrom(config), shape);
 
   std::mt19937_64 rng(1);
   std::uniform_real_distribution<float> value(-1.0f, 1.0f);
@@ -220,7 +222,7 @@ void RunReplaySnapshotBench(std::ostream& out) {
   config.set_capacity(kCapacity);
   config.set_min_size_to_sample(1);
   config.set_samples_per_insert(0.0);
-  Table table(config, shape);
+  Table table(TablePartsFrom(config), shape);
   std::mt19937_64 rng(2);
   std::uniform_real_distribution<float> value(-1.0f, 1.0f);
   TransitionBatch batch(kInsertBatch, shape);

@@ -86,7 +86,7 @@ class ReplayService::Impl {
 
   int Run() {
     spdlog::info("replay: table capacity {} sampler {} obs_dim {} on domain {} namespace '{}' profile {}",
-                 table_->capacity(), config::ReplayConfig::Sampler_Name(table_->sampler()), layout_.obs_dim,
+                 table_->capacity(), table_->prioritized() ? "PRIORITIZED" : "UNIFORM", layout_.obs_dim,
                  config_.transport().domain_id(), dds_->run_namespace(), dds_->profile());
     const bool snapshots = config_.replay().snapshot();
     if (snapshots) {
@@ -384,8 +384,9 @@ class ReplayService::Impl {
   // Loads the snapshot, if any. False: it cannot be restored and the server
   // must not start (ReplayServiceOptions::ignore_bad_snapshot not set).
   bool RestoreSnapshot() {
-    const SnapshotExpectation expect{layout_.Hash(), table_->shape(), table_->capacity(), table_->sampler(),
-                                     config_.replay().alpha()};
+    const SnapshotExpectation expect{layout_.Hash(), table_->shape(), table_->capacity(),
+                                     table_->prioritized() ? ReplayConfig::PRIORITIZED : ReplayConfig::UNIFORM,
+                                     table_->alpha()};
     const auto t0 = Clock::now();
     SnapshotContents c;
     Status st = ReadSnapshot(snapshot_dir_, expect, &c);
@@ -604,7 +605,8 @@ ReplayCounters ReplayService::Counters() const { return impl_->Counters(); }
 std::unique_ptr<Table> MakeReplayTable(const config::Config& config, const dds::TransitionLayout& layout) {
   // Keys start at wall-clock nanoseconds so a restarted server never
   // reissues a key a learner may still hold (its updates count stale).
-  return std::make_unique<Table>(config.replay(), TransitionShape{layout.obs_dim, layout.action_width()},
+  return std::make_unique<Table>(TablePartsFrom(config.replay()),
+                                 TransitionShape{layout.obs_dim, layout.action_width()},
                                  TableOptions{false, util::WallNanos()});
 }
 

@@ -42,7 +42,7 @@ std::vector<Column> Columns(TableState& t) {
       DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
 #undef DTD3_X
   };
-  if (t.sampler == ReplayConfig::PRIORITIZED) c.push_back({"priority", t.priorities.data(), sizeof(double), 1});
+  if (t.prioritized) c.push_back({"priority", t.priorities.data(), sizeof(double), 1});
   return c;
 }
 
@@ -149,7 +149,7 @@ Status WriteSnapshot(const std::string& dir, const SnapshotContents& contents, S
   h.set_obs_dim(t.shape.obs_dim);
   h.set_act_dim(t.shape.act_dim);
   h.set_capacity(t.capacity);
-  h.set_sampler(t.sampler);
+  h.set_sampler(t.prioritized ? ReplayConfig::PRIORITIZED : ReplayConfig::UNIFORM);
   h.set_alpha(t.alpha);
   h.set_key_base(t.key_base);
   h.set_next_key(t.next_key);
@@ -286,7 +286,7 @@ Status ReadSnapshot(const std::string& dir, const SnapshotExpectation& expect, S
   TableState& t = c.table;
   t.shape = expect.shape;
   t.capacity = h.capacity();
-  t.sampler = expect.sampler;
+  t.prioritized = expect.sampler == ReplayConfig::PRIORITIZED;
   t.alpha = h.alpha();
   t.key_base = h.key_base();
   t.next_key = h.next_key();
@@ -343,7 +343,7 @@ Status ReadSnapshot(const std::string& dir, const SnapshotExpectation& expect, S
   }
 
   t.items = TransitionBatch(t.size, t.shape);
-  if (t.sampler == ReplayConfig::PRIORITIZED) t.priorities.assign(t.size, 0.0);
+  if (t.prioritized) t.priorities.assign(t.size, 0.0);
   columns = Columns(t);
   for (size_t i = 0; i < columns.size(); ++i) {
     const uint64_t bytes = h.blocks(i).bytes();

@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "replay_server/replay_config.h"
 #include "replay_server/sequence_tracker.h"
 #include "replay_server/status.h"
 #include "replay_server/table.h"

@@ -103,7 +103,7 @@ class SnapshotRoundTripTest : public SnapshotTest, public ::testing::WithParamIn
 // calls give bit-identical results (keys, weights, probabilities, items).
 TEST_P(SnapshotRoundTripTest, RestoredTableContinuesExactlyAsTheOriginal) {
   const ReplayConfig config = MakeConfig(GetParam(), 64);
-  Table original(config, kShape, TableOptions{false, 1000});
+  Table original(TablePartsFrom(config), kShape, TableOptions{false, 1000});
   Fill(&original, 150);  // wrapped: 150 inserts into 64 slots
   const SnapshotContents written = Snapshot(&original);
   ASSERT_EQ(written.table.size, 64);
@@ -118,7 +118,7 @@ TEST_P(SnapshotRoundTripTest, RestoredTableContinuesExactlyAsTheOriginal) {
   EXPECT_EQ(read.created_unix_ns, 42u);
   EXPECT_EQ(read.senders, written.senders);
   EXPECT_EQ(read.sequence_gaps, 4u);
-  Table restored(config, kShape, TableOptions{false, 999999});  // its own first key is overridden
+  Table restored(TablePartsFrom(config), kShape, TableOptions{false, 999999});  // its own first key is overridden
   ASSERT_TRUE(restored.Restore(read.table).ok());
 
   const TableStats a = original.Stats(), b = restored.Stats();
@@ -172,11 +172,11 @@ INSTANTIATE_TEST_SUITE_P(Samplers, SnapshotRoundTripTest,
 
 TEST_F(SnapshotTest, EmptyTableRoundTrips) {
   const ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 16);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   ASSERT_TRUE(WriteSnapshot(dir_, Snapshot(&table)).ok());
   SnapshotContents read;
   ASSERT_TRUE(ReadSnapshot(dir_, Expect(config), &read).ok());
-  Table restored(config, kShape);
+  Table restored(TablePartsFrom(config), kShape);
   ASSERT_TRUE(restored.Restore(read.table).ok());
   EXPECT_EQ(restored.Stats().size, 0);
   EXPECT_EQ(restored.Stats().next_key, table.Stats().next_key);
@@ -188,7 +188,7 @@ TEST_F(SnapshotTest, EmptyTableRoundTrips) {
 TEST_F(SnapshotTest, ExportIsTheStateAtOneInstantWhileWritersGoOn) {
   constexpr int64_t kCapacity = 20000;
   const ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, kCapacity);
-  Table table(config, kShape, TableOptions{false, 0});
+  Table table(TablePartsFrom(config), kShape, TableOptions{false, 0});
   for (int64_t done = 0; done < kCapacity; done += 100) {
     ASSERT_TRUE(table.InsertBatch(Items(100, done).Span(), nullptr, kNoWait, nullptr).ok());
   }
@@ -240,7 +240,7 @@ TEST_F(SnapshotTest, ExportIsTheStateAtOneInstantWhileWritersGoOn) {
 
 TEST_F(SnapshotTest, ACorruptByteIsRefused) {
   const ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 64);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   Fill(&table, 100);
   ASSERT_TRUE(WriteSnapshot(dir_, Snapshot(&table)).ok());
   const auto size = std::filesystem::file_size(File());
@@ -274,7 +274,7 @@ TEST_F(SnapshotTest, ACorruptByteIsRefused) {
 
 TEST_F(SnapshotTest, ATruncatedOrOverlongFileIsRefused) {
   const ReplayConfig config = MakeConfig(ReplayConfig::UNIFORM, 64);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   Fill(&table, 100);
   ASSERT_TRUE(WriteSnapshot(dir_, Snapshot(&table)).ok());
   const auto size = std::filesystem::file_size(File());
@@ -295,7 +295,7 @@ TEST_F(SnapshotTest, ATruncatedOrOverlongFileIsRefused) {
 
 TEST_F(SnapshotTest, AnotherTablesSnapshotIsRefusedNamingTheMismatch) {
   const ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 64);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   Fill(&table, 30);
   ASSERT_TRUE(WriteSnapshot(dir_, Snapshot(&table)).ok());
   struct Case {
@@ -328,7 +328,7 @@ TEST_F(SnapshotTest, NoSnapshotIsNotFoundAndANewOneReplacesTheOld) {
   const ReplayConfig config = MakeConfig(ReplayConfig::UNIFORM, 64);
   SnapshotContents read;
   EXPECT_EQ(ReadSnapshot(dir_, Expect(config), &read).code(), StatusCode::kNotFound);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   Fill(&table, 20);
   ASSERT_TRUE(WriteSnapshot(dir_, Snapshot(&table)).ok());
   std::ofstream(File() + ".tmp") << "a half-written snapshot of a crashed server";  // ignored, overwritten
@@ -341,14 +341,14 @@ TEST_F(SnapshotTest, NoSnapshotIsNotFoundAndANewOneReplacesTheOld) {
 
 TEST_F(SnapshotTest, RestoreRefusesAUsedTableAndAnInconsistentState) {
   const ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 64);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   Fill(&table, 100);
   TableState state;
   table.Export(&state);
   EXPECT_EQ(table.Restore(state).code(), StatusCode::kFailedPrecondition);  // not fresh
 
   auto refused = [&](TableState bad, const std::string& why) {
-    Table fresh(config, kShape);
+    Table fresh(TablePartsFrom(config), kShape);
     const Status st = fresh.Restore(bad);
     EXPECT_FALSE(st.ok()) << why;
     EXPECT_NE(st.message().find(why), std::string::npos) << st;
@@ -373,7 +373,7 @@ TEST_F(SnapshotTest, RestoreRefusesAUsedTableAndAnInconsistentState) {
   bad = state;
   bad.rng_state = "not numbers";
   refused(bad, "rng_state");
-  Table other(MakeConfig(ReplayConfig::PRIORITIZED, 65), kShape);
+  Table other(TablePartsFrom(MakeConfig(ReplayConfig::PRIORITIZED, 65)), kShape);
   EXPECT_EQ(other.Restore(state).code(), StatusCode::kFailedPrecondition);
 }
 

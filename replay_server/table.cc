@@ -6,29 +6,27 @@
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "common/util/check.h"
-#include "replay_server/replay_config.h"
-#include "replay_server/selectors/prioritized_selector.h"
-#include "replay_server/selectors/uniform_selector.h"
 
 namespace dtd3::replay {
 
 namespace {
 
-const ReplayConfig& CheckedConfig(const ReplayConfig& config, const TransitionShape& shape) {
-  // Validated at the boundary (config::Validate, or the service's builder):
-  // here a bad one is a bug.
-  const Status st = ValidateReplayConfig(config);
-  DTD3_CHECK(st.ok()) << st.message();
+// The parts come from a validated configuration (replay_config.h's
+// TablePartsFrom) or a test: a bad one is a bug.
+const TableParts& CheckedParts(const TableParts& parts, const TransitionShape& shape) {
   DTD3_CHECK(shape.obs_dim > 0 && shape.act_dim > 0)
       << "table shape (obs_dim " << shape.obs_dim << ", act_dim " << shape.act_dim << ") must have positive dims";
-  return config;
-}
-
-std::unique_ptr<ItemSelector> MakeSelector(const ReplayConfig& config) {
-  if (config.sampler() == ReplayConfig::UNIFORM) return std::make_unique<UniformSelector>(config.capacity());
-  return std::make_unique<PrioritizedSelector>(config.capacity(), config.alpha());
+  DTD3_CHECK(parts.capacity >= 1 && parts.capacity < (int64_t{1} << 31)) << "capacity " << parts.capacity;
+  DTD3_CHECK(parts.selector != nullptr && parts.selector->Size() == 0) << "a table needs an empty selector";
+  const SamplingSettings& s = parts.sampling;
+  DTD3_CHECK(s.beta_start >= 0.0 && s.beta_start <= 1.0 && s.beta_end >= 0.0 && s.beta_end <= 1.0)
+      << "beta_start " << s.beta_start << " beta_end " << s.beta_end;
+  DTD3_CHECK(s.beta_anneal_samples >= 0) << "beta_anneal_samples " << s.beta_anneal_samples;
+  DTD3_CHECK(std::isfinite(s.priority_eps) && s.priority_eps > 0.0) << "priority_eps " << s.priority_eps;
+  return parts;
 }
 
 template <typename T>
@@ -45,18 +43,20 @@ SampleOutput SampleBuffers::Output() {
   return {transitions.MutableSpan(), keys.data(), weights.data(), probabilities.data()};
 }
 
-Table::Table(const ReplayConfig& config, TransitionShape shape, TableOptions options)
-    : config_(CheckedConfig(config, shape)),
+Table::Table(TableParts parts, TransitionShape shape, TableOptions options)
+    : sampling_(CheckedParts(parts, shape).sampling),
       shape_(shape),
       options_(options),
-      capacity_(config.capacity()),
-      limiter_(&mu_, RateLimiter::ParamsFromConfig(config)),
-      selector_(MakeSelector(config)),
-      rng_(config.seed()),
+      capacity_(parts.capacity),
+      prioritized_(parts.selector->prioritized()),
+      alpha_(parts.selector->alpha()),
+      limiter_(&mu_, parts.limiter),
+      selector_(std::move(parts.selector)),
+      rng_(parts.sampling.seed),
 #define DTD3_X(name, type, width) name##_(capacity_ * shape.Width(dds::FieldWidth::width)),
       DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
 #undef DTD3_X
-      key_base_(options.first_key),
+          key_base_(options.first_key),
       next_key_(options.first_key) {
   counters_.capacity = capacity_;
 }
@@ -72,8 +72,8 @@ bool Table::IsLive(const Lock&, Key key) const {
 }
 
 double Table::Beta(const Lock&) const {
-  const double start = config_.beta_start(), end = config_.beta_end();
-  const int64_t anneal = config_.beta_anneal_samples();
+  const double start = sampling_.beta_start, end = sampling_.beta_end;
+  const int64_t anneal = sampling_.beta_anneal_samples;
   if (anneal <= 0 || counters_.samples >= anneal) return end;
   return start + (end - start) * (static_cast<double>(counters_.samples) / static_cast<double>(anneal));
 }
@@ -110,7 +110,7 @@ Status Table::InsertBatch(const TransitionSpan& items, const double* priorities,
     st = Status::InvalidArgument("transitions size (" + std::to_string(n) + ") must be <= replay.capacity (" +
                                  std::to_string(capacity_) + ")");
   }
-  if (st.ok() && options_.rate_limit_inserts && config_.samples_per_insert() > 0.0) {
+  if (st.ok() && options_.rate_limit_inserts && limiter_.params().samples_per_insert > 0.0) {
     const RateLimiter::Params& p = limiter_.params();
     if (static_cast<double>(n) * p.samples_per_insert > p.max_diff - p.min_diff) {
       st = Status::InvalidArgument("transitions size (" + std::to_string(n) +
@@ -244,7 +244,7 @@ Status Table::UpdatePriorities(const Key* keys, const double* td_errors, int64_t
     }
     const int64_t slot = SlotOf(keys[i]);
     if (export_) PreserveForExport(lock, slot, 1);
-    selector_->Update(slot, std::fabs(td_errors[i]) + config_.priority_eps());
+    selector_->Update(slot, std::fabs(td_errors[i]) + sampling_.priority_eps);
   }
   counters_.priority_updates += n - stale;
   counters_.stale_priority_updates += stale;
@@ -260,7 +260,7 @@ void Table::Close() {
 
 void Table::PreserveForExport(const Lock&, int64_t begin, int64_t count) {
   const int64_t end = std::min(begin + count, export_size_);
-  const bool prioritized = config_.sampler() == ReplayConfig::PRIORITIZED;
+  const bool prioritized = prioritized_;
   const MutableTransitionSpan to = export_->items.MutableSpan();
   for (int64_t slot = begin; slot < end; ++slot) {
     if (export_copied_[slot]) continue;
@@ -282,7 +282,7 @@ ExportStats Table::Export(TableState* out, const std::function<void()>& at_captu
     stats.total_hold_ms += ms;
     ++stats.lock_holds;
   };
-  const bool prioritized = config_.sampler() == ReplayConfig::PRIORITIZED;
+  const bool prioritized = prioritized_;
 
   // 1. The instant. Buffers are allocated outside the lock for the size seen
   // before it, with slack; the size only grows, so retry if it outgrew them.
@@ -305,8 +305,8 @@ ExportStats Table::Export(TableState* out, const std::function<void()>& at_captu
     size = size_;
     out->shape = shape_;
     out->capacity = capacity_;
-    out->sampler = config_.sampler();
-    out->alpha = config_.alpha();
+    out->prioritized = prioritized_;
+    out->alpha = alpha_;
     out->key_base = key_base_;
     out->next_key = next_key_;
     out->head = head_;
@@ -370,16 +370,15 @@ Status Table::Restore(const TableState& st) {
                     std::to_string(shape_.obs_dim) + ", " + std::to_string(shape_.act_dim));
   }
   if (st.capacity != capacity_) return mismatch("capacity", std::to_string(st.capacity), std::to_string(capacity_));
-  if (st.sampler != config_.sampler()) {
-    return mismatch("sampler", ReplayConfig::Sampler_Name(st.sampler), ReplayConfig::Sampler_Name(config_.sampler()));
-  }
-  const bool prioritized = config_.sampler() == ReplayConfig::PRIORITIZED;
-  if (prioritized && st.alpha != config_.alpha()) {
+  auto kind = [](bool prioritized) { return prioritized ? "prioritized" : "uniform"; };
+  if (st.prioritized != prioritized_) return mismatch("selector", kind(st.prioritized), kind(prioritized_));
+  const bool prioritized = prioritized_;
+  if (prioritized && st.alpha != alpha_) {
     std::ostringstream have, want;
     have.precision(17);
     want.precision(17);
     have << st.alpha;
-    want << config_.alpha();
+    want << alpha_;
     return mismatch("alpha", have.str(), want.str());
   }
   // Consistency of the state itself.

@@ -1,7 +1,11 @@
 // Table: the replay table of one replay server. A fixed-capacity FIFO ring of
 // transitions (transition.h), a selector that decides what a sample returns
 // (uniform or prioritized, selectors/), and a rate limiter that decides when
-// sampling and inserting may proceed (rate_limiter.h).
+// sampling and inserting may proceed (rate_limiter.h). It is built from
+// these parts (TableParts, as Reverb's Table takes its selector and rate
+// limiter) and knows no configuration schema: replay_config.h's
+// TablePartsFrom translates a ReplayConfig into them, once, in the
+// service's builder.
 //
 //   actors --InsertBatch--> [ring of capacity items, oldest evicted first]
 //   learner <--SampleBatch-- keys, importance weights, copies of the items
@@ -66,7 +70,6 @@
 
 #include "common/util/mutex.h"
 #include "replay_server/rate_limiter.h"
-#include "replay_server/replay_config.h"
 #include "replay_server/selectors/selector.h"
 #include "replay_server/status.h"
 #include "replay_server/transition.h"
@@ -86,6 +89,25 @@ struct TableOptions {
   // a learner may still hold (e.g. wall-clock nanoseconds), so that updates
   // meant for the previous incarnation's items count as stale.
   Key first_key = 0;
+};
+
+// Importance sampling and priorities (see the header comment).
+struct SamplingSettings {
+  double beta_start = 1.0;          // in [0, 1]
+  double beta_end = 1.0;            // in [0, 1]
+  int64_t beta_anneal_samples = 0;  // >= 0; 0: beta_end from the start
+  double priority_eps = 1e-6;       // > 0: p = |td_error| + priority_eps
+  uint64_t seed = 0;                // of the sampling Rng
+};
+
+// What a Table is made of. CHECKed by the constructor: capacity in
+// [1, 2^31), a selector, limiter params RateLimiter accepts, settings in
+// their ranges.
+struct TableParts {
+  int64_t capacity = 0;
+  std::unique_ptr<ItemSelector> selector;  // over slots [0, capacity), empty
+  RateLimiter::Params limiter;
+  SamplingSettings sampling;
 };
 
 // Caller-owned output of SampleBatch; every pointer non-null except
@@ -132,8 +154,8 @@ struct TableStats {
 struct TableState {
   TransitionShape shape;
   int64_t capacity = 0;
-  ReplayConfig::Sampler sampler = ReplayConfig::UNIFORM;
-  double alpha = 0.0;
+  bool prioritized = false;  // the selector's (ItemSelector::prioritized)
+  double alpha = 0.0;        // ... and its alpha
   Key key_base = 0;  // key of the first item ever stored in slot 0
   Key next_key = 0;
   int64_t head = 0;  // slot of next_key
@@ -161,9 +183,8 @@ class Table {
   // 1.5 MB, a few hundred microseconds of memcpy.
   static constexpr int64_t kExportChunkSlots = 4096;
 
-  // Validates `config` (replay_config.h) and shape (dims > 0); throws
-  // std::invalid_argument naming the field otherwise. Allocates everything.
-  Table(const ReplayConfig& config, TransitionShape shape, TableOptions options = {});
+  // CHECKs `parts` (above) and shape (dims > 0). Allocates everything.
+  Table(TableParts parts, TransitionShape shape, TableOptions options = {});
   ~Table();
   Table(const Table&) = delete;
   Table& operator=(const Table&) = delete;
@@ -202,7 +223,7 @@ class Table {
                      int64_t chunk_slots = kExportChunkSlots, const std::function<void()>& between_chunks = {});
 
   // Loads `state` into this table, which must be fresh (nothing inserted,
-  // not closed) and built from the same shape, capacity, sampler and alpha;
+  // not closed) and built from the same shape, capacity, selector kind and alpha;
   // afterwards sampling, updates and keys continue exactly as in the table
   // that was exported (same seed, same calls, same results). Returns
   // kFailedPrecondition naming the first mismatch, kInvalidArgument for an
@@ -218,7 +239,8 @@ class Table {
 
   const TransitionShape& shape() const { return shape_; }
   int64_t capacity() const { return capacity_; }
-  ReplayConfig::Sampler sampler() const { return config_.sampler(); }
+  bool prioritized() const { return prioritized_; }
+  double alpha() const { return alpha_; }
 
  private:
   using Lock = util::UniqueLock;
@@ -235,10 +257,12 @@ class Table {
   // count) into the running export (no-op without one).
   void PreserveForExport(const Lock& lock, int64_t begin, int64_t count) REQUIRES(mu_);
 
-  const ReplayConfig config_;
+  const SamplingSettings sampling_;
   const TransitionShape shape_;
   const TableOptions options_;
   const int64_t capacity_;
+  const bool prioritized_;  // the selector's, fixed at construction
+  const double alpha_;
 
   mutable util::Mutex mu_;
   // Its counters are GUARDED_BY mu_ inside it (it holds a pointer to mu_ and

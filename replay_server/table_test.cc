@@ -7,11 +7,16 @@
 #include <chrono>
 #include <cmath>
 #include <future>
+#include <limits>
 #include <map>
+#include <memory>
 #include <set>
 #include <stdexcept>
 #include <thread>
 #include <vector>
+
+#include "replay_server/replay_config.h"
+#include "replay_server/selectors/prioritized_selector.h"
 
 namespace dtd3::replay {
 namespace {
@@ -93,7 +98,8 @@ Status Insert(Table& table, const TransitionBatch& items, std::vector<Key>* keys
 }
 
 TEST(TableTest, KeysAreUniqueAndTheOldestItemsAreEvictedFirst) {
-  Table table(MakeConfig(ReplayConfig::UNIFORM, 4), kShape, Options(/*rate_limit_inserts=*/false, /*first_key=*/1000));
+  Table table(TablePartsFrom(MakeConfig(ReplayConfig::UNIFORM, 4)), kShape,
+              Options(/*rate_limit_inserts=*/false, /*first_key=*/1000));
   std::vector<Key> a, b;
   ASSERT_TRUE(Insert(table, MakeItems(3, 0), &a).ok());
   ASSERT_TRUE(Insert(table, MakeItems(4, 3), &b).ok());  // wraps around the ring
@@ -125,7 +131,7 @@ TEST(TableTest, KeysAreUniqueAndTheOldestItemsAreEvictedFirst) {
 
 TEST(TableTest, InsertThenSampleRoundTripsEveryField) {
   const TransitionShape shape{44, 2};
-  Table table(MakeConfig(ReplayConfig::UNIFORM, 100), shape);
+  Table table(TablePartsFrom(MakeConfig(ReplayConfig::UNIFORM, 100)), shape);
   ASSERT_TRUE(Insert(table, MakeItems(10, 500, shape)).ok());
   SampleBuffers out(200, shape);
   ASSERT_TRUE(table.SampleBatch(200, kNoWait, out.Output()).ok());
@@ -140,7 +146,7 @@ TEST(TableTest, InsertThenSampleRoundTripsEveryField) {
 TEST(TableTest, StalePriorityUpdatesAreIgnoredAndCounted) {
   ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 4, /*alpha=*/1.0);
   config.set_priority_eps(0.5);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   ASSERT_TRUE(Insert(table, MakeItems(4, 0)).ok());
   ASSERT_TRUE(Insert(table, MakeItems(2, 4)).ok());  // keys 0..5, 2..5 live
   const std::vector<Key> keys = {0, 1, 2, 5, 99};
@@ -166,7 +172,7 @@ TEST(TableTest, ImportanceWeightsMatchAHandComputedExample) {
   ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 4, /*alpha=*/0.5);
   config.set_beta_start(0.5);
   config.set_beta_end(0.5);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   const std::vector<double> priorities = {1.0, 4.0, 9.0, 16.0};
   ASSERT_TRUE(Insert(table, MakeItems(4, 0), nullptr, priorities.data()).ok());
   SampleBuffers out(32, kShape);
@@ -192,7 +198,7 @@ TEST(TableTest, BetaAnnealsLinearlyOverSampledItems) {
   config.set_beta_start(0.4);
   config.set_beta_end(1.0);
   config.set_beta_anneal_samples(100);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   const std::vector<double> priorities = {1.0, 4.0};  // P = 0.2, 0.8; N P = 0.4, 1.6
   ASSERT_TRUE(Insert(table, MakeItems(2, 0), nullptr, priorities.data()).ok());
   EXPECT_DOUBLE_EQ(table.Stats().beta, 0.4);
@@ -211,7 +217,7 @@ TEST(TableTest, BetaAnnealsLinearlyOverSampledItems) {
 }
 
 TEST(TableTest, NewItemsGetTheMaxPriorityOfPresentItems) {
-  Table table(MakeConfig(ReplayConfig::PRIORITIZED, 3, /*alpha=*/1.0), kShape);
+  Table table(TablePartsFrom(MakeConfig(ReplayConfig::PRIORITIZED, 3, /*alpha=*/1.0)), kShape);
   EXPECT_EQ(table.Stats().max_priority, 1.0);        // empty
   ASSERT_TRUE(Insert(table, MakeItems(1, 0)).ok());  // key 0 at 1.0
   const Key k0 = 0;
@@ -233,7 +239,7 @@ TEST(TableTest, NewItemsGetTheMaxPriorityOfPresentItems) {
 }
 
 TEST(TableTest, BadInputIsRejectedWholeNamedAndCounted) {
-  Table table(MakeConfig(ReplayConfig::PRIORITIZED, 4), kShape);
+  Table table(TablePartsFrom(MakeConfig(ReplayConfig::PRIORITIZED, 4)), kShape);
   TransitionBatch items = MakeItems(3, 0);
   items.next_obs[1 * kShape.obs_dim + 2] = std::nanf("");
   Status st = Insert(table, items);
@@ -273,7 +279,7 @@ TEST(TableTest, BadInputIsRejectedWholeNamedAndCounted) {
 TEST(TableTest, SampleWaitsForMinSizeAndCloseWakesWaiters) {
   ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 100);
   config.set_min_size_to_sample(5);
-  Table table(config, kShape);
+  Table table(TablePartsFrom(config), kShape);
   SampleBuffers out(8, kShape);
   ASSERT_TRUE(Insert(table, MakeItems(4, 0)).ok());
   EXPECT_EQ(table.SampleBatch(8, kShort, out.Output()).code(), StatusCode::kDeadlineExceeded);
@@ -285,7 +291,7 @@ TEST(TableTest, SampleWaitsForMinSizeAndCloseWakesWaiters) {
   EXPECT_TRUE(sampler.get().ok());
 
   // Close: a waiter on an empty table is woken with kCancelled.
-  Table empty(config, kShape);
+  Table empty(TablePartsFrom(config), kShape);
   SampleBuffers out2(8, kShape);
   auto waiter = std::async(std::launch::async, [&] { return empty.SampleBatch(8, kLong, out2.Output()); });
   EXPECT_EQ(waiter.wait_for(kShort), std::future_status::timeout);
@@ -301,7 +307,7 @@ TEST(TableTest, RateLimitedInsertsWaitForTheLearner) {
   config.set_min_size_to_sample(2);
   config.set_samples_per_insert(1.0);
   config.set_samples_per_insert_error_buffer(1.0);  // diff in [1, 3]
-  Table table(config, kShape, Options(/*rate_limit_inserts=*/true, /*first_key=*/0));
+  Table table(TablePartsFrom(config), kShape, Options(/*rate_limit_inserts=*/true, /*first_key=*/0));
   ASSERT_TRUE(Insert(table, MakeItems(2, 0)).ok());  // free up to min size
   ASSERT_TRUE(Insert(table, MakeItems(1, 2)).ok());  // diff 3
   TransitionBatch one = MakeItems(1, 3);
@@ -326,7 +332,7 @@ TEST(TableTest, RateLimitedInsertsWaitForTheLearner) {
 TEST(TableTest, ConcurrentInsertSampleAndUpdateKeepInvariants) {
   constexpr int kInserters = 2, kSamplers = 2, kBatches = 300, kBatchSize = 16;
   constexpr int64_t kCapacity = 1000;
-  Table table(MakeConfig(ReplayConfig::PRIORITIZED, kCapacity), kShape);
+  Table table(TablePartsFrom(MakeConfig(ReplayConfig::PRIORITIZED, kCapacity)), kShape);
   std::vector<std::vector<Key>> inserted(kInserters);
   std::atomic<int> inserters_running{kInserters};
   std::atomic<int64_t> sampled{0}, updates{0}, bad_rows{0};
@@ -374,13 +380,49 @@ TEST(TableTest, ConcurrentInsertSampleAndUpdateKeepInvariants) {
   for (Key k = stats.next_key - kCapacity; k < stats.next_key; ++k) ASSERT_TRUE(table.Contains(k));
 }
 
+// A table is made of its parts, not of a configuration: a hand-built
+// selector, rate limiter and sampling settings are what it uses.
+TEST(TableTest, TakesItsPartsWithoutAConfiguration) {
+  TableParts parts;
+  parts.capacity = 4;
+  parts.selector = std::make_unique<PrioritizedSelector>(4, /*alpha=*/1.0);
+  parts.limiter.min_size_to_sample = 2;
+  parts.limiter.min_diff = -std::numeric_limits<double>::infinity();
+  parts.limiter.max_diff = std::numeric_limits<double>::infinity();
+  parts.sampling.priority_eps = 0.5;
+  Table table(std::move(parts), kShape);
+  EXPECT_TRUE(table.prioritized());
+  EXPECT_EQ(table.alpha(), 1.0);
+  EXPECT_EQ(table.capacity(), 4);
+  ASSERT_TRUE(Insert(table, MakeItems(1, 0)).ok());
+  SampleBuffers out(1, kShape);
+  EXPECT_EQ(table.SampleBatch(1, kNoWait, out.Output()).code(), StatusCode::kDeadlineExceeded)
+      << "min_size_to_sample 2 holds one item back";
+  ASSERT_TRUE(Insert(table, MakeItems(1, 1)).ok());
+  const std::vector<Key> keys = {0, 1};
+  const std::vector<double> td = {1.5, 0.5};  // p = |td| + 0.5: 2 and 1
+  ASSERT_TRUE(table.UpdatePriorities(keys.data(), td.data(), 2).ok());
+  EXPECT_DOUBLE_EQ(table.Probability(0), 2.0 / 3.0);
+  EXPECT_TRUE(table.SampleBatch(1, kNoWait, out.Output()).ok());
+}
+
+TEST(TableDeathTest, PartsWithoutASelectorOrOfAnotherSizeAreABug) {
+  TableParts none = TablePartsFrom(MakeConfig(ReplayConfig::UNIFORM, 10));
+  none.selector.reset();
+  EXPECT_DEATH(Table(std::move(none), kShape), "a table needs an empty selector");
+  TableParts eps = TablePartsFrom(MakeConfig(ReplayConfig::UNIFORM, 10));
+  eps.sampling.priority_eps = 0.0;
+  EXPECT_DEATH(Table(std::move(eps), kShape), "priority_eps 0");
+}
+
 // The service validates the configuration first (ValidateReplayConfig);
 // a table built from a bad one is a bug, and says which field.
 TEST(TableDeathTest, AnInvalidConfigIsABugNamingTheField) {
   ReplayConfig config = MakeConfig(ReplayConfig::PRIORITIZED, 0);
   EXPECT_EQ(ValidateReplayConfig(config).message(), "replay.capacity (0) must be in [1, 2^31 - 1]");
-  EXPECT_DEATH(Table(config, kShape), "replay.capacity \\(0\\) must be in \\[1, 2\\^31 - 1\\]");
-  EXPECT_DEATH(Table(MakeConfig(ReplayConfig::UNIFORM, 10), TransitionShape{0, 2}), "must have positive dims");
+  EXPECT_DEATH(Table(TablePartsFrom(config), kShape), "replay.capacity \\(0\\) must be in \\[1, 2\\^31 - 1\\]");
+  EXPECT_DEATH(Table(TablePartsFrom(MakeConfig(ReplayConfig::UNIFORM, 10)), TransitionShape{0, 2}),
+               "must have positive dims");
 }
 
 }  // namespace

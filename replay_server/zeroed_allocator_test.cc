@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <fstream>
 
+#include "replay_server/replay_config.h"
 #include "replay_server/table.h"
 
 namespace dtd3::replay {
@@ -45,7 +46,7 @@ TEST(ZeroedAllocatorTest, AnEmptyLargeTableLeavesItsRingUntouched) {
   const int64_t ring_bytes = config.capacity() * shape.BytesPerTransition();
   ASSERT_GT(ring_bytes, 500LL << 20);
   const int64_t before = ResidentBytes();
-  Table table(config, shape);
+  Table table(TablePartsFrom(config), shape);
   const int64_t grown = ResidentBytes() - before;
   EXPECT_LT(grown, ring_bytes / 4) << "resident memory grew by " << grown << " bytes for a ring of " << ring_bytes;
   EXPECT_EQ(table.Stats().size, 0);

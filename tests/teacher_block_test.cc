@@ -3,6 +3,8 @@
 // (dds::TransitionLayout::expert_dim), the replay table stores and samples
 // the action row whole, and the learner's SplitTeacherBlock hands the agent
 // the executed actions and the teacher's (NaN where no teacher labelled).
+#include "learner/teacher_block.h"
+
 #include <gtest/gtest.h>
 
 #include <chrono>
@@ -12,7 +14,7 @@
 #include "actor/rollout_worker.h"
 #include "common/dds/layout.h"
 #include "common/perception/perception_pipeline.h"
-#include "learner/teacher_block.h"
+#include "replay_server/replay_config.h"
 #include "replay_server/table.h"
 
 namespace dtd3 {
@@ -93,7 +95,7 @@ TEST(TeacherBlockTest, TheTeachersActionArrivesIntactAtTheLearnerAndOnlyForLabel
   rc.set_capacity(n);
   rc.set_min_size_to_sample(1);
   rc.set_samples_per_insert(0.0);
-  replay::Table table(rc, shape);
+  replay::Table table(replay::TablePartsFrom(rc), shape);
   std::vector<int32_t> ids(n, 0);
   std::vector<int64_t> versions(n);
   for (int i = 0; i < n; ++i) versions[i] = i;

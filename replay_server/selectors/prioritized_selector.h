@@ -40,7 +40,8 @@ class PrioritizedSelector : public ItemSelector {
   int64_t Size() const override { return present_.size(); }
   void Clear() override;
 
-  double alpha() const { return alpha_; }
+  bool prioritized() const override { return true; }
+  double alpha() const override { return alpha_; }
   // The underlying tree of p^alpha (for tests and health checks).
   const SumTree& tree() const { return tree_; }
 

@@ -60,6 +60,11 @@ class ItemSelector {
   virtual double Priority(int64_t slot) const = 0;
   virtual int64_t Size() const = 0;
   virtual void Clear() = 0;
+  // What a snapshot records of the selector, so that a table refuses to
+  // restore one made with another: whether it samples by priority, and its
+  // exponent alpha (0 when it does not).
+  virtual bool prioritized() const = 0;
+  virtual double alpha() const = 0;
 };
 
 }  // namespace dtd3::replay

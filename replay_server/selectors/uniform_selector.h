@@ -25,6 +25,8 @@ class UniformSelector : public ItemSelector {
   double Priority(int64_t slot) const override { return slots_.Contains(slot) ? 1.0 : 0.0; }
   int64_t Size() const override { return slots_.size(); }
   void Clear() override { slots_.Clear(); }
+  bool prioritized() const override { return false; }
+  double alpha() const override { return 0.0; }
 
  private:
   SlotSet slots_;

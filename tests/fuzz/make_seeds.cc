@@ -219,7 +219,8 @@ void Snapshots() {
   const char* t = "fuzz_snapshot";
   const fs::path tmp = fs::temp_directory_path() / "dtd3_make_seeds_snapshot";
   for (int items : {0, 10}) {
-    replay::Table table(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED), replay::TransitionShape{4, 2});
+    replay::Table table(replay::TablePartsFrom(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED)),
+                        replay::TransitionShape{4, 2});
     if (items > 0) {
       replay::TransitionBatch b(items, table.shape());
       for (size_t i = 0; i < b.obs.size(); ++i) b.obs[i] = static_cast<float>(i) * 0.5f;

@@ -10,6 +10,7 @@
 
 #include "common/dds/wire_checks.h"
 #include "idl/dds/wirePubSubTypes.h"
+#include "replay_server/replay_config.h"
 #include "replay_server/table.h"
 #include "tests/fuzz/fuzz_common.h"
 
@@ -22,8 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!dds::PriorityUpdateShapeOk(u, layout.Hash())) return 0;
 
   // Fresh per input, so a crash reproduces from its input alone.
-  replay::Table table(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED), replay::TransitionShape{4, 2},
-                      replay::TableOptions{false, 1000});
+  replay::Table table(replay::TablePartsFrom(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED)),
+                      replay::TransitionShape{4, 2}, replay::TableOptions{false, 1000});
   replay::TransitionBatch items(16, table.shape());
   DTD3_FUZZ_ASSERT(table.InsertBatch(items.Span(), nullptr, std::chrono::nanoseconds(0), nullptr).ok());
   const double max_before = table.Stats().max_priority;

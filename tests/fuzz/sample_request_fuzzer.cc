@@ -10,6 +10,7 @@
 
 #include "common/dds/wire_checks.h"
 #include "idl/dds/wirePubSubTypes.h"
+#include "replay_server/replay_config.h"
 #include "replay_server/table.h"
 #include "tests/fuzz/fuzz_common.h"
 
@@ -21,8 +22,8 @@ namespace {
 // its counters and RNG, which the contracts do not depend on).
 replay::Table& FilledTable() {
   static replay::Table* table = [] {
-    auto* t =
-        new replay::Table(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED), replay::TransitionShape{4, 2});
+    auto* t = new replay::Table(replay::TablePartsFrom(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED)),
+                                replay::TransitionShape{4, 2});
     replay::TransitionBatch items(40, t->shape());
     for (size_t i = 0; i < items.obs.size(); ++i) items.obs[i] = static_cast<float>(i);
     if (!t->InsertBatch(items.Span(), nullptr, std::chrono::nanoseconds(0), nullptr).ok()) std::abort();

@@ -60,7 +60,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     DTD3_FUZZ_ASSERT(!st.message().empty());
     return 0;
   }
-  replay::Table table(rc, replay::TransitionShape{4, 2});
+  replay::Table table(replay::TablePartsFrom(rc), replay::TransitionShape{4, 2});
   const replay::Status rs = table.Restore(c.table);
   if (!rs.ok()) return 0;  // inconsistent state: refused, table untouched
   replay::SequenceTracker sequences;

@@ -11,6 +11,7 @@
 #include "common/dds/wire_checks.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "replay_server/batch_span.h"
+#include "replay_server/replay_config.h"
 #include "replay_server/sequence_tracker.h"
 #include "replay_server/table.h"
 #include "tests/fuzz/fuzz_common.h"
@@ -34,7 +35,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto seq = sequences.Check(m.actor_id(), m.incarnation(), m.seq_no());
   if (seq.rejected()) return 0;
 
-  replay::Table table(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED), replay::TransitionShape{4, 2});
+  replay::Table table(replay::TablePartsFrom(fuzz::FuzzReplayConfig(config::ReplayConfig::PRIORITIZED)),
+                      replay::TransitionShape{4, 2});
   std::vector<int32_t> actor_ids(n, static_cast<int32_t>(m.actor_id()));
   std::vector<int64_t> versions(n, static_cast<int64_t>(m.policy_version()));
   const replay::TransitionSpan span =
