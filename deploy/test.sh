@@ -4,8 +4,13 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash deploy/install_deps.sh
+echo "test.sh: dependencies took ${SECONDS} s"
 BUILD_DIR=${BUILD_DIR:-build}
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
+start=$SECONDS
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build "$BUILD_DIR" -j "$(nproc)"
+echo "test.sh: build took $((SECONDS - start)) s"
+start=$SECONDS
 ctest --test-dir "$BUILD_DIR" --output-on-failure -j "$(nproc)" --timeout 600
+echo "test.sh: ctest took $((SECONDS - start)) s"

@@ -8,8 +8,14 @@ target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_
   DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
 
 dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env dtd3_nn dtd3_weights_signature TIMEOUT 180 SERIAL LABELS multiprocess)
-dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 SERIAL LABELS multiprocess)
+# The one training run: not RUN_SERIAL (tests/learning_test.cc says why).
+dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 LABELS multiprocess)
 add_dependencies(cluster_test dtd3)
+# The three services in one process (no dtd3 processes): every agent kind
+# trains by configuration alone. Not RUN_SERIAL: its waits are for counts,
+# not for times.
+dtd3_test(service_cluster_test SOURCES service_cluster_test.cc
+  DEPS dtd3_test_harness dtd3_replay_service dtd3_learner_service dtd3_actor_service dtd3_config TIMEOUT 300)
 dtd3_test(restart_test SOURCES restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 300 SERIAL LABELS multiprocess)
 add_dependencies(restart_test dtd3)
 dtd3_test(replay_restart_test SOURCES replay_restart_test.cc DEPS dtd3_test_harness dtd3_supervisor TIMEOUT 180 SERIAL LABELS multiprocess)
@@ -40,4 +46,4 @@ add_dependencies(multihost_test dtd3)
 dtd3_test(teacher_block_test SOURCES teacher_block_test.cc DEPS dtd3_actor_core dtd3_perception dtd3_replay_core)
 # `dtd3 experiment` on tiny tables: made, rerun skipped, interrupted and resumed.
 dtd3_test(experiment_cli_test SOURCES experiment_cli_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_experiment
-  TIMEOUT 600 SERIAL LABELS multiprocess)
+  TIMEOUT 600 LABELS multiprocess)

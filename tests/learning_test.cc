@@ -3,14 +3,18 @@
 // processes over DDS, judged by the same `dtd3 eval` as every other policy,
 // on fixed evaluation seeds.
 //
-// - easy arena (no threats, no obstacles, noise off): at least 80% success
-//   after 40,000 updates, in one attempt (no retry).
-// - s1d1 (one static obstacle, one hunting threat, sensor noise on), with
-//   every learning default (Dynamic-TD3, the set encoder, the MPC teacher)
-//   and 50,000 updates: above the potential-field planner on the same 100
-//   episodes (0.76-0.77 on 200 episodes; an untrained policy scores 0 here).
-// The set encoder costs 2.6-2.9x the MLP's time per update, so a launch may
-// take up to 900 s on a loaded 2-core machine.
+// s1d1 (one static obstacle, one hunting threat, sensor noise on), with
+// every learning default (Dynamic-TD3, the set encoder, the MPC teacher)
+// and 50,000 updates, in one attempt (no retry): above the potential-field
+// planner on the same 100 episodes (0.76-0.77 on 200 episodes; an untrained
+// policy scores 0 here, trained ones 0.89-0.90). It is the one training run
+// of the suite: the easy arena's (no threats, no obstacles, noise off; it
+// reached 1.000 in every run) asked less of the same path at 40 % of
+// ctest's serial time, and was dropped (docs/TESTING.md).
+// The test is not RUN_SERIAL: its budget is in updates and the insert
+// credits hold the sample ratio, so unit tests beside it slow it down but
+// do not change how much data each update gets. The set encoder costs 2.6-2.9x the MLP's time
+// per update, so a launch may take up to 900 s on a loaded 2-core machine.
 // Every attempt's report is printed.
 #include <gtest/gtest.h>
 
@@ -56,10 +60,6 @@ double TrainAndEvaluate(const std::string& preset, int seed, const std::vector<s
   if (launch != 0) return -1;
   std::printf("%s, seed %d\n", preset.c_str(), seed);
   return Evaluate(preset, {"--checkpoint", run.dir + "/checkpoint"}, episodes, run.dir + "/eval.json");
-}
-
-TEST(LearningTest, TheDefaultAgentReachesTheGoalThroughTheDistributedPath) {
-  EXPECT_GE(TrainAndEvaluate("easy", 1, {}, 100), 0.8);
 }
 
 TEST(LearningTest, TheDefaultAgentFliesPastAHuntingThreatOnS1d1BetterThanThePotentialField) {
