@@ -31,10 +31,11 @@ dtd3_test(archive_write_test SOURCES archive_write_test.cc DEPS dtd3_learner ${T
 dtd3_library(dtd3_learner_atrem SOURCES atrem_online.cc DEPS dtd3_atrem dtd3_env dtd3_proto)
 dtd3_test(atrem_online_test SOURCES atrem_online_test.cc DEPS dtd3_learner_atrem dtd3_perception dtd3_config dtd3_nn TIMEOUT 180)
 
-dtd3_library(dtd3_learner_service SOURCES learner_service.cc DEPS dtd3_learner dtd3_learner_atrem dtd3_config dtd3_dds dtd3_weights_signature dtd3_util)
+dtd3_library(dtd3_learner_service SOURCES learner_service.cc learner_checkpoint.cc DEPS dtd3_learner dtd3_learner_atrem dtd3_config dtd3_dds dtd3_weights_signature dtd3_util)
 # The numbered checkpoint copies on disk (torch-free, header-only).
 dtd3_test(checkpoint_copies_test SOURCES checkpoint_copies_test.cc DEPS dtd3_util)
 # The agent's view of a sampled batch (torch-free, header-only).
 dtd3_test(batch_view_test SOURCES batch_view_test.cc DEPS dtd3_util)
 # The service in-process, over real DDS on a domain of its own.
 dtd3_test(learner_service_test SOURCES learner_service_test.cc DEPS dtd3_learner_service dtd3_config TIMEOUT 180)
+dtd3_test(learner_checkpoint_test SOURCES learner_checkpoint_test.cc DEPS dtd3_learner_service dtd3_config)

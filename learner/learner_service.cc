@@ -4,26 +4,21 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <optional>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "common/config/config.h"
-#include "common/config/policy_input.h"
 #include "common/dds/endpoints.h"
 #include "common/dds/layout.h"
 #include "common/dds/logged_source_pin.h"
-#include "common/dds/writer_sequence.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/weights_signature.h"
 #include "common/dds/wire_checks.h"
+#include "common/dds/writer_sequence.h"
 #include "common/env/types.h"
-#include "common/perception/atrem_model.h"
 #include "common/policy/state_dim.h"
 #include "common/util/check.h"
 #include "common/util/clock.h"
@@ -35,19 +30,15 @@
 #include "learner/agent.h"
 #include "learner/agent_factory.h"
 #include "learner/atrem_online.h"
-#include "learner/checkpoint.h"
-#include "learner/episode_window.h"
 #include "learner/batch_view.h"
-#include "learner/checkpoint_copies.h"
+#include "learner/episode_window.h"
+#include "learner/learner_checkpoint.h"
 
 namespace dtd3::learner {
 namespace {
 
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
-
-// Beside the ATREM model in a checkpoint: its online training step count.
-constexpr const char* kAtremStepsFile = "online_steps.txt";
 
 }  // namespace
 
@@ -59,7 +50,7 @@ class LearnerService::Impl {
         learner_id_(learner_id),
         layout_(policy::TransitionLayoutFor(config)),
         agent_(std::move(agent)),
-        checkpoint_dir_((std::filesystem::path(config.run().run_dir()) / "checkpoint").string()),
+        checkpoint_dir_(LearnerCheckpointDir(config)),
         dds_(dds),
         stop_(std::move(stop)),
         requests_(dds_, dds::topics::kSampleRequests, stop_),
@@ -84,22 +75,19 @@ class LearnerService::Impl {
   }
 
   int Run() {
-    if (const util::StatusOr<std::string> resolved = ResolveCheckpointDir(checkpoint_dir_); resolved.ok()) {
-      util::Status st = CheckPolicyInputOfCheckpoint(*resolved);
-      if (st.ok()) st = agent_->Load(checkpoint_dir_);
-      if (!st.ok()) {
-        // The run's own checkpoint does not load (corrupt, or another
-        // agent's): training from scratch over it would lose it.
-        spdlog::error("learner: cannot resume: {}", st.message());
-        return 1;
-      }
-      spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
+    const util::StatusOr<bool> resumed = ResumeLearner(config_, agent_.get());
+    if (!resumed.ok()) {
+      spdlog::error("learner: cannot resume: {}", resumed.status().message());
+      return 1;
     }
+    if (*resumed) spdlog::info("learner: resumed from {} at update {}", checkpoint_dir_, agent_->updates());
     if (atrem_samples_ != nullptr) {
-      if (const util::Status st = StartAtrem(); !st.ok()) {
-        spdlog::error("learner: cannot start: {}", st.message());
+      util::StatusOr<std::unique_ptr<AtremOnline>> atrem = StartOnlineAtrem(config_);
+      if (!atrem.ok()) {
+        spdlog::error("learner: cannot start: {}", atrem.status().message());
         return 1;
       }
+      atrem_ = std::move(*atrem);
     }
     spdlog::info(
         "learner (host {} pid {} incarnation {}): agent {} state dim {} batch {} in flight {} publish every {} "
@@ -210,60 +198,6 @@ class LearnerService::Impl {
     c.replay_present = replay_present_;
     util::MutexLock lock(counters_mu_);
     counters_ = c;
-  }
-
-  // A checkpoint trained on other policy-input settings (a same-size state
-  // from the other front end, say) cannot be resumed: ConfigError naming
-  // the setting and both values (a contradiction of the configuration);
-  // a record that does not parse is DATA_LOSS.
-  [[nodiscard]] util::Status CheckPolicyInputOfCheckpoint(const std::string& resolved) const {
-    const util::StatusOr<std::optional<config::Config>> record = config::ReadPolicyInput(resolved);
-    if (!record.ok()) return record.status();
-    if (!record->has_value()) return util::Status::Ok();  // an older checkpoint
-    const config::Config& saved = **record;
-    const std::vector<config::InputDifference> diffs = config::DiffPolicyInput(saved, config_);
-    if (diffs.empty()) return util::Status::Ok();
-    const config::InputDifference& d = diffs.front();
-    throw config::ConfigError(d.field + " (" + d.given + ") does not match the checkpoint in " + checkpoint_dir_ +
-                              ", trained with " + d.field + " " + d.saved + " (" + std::to_string(diffs.size()) +
-                              " setting(s) of its policy input differ); resume with the run's own configuration");
-  }
-
-  // ATREM starts from the checkpoint's model if the learner resumed (the
-  // bundle it last published), else from perception.atrem_init, else from
-  // its seed. A model that does not load stops the learner (the run's own
-  // checkpoint, or a configured perception.atrem_init).
-  [[nodiscard]] util::Status StartAtrem() {
-    std::string init = config_.perception().atrem_init();
-    std::string from = init.empty() ? "its seed's initial weights" : "perception.atrem_init " + init;
-    if (const util::StatusOr<std::string> resolved = ResolveCheckpointDir(checkpoint_dir_); resolved.ok()) {
-      const std::string dir = *resolved + "/atrem";
-      if (std::filesystem::exists(dir + "/atrem_manifest.txt")) {
-        init = dir;
-        from = "checkpoint " + dir;
-        std::ifstream in(dir + "/" + kAtremStepsFile);
-        if (!(in >> resumed_atrem_steps_) || resumed_atrem_steps_ < 0) {
-          spdlog::warn("learner: {}/{} is missing or unreadable; ATREM's step count restarts at 0", dir,
-                       kAtremStepsFile);
-          resumed_atrem_steps_ = 0;
-        }
-      } else {
-        spdlog::warn("learner: checkpoint {} has no ATREM model; ATREM starts from {}", checkpoint_dir_, from);
-      }
-    }  // else no checkpoint: a fresh run
-    atrem_ = std::make_unique<AtremOnline>(config_);
-    if (!init.empty()) {
-      if (util::Status st = atrem_->LoadModel(init); !st.ok()) {
-        return util::Status(st.code(), "ATREM from " + from + ": " + st.message());
-      }
-    }
-    atrem_->ResumeSteps(resumed_atrem_steps_);
-    spdlog::info(
-        "learner: training ATREM online from {} ({} parameters): one step of {} samples after every {} policy "
-        "updates once {} samples are buffered",
-        from, atrem_->network().num_parameters(), config_.perception().predictor().batch_size(),
-        config_.perception().online().train_every_updates(), config_.perception().online().min_samples());
-    return util::Status::Ok();
   }
 
   void AddAtremSamples(const wire::AtremSamples& m) {
@@ -401,50 +335,11 @@ class LearnerService::Impl {
     }
   }
 
-  // <run_dir>/checkpoint is always the newest (atomic replace); copies of
-  // the last learner.checkpoints_kept ones stay as checkpoint-<updates>,
-  // counted on disk (learner/checkpoint_copies.h), so a restarted learner
-  // prunes its predecessors' copies too.
+  // <run_dir>/checkpoint is always the newest (learner_checkpoint.h); a
+  // failed save keeps the previous one and training goes on.
   void SaveCheckpoint() {
-    namespace fs = std::filesystem;
-    try {
-      if (const util::Status st = agent_->Save(checkpoint_dir_); !st.ok()) {
-        spdlog::error("learner: checkpoint failed: {}", st.message());
-        return;
-      }
-      // What the policy's input means (a crash before this line leaves a
-      // checkpoint without it, read as one from an older build).
-      if (const util::Status st = config::WritePolicyInput(checkpoint_dir_, config_); !st.ok()) {
-        spdlog::error("learner: checkpoint's policy-input record not written: {}", st.message());
-        return;
-      }
-      // The bundle's ATREM part beside the agent (a crash between the two
-      // leaves a checkpoint without it: StartAtrem then says so).
-      if (atrem_ != nullptr) {
-        if (const util::Status st =
-                perception::SaveAtremModel(checkpoint_dir_ + "/atrem", atrem_->network(),
-                                           "online training: " + std::to_string(atrem_->steps()) +
-                                               " steps, learner update " + std::to_string(agent_->updates()));
-            !st.ok()) {
-          spdlog::error("learner: checkpoint's ATREM model not saved: {}", st.message());
-          return;
-        }
-        // Its step count, so a resumed learner's bundles go on counting.
-        const std::string steps_file = checkpoint_dir_ + "/atrem/" + kAtremStepsFile;
-        {
-          std::ofstream out(steps_file + ".tmp", std::ios::trunc);
-          out << atrem_->steps() << "\n";
-          out.close();
-          if (!out) throw std::runtime_error("cannot write " + steps_file + ".tmp");
-        }
-        fs::rename(steps_file + ".tmp", steps_file);
-      }
-      const std::string copy = checkpoint_dir_ + "-" + std::to_string(agent_->updates());
-      fs::remove_all(copy);
-      fs::copy(checkpoint_dir_, copy, fs::copy_options::recursive);
-      PruneCheckpointCopies(checkpoint_dir_, config_.learner().checkpoints_kept());
-    } catch (const std::exception& e) {
-      spdlog::error("learner: checkpoint failed: {}", e.what());
+    if (const util::Status st = SaveLearnerCheckpoint(config_, *agent_, atrem_.get()); !st.ok()) {
+      spdlog::error("learner: checkpoint failed: {}", st.message());
     }
   }
 
@@ -575,7 +470,6 @@ class LearnerService::Impl {
   EpisodeWindow episodes_;
   std::unique_ptr<AtremSamplesReader> atrem_samples_;  // perception.atrem with online training only
   std::unique_ptr<AtremOnline> atrem_;
-  int64_t resumed_atrem_steps_ = 0;  // ATREM steps of the checkpoint it resumed
   AtremDrift last_drift_;            // the latest probe drift with a value
   AtremValidation last_validation_;
   double last_report_s_ = 0, last_atrem_busy_s_ = 0;
