@@ -1,8 +1,6 @@
 #include "learner/agent_factory.h"
 
-#include <stdexcept>
-#include <string>
-
+#include "common/util/check.h"
 #include "learner/ddpg_agent.h"
 #include "learner/dynamic_td3_agent.h"
 #include "learner/sac_agent.h"
@@ -25,8 +23,10 @@ std::unique_ptr<Agent> MakeAgent(const config::AgentConfig& config, int obs_dim,
     case config::AgentConfig::SAC:
       return std::make_unique<SacAgent>(config, obs_dim, act_dim);
   }
-  throw std::invalid_argument("agent.kind (" + std::to_string(static_cast<int>(config.kind())) +
-                              ") is not a known kind; available: TD3, ITD3, TD3_EE, DDPG, SAC, DYNAMIC_TD3");
+  // config::Validate refuses a kind outside the enum; here one is a bug.
+  DTD3_CHECK(false) << "agent.kind (" << static_cast<int>(config.kind())
+                    << ") is not a known kind; available: TD3, ITD3, TD3_EE, DDPG, SAC, DYNAMIC_TD3";
+  return nullptr;
 }
 
 }  // namespace dtd3::learner

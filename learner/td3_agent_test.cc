@@ -445,6 +445,8 @@ TEST(MakeAgentTest, BuildsEveryKindAndRejectsBadDimensionsAndUnknownKinds) {
     c.set_kind(static_cast<config::AgentConfig::Kind>(k));
     EXPECT_NE(MakeAgent(c, 5, 2), nullptr) << config::AgentConfig::Kind_Name(c.kind());
   }
+  c.set_kind(static_cast<config::AgentConfig::Kind>(config::AgentConfig::Kind_MAX + 1));
+  EXPECT_DEATH(MakeAgent(c, 5, 2), "is not a known kind");
   c.set_kind(config::AgentConfig::TD3);
   EXPECT_DEATH(MakeAgent(c, 0, 2), "check failed");
   c.set_policy_delay(0);

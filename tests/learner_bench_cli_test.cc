@@ -168,19 +168,23 @@ TEST(LearnerBenchCliTest, MissingReferenceScriptMeansNoReferenceAndNoRatio) {
   EXPECT_EQ(Count(lines, "dynamic_td3_cost_vs_td3"), 1) << r.output;
 }
 
-TEST(LearnerBenchCliTest, AKindNotImplementedYetIsReportedAsSkipped) {
-  // TD3-EE is being written elsewhere: either it runs or it says why not.
-  const Result r = RunDtd3(std::string(kQuick) + " --kinds td3_ee");
+TEST(LearnerBenchCliTest, EveryKindIsTimedAndTheSetEncoderOnlyAtItsSizes) {
+  const Result r = RunDtd3(std::string(kQuick) + " --kinds td3_ee,itd3,td3_set_encoder");
   ASSERT_EQ(r.status, 0) << r.output;
   const std::vector<Line> lines = ParseLines(r.output);
-  const Line* line = Find(lines, "updates_per_s");
-  ASSERT_NE(line, nullptr) << r.output;
-  if (line->text.find("\"status\"") != std::string::npos) {
-    EXPECT_NE(line->text.find("\"status\": \"skipped\""), std::string::npos) << line->text;
-    EXPECT_NE(line->text.find("not implemented"), std::string::npos) << line->text;
-  } else {
-    EXPECT_GT(util::JsonNumber(line->text, "value"), 0) << line->text;
+  int timed = 0, skipped = 0;
+  for (const Line& line : lines) {
+    if (!line.Is("updates_per_s")) continue;
+    if (line.text.find("\"status\": \"skipped\"") != std::string::npos) {
+      EXPECT_NE(line.text.find("td3_set_encoder"), std::string::npos) << line.text;
+      ++skipped;
+    } else {
+      EXPECT_GT(util::JsonNumber(line.text, "value"), 0) << line.text;
+      ++timed;
+    }
   }
+  EXPECT_EQ(timed, 2) << r.output;
+  EXPECT_EQ(skipped, 1) << "kQuick's observation size is not one the set encoder takes: " << r.output;
 }
 
 TEST(LearnerBenchCliTest, HelpNamesTheReferenceScriptOption) {

@@ -338,7 +338,7 @@ int RunLearnerBench(const LearnerBenchOptions& o, std::ostream& out) {
   };
   if (!no_reference.empty()) print_no_reference(o.obs.front(), o.batches.front());
 
-  std::set<std::string> dropped;  // kinds skipped (not implemented) or failed: reported once
+  std::set<std::string> dropped;  // kinds that failed: reported once
   int failures = 0;
   for (int obs : o.obs) {
     for (int batch : o.batches) {
@@ -375,25 +375,21 @@ int RunLearnerBench(const LearnerBenchOptions& o, std::ostream& out) {
           }
           learner::UpdateTiming t;
           std::string failure;
-          bool not_implemented = false;
           try {
             t = learner::TimeAgentUpdates(c, obs, batch, o.warmup, o.updates, o.is_weights);
-          } catch (const std::invalid_argument& e) {
-            failure = e.what();
-            not_implemented = failure.find("not implemented") != std::string::npos;
-          } catch (const std::exception& e) {
+          } catch (const std::exception& e) {  // LibTorch's c10::Error, e.g. out of memory
             failure = e.what();
           }
           if (!failure.empty()) {
             JsonLine("learner", "updates_per_s", NAN, "updates/s")
                 .Str("agent", name)
-                .Str("status", not_implemented ? "skipped" : "failed")
+                .Str("status", "failed")
                 .Str("reason", failure)
                 .Int("obs", obs)
                 .Int("batch", batch)
                 .Emit(out);
             dropped.insert(name);
-            if (!not_implemented) ++failures;
+            ++failures;
             continue;
           }
           rate[name].resize(static_cast<size_t>(o.repetitions));
