@@ -437,7 +437,7 @@ TEST(MakeAgentTest, BuildsTd3ForTd3Itd3AndTd3Ee) {
   EXPECT_NE(dynamic_cast<Td3Agent*>(MakeAgent(c, 5, 2).get()), nullptr);
 }
 
-TEST(MakeAgentTest, BuildsEveryKindAndRejectsBadDimensionsAndUnknownKinds) {
+TEST(MakeAgentTest, BuildsEveryKindAndRejectsBadDimensions) {
   GTEST_FLAG_SET(death_test_style, "threadsafe");  // LibTorch threads: re-run, no bare fork
   config::AgentConfig c = SmallConfig();
   for (int k = config::AgentConfig::Kind_MIN; k <= config::AgentConfig::Kind_MAX; ++k) {
@@ -445,8 +445,8 @@ TEST(MakeAgentTest, BuildsEveryKindAndRejectsBadDimensionsAndUnknownKinds) {
     c.set_kind(static_cast<config::AgentConfig::Kind>(k));
     EXPECT_NE(MakeAgent(c, 5, 2), nullptr) << config::AgentConfig::Kind_Name(c.kind());
   }
-  c.set_kind(static_cast<config::AgentConfig::Kind>(config::AgentConfig::Kind_MAX + 1));
-  EXPECT_DEATH(MakeAgent(c, 5, 2), "is not a known kind");
+  // A kind outside the enum cannot be set (protobuf asserts it) nor parsed
+  // (config::Validate): MakeAgent's CHECK after its switch is unreachable.
   c.set_kind(config::AgentConfig::TD3);
   EXPECT_DEATH(MakeAgent(c, 0, 2), "check failed");
   c.set_policy_delay(0);
