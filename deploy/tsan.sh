@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The in-process tests under ThreadSanitizer (-DDTD3_TSAN=ON, build dir
 # build-tsan): the three services run in one process over real DDS
-# (replay_service_test, learner_service_test, actor_service_test), with the
+# (replay_service_test, learner_service_test, actor_service_test, and all
+# three together training in service_cluster_test), with the
 # endpoints, metrics server and replay core tests beside them. Fails on any
 # test failure or data race (halt_on_error).
 #
@@ -17,7 +18,8 @@ cd "$(dirname "$0")/.."
 BUILD_DIR=${BUILD_DIR:-build-tsan}
 JOBS=${TSAN_JOBS:-$(nproc)}
 export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-true} CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
-TARGETS=(replay_service_test learner_service_test actor_service_test endpoints_test source_pin_test
+TARGETS=(replay_service_test learner_service_test actor_service_test service_cluster_test learner_checkpoint_test
+  endpoints_test source_pin_test
   writer_sequence_test shm_sweep_test metrics_server_test jsonl_file_test replay_table_test
   replay_rate_limiter_test replay_snapshot_test replay_sum_tree_test replay_selectors_test
   replay_sequence_tracker_test replay_sender_registry_test insert_credit_gate_test)
