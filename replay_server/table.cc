@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstring>
 #include <sstream>
-#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -53,10 +52,13 @@ Table::Table(TableParts parts, TransitionShape shape, TableOptions options)
       limiter_(&mu_, parts.limiter),
       selector_(std::move(parts.selector)),
       rng_(parts.sampling.seed),
+// The line after the macro would be indented further.
+// clang-format off
 #define DTD3_X(name, type, width) name##_(capacity_ * shape.Width(dds::FieldWidth::width)),
       DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
 #undef DTD3_X
-          key_base_(options.first_key),
+      key_base_(options.first_key),
+      // clang-format on
       next_key_(options.first_key) {
   counters_.capacity = capacity_;
 }
@@ -260,12 +262,11 @@ void Table::Close() {
 
 void Table::PreserveForExport(const Lock&, int64_t begin, int64_t count) {
   const int64_t end = std::min(begin + count, export_size_);
-  const bool prioritized = prioritized_;
   const MutableTransitionSpan to = export_->items.MutableSpan();
   for (int64_t slot = begin; slot < end; ++slot) {
     if (export_copied_[slot]) continue;
     CopyOut(slot, to, slot);
-    if (prioritized) export_->priorities[slot] = selector_->Priority(slot);
+    if (prioritized_) export_->priorities[slot] = selector_->Priority(slot);
     export_copied_[slot] = 1;
     ++export_copied_by_writers_;
   }

@@ -406,7 +406,7 @@ TEST(TableTest, TakesItsPartsWithoutAConfiguration) {
   EXPECT_TRUE(table.SampleBatch(1, kNoWait, out.Output()).ok());
 }
 
-TEST(TableDeathTest, PartsWithoutASelectorOrOfAnotherSizeAreABug) {
+TEST(TableDeathTest, PartsWithoutASelectorOrWithABadSettingAreABug) {
   TableParts none = TablePartsFrom(MakeConfig(ReplayConfig::UNIFORM, 10));
   none.selector.reset();
   EXPECT_DEATH(Table(std::move(none), kShape), "a table needs an empty selector");
