@@ -70,11 +70,12 @@ class InProcessCluster {
  public:
   explicit InProcessCluster(const config::Config& config)
       : config_(config), layout_(policy::TransitionLayoutFor(config)) {}
+  // Actors first, the replay server last, as `dtd3 launch` stops them;
+  // each service's Run must have returned 0.
   ~InProcessCluster() {
-    // Actors first, the replay server last, as `dtd3 launch` stops them.
-    for (auto it = actors_.rbegin(); it != actors_.rend(); ++it) (*it)->Stop();
-    if (learner_) learner_->Stop();
-    if (replay_) replay_->Stop();
+    for (auto it = actors_.rbegin(); it != actors_.rend(); ++it) EXPECT_EQ((*it)->Stop(), 0) << "an actor";
+    if (learner_) EXPECT_EQ(learner_->Stop(), 0) << "the learner";
+    if (replay_) EXPECT_EQ(replay_->Stop(), 0) << "the replay server";
   }
 
   void StartReplay() {
