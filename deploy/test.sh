@@ -7,6 +7,8 @@ bash deploy/install_deps.sh
 echo "test.sh: dependencies took ${SECONDS} s"
 BUILD_DIR=${BUILD_DIR:-build}
 export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
+# ccache hits whatever directory the tree was cloned into.
+export CCACHE_NOHASHDIR=${CCACHE_NOHASHDIR:-true} CCACHE_BASEDIR=${CCACHE_BASEDIR:-$PWD}
 start=$SECONDS
 cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo
 cmake --build "$BUILD_DIR" -j "$(nproc)"
