@@ -84,10 +84,12 @@ endfunction()
 
 enable_testing()
 include(GoogleTest)
-# dtd3_test(name SOURCES ... DEPS ...): one GoogleTest binary, registered
-# with ctest test by test.
+# dtd3_test(name SOURCES ... DEPS ... [TIMEOUT s] [SERIAL] [COST c]
+# [LABELS ...]): one GoogleTest binary, registered with ctest test by test.
+# COST orders a first run (no CTestCostData.txt yet, as in CI): the
+# highest starts first.
 function(dtd3_test name)
-  cmake_parse_arguments(ARG "SERIAL" "TIMEOUT" "SOURCES;DEPS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "SERIAL" "TIMEOUT;COST" "SOURCES;DEPS;LABELS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_compile_options(${name} PRIVATE ${DTD3_WARNINGS})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
@@ -108,6 +110,9 @@ function(dtd3_test name)
   endif()
   if(ARG_SERIAL)
     list(APPEND props RUN_SERIAL TRUE)
+  endif()
+  if(ARG_COST)
+    list(APPEND props COST ${ARG_COST})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()

@@ -8,8 +8,10 @@ target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_
   DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")
 
 dtd3_test(cluster_test SOURCES cluster_test.cc DEPS dtd3_test_harness dtd3_supervisor dtd3_env dtd3_nn dtd3_weights_signature TIMEOUT 180 SERIAL LABELS multiprocess)
-# The one training run: not RUN_SERIAL (tests/learning_test.cc says why).
-dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 LABELS multiprocess)
+# The one training run: not RUN_SERIAL (tests/learning_test.cc says why),
+# and started first, so the parallel tests run beside it (a serial test
+# waits until nothing else runs).
+dtd3_test(learning_test SOURCES learning_test.cc DEPS dtd3_test_harness TIMEOUT 1200 COST 10000 LABELS multiprocess)
 add_dependencies(cluster_test dtd3)
 # The three services in one process (no dtd3 processes): every agent kind
 # trains by configuration alone. Not RUN_SERIAL: its waits are for counts,
