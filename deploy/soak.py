@@ -3,13 +3,15 @@
 learner, --actors actors) trains while a seeded schedule SIGKILLs and
 SIGSTOPs/SIGCONTs its role processes at random moments and, as root, fills
 the run directory's filesystem (a small tmpfs) for a minute so checkpoints
-and snapshots fail to write. At the end it checks that every role is back,
+and snapshots fail to write. With --link-cut (root) the cluster runs in a
+network namespace of its own over UDP, and two-thirds of the way in its link
+goes down for 20 s. At the end it checks that every role is back,
 the learner's updates advance, the checkpoint and the snapshot load, the
 replay lost no more than its bound, resident memory grew by no more than a
 stated slope, and /dev/shm holds no segment of a dead process; it prints
 one table and exits 0 only if every check holds.
 
-    deploy/soak.sh --minutes M [--seed S] [--actors 4] [--dtd3 build/app/dtd3]
+    deploy/soak.sh --minutes M [--seed S] [--actors 4] [--dtd3 build/app/dtd3] [--link-cut]
 """
 import argparse
 import fcntl
@@ -28,6 +30,30 @@ ROLES_FIXED = ["replay", "learner"]
 # Resident-memory growth allowed per role after the first third of the run
 # (the replay table fills, allocators warm up), MB per minute.
 RSS_SLOPE_LIMIT_MB_PER_MIN = 5.0
+# How long the link cut lasts, and how long training has to come back after it.
+LINK_CUT_S = 20
+LINK_BACK_S = 60
+
+
+def ip(*argv):
+    """Runs `ip argv...`; True if it succeeded."""
+    return subprocess.run(["ip", *argv], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode == 0
+
+
+def make_netns(name):
+    """A network namespace whose only link is a loopback that carries
+    multicast (Fast DDS's UDP discovery); True if it is ready."""
+    return (ip("netns", "add", name) and ip("-n", name, "link", "set", "lo", "up") and
+            ip("-n", name, "link", "set", "lo", "multicast", "on") and
+            ip("-n", name, "route", "replace", "224.0.0.0/4", "dev", "lo"))
+
+
+def set_link(name, up):
+    if up:
+        # Taking the link down removed its routes; the multicast one comes back by hand.
+        return ip("-n", name, "link", "set", "lo", "up") and ip("-n", name, "route", "replace", "224.0.0.0/4",
+                                                                 "dev", "lo")
+    return ip("-n", name, "link", "set", "lo", "down")
 
 
 def role_pids(run_dir):
@@ -218,6 +244,10 @@ def main():
     ap.add_argument("--config", default="deploy/configs/easy.textproto")
     ap.add_argument("--run-dir", default="", help="default: a new temporary directory (a tmpfs as root)")
     ap.add_argument("--no-disk-full", action="store_true", help="skip the full-filesystem fault")
+    ap.add_argument("--link-cut", action="store_true",
+                    help=f"as root: run the cluster in a network namespace of its own over the UDP profile and "
+                         f"take its link down for {LINK_CUT_S} s two-thirds of the way in (every role loses every "
+                         f"peer at once)")
     ap.add_argument("--keep", default="", help="where the run's record is kept (faults.csv, rss.csv, the roles' "
                     "logs, metrics.jsonl); default /tmp/dtd3_soak_<pid>")
     ap.add_argument("--set", action="append", default=[], metavar="PATH=VALUE",
@@ -229,6 +259,16 @@ def main():
     if not os.access(args.dtd3, os.X_OK):
         print(f"soak: --dtd3 {args.dtd3} is not an executable (build it first)", file=sys.stderr)
         return 2
+    netns = ""
+    if args.link_cut:
+        if os.geteuid() != 0 or shutil.which("ip") is None:
+            print("soak: --link-cut needs root and ip (iproute2)", file=sys.stderr)
+            return 2
+        netns = f"dtd3soak{os.getpid()}"
+        if not make_netns(netns):
+            print(f"soak: --link-cut: cannot make the network namespace {netns}", file=sys.stderr)
+            ip("netns", "del", netns)
+            return 2
     rng = random.Random(args.seed)
     keep = args.keep or f"/tmp/dtd3_soak_{os.getpid()}"
     os.makedirs(keep, exist_ok=True)
@@ -248,15 +288,21 @@ def main():
         "run.budget_updates=0", "run.status_period_s=1",
         "replay.capacity=50000", "replay.snapshot_every_s=10", "learner.checkpoint_every_s=10",
     ]
+    if netns:
+        sets.append("transport.participant_profile=udp")  # the link to cut
     cmd = [args.dtd3, "launch", "--actors", str(args.actors), "--config", args.config, "--run-dir", run_dir]
     for s in sets + args.set:
         cmd += ["--set", s]
+    if netns:
+        cmd = ["ip", "netns", "exec", netns] + cmd
     log = open(os.path.join(keep, "launch.log"), "w")
     launch = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT)
     roles = ROLES_FIXED + [f"actor{i}" for i in range(args.actors)]
     start = time.time()
     end = start + 60 * args.minutes
     faults = {"SIGKILL": 0, "SIGSTOP+SIGCONT": 0, "disk full 60 s": 0}
+    if netns:
+        faults[f"link cut {LINK_CUT_S} s"] = 0
     survived = {k: 0 for k in faults}
     checks = []
     slopes = {}
@@ -278,6 +324,8 @@ def main():
     learner_status = LatestStatus(run_dir, "learner")
     filler = None
     disk_full_at = start + (60 * args.minutes) / 3 if disk_full else None
+    link_cut_at = start + 2 * (60 * args.minutes) / 3 if netns else None
+    link_up_at = None  # while the link is down
     next_fault = start + 20 + rng.uniform(0, 10)  # let it start first
     try:
         while time.time() < end:
@@ -294,15 +342,26 @@ def main():
                 elif kind == "SIGSTOP+SIGCONT" and now >= deadline and r in pids:
                     survived[kind] += 1
                     judging.remove(j)
-                elif kind == "disk full 60 s" and now >= deadline:
-                    # Survived if every role runs and the learner trains
-                    # again 30 s after the filesystem has room again.
+                elif kind.startswith("link cut") and now >= deadline:
+                    # Survived if every role runs and the learner's updates
+                    # grew past what they were when the link went down.
                     st = (learner_status() or (0, None, {}))[2]
-                    if all(x in pids for x in roles) and st.get("updates_per_s", 0) > 0:
+                    if all(x in pids for x in roles) and st.get("updates", 0) > pid:
+                        survived[kind] += 1
+                    judging.remove(j)
+                elif kind == "disk full 60 s" and now >= deadline and pid >= 0:
+                    # Survived if every role runs and the learner's updates
+                    # grew in the 30 s after the filesystem had room again
+                    # (their growth, not the rate at one instant, which a
+                    # stopped replay server can hold at 0 for a few seconds).
+                    st = (learner_status() or (0, None, {}))[2]
+                    if all(x in pids for x in roles) and st.get("updates", 0) > pid:
                         survived[kind] += 1
                     judging.remove(j)
                 elif now >= deadline + 30:
                     judging.remove(j)  # not back: not survived
+            if link_up_at is not None:
+                last_advance[0] = now  # the stall clock starts when the link is back
             newest = learner_status()
             if newest:
                 t_st, _, st = newest
@@ -339,10 +398,24 @@ def main():
                 faults["disk full 60 s"] += 1
                 fault_log.append((now - start, "disk full", "all", 0))
                 disk_until = now + 60
-                judging.append(["disk full 60 s", "learner", 0, now + 90])
+                judging.append(["disk full 60 s", "learner", -1, now + 90])  # its updates when freed, below
             if filler is not None and disk_full_at is not None and now >= disk_until:
                 os.remove(filler)
+                for j in judging:
+                    if j[0] == "disk full 60 s":
+                        j[2] = (learner_status() or (0, None, {}))[2].get("updates", 0)
                 disk_full_at = None  # once
+            if link_cut_at is not None and now >= link_cut_at and link_up_at is None:
+                before = (learner_status() or (0, None, {}))[2].get("updates", 0)
+                set_link(netns, False)
+                kind = f"link cut {LINK_CUT_S} s"
+                faults[kind] += 1
+                fault_log.append((now - start, "link cut", "all", 0))
+                link_up_at = now + LINK_CUT_S
+                judging.append([kind, "learner", before, link_up_at + LINK_BACK_S])
+            if link_up_at is not None and now >= link_up_at:
+                set_link(netns, True)
+                link_cut_at = link_up_at = None  # once
             if now >= next_fault and pids:
                 # A role not killed in the last 15 s (launch restarts a
                 # process at most 5 times within 60 s).
@@ -368,12 +441,16 @@ def main():
             time.sleep(1)
         # Let the last faults heal, then look.
         resume_stopped(stopped)
+        if link_up_at is not None:
+            set_link(netns, True)
         if filler is not None and os.path.exists(filler):
             os.remove(filler)
         time.sleep(25)
         pids = role_pids(run_dir)
         for kind, r, pid, _ in judging:  # the faults of the last seconds
-            if r in pids and (kind != "SIGKILL" or pids[r] != pid):
+            if kind.startswith("link cut"):
+                survived[kind] += (learner_status() or (0, None, {}))[2].get("updates", 0) > pid
+            elif r in pids and (kind != "SIGKILL" or pids[r] != pid):
                 survived[kind] += 1
         back = [r for r in roles if r in pids]
         checks.append(("every role is back", len(back) == len(roles), f"{len(back)} of {len(roles)}"))
@@ -435,12 +512,15 @@ def main():
             launch.wait(timeout=60)
         except subprocess.TimeoutExpired:
             launch.kill()
+        if netns:
+            ip("netns", "del", netns)
     stale = stale_shm_segments(start)
     checks.append(("/dev/shm holds no segment of a dead process", not stale, f"{len(stale)} stale"))
 
     minutes = (time.time() - start) / 60
     print(f"\nsoak: {args.minutes:g} min of faults (seed {args.seed}), {args.actors} actors, run dir {run_dir}"
-          f"{' (tmpfs 256 MB)' if tmpfs else ''}, {minutes:.1f} min in all")
+          f"{' (tmpfs 256 MB)' if tmpfs else ''}{f', network namespace {netns} over UDP' if netns else ''}, "
+          f"{minutes:.1f} min in all")
     print("\n| fault | injected | survived |")
     print("|---|---|---|")
     for k in faults:
