@@ -1,8 +1,9 @@
 # Multi-process tests: real dtd3 processes on per-test DDS domains and
-# namespaces. They run one at a time (RUN_SERIAL) so their timing does not
-# depend on what else ctest runs on the two cores. Those that start a
-# cluster (or train) carry the label `multiprocess`: the sanitizer build
-# (deploy/sanitize.sh) leaves them out.
+# namespaces. Those that start a cluster run one at a time (SERIAL:
+# RUN_SERIAL) so their timing does not depend on what else ctest runs on
+# the two cores; those that start a cluster or train carry the label
+# `multiprocess`: the sanitizer build (deploy/sanitize.sh) leaves them out.
+# docs/TESTING.md says which test needs processes and why.
 dtd3_library(dtd3_test_harness SOURCES cluster_harness.cc DEPS dtd3_config dtd3_dds GTest::gtest)
 target_compile_definitions(dtd3_test_harness PRIVATE DTD3_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DTD3_BIN="${PROJECT_BINARY_DIR}/app/dtd3")

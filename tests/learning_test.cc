@@ -9,12 +9,13 @@
 // planner on the same 100 episodes (0.76-0.77 on 200 episodes; an untrained
 // policy scores 0 here, trained ones 0.89-0.90). It is the one training run
 // of the suite: the easy arena's (no threats, no obstacles, noise off; it
-// reached 1.000 in every run) asked less of the same path at 40 % of
-// ctest's serial time, and was dropped (docs/TESTING.md).
+// reached 1.000 in every run) asked less of the same path for a quarter
+// of ctest's wall time, and was dropped (docs/TESTING.md).
 // The test is not RUN_SERIAL: its budget is in updates and the insert
 // credits hold the sample ratio, so unit tests beside it slow it down but
-// do not change how much data each update gets. The set encoder costs 2.6-2.9x the MLP's time
-// per update, so a launch may take up to 900 s on a loaded 2-core machine.
+// do not change how much data each update gets. The set encoder costs
+// 2.6-2.9x the MLP's time per update, so a launch may take up to 900 s on a
+// loaded 2-core machine.
 // Every attempt's report is printed.
 #include <gtest/gtest.h>
 
