@@ -33,6 +33,7 @@ RSS_SLOPE_LIMIT_MB_PER_MIN = 5.0
 # How long the link cut lasts, and how long training has to come back after it.
 LINK_CUT_S = 20
 LINK_BACK_S = 60
+LINK_CUT = f"link cut {LINK_CUT_S} s"
 
 
 def ip(*argv):
@@ -302,7 +303,7 @@ def main():
     end = start + 60 * args.minutes
     faults = {"SIGKILL": 0, "SIGSTOP+SIGCONT": 0, "disk full 60 s": 0}
     if netns:
-        faults[f"link cut {LINK_CUT_S} s"] = 0
+        faults[LINK_CUT] = 0
     survived = {k: 0 for k in faults}
     checks = []
     slopes = {}
@@ -342,18 +343,12 @@ def main():
                 elif kind == "SIGSTOP+SIGCONT" and now >= deadline and r in pids:
                     survived[kind] += 1
                     judging.remove(j)
-                elif kind.startswith("link cut") and now >= deadline:
+                elif kind in (LINK_CUT, "disk full 60 s") and now >= deadline and pid >= 0:
                     # Survived if every role runs and the learner's updates
-                    # grew past what they were when the link went down.
-                    st = (learner_status() or (0, None, {}))[2]
-                    if all(x in pids for x in roles) and st.get("updates", 0) > pid:
-                        survived[kind] += 1
-                    judging.remove(j)
-                elif kind == "disk full 60 s" and now >= deadline and pid >= 0:
-                    # Survived if every role runs and the learner's updates
-                    # grew in the 30 s after the filesystem had room again
-                    # (their growth, not the rate at one instant, which a
-                    # stopped replay server can hold at 0 for a few seconds).
+                    # (in the pid slot: their count when the link went down,
+                    # or when the filesystem had room again) have grown: their
+                    # growth, not the rate at one instant, which a stopped
+                    # replay server can hold at 0 for a few seconds.
                     st = (learner_status() or (0, None, {}))[2]
                     if all(x in pids for x in roles) and st.get("updates", 0) > pid:
                         survived[kind] += 1
@@ -408,11 +403,10 @@ def main():
             if link_cut_at is not None and now >= link_cut_at and link_up_at is None:
                 before = (learner_status() or (0, None, {}))[2].get("updates", 0)
                 set_link(netns, False)
-                kind = f"link cut {LINK_CUT_S} s"
-                faults[kind] += 1
+                faults[LINK_CUT] += 1
                 fault_log.append((now - start, "link cut", "all", 0))
                 link_up_at = now + LINK_CUT_S
-                judging.append([kind, "learner", before, link_up_at + LINK_BACK_S])
+                judging.append([LINK_CUT, "learner", before, link_up_at + LINK_BACK_S])
             if link_up_at is not None and now >= link_up_at:
                 set_link(netns, True)
                 link_cut_at = link_up_at = None  # once
@@ -448,7 +442,7 @@ def main():
         time.sleep(25)
         pids = role_pids(run_dir)
         for kind, r, pid, _ in judging:  # the faults of the last seconds
-            if kind.startswith("link cut"):
+            if kind == LINK_CUT:
                 survived[kind] += (learner_status() or (0, None, {}))[2].get("updates", 0) > pid
             elif r in pids and (kind != "SIGKILL" or pids[r] != pid):
                 survived[kind] += 1

@@ -39,12 +39,7 @@ util::Status CheckPolicyInputOfCheckpoint(const config::Config& config, const st
 
 util::Status WriteAtremSteps(const std::string& dir, int64_t steps) {
   const std::string file = dir + "/" + kAtremStepsFile;
-  {
-    std::ofstream out(file + ".tmp", std::ios::trunc);
-    out << steps << "\n";
-    out.close();
-    if (!out) return util::Status::Internal("cannot write " + file + ".tmp");
-  }
+  DTD3_RETURN_IF_ERROR(WriteTextFile(file + ".tmp", std::to_string(steps) + "\n"));
   std::error_code ec;
   fs::rename(file + ".tmp", file, ec);
   if (ec) return util::Status::Internal("cannot rename " + file + ".tmp: " + ec.message());

@@ -33,6 +33,12 @@ RateLimiter::Params RateLimiterParamsFrom(const ReplayConfig& config);
 // refused a bad one before any table is built).
 TableParts TablePartsFrom(const ReplayConfig& config);
 
+// The other way, for logs and the snapshot file: the replay.sampler of a
+// table whose selector is (or is not) prioritized.
+inline ReplayConfig::Sampler SamplerOf(bool prioritized) {
+  return prioritized ? ReplayConfig::PRIORITIZED : ReplayConfig::UNIFORM;
+}
+
 }  // namespace dtd3::replay
 
 #endif  // DTD3_REPLAY_SERVER_REPLAY_CONFIG_H_

@@ -86,7 +86,7 @@ class ReplayService::Impl {
 
   int Run() {
     spdlog::info("replay: table capacity {} sampler {} obs_dim {} on domain {} namespace '{}' profile {}",
-                 table_->capacity(), table_->prioritized() ? "PRIORITIZED" : "UNIFORM", layout_.obs_dim,
+                 table_->capacity(), ReplayConfig::Sampler_Name(SamplerOf(table_->prioritized())), layout_.obs_dim,
                  config_.transport().domain_id(), dds_->run_namespace(), dds_->profile());
     const bool snapshots = config_.replay().snapshot();
     if (snapshots) {
@@ -385,7 +385,7 @@ class ReplayService::Impl {
   // must not start (ReplayServiceOptions::ignore_bad_snapshot not set).
   bool RestoreSnapshot() {
     const SnapshotExpectation expect{layout_.Hash(), table_->shape(), table_->capacity(),
-                                     table_->prioritized() ? ReplayConfig::PRIORITIZED : ReplayConfig::UNIFORM,
+                                     SamplerOf(table_->prioritized()),
                                      table_->alpha()};
     const auto t0 = Clock::now();
     SnapshotContents c;

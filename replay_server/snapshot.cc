@@ -149,7 +149,7 @@ Status WriteSnapshot(const std::string& dir, const SnapshotContents& contents, S
   h.set_obs_dim(t.shape.obs_dim);
   h.set_act_dim(t.shape.act_dim);
   h.set_capacity(t.capacity);
-  h.set_sampler(t.prioritized ? ReplayConfig::PRIORITIZED : ReplayConfig::UNIFORM);
+  h.set_sampler(SamplerOf(t.prioritized));
   h.set_alpha(t.alpha);
   h.set_key_base(t.key_base);
   h.set_next_key(t.next_key);
