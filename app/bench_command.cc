@@ -18,6 +18,9 @@ struct BenchArgs {
   ConfigOptions config;
   double seconds = 2.0;
   bool secure = false;  // bench transport --secure
+  std::string transports = "shm,udp";  // bench transport lists, comma-separated
+  std::string transport_actors;        // default: 1,2,4 (1,2 with --secure)
+  std::string transport_cases = "raw,stored,wrapped,mixed";
   double learner_seconds = 1.0;
   // `bench learner` lists, comma-separated (validated by RunLearnerBench).
   std::string kinds = "td3,dynamic_td3,sac,ddpg";
@@ -99,6 +102,15 @@ Command AddBenchCommand(CLI::App* parent) {
   transport->add_flag("--secure", args->secure,
                       "measure the stored case plain and in secure mode (DDS Security from transport.security_dir) "
                       "in the same run, and their ratio");
+  transport->add_option("--transports", args->transports, "transports, comma-separated: shm, udp")
+      ->capture_default_str();
+  transport->add_option("--actors", args->transport_actors,
+                        "actor process counts, comma-separated (default 1,2,4; 1,2 with --secure)");
+  transport
+      ->add_option("--cases", args->transport_cases,
+                   "cases, comma-separated: raw, stored (filling table), wrapped (a 65,536-item table that "
+                   "has wrapped), mixed (stored while a client samples); ratios need raw")
+      ->capture_default_str();
   for (CLI::App* sub : {transport, weights, e2e, perception}) {
     args->config.AddTo(sub);
     sub->add_option("--seconds", args->seconds, "seconds per case")->check(CLI::PositiveNumber)->capture_default_str();
@@ -110,7 +122,18 @@ Command AddBenchCommand(CLI::App* parent) {
                 throw BadInput{"bench transport --secure needs transport.security_dir: make one with "
                                "deploy/security/make_pki.sh DIR, then --set transport.security_dir=DIR"};
               }
-              return dtd3::bench::RunTransportBench(c, std::cout, args->seconds, args->secure);
+              bench::TransportBenchOptions o;
+              o.seconds_per_case = args->seconds;
+              o.secure = args->secure;
+              o.transports = SplitList(args->transports);
+              o.actors = IntList("--actors", args->transport_actors.empty() ? (args->secure ? "1,2" : "1,2,4")
+                                                                            : args->transport_actors);
+              o.cases = SplitList(args->transport_cases);
+              try {
+                return dtd3::bench::RunTransportBench(c, std::cout, o);
+              } catch (const std::invalid_argument& e) {
+                throw BadInput{e.what()};
+              }
             }
             if (weights->parsed()) return dtd3::bench::RunWeightsBench(args->config.Load(), std::cout, args->seconds);
             if (e2e->parsed()) return dtd3::bench::RunE2eBench(args->config.Load(), std::cout, args->seconds);

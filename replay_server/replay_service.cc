@@ -9,14 +9,15 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <new>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
-#include "common/dds/logged_source_pin.h"
 #include "common/dds/layout.h"
+#include "common/dds/logged_source_pin.h"
 #include "common/dds/status_publisher.h"
 #include "common/dds/wire_checks.h"
 #include "common/util/check.h"
@@ -612,9 +613,29 @@ std::unique_ptr<Table> MakeReplayTable(const config::Config& config, const dds::
 
 int RunReplayService(const config::Config& config, const dds::TransitionLayout& layout,
                      const ReplayServiceOptions& options, metrics::Registry* metrics) {
+  std::unique_ptr<Table> table;
+  try {
+    table = MakeReplayTable(config, layout);
+  } catch (const std::bad_alloc&) {
+    const TransitionShape shape{layout.obs_dim, layout.action_width()};
+    spdlog::error("replay: cannot allocate the table's {} MB ring (replay.capacity {}): lower replay.capacity",
+                  (config.replay().capacity() * shape.BytesPerTransition()) >> 20, config.replay().capacity());
+    return 2;
+  }
+  if (config.replay().prefault()) {
+    // Before any DDS endpoint exists: actors that matched would otherwise
+    // queue batches while the ring is mapped in.
+    const auto t0 = Clock::now();
+    if (const Status s = table->MapInRing(); !s.ok()) {
+      spdlog::error("replay: {}", s.message());
+      return 2;
+    }
+    spdlog::info("replay: mapped in the table's {} MB ring in {:.2f} s (replay.prefault)", table->RingBytes() >> 20,
+                 std::chrono::duration<double>(Clock::now() - t0).count());
+  }
   dds::DdsContext dds(config.transport(), "replay", dds::SecurityRole::kReplay);
   dds.WatchOwnShmPorts();  // a process cut off from later peers restarts (docs/QOS.md)
-  ReplayService service(config, layout, MakeReplayTable(config, layout), &dds, util::StopToken(), options, metrics);
+  ReplayService service(config, layout, std::move(table), &dds, util::StopToken(), options, metrics);
   return service.Run();
 }
 

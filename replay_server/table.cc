@@ -28,6 +28,11 @@ const TableParts& CheckedParts(const TableParts& parts, const TransitionShape& s
   return parts;
 }
 
+// How far ahead of its writes a filling ring is mapped in, all columns
+// together: a chunk costs ~2 ms to map in and is at most this much
+// resident memory before it holds items.
+constexpr int64_t kPrefaultBytes = int64_t{32} << 20;
+
 template <typename T>
 void CopyRows(const T* src, int64_t src_row, T* dst, int64_t dst_row, int64_t rows, int64_t dim) {
   std::memcpy(dst + dst_row * dim, src + src_row * dim, sizeof(T) * rows * dim);
@@ -80,7 +85,35 @@ double Table::Beta(const Lock&) const {
   return start + (end - start) * (static_cast<double>(counters_.samples) / static_cast<double>(anneal));
 }
 
+Status Table::MapInRing() {
+  Lock lock(mu_);
+  bool ok = true;
+#define DTD3_X(name, type, width) \
+  ok = ok && PrefaultZeroed(name##_, prefaulted_slots_ * shape_.Width(dds::FieldWidth::width), name##_.size());
+  DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
+  if (!ok) {
+    return Status::ResourceExhausted("cannot map in the replay table's " + std::to_string(RingBytes() >> 20) +
+                                     " MB ring (replay.capacity " + std::to_string(capacity_) +
+                                     "): lower replay.capacity, or set replay.prefault=false to take memory as it "
+                                     "fills");
+  }
+  prefaulted_slots_ = capacity_;
+  return Status::Ok();
+}
+
 void Table::CopyIn(const TransitionSpan& in, int64_t from, int64_t slot, int64_t count) {
+  if (slot + count > prefaulted_slots_) {
+    // Map in the next chunk of every column at once (zeroed_allocator.h).
+    const int64_t ahead = std::max<int64_t>(1, kPrefaultBytes / shape_.BytesPerTransition());
+    const int64_t end = std::min(capacity_, slot + count + ahead);
+#define DTD3_X(name, type, width)                                                  \
+  PrefaultZeroed(name##_, prefaulted_slots_* shape_.Width(dds::FieldWidth::width), \
+                 end* shape_.Width(dds::FieldWidth::width));
+    DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
+#undef DTD3_X
+    prefaulted_slots_ = end;
+  }
 #define DTD3_X(name, type, width) \
   CopyRows(in.name, from, name##_.data(), slot, count, shape_.Width(dds::FieldWidth::width));
   DTD3_TRANSITION_STORED_FIELDS(DTD3_X)

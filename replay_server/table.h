@@ -231,6 +231,15 @@ class Table {
   // table untouched in both cases. O(size * bytes).
   Status Restore(const TableState& state);
 
+  // Maps in the whole ring now (its zeroed pages), so that inserts never
+  // wait on first-touch page faults and a capacity the host cannot back
+  // fails here rather than hours into a run. ResourceExhausted if the
+  // kernel refused the memory (the pages mapped so far stay mapped).
+  // O(capacity * bytes).
+  Status MapInRing();
+  // Bytes of the ring (every stored column at capacity).
+  int64_t RingBytes() const { return capacity_ * shape_.BytesPerTransition(); }
+
   TableStats Stats() const;
   // Whether `key` is stored now, and its probability of being sampled (0 if
   // not live). For tests and diagnostics. O(1).
@@ -280,6 +289,10 @@ class Table {
 #define DTD3_X(name, type, width) ZeroedVector<type> name##_ GUARDED_BY(mu_);
   DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
 #undef DTD3_X
+
+  // Slots [0, prefaulted_slots_) are mapped in; CopyIn keeps the filling
+  // ring kPrefaultBytes ahead of its writes (PrefaultZeroed).
+  int64_t prefaulted_slots_ GUARDED_BY(mu_) = 0;
 
   Key key_base_ GUARDED_BY(mu_);  // key of slot 0's first item
   Key next_key_ GUARDED_BY(mu_);

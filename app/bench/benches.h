@@ -29,14 +29,30 @@
 #define DTD3_APP_BENCH_BENCHES_H_
 
 #include <ostream>
+#include <string>
+#include <vector>
 
 #include "idl/config.pb.h"
 
 namespace dtd3::bench {
 
-// secure: instead, the stored case plain and in secure mode (base
-// transport.security_dir), 1 and 2 actors, and the ratio of the two.
-int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case, bool secure = false);
+// Which cases `bench transport` runs. Every case of a (transport, actors)
+// pair runs after that pair's raw case, whose rate is the ratio's reference.
+struct TransportBenchOptions {
+  double seconds_per_case = 2.0;
+  std::vector<std::string> transports = {"shm", "udp"};
+  std::vector<int> actors = {1, 2, 4};
+  // raw, stored (a filling table), wrapped (a table that has wrapped: every
+  // insert overwrites), mixed (stored while a client samples).
+  std::vector<std::string> cases = {"raw", "stored", "wrapped", "mixed"};
+  // Instead: the stored case plain and in secure mode (base
+  // transport.security_dir), 1 and 2 actors, and the ratio of the two.
+  bool secure = false;
+};
+
+// Throws std::invalid_argument for an unknown transport or case or an actor
+// count outside [1, 64].
+int RunTransportBench(const config::Config& base, std::ostream& out, const TransportBenchOptions& options);
 int RunWeightsBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 int RunE2eBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 int RunPerceptionBench(const config::Config& base, std::ostream& out, double seconds_per_case);

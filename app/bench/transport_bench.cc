@@ -10,6 +10,9 @@
 //           2,000,000, min_size_to_sample = capacity so nothing samples:
 //           ingest only), counters read from its status topic after it
 //           stopped;
+//   wrapped: as stored, but the table holds 65,536 transitions, so it has
+//           wrapped within the first ~0.15 s and every later insert
+//           overwrites the oldest item (the steady state of a long run);
 //   mixed:  as stored, but the server samples while it ingests: a
 //           learner-like client process keeps 4 requests for batches of 64
 //           in flight and answers every batch with a priority update of its
@@ -30,6 +33,7 @@
 #include <filesystem>
 #include <map>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -234,7 +238,22 @@ struct Sent {
   double window_s() const { return end_ns > start_ns ? (end_ns - start_ns) * 1e-9 : 0; }
 };
 
-enum class Case { kRaw, kStored, kMixed };
+enum class Case { kRaw, kStored, kWrapped, kMixed };
+constexpr int kWrappedCapacity = 65536;
+
+const char* CaseName(Case c) {
+  switch (c) {
+    case Case::kRaw:
+      return "raw";
+    case Case::kStored:
+      return "stored";
+    case Case::kWrapped:
+      return "wrapped";
+    case Case::kMixed:
+      return "mixed";
+  }
+  return "?";
+}
 
 struct CaseSpec {
   std::string transport;
@@ -248,8 +267,8 @@ struct CaseSpec {
 // Runs one case; returns its transitions/s (0 on failure) and emits its lines.
 double RunCase(const config::Config& base, const CaseSpec& spec, double seconds, double raw_rate, std::ostream& out,
                bool* failed) {
-  const char* kind = spec.kind == Case::kRaw ? "raw-" : spec.kind == Case::kStored ? "stored-" : "mixed-";
-  const std::string tag = kind + spec.transport + std::to_string(spec.actors) + (spec.secure ? "-secure" : "");
+  const std::string tag = std::string(CaseName(spec.kind)) + "-" + spec.transport + std::to_string(spec.actors) +
+                          (spec.secure ? "-secure" : "");
   const std::string dir = MakeTempDir("transport-" + tag);
   config::Config cfg = CaseConfig(base, 100 + spec.index,
                                   "bench_" + std::to_string(getpid()) + "_" + std::to_string(spec.index), dir, 0.5);
@@ -257,6 +276,10 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
   if (!spec.secure) cfg.mutable_transport()->clear_security_dir();
   cfg.mutable_replay()->set_capacity(2000000);
   cfg.mutable_replay()->set_min_size_to_sample(2000000);
+  if (spec.kind == Case::kWrapped) {
+    cfg.mutable_replay()->set_capacity(kWrappedCapacity);
+    cfg.mutable_replay()->set_min_size_to_sample(kWrappedCapacity);
+  }
   if (spec.kind == Case::kMixed) {
     cfg.mutable_replay()->set_min_size_to_sample(10000);
     cfg.mutable_replay()->set_sampler(config::ReplayConfig::PRIORITIZED);
@@ -391,8 +414,7 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
                            sent.failed == 0 && per_actor_ok;
     if (!zero_loss) *failed = true;
     rate = window > 0 && stored > 0 ? stored / window : 0;
-    JsonLine l("transport", sampler >= 0 ? "mixed_stored_transitions_per_s" : "stored_transitions_per_s", rate,
-               "transitions/s");
+    JsonLine l("transport", std::string(CaseName(spec.kind)) + "_transitions_per_s", rate, "transitions/s");
     if (sampler >= 0) {
       const double sample_window = (sampled["last_ns"] - sampled["first_ns"]) * 1e-9;
       l.Num("sampled_items_per_s", sample_window > 0 ? sampled["items"] / sample_window : 0)
@@ -409,7 +431,8 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
         .Num("raw_transitions_per_s", raw_rate)
         .Num("ratio", raw_rate > 0 ? rate / raw_rate : 0)
         .Num("replay_cpu_s", server_cpu)
-        .Str("sampler", config::ReplayConfig::Sampler_Name(cfg.replay().sampler()));
+        .Str("sampler", config::ReplayConfig::Sampler_Name(cfg.replay().sampler()))
+        .Int("capacity", cfg.replay().capacity());
     return l;
   }();
   line.Str("transport", spec.transport)
@@ -430,7 +453,7 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
 
 }  // namespace
 
-int RunTransportBench(const config::Config& base, std::ostream& out, double seconds_per_case, bool secure) {
+int RunTransportBench(const config::Config& base, std::ostream& out, const TransportBenchOptions& options) {
   if (auto child = ChildArgsFromEnv()) {
     const std::string role = (*child)["role"];
     if (role == "writer") return RunWriter(*child);
@@ -439,17 +462,32 @@ int RunTransportBench(const config::Config& base, std::ostream& out, double seco
     std::fprintf(stderr, "bench transport: unknown child role '%s'\n", role.c_str());
     return 1;
   }
+  for (const std::string& t : options.transports) {
+    if (t != "shm" && t != "udp") throw std::invalid_argument("--transports: '" + t + "' is not shm or udp");
+  }
+  for (int n : options.actors) {
+    if (n < 1 || n > 64) throw std::invalid_argument("--actors: " + std::to_string(n) + " is outside [1, 64]");
+  }
+  std::vector<Case> cases;
+  for (const std::string& c : options.cases) {
+    bool known = false;
+    for (Case k : {Case::kRaw, Case::kStored, Case::kWrapped, Case::kMixed}) {
+      if (c == CaseName(k)) cases.push_back(k), known = true;
+    }
+    if (!known) throw std::invalid_argument("--cases: '" + c + "' is not raw, stored, wrapped or mixed");
+  }
+  const double seconds = options.seconds_per_case;
   bool failed = false;
   int index = 0;
-  if (secure) {
+  if (options.secure) {
     // The cost of secure mode: the stored case plain and secure, one after
     // the other in this run, and their ratio.
-    for (const std::string transport : {"shm", "udp"}) {
-      for (int actors : {1, 2}) {
-        const double plain = RunCase(base, {transport, actors, Case::kStored, index++, false}, seconds_per_case, 0,
-                                     out, &failed);
-        const double secured = RunCase(base, {transport, actors, Case::kStored, index++, true}, seconds_per_case, 0,
-                                       out, &failed);
+    for (const std::string& transport : options.transports) {
+      for (int actors : options.actors) {
+        const double plain =
+            RunCase(base, {transport, actors, Case::kStored, index++, false}, seconds, 0, out, &failed);
+        const double secured =
+            RunCase(base, {transport, actors, Case::kStored, index++, true}, seconds, 0, out, &failed);
         JsonLine("transport", "secure_over_plain_stored", plain > 0 ? secured / plain : 0, "ratio")
             .Str("transport", transport)
             .Int("actors", actors)
@@ -461,11 +499,13 @@ int RunTransportBench(const config::Config& base, std::ostream& out, double seco
     }
     return failed ? 1 : 0;
   }
-  for (const std::string transport : {"shm", "udp"}) {
-    for (int actors : {1, 2, 4}) {
-      const double raw = RunCase(base, {transport, actors, Case::kRaw, index++}, seconds_per_case, 0, out, &failed);
-      RunCase(base, {transport, actors, Case::kStored, index++}, seconds_per_case, raw, out, &failed);
-      RunCase(base, {transport, actors, Case::kMixed, index++}, seconds_per_case, raw, out, &failed);
+  for (const std::string& transport : options.transports) {
+    for (int actors : options.actors) {
+      double raw = 0;
+      for (Case c : cases) {
+        const double rate = RunCase(base, {transport, actors, c, index++}, seconds, raw, out, &failed);
+        if (c == Case::kRaw) raw = rate;
+      }
     }
   }
   return failed ? 1 : 0;

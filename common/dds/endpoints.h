@@ -188,6 +188,9 @@ class TypedReader {
     return n;
   }
 
+  // Samples received and not yet taken (the reader's queue).
+  uint64_t unread() const { return reader_->get_unread_count(); }
+
   int matched() const {
     eprosima::fastdds::dds::SubscriptionMatchedStatus status;
     reader_->get_subscription_matched_status(status);

@@ -24,6 +24,7 @@ enum class StatusCode {
   kFailedPrecondition,  // a snapshot of another table (layout, size, sampler)
   kDataLoss,            // a corrupt or truncated file
   kInternal,            // an I/O call failed; message has the errno text
+  kResourceExhausted,   // the host could not give the memory asked for
 };
 
 class Status {
@@ -39,6 +40,7 @@ class Status {
   static Status FailedPrecondition(std::string m) { return {StatusCode::kFailedPrecondition, std::move(m)}; }
   static Status DataLoss(std::string m) { return {StatusCode::kDataLoss, std::move(m)}; }
   static Status Internal(std::string m) { return {StatusCode::kInternal, std::move(m)}; }
+  static Status ResourceExhausted(std::string m) { return {StatusCode::kResourceExhausted, std::move(m)}; }
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }
@@ -69,6 +71,8 @@ inline const char* StatusCodeName(StatusCode code) {
       return "DATA_LOSS";
     case StatusCode::kInternal:
       return "INTERNAL";
+    case StatusCode::kResourceExhausted:
+      return "RESOURCE_EXHAUSTED";
   }
   return "UNKNOWN";
 }
