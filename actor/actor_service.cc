@@ -32,6 +32,7 @@
 #include "common/util/clock.h"
 #include "common/util/logging.h"
 #include "common/util/mutex.h"
+#include "common/util/phase_clock.h"
 #include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -117,26 +118,34 @@ class ActorService::Impl {
         // the learner to sample (the next credit), still taking weights.
         // What is produced goes out first, so the learner can sample it
         // (holding it back could stall both sides).
-        if (worker_.pending() > 0) SendBatch(worker_.pending());
-        SendEpisodes();
+        {
+          auto sending = phases_.Time(kSend);
+          if (worker_.pending() > 0) SendBatch(worker_.pending());
+          SendEpisodes();
+        }
         const auto wait_start = Clock::now();
         std::this_thread::sleep_for(1ms);
-        credit_wait_s_ += std::chrono::duration<double>(Clock::now() - wait_start).count();
-        PollWeights();
+        const double waited = std::chrono::duration<double>(Clock::now() - wait_start).count();
+        credit_wait_s_ += waited;
+        phases_.Add(kCreditWait, waited);
+        PollWeightsTimed();
         next_tick = Clock::now();  // pacing restarts after a wait, no burst
       } else {
         if (max_rate > 0) {
           // Pace without drift: ticks at fixed times, never catching up in bursts.
           next_tick = std::max(next_tick + std::chrono::duration_cast<Clock::duration>(tick_period),
                                Clock::now() - std::chrono::duration_cast<Clock::duration>(tick_period));
+          auto pacing = phases_.Time(kPace);
           std::this_thread::sleep_until(next_tick);
         }
-        PollWeights();  // between ticks only
-        worker_.Tick();
-        if (collector_ != nullptr) {
-          collector_->Observe(worker_.envs(), worker_.last_results());
-          SendAtremSamples();
+        PollWeightsTimed();  // between ticks only
+        {
+          auto ticking = phases_.Time(kTick);
+          worker_.Tick();
+          if (collector_ != nullptr) collector_->Observe(worker_.envs(), worker_.last_results());
         }
+        auto sending = phases_.Time(kSend);
+        if (collector_ != nullptr) SendAtremSamples();
         gate_.OnProduced(worker_.num_envs());
         while (worker_.pending() >= config_.actor().batch_transitions()) {
           // False when stopped before a replay server was found: nothing was
@@ -149,7 +158,7 @@ class ActorService::Impl {
         next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);  // no burst after a stall
         const double dt = std::chrono::duration<double>(Clock::now() - last_time).count();
         last_time = Clock::now();
-        Report((worker_.env_steps() - last_steps) / dt);
+        Report((worker_.env_steps() - last_steps) / dt, dt);
         last_steps = worker_.env_steps();
       }
     }
@@ -159,7 +168,7 @@ class ActorService::Impl {
     SendEpisodes();
     if (!transitions_.WaitForAcks(5s).ok()) spdlog::warn("actor {}: not every transition was acknowledged", actor_id_);
     episodes_.WaitForAcks(1s);
-    Report(0);
+    Report(0, 0);
     status_.Flush();
     spdlog::info("actor {}: stopped after {} env steps, {} episodes, {} transitions sent, {} unsent", actor_id_,
                  worker_.env_steps(), worker_.episodes(), sent_transitions_, unsent_transitions_);
@@ -386,8 +395,15 @@ class ActorService::Impl {
     }
   }
 
-  void Report(double steps_per_s) {
+  void PollWeightsTimed() {
+    auto polling = phases_.Time(kWeights);
+    PollWeights();
+  }
+
+  // `window_s`: the seconds since the previous report (0 at the end).
+  void Report(double steps_per_s, double window_s) {
     PublishCounters();
+    const util::PhaseClock::Fractions time = phases_.Take(window_s);
     char json[1024];
     std::snprintf(
         json, sizeof json,
@@ -412,7 +428,9 @@ class ActorService::Impl {
         actor_id_, steps_per_s, worker_.env_steps(), worker_.episodes(), sent_transitions_, version_, learner_step_,
         rejected_weights_, credit_wait_s_);
     if (!worker_.mixture().empty()) spdlog::info("actor {}: mixture {}", actor_id_, worker_.mixture().Summary());
+    if (window_s > 0) spdlog::info("actor {}: time {}", actor_id_, phases_.Summary(time));
     std::string status_json(json);
+    status_json.insert(status_json.size() - 1, phases_.Json(time));
     if (collector_ != nullptr) {
       char extra[256];
       std::snprintf(extra, sizeof extra,
@@ -425,6 +443,12 @@ class ActorService::Impl {
     }
     status_.Publish(status_json);
   }
+
+  // Where Run's thread spends its wall time (status "time_*" fields): the
+  // tick (simulator, front end, policy), the pace's sleep, waiting for
+  // insert credit, DDS sends, taking and applying weights.
+  enum Phase : size_t { kTick, kPace, kCreditWait, kSend, kWeights };
+  util::PhaseClock phases_{{"tick", "pace", "credit_wait", "send", "weights"}};
 
   const config::Config config_;
   const int actor_id_;

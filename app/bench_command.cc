@@ -21,6 +21,9 @@ struct BenchArgs {
   std::string transports = "shm,udp";  // bench transport lists, comma-separated
   std::string transport_actors;        // default: 1,2,4 (1,2 with --secure)
   std::string transport_cases = "raw,stored,wrapped,mixed";
+  std::string scale_actors = "1,2,4,8,16,32,64";  // bench scale
+  double scale_seconds = 20.0;
+  double scale_pace = 100.0;
   double learner_seconds = 1.0;
   // `bench learner` lists, comma-separated (validated by RunLearnerBench).
   std::string kinds = "td3,dynamic_td3,sac,ddpg";
@@ -96,6 +99,18 @@ Command AddBenchCommand(CLI::App* parent) {
       app->add_subcommand("transport", "synthetic actors -> replay server: stored transitions/s (ingest only, and while a client samples) vs raw DDS");
   CLI::App* weights = app->add_subcommand("weights", "weights publish-to-applied latency, 1 and 4 subscribers, shm and udp");
   CLI::App* e2e = app->add_subcommand("e2e", "local clusters with 1, 2, 4 actors: env steps/s, updates/s");
+  CLI::App* scale = app->add_subcommand(
+      "scale",
+      "local clusters of 1 ... 64 paced actor processes with the learner training: stored vs offered "
+      "transitions/s, replay CPU per 1,000, weights latency p50/p99, credits, resident memory");
+  args->config.AddTo(scale);
+  scale->add_option("--actors", args->scale_actors, "actor process counts, comma-separated")->capture_default_str();
+  scale->add_option("--seconds", args->scale_seconds, "measured seconds per point")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  scale->add_option("--pace", args->scale_pace, "env steps/s of every actor (actor.max_env_steps_per_s)")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
   CLI::App* perception = app->add_subcommand(
       "perception", "per env step on s3d5, K = 1, 16, 64: simulator, PAG-KF pipeline, whole actor tick, ATREM forward "
       "(GFLOP/s against sgemm) and the tick with ATREM on");
@@ -137,6 +152,17 @@ Command AddBenchCommand(CLI::App* parent) {
             }
             if (weights->parsed()) return dtd3::bench::RunWeightsBench(args->config.Load(), std::cout, args->seconds);
             if (e2e->parsed()) return dtd3::bench::RunE2eBench(args->config.Load(), std::cout, args->seconds);
+            if (scale->parsed()) {
+              bench::ScaleBenchOptions o;
+              o.actors = IntList("--actors", args->scale_actors);
+              o.seconds_per_case = args->scale_seconds;
+              o.pace_env_steps_per_s = args->scale_pace;
+              try {
+                return dtd3::bench::RunScaleBench(args->config.Load(), std::cout, o);
+              } catch (const std::invalid_argument& e) {
+                throw BadInput{e.what()};
+              }
+            }
             if (perception->parsed()) {
               return dtd3::bench::RunPerceptionBench(args->config.Load(), std::cout, args->seconds);
             }

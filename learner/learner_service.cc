@@ -24,6 +24,7 @@
 #include "common/util/clock.h"
 #include "common/util/logging.h"
 #include "common/util/mutex.h"
+#include "common/util/phase_clock.h"
 #include "common/util/process_identity.h"
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -115,6 +116,8 @@ class LearnerService::Impl {
     const int64_t budget = config_.run().budget_updates();
     while (!stop_.StopRequested() && (budget <= 0 || agent_->updates() < budget)) {
       IssueRequests();
+      const auto take_start = Clock::now();
+      double handled_s = 0;  // of the Take below, the time spent on batches
       batches_.Take(
           [&](wire::SampleBatch& b, uint64_t writer, std::chrono::nanoseconds received) {
             // Several batches can be in flight: none past the budget (its
@@ -132,9 +135,13 @@ class LearnerService::Impl {
                 break;
             }
             Learn(b);
-            busy_s += std::chrono::duration<double>(Clock::now() - t0).count();
+            const double d = std::chrono::duration<double>(Clock::now() - t0).count();
+            busy_s += d;
+            handled_s += d;
           },
           20ms, config_.learner().requests_in_flight());
+      // Blocked for a sample batch (or taking it off the reader).
+      phases_.Add(kWaitSamples, std::chrono::duration<double>(Clock::now() - take_start).count() - handled_s);
       if (atrem_samples_ != nullptr) {
         atrem_samples_->Take([&](wire::AtremSamples& m) { AddAtremSamples(m); }, 0ms);
       }
@@ -164,7 +171,7 @@ class LearnerService::Impl {
       if (now >= next_status) {
         next_status = Clock::now() + std::chrono::duration_cast<Clock::duration>(period);  // no burst after a stall
         const double dt = std::chrono::duration<double>(now - last_time).count();
-        Report((agent_->updates() - last_updates) / dt, busy_s / dt);
+        Report((agent_->updates() - last_updates) / dt, busy_s / dt, dt);
         last_time = now;
         last_updates = agent_->updates();
         busy_s = 0;
@@ -172,7 +179,7 @@ class LearnerService::Impl {
     }
     PublishWeights();
     SaveCheckpoint();
-    Report(0, 0);
+    Report(0, 0, 0);
     status_.Flush();
     spdlog::info("learner: stopped at update {}; checkpoint {}", agent_->updates(), checkpoint_dir_);
     return 0;
@@ -289,7 +296,9 @@ class LearnerService::Impl {
       for (size_t i = 0; i < n; ++i) lowest = std::min(lowest, batch.is_weights[i]);
       min_is_weight_ = lowest;
     }
+    const auto update_start = Clock::now();
     const UpdateStats stats = agent_->Update(batch);
+    phases_.Add(kUpdate, std::chrono::duration<double>(Clock::now() - update_start).count());
     if (atrem_ != nullptr) atrem_->AfterPolicyUpdate(agent_->updates());
     samples_consumed_ += n;
     critic_loss_ = stats.critic_loss;
@@ -302,6 +311,7 @@ class LearnerService::Impl {
       priority_msg_.seq_no(priority_seq_++);
       priority_msg_.keys(b.keys());
       priority_msg_.td_errors(stats.td_errors);
+      auto sending = phases_.Time(kSendPriorities);
       if (!priorities_.Write(priority_msg_, 1s).ok()) ++unsent_priority_updates_;
     }
     if (agent_->updates() % config_.learner().publish_every_updates() == 0) PublishWeights();
@@ -310,6 +320,7 @@ class LearnerService::Impl {
   // One bundle: the policy, and ATREM while it is trained online
   // (idl/wire.idl Weights).
   void PublishWeights() {
+    auto publishing = phases_.Time(kPublish);
     weights_msg_.learner_id(static_cast<uint32_t>(learner_id_));
     weights_msg_.incarnation(incarnation_);
     weights_msg_.version(++version_);
@@ -338,6 +349,7 @@ class LearnerService::Impl {
   // <run_dir>/checkpoint is always the newest (learner_checkpoint.h); a
   // failed save keeps the previous one and training goes on.
   void SaveCheckpoint() {
+    auto saving = phases_.Time(kCheckpoint);
     if (const util::Status st = SaveLearnerCheckpoint(config_, *agent_, atrem_.get()); !st.ok()) {
       spdlog::error("learner: checkpoint failed: {}", st.message());
     }
@@ -357,8 +369,10 @@ class LearnerService::Impl {
     }
   }
 
-  void Report(double updates_per_s, double busy) {
+  // `window_s`: the seconds since the previous report (0 at the end).
+  void Report(double updates_per_s, double busy, double window_s) {
     PublishCounters();
+    const util::PhaseClock::Fractions time = phases_.Take(window_s);
     char json[1536];
     std::snprintf(
         json, sizeof json,
@@ -385,6 +399,7 @@ class LearnerService::Impl {
     // The agent's own metrics go after the fixed fields, as
     // ,"name":value in the JSON and " name value" on the status line.
     std::string status_json(json);
+    status_json.insert(status_json.size() - 1, phases_.Json(time));
     std::string agent_line;
     if (atrem_ != nullptr) AppendAtremReport(&status_json, &agent_line);
     for (const auto& [name, value] : agent_metrics_) {
@@ -407,6 +422,7 @@ class LearnerService::Impl {
         episodes_.Rate(env::Outcome::kGoal), episodes_.Rate(env::Outcome::kCollision),
         episodes_.Rate(env::Outcome::kOutOfBounds), episodes_.Rate(env::Outcome::kTimeout), episodes_.MeanSpeed(),
         mean_q_, agent_line);
+    if (window_s > 0) spdlog::info("learner: time {}", phases_.Summary(time));
     status_.Publish(status_json);
   }
 
@@ -473,6 +489,9 @@ class LearnerService::Impl {
   AtremDrift last_drift_;            // the latest probe drift with a value
   AtremValidation last_validation_;
   double last_report_s_ = 0, last_atrem_busy_s_ = 0;
+  // Where Run's thread spends its wall time (status "time_*" fields).
+  enum Phase : size_t { kUpdate, kWaitSamples, kSendPriorities, kPublish, kCheckpoint };
+  util::PhaseClock phases_{{"update", "wait_samples", "send_priorities", "publish", "checkpoint"}};
   uint64_t rejected_atrem_samples_ = 0;
   // A request is answered as soon as the rate limiter allows (which can take
   // a while: min_size_to_sample); one that waits this long is re-issued, in

@@ -182,8 +182,14 @@ class ReplayService::Impl {
     std::vector<int32_t> actor_ids;
     std::vector<int64_t> versions;
     while (!stop_.StopRequested()) {
-      transitions_.Take([&](wire::TransitionBatch& m, uint64_t writer) { Ingest(m, writer, &actor_ids, &versions); },
-                        100ms);
+      transitions_.Take(
+          [&](wire::TransitionBatch& m, uint64_t writer) {
+            const auto t0 = Clock::now();
+            Ingest(m, writer, &actor_ids, &versions);
+            ingest_busy_ns_.fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count(),
+                                      std::memory_order_relaxed);
+          },
+          100ms);
     }
     // Store what already arrived before stopping.
     while (transitions_.Take(
@@ -329,10 +335,13 @@ class ReplayService::Impl {
               bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
               return;
             }
+            const auto t0 = Clock::now();
             td.assign(u.td_errors().begin(), u.td_errors().end());
             if (!table_->UpdatePriorities(u.keys().data(), td.data(), static_cast<int64_t>(td.size())).ok()) {
               bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
             }
+            sample_busy_ns_.fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count(),
+                                      std::memory_order_relaxed);
           },
           0ms);
       // A batch written before the learner's reader matched would be lost
@@ -347,6 +356,16 @@ class ReplayService::Impl {
         continue;
       }
       const size_t n = static_cast<size_t>(b);
+      const auto t0 = Clock::now();
+      // The sampling thread's work on this request: sampling and sending.
+      struct BusyScope {
+        std::atomic<int64_t>* total;
+        Clock::time_point start;
+        ~BusyScope() {
+          total->fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count(),
+                           std::memory_order_relaxed);
+        }
+      } busy{&sample_busy_ns_, t0};
       out.layout_hash(layout_.Hash());
       out.learner_id(r.learner_id());
       out.request_id(r.request_id());
@@ -536,7 +555,26 @@ class ReplayService::Impl {
         "gaps {} duplicates {}",
         s.size, inserts_per_s, samples_per_s, s.inserts, s.samples, s.evictions, rejected, gap_batches_.load(),
         duplicate_batches_.load());
+    // The ingest and sampling threads' busy fractions since the last
+    // report, and the batches received but not yet stored.
+    const auto now = Clock::now();
+    const double window_ns = std::chrono::duration<double, std::nano>(now - last_report_).count();
+    const int64_t ingest_ns = ingest_busy_ns_.load(), sample_ns = sample_busy_ns_.load();
+    const double ingest_busy = window_ns > 0 ? (ingest_ns - last_ingest_ns_) / window_ns : 0;
+    const double sample_busy = window_ns > 0 ? (sample_ns - last_sample_ns_) / window_ns : 0;
+    last_report_ = now;
+    last_ingest_ns_ = ingest_ns;
+    last_sample_ns_ = sample_ns;
+    const uint64_t queue = transitions_.unread();
+    spdlog::info("replay: time ingest {:.0f}% sampling {:.0f}%, {} batches queued for ingest", 100 * ingest_busy,
+                 100 * sample_busy, queue);
     std::string status_json(json);
+    char busy[160];
+    std::snprintf(busy, sizeof busy,
+                  ",\"time_ingest\":%.3f,\"time_sampling\":%.3f,\"ingest_queue\":%llu,\"insert_headroom\":%lld",
+                  ingest_busy, sample_busy, static_cast<unsigned long long>(queue),
+                  static_cast<long long>(std::min<int64_t>(s.insert_headroom, int64_t{1} << 62)));
+    status_json.insert(status_json.size() - 1, busy);
     status_json.insert(status_json.size() - 1, ",\"senders_seen\":" + std::to_string(senders_seen) +
                                                    ",\"inserts_by_sender\":{" + by_sender + "}");
     status_.Publish(status_json);
@@ -555,6 +593,11 @@ class ReplayService::Impl {
   dds::TypedWriter<wire::SampleBatch, wire::SampleBatchPubSubType> batches_;
   dds::TypedWriter<wire::InsertCredit, wire::InsertCreditPubSubType> credits_;
   wire::InsertCredit credit_;  // main thread only
+  // Nanoseconds the ingest and sampling threads spent on work (status
+  // time_ingest, time_sampling); the last report's values (main thread).
+  std::atomic<int64_t> ingest_busy_ns_{0}, sample_busy_ns_{0};
+  Clock::time_point last_report_ = Clock::now();
+  int64_t last_ingest_ns_ = 0, last_sample_ns_ = 0;
   dds::StatusPublisher status_;
   // Checked and read on the ingest thread; written there under the table's
   // lock (InsertBatch's on_stored) and read under it by snapshots.

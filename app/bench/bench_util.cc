@@ -49,6 +49,21 @@ double ProcessCpuSeconds(pid_t pid) {
 
 double SelfCpuSeconds() { return ProcessCpuSeconds(getpid()); }
 
+int64_t ProcessResidentBytes(pid_t pid) {
+  std::ifstream f("/proc/" + std::to_string(pid) + "/status");
+  std::string key;
+  while (f >> key) {
+    if (key == "VmRSS:") {
+      int64_t kb = -1;
+      f >> kb;
+      return kb < 0 ? -1 : kb * 1024;
+    }
+    std::string rest;
+    std::getline(f, rest);
+  }
+  return -1;
+}
+
 double Percentile(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());

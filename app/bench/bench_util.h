@@ -42,6 +42,8 @@ std::string SelfExe();
 double ProcessCpuSeconds(pid_t pid);
 // CPU seconds used so far by this process.
 double SelfCpuSeconds();
+// Resident memory (VmRSS) of a live process, bytes; -1 if unknown.
+int64_t ProcessResidentBytes(pid_t pid);
 // p in [0, 1], nearest-rank on a copy; 0 for an empty vector.
 double Percentile(std::vector<double> v, double p);
 

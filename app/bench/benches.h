@@ -10,6 +10,9 @@
 //                      subscriber processes that apply them: latency p50/p99.
 //   RunE2eBench        `dtd3 launch`-equivalent clusters with 1, 2, 4 actors:
 //                      env steps/s, learner updates/s and busy fraction.
+//   RunScaleBench      the same clusters with 1 ... 64 paced actors: stored
+//                      vs offered transitions/s, replay CPU per 1,000,
+//                      weights latency p50/p99, credits, resident memory.
 //                      `seconds_per_case` is the measured window after the
 //                      learner starts updating (15 is a good value).
 //
@@ -55,6 +58,16 @@ struct TransportBenchOptions {
 int RunTransportBench(const config::Config& base, std::ostream& out, const TransportBenchOptions& options);
 int RunWeightsBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 int RunE2eBench(const config::Config& base, std::ostream& out, double seconds_per_case);
+
+// `bench scale` (app/bench/e2e_bench.cc): clusters of `actors` paced actor
+// processes each. Throws std::invalid_argument for a count outside
+// [1, 256] or a pace <= 0.
+struct ScaleBenchOptions {
+  double seconds_per_case = 20.0;
+  std::vector<int> actors = {1, 2, 4, 8, 16, 32, 64};
+  double pace_env_steps_per_s = 100.0;
+};
+int RunScaleBench(const config::Config& base, std::ostream& out, const ScaleBenchOptions& options);
 int RunPerceptionBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 
 }  // namespace dtd3::bench

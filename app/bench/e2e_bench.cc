@@ -14,11 +14,24 @@
 // Lines per case: env_steps_per_s (sum over actors), updates_per_s,
 // busy_fraction. Children are stopped in launch's order (actors, learner,
 // replay), and killed if they do not stop in time.
+//
+// `dtd3 bench scale` runs the same clusters for 1, 2, 4, ... 64 actor
+// processes, each paced at a fixed rate (actor.max_env_steps_per_s, e.g.
+// 100), with the rate limiter at samples_per_insert 1 so that the offered
+// rate, not the learner, sets the ingest, and the learner training. Per
+// point: transitions stored per second against the offered rate (with zero
+// loss: no rejected batch, no sequence gap, no unsent transition), the
+// replay server's CPU seconds per 1,000 stored transitions, the weights'
+// publish-to-applied latency p50 / p99 over every actor status in the
+// window (each status carries its actor's latest), the replay server's
+// insert headroom (the credits in flight), and the resident memory of
+// every process, summed and per actor, at the window's end.
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <map>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -49,13 +62,38 @@ struct Counter {
   double Rate() const { return t1 > t0 ? (v1 - v0) / (t1 - t0) : 0; }
 };
 
-bool RunCase(const config::Config& base, int actors, int index, double seconds, std::ostream& out) {
-  const std::string dir = MakeTempDir("e2e-" + std::to_string(actors));
+struct ClusterCase {
+  int actors = 1;
+  const char* bench = "e2e";
+  // > 0: the scale-out case (actor.max_env_steps_per_s = pace_env_steps_per_s,
+  // replay.samples_per_insert = 1, the scale lines).
+  double pace_env_steps_per_s = 0;
+};
+
+// Latest value of a numeric field of the replay status in the window.
+struct ReplaySeen {
+  Counter inserts;
+  double rejected = 0, gaps = 0, headroom_sum = 0;
+  int headroom_n = 0;
+};
+
+bool RunCase(const config::Config& base, const ClusterCase& c, int index, double seconds, std::ostream& out) {
+  const int actors = c.actors;
+  const bool scale = c.pace_env_steps_per_s > 0;
+  const std::string dir = MakeTempDir(std::string(c.bench) + "-" + std::to_string(actors));
   config::Config cfg =
       CaseConfig(base, 170 + index, "bench_" + std::to_string(getpid()) + "_e" + std::to_string(index), dir, 1.0);
   cfg.mutable_replay()->set_min_size_to_sample(std::min<int64_t>(1000, cfg.replay().capacity()));
   cfg.mutable_actor()->set_warmup_steps(1000);
   cfg.mutable_learner()->set_checkpoint_every_s(3600);
+  if (scale) {
+    cfg.mutable_actor()->set_max_env_steps_per_s(c.pace_env_steps_per_s);
+    cfg.mutable_replay()->set_samples_per_insert(1.0);
+    // Neither side may wait for the other forever (config.proto's rule).
+    cfg.mutable_replay()->set_samples_per_insert_error_buffer(
+        std::max(cfg.replay().samples_per_insert_error_buffer(),
+                 static_cast<double>(cfg.agent().batch_size() + cfg.actor().num_envs() * actors)));
+  }
   const std::string config_path = WriteConfig(cfg, dir);
 
   dds::DdsContext ctx(cfg.transport(), "bench-e2e-monitor");
@@ -66,10 +104,15 @@ bool RunCase(const config::Config& base, int actors, int index, double seconds, 
   setenv("OPENBLAS_NUM_THREADS", "1", 0);
   bool ok = true;
   std::map<uint32_t, Counter> steps;
+  std::map<uint32_t, double> unsent;
   Counter updates;
+  ReplaySeen replay;
+  std::vector<double> latencies_ms;
   double busy_sum = 0, weights_latency_sum = 0;
   int busy_n = 0, weights_latency_n = 0;
   double window_s = 0, startup_s = 0;
+  double replay_cpu0 = -1, replay_cpu1 = -1;
+  int64_t resident_total = 0, resident_actors = 0;
   std::string why;
   try {
     {
@@ -83,8 +126,9 @@ bool RunCase(const config::Config& base, int actors, int index, double seconds, 
         sup.Start("actor-" + std::to_string(i), false, a);
       }
     }
+    const pid_t replay_pid = sup.children()[0].pid;
     const auto start = Clock::now();
-    const auto startup_deadline = start + 120s;
+    const auto startup_deadline = start + std::chrono::seconds(120 + 2 * actors);
     bool open = false;
     Clock::time_point close_at;
     double learner_updates = 0;
@@ -96,8 +140,10 @@ bool RunCase(const config::Config& base, int actors, int index, double seconds, 
             if (s.role() == "actor") {
               reporting[s.id()] = true;
               if (open) steps[s.id()].Add(t, JsonNumber(s.json(), "env_steps"));
+              unsent[s.id()] = JsonNumber(s.json(), "transitions_unsent");
               if (open && JsonNumber(s.json(), "weights_applied") > 0) {
                 weights_latency_sum += JsonNumber(s.json(), "weights_latency_ms");
+                latencies_ms.push_back(JsonNumber(s.json(), "weights_latency_ms"));
                 ++weights_latency_n;
               }
             } else if (s.role() == "learner") {
@@ -106,6 +152,14 @@ bool RunCase(const config::Config& base, int actors, int index, double seconds, 
                 updates.Add(t, learner_updates);
                 busy_sum += JsonNumber(s.json(), "busy_fraction");
                 ++busy_n;
+              }
+            } else if (s.role() == "replay") {
+              replay.rejected = JsonNumber(s.json(), "rejected");
+              replay.gaps = JsonNumber(s.json(), "gap_batches");
+              if (open) {
+                replay.inserts.Add(t, JsonNumber(s.json(), "inserts"));
+                replay.headroom_sum += JsonNumber(s.json(), "insert_headroom");
+                ++replay.headroom_n;
               }
             }
           },
@@ -120,31 +174,40 @@ bool RunCase(const config::Config& base, int actors, int index, double seconds, 
         open = true;
         startup_s = std::chrono::duration<double>(now - start).count();
         close_at = now + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds));
+        replay_cpu0 = ProcessCpuSeconds(replay_pid);
       }
       if (!open && now > startup_deadline) {
         ok = false;
-        why = "the learner did not start updating within 120 s";
+        why = "the learner did not start updating, or not every actor reported, in time";
         break;
       }
-      if (open && now >= close_at) break;
+      if (open && now >= close_at) {
+        replay_cpu1 = ProcessCpuSeconds(replay_pid);
+        for (const app::ChildProcess& child : sup.children()) {
+          const int64_t rss = std::max<int64_t>(0, ProcessResidentBytes(child.pid));
+          resident_total += rss;
+          if (child.name.rfind("actor-", 0) == 0) resident_actors += rss;
+        }
+        break;
+      }
     }
     window_s = updates.t1 - updates.t0;
   } catch (...) {
     sup.Stop("", 10s);
     throw;
   }
-  bool clean = sup.Stop("actor-", 10s);
+  bool clean = sup.Stop("actor-", 10s + std::chrono::milliseconds(200 * actors));
   clean = sup.Stop("learner", 60s) && clean;
   clean = sup.Stop("replay", 10s) && clean;
-  for (const app::ChildProcess& c : sup.children()) ok = ok && c.exit_code == 0;
+  for (const app::ChildProcess& child : sup.children()) ok = ok && child.exit_code == 0;
   if (!clean && why.empty()) why = "some processes had to be killed";
   ok = ok && clean && updates.reports >= 2;
   double env_rate = 0;
-  for (const auto& [id, c] : steps) env_rate += c.Rate();
+  for (const auto& [id, counter] : steps) env_rate += counter.Rate();
   const double update_rate = updates.Rate();
   const double busy = busy_n > 0 ? busy_sum / busy_n : 0;
   auto line = [&](const char* metric, double value, const char* unit) {
-    JsonLine l("e2e", metric, value, unit);
+    JsonLine l(c.bench, metric, value, unit);
     l.Int("actors", actors)
         .Str("scenario", cfg.scenario())
         .Str("transport", cfg.transport().participant_profile())
@@ -155,13 +218,41 @@ bool RunCase(const config::Config& base, int actors, int index, double seconds, 
         .Num("weights_latency_ms", weights_latency_n > 0 ? weights_latency_sum / weights_latency_n : 0)
         .Bool("ok", ok)
         .Str("logs", dir);
+    if (scale) l.Num("pace_env_steps_per_s", c.pace_env_steps_per_s);
     if (!why.empty()) l.Str("error", why);
-    l.Emit(out);
+    return l;
   };
-  line("env_steps_per_s", env_rate, "steps/s");
-  line("updates_per_s", update_rate, "updates/s");
-  line("busy_fraction", busy, "fraction");
-  return ok;
+  if (!scale) {
+    line("env_steps_per_s", env_rate, "steps/s").Emit(out);
+    line("updates_per_s", update_rate, "updates/s").Emit(out);
+    line("busy_fraction", busy, "fraction").Emit(out);
+    return ok;
+  }
+  double unsent_total = 0;
+  for (const auto& [id, n] : unsent) unsent_total += n;
+  const double stored_rate = replay.inserts.Rate();
+  const double stored = replay.inserts.v1 - replay.inserts.v0;
+  const bool zero_loss = ok && replay.rejected == 0 && replay.gaps == 0 && unsent_total == 0;
+  const double replay_cpu = replay_cpu1 >= 0 && replay_cpu0 >= 0 ? replay_cpu1 - replay_cpu0 : -1;
+  line("stored_transitions_per_s", stored_rate, "transitions/s")
+      .Num("offered_transitions_per_s", actors * c.pace_env_steps_per_s)
+      .Num("env_steps_per_s", env_rate)
+      .Bool("zero_loss", zero_loss)
+      .Num("replay_cpu_s_per_1k", replay_cpu >= 0 && stored > 0 ? 1000 * replay_cpu / stored : -1)
+      .Num("replay_cpu_fraction", replay_cpu >= 0 && window_s > 0 ? replay_cpu / window_s : -1)
+      .Num("weights_latency_p50_ms", Percentile(latencies_ms, 0.5))
+      .Num("weights_latency_p99_ms", Percentile(latencies_ms, 0.99))
+      .Int("weights_latency_samples", static_cast<int64_t>(latencies_ms.size()))
+      .Num("insert_headroom_mean", replay.headroom_n > 0 ? replay.headroom_sum / replay.headroom_n : 0)
+      .Num("resident_mb_total", resident_total / 1048576.0)
+      .Num("resident_mb_per_actor", actors > 0 ? resident_actors / 1048576.0 / actors : 0)
+      .Num("updates_per_s", update_rate)
+      .Num("busy_fraction", busy)
+      .Num("rejected", replay.rejected)
+      .Num("gap_batches", replay.gaps)
+      .Num("transitions_unsent", unsent_total)
+      .Emit(out);
+  return ok && zero_loss;
 }
 
 }  // namespace
@@ -169,7 +260,20 @@ bool RunCase(const config::Config& base, int actors, int index, double seconds, 
 int RunE2eBench(const config::Config& base, std::ostream& out, double seconds_per_case) {
   bool ok = true;
   int index = 0;
-  for (int actors : {1, 2, 4}) ok = RunCase(base, actors, index++, seconds_per_case, out) && ok;
+  for (int actors : {1, 2, 4}) ok = RunCase(base, {actors}, index++, seconds_per_case, out) && ok;
+  return ok ? 0 : 1;
+}
+
+int RunScaleBench(const config::Config& base, std::ostream& out, const ScaleBenchOptions& options) {
+  for (int n : options.actors) {
+    if (n < 1 || n > 256) throw std::invalid_argument("--actors: " + std::to_string(n) + " is outside [1, 256]");
+  }
+  if (!(options.pace_env_steps_per_s > 0)) throw std::invalid_argument("--pace must be > 0 env steps/s");
+  bool ok = true;
+  int index = 20;
+  for (int actors : options.actors) {
+    ok = RunCase(base, {actors, "scale", options.pace_env_steps_per_s}, index++, options.seconds_per_case, out) && ok;
+  }
   return ok ? 0 : 1;
 }
 

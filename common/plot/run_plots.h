@@ -8,6 +8,10 @@
 //   episode_cost.png     learner episode_cost
 //   mean_q.png           learner mean_q
 //   updates_per_s.png    learner updates_per_s
+//   learner_time.png     learner time_update, time_wait_samples, ... (the
+//                        fractions of its wall time, on [0, 1])
+//   actor_time.png       actors' time_tick, time_pace, time_credit_wait, ...
+//                        summed over actors
 //   mean_speed_mps.png   learner mean_speed_mps
 //   env_steps_per_s.png  actors' env_steps_per_s, summed over actors
 // A chart is drawn when its field appears in at least one status (with
