@@ -108,6 +108,9 @@ class ActorService::Impl {
     auto next_status = Clock::now() + period;
     auto last_time = Clock::now();
     int64_t last_steps = 0;
+    // Counters() is valid from the start (its incarnation is fixed), not
+    // only after the first status report.
+    PublishCounters();
     const double max_rate = config_.actor().max_env_steps_per_s();
     const auto tick_period = std::chrono::duration<double>(max_rate > 0 ? worker_.num_envs() / max_rate : 0.0);
     auto next_tick = Clock::now();

@@ -19,6 +19,7 @@
 
 #include "app/command.h"
 #include "app/restart_policy.h"
+#include "app/role_common.h"
 #include "app/supervisor.h"
 #include "common/config/config.h"
 #include "common/dds/endpoints.h"
@@ -55,6 +56,7 @@ struct LaunchArgs {
   RestartOptions restart;
   int metrics_port_base = 0;  // 0 = off; else replay P, learner P+1, actor i P+2+i
   std::string metrics_address = "0.0.0.0";
+  bool full_actors = false;  // `dtd3 actor` (LibTorch) even when dtd3-actor is there
 };
 
 // What launch does with each of its role processes beyond starting it.
@@ -130,8 +132,14 @@ int RunLaunch(const LaunchArgs& args) {
   };
   sup.Start("replay", true, role_argv("replay", 0));
   sup.Start("learner", true, role_argv("learner", 1));
+  // The lean dtd3-actor beside this executable, unless --full-actors.
+  const std::vector<std::string> actor_exe = ActorCommandLine(exe, args.full_actors);
+  spdlog::info("launch: actors run {}",
+               actor_exe.size() == 1 ? actor_exe[0] + " (lean, no LibTorch)" : exe + " actor (LibTorch)");
   for (int i = 0; i < args.actors; ++i) {
-    auto argv = role_argv("actor", 2 + i);
+    std::vector<std::string> argv = role_argv("actor", 2 + i);
+    argv.erase(argv.begin(), argv.begin() + 2);
+    argv.insert(argv.begin(), actor_exe.begin(), actor_exe.end());
     argv.push_back("--actor-id");
     argv.push_back(std::to_string(i));
     sup.Start("actor-" + std::to_string(i), false, argv);
@@ -349,6 +357,8 @@ Command AddLaunchCommand(CLI::App* parent) {
       ->capture_default_str();
   app->add_option("--metrics-address", args->metrics_address, "address the roles' metrics ports bind")
       ->capture_default_str();
+  app->add_flag("--full-actors", args->full_actors,
+                "run the actors as `dtd3 actor` (with LibTorch) even when the lean dtd3-actor is next to dtd3");
   return {app, [args] { return RunLaunch(*args); }};
 }
 

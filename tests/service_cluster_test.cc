@@ -73,9 +73,15 @@ class InProcessCluster {
   // Actors first, the replay server last, as `dtd3 launch` stops them;
   // each service's Run must have returned 0.
   ~InProcessCluster() {
-    for (auto it = actors_.rbegin(); it != actors_.rend(); ++it) EXPECT_EQ((*it)->Stop(), 0) << "an actor";
-    if (learner_) EXPECT_EQ(learner_->Stop(), 0) << "the learner";
-    if (replay_) EXPECT_EQ(replay_->Stop(), 0) << "the replay server";
+    for (auto it = actors_.rbegin(); it != actors_.rend(); ++it) {
+      EXPECT_EQ((*it)->Stop(), 0) << "an actor";
+    }
+    if (learner_) {
+      EXPECT_EQ(learner_->Stop(), 0) << "the learner";
+    }
+    if (replay_) {
+      EXPECT_EQ(replay_->Stop(), 0) << "the replay server";
+    }
   }
 
   void StartReplay() {

@@ -37,6 +37,7 @@
 
 #include "app/bench/bench_util.h"
 #include "app/bench/benches.h"
+#include "app/role_common.h"
 #include "app/supervisor.h"
 #include "common/dds/endpoints.h"
 #include "idl/dds/wirePubSubTypes.h"
@@ -120,7 +121,8 @@ bool RunCase(const config::Config& base, const ClusterCase& c, int index, double
       sup.Start("replay", true, argv("replay"));
       sup.Start("learner", true, argv("learner"));
       for (int i = 0; i < actors; ++i) {
-        auto a = argv("actor");
+        std::vector<std::string> a = app::ActorCommandLine(exe);  // the lean dtd3-actor if it is there
+        a.insert(a.end(), {"--config", config_path});
         a.push_back("--actor-id");
         a.push_back(std::to_string(i));
         sup.Start("actor-" + std::to_string(i), false, a);
@@ -217,6 +219,7 @@ bool RunCase(const config::Config& base, const ClusterCase& c, int index, double
         .Num("updates_per_env_step", env_rate > 0 ? update_rate / env_rate : 0)
         .Num("weights_latency_ms", weights_latency_n > 0 ? weights_latency_sum / weights_latency_n : 0)
         .Bool("ok", ok)
+        .Str("actor_exe", app::ActorCommandLine(exe).size() == 1 ? "dtd3-actor (lean)" : "dtd3 actor")
         .Str("logs", dir);
     if (scale) l.Num("pace_env_steps_per_s", c.pace_env_steps_per_s);
     if (!why.empty()) l.Str("error", why);

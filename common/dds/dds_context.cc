@@ -33,6 +33,9 @@ namespace frtps = eprosima::fastdds::rtps;
 namespace {
 
 constexpr uint32_t kShmSegmentBytes = 16u << 20;    // 16 MB segment (docs/QOS.md)
+// An actor receives weights (< 1 MB), credits and little else: its segment
+// holds 8 of the largest, and costs half the resident memory.
+constexpr uint32_t kShmActorSegmentBytes = 8u << 20;
 constexpr uint32_t kShmMaxMessageBytes = 2u << 20;  // 2 MB message, <= segment
 constexpr uint32_t kUdpSocketBufferBytes = 4u << 20;
 
@@ -48,13 +51,20 @@ void TuneDiscovery(fdds::DomainParticipantQos* qos) {
   d.leaseDuration = {10, 0};
 }
 
-fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::string& participant_name) {
+fdds::DomainParticipantQos BuiltinProfile(const std::string& name, const std::string& participant_name,
+                                          SecurityRole role) {
   fdds::DomainParticipantQos qos = fdds::PARTICIPANT_QOS_DEFAULT;
   qos.name(participant_name);
   TuneDiscovery(&qos);
+  // Fast DDS preallocates (and zero-fills) one send buffer of the largest
+  // message per thread that may send: 10 x 2 MB = 20 MB resident in every
+  // process, a quarter of a lean actor's memory. Two to start with, more
+  // only when more threads send at once (kept once made).
+  qos.allocation().send_buffers.preallocated_number = 2;
+  qos.allocation().send_buffers.dynamic = true;
   if (name == "shm") {
     auto shm = std::make_shared<frtps::SharedMemTransportDescriptor>();
-    shm->segment_size(kShmSegmentBytes);
+    shm->segment_size(role == SecurityRole::kActor ? kShmActorSegmentBytes : kShmSegmentBytes);
     shm->max_message_size(kShmMaxMessageBytes);
     qos.transport().user_transports.push_back(shm);
     qos.transport().use_builtin_transports = false;
@@ -252,7 +262,7 @@ DdsContext::DdsContext(const config::TransportConfig& transport, const std::stri
     participant_ = factory->create_participant(transport.domain_id(), qos);
     profile_ += " (" + profiles_file + ")";
   } else {
-    fdds::DomainParticipantQos qos = BuiltinProfile(profile_, participant_name);
+    fdds::DomainParticipantQos qos = BuiltinProfile(profile_, participant_name, role);
     if (secure_) ApplySecurity(transport.security_dir(), role, &qos);
     UseDiscoveryServers(transport.discovery_server(), &qos);
     if (profile_ == "shm") {

@@ -8,7 +8,6 @@
 
 #include "common/env/types.h"
 #include "common/util/check.h"
-#include "common/util/fnv1a.h"
 
 namespace dtd3::nn {
 namespace {
@@ -41,21 +40,9 @@ size_t CountModule(const torch::nn::Module& m) {
   return n;
 }
 
-unsigned __int128 LinearCount(unsigned __int128 in, unsigned __int128 out) { return in * out + out; }
-
 }  // namespace
 
 // ------------------------------------------------------------ SetEncoder
-
-unsigned __int128 SetEncoderParameterCount(int state_dim, int act_in, int hidden, int out_dim) {
-  if (!SetEncoderTakesStateDim(state_dim) || act_in < 0 || hidden < 1 || out_dim < 1) return 0;
-  const bool fused = state_dim != env::kObsDimEgocentric;
-  const unsigned __int128 w = kSetEncoderWidth, h = static_cast<unsigned>(hidden);
-  const unsigned __int128 threat_in = kSetEncoderThreatFeatures + (fused ? kSetEncoderFusedFeatures : 0);
-  return LinearCount(kSetEncoderStaticFeatures, w) + LinearCount(w, w) + LinearCount(threat_in, w) +
-         LinearCount(w, w) + LinearCount(kSetEncoderHeadInputs + static_cast<unsigned>(act_in), h) +
-         LinearCount(h, h) + LinearCount(h, static_cast<unsigned>(out_dim));
-}
 
 SetEncoderImpl::SetEncoderImpl(int state_dim, int act_in, int hidden, int out_dim)
     : state_dim_(state_dim),
@@ -63,14 +50,7 @@ SetEncoderImpl::SetEncoderImpl(int state_dim, int act_in, int hidden, int out_di
       hidden_(hidden),
       out_dim_(out_dim),
       fused_(state_dim == env::kObsDimEgocentric + kSetEncoderFusedExtraDim) {
-  DTD3_CHECK(SetEncoderTakesStateDim(state_dim))
-      << "set encoder: state_dim (" + std::to_string(state_dim) + ") must be " +
-             std::to_string(env::kObsDimEgocentric) + " (env.observation EGOCENTRIC) or " +
-             std::to_string(env::kObsDimEgocentric + kSetEncoderFusedExtraDim) +
-             " (EGOCENTRIC with the 15 fused perception values)";
-  DTD3_CHECK(act_in >= 0 && hidden >= 1 && out_dim >= 1) << "set encoder dimensions (act_in " + std::to_string(act_in) +
-                                                                ", hidden " + std::to_string(hidden) + ", out " +
-                                                                std::to_string(out_dim) + ") must be >= 0, >= 1, >= 1";
+  CheckSetEncoderDimensions(state_dim, act_in, hidden, out_dim);
   std::vector<int64_t> global;
   for (int c = env::kObsUavPos; c < env::kObsStatic; ++c) global.push_back(c);  // UAV, goal: 0..8
   for (int c : {env::kObsHeading, env::kObsHeading + 1}) global.push_back(c);
@@ -250,15 +230,9 @@ uint64_t PolicyLayoutHash(const Network& actor, PolicyHead head) {
   const bool gaussian = head == PolicyHead::kGaussian;
   const int out = actor.out_dim();
   TORCH_CHECK(!gaussian || out % 2 == 0, "PolicyLayoutHash: a Gaussian head needs an even out_dim, not ", out);
-  std::string layout = std::string("policy:obsnorm;network=set_encoder;") + (gaussian ? "head=gaussian;" : "") +
-                       "obs=" + std::to_string(actor.state_dim()) + ";act=" + std::to_string(gaussian ? out / 2 : out) +
-                       ";hidden=" + std::to_string(actor.hidden()) + ";";
-  for (const auto& item : actor->named_parameters()) {
-    layout += item.key() + ":";
-    for (int64_t d = 0; d < item.value().dim(); ++d) layout += (d ? "x" : "") + std::to_string(item.value().size(d));
-    layout += ";";
-  }
-  return util::Fnv1a(layout);
+  const SetEncoderImpl& e = *actor.encoder();
+  return PolicyLayoutHashOf(NetworkKind::kSetEncoder, head, e.state_dim(), gaussian ? out / 2 : out, e.hidden(),
+                            SetEncoderParameterShapes(e.state_dim(), e.act_in(), e.hidden(), out));
 }
 
 }  // namespace dtd3::nn

@@ -44,16 +44,13 @@
 
 #include "common/nn/mlp.h"
 #include "common/nn/policy.h"
+#include "common/nn/policy_layout.h"
 
 namespace dtd3::nn {
 
-inline constexpr int kSetEncoderWidth = 64;       // per-entity embedding
-inline constexpr int kSetEncoderGlobalDim = 15;   // g above
-inline constexpr int kSetEncoderStaticFeatures = 6;
-inline constexpr int kSetEncoderThreatFeatures = 9;   // without the fused values
-inline constexpr int kSetEncoderFusedFeatures = 3;    // future position (2), confidence
-inline constexpr int kSetEncoderFusedExtraDim = 15;   // = policy::kFusedExtraDim
-inline constexpr int kSetEncoderHeadInputs = kSetEncoderGlobalDim + 4 * kSetEncoderWidth;  // 271, + act_in
+// The sizes (kSetEncoderWidth, ...), the parameter shapes and counts are in
+// the torch-free policy_layout.h.
+
 // The planner features' geometry: env.uav_radius_m + env.threat.radius_m and
 // env.v_max_mps at their defaults (0.5 + 1.5 m, 3 m/s). Other settings only
 // rescale the features consistently for the learner and the actors.
@@ -119,10 +116,6 @@ class SetEncoderImpl : public torch::nn::Module {
   torch::nn::Linear head_fc1_{nullptr}, head_fc2_{nullptr}, head_fc3_{nullptr};
 };
 TORCH_MODULE(SetEncoder);
-
-// SetEncoderImpl(state_dim, act_in, hidden, out_dim)'s parameter count, 0
-// if it does not take those (128-bit arithmetic, no allocation).
-unsigned __int128 SetEncoderParameterCount(int state_dim, int act_in, int hidden, int out_dim);
 
 // A network of either kind; a shared handle like a torch ModuleHolder
 // (copies refer to the same module). `*net` and `net->` reach the module

@@ -3,7 +3,6 @@
 #include "common/nn/policy.h"
 
 #include <ATen/CPUGeneratorImpl.h>
-#include <dlfcn.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,21 +11,19 @@
 #include <stdexcept>
 #include <string>
 
-#include "common/env/types.h"
 #include "common/nn/mlp.h"
+#include "common/nn/mlp_forward.h"
 #include "common/nn/network.h"
 #include "common/nn/obs_normalizer.h"
+#include "common/nn/policy_layout.h"
 #include "common/util/check.h"
-#include "common/util/fnv1a.h"
 
 namespace dtd3::nn {
 
 // ---------------------------------------------------------------- mlp.h
 
 MlpImpl::MlpImpl(int in_dim, int hidden, int out_dim) : in_dim_(in_dim), hidden_(hidden), out_dim_(out_dim) {
-  DTD3_CHECK(in_dim >= 1 && hidden >= 1 && out_dim >= 1) << "Mlp dimensions (in " + std::to_string(in_dim) +
-                                                                ", hidden " + std::to_string(hidden) + ", out " +
-                                                                std::to_string(out_dim) + ") must be >= 1";
+  CheckMlpDimensions(in_dim, hidden, out_dim);
   fc1_ = register_module("fc1", torch::nn::Linear(in_dim, hidden));
   fc2_ = register_module("fc2", torch::nn::Linear(hidden, hidden));
   fc3_ = register_module("fc3", torch::nn::Linear(hidden, out_dim));
@@ -99,78 +96,16 @@ uint64_t PolicyLayoutHash(const MlpImpl& actor, PolicyHead head) {
   const bool gaussian = head == PolicyHead::kGaussian;
   TORCH_CHECK(!gaussian || actor.out_dim() % 2 == 0, "PolicyLayoutHash: a Gaussian head needs an even out_dim, not ",
               actor.out_dim());
-  std::string layout = std::string("policy:obsnorm;") + (gaussian ? "head=gaussian;" : "") +
-                       "obs=" + std::to_string(actor.in_dim()) +
-                       ";act=" + std::to_string(gaussian ? actor.out_dim() / 2 : actor.out_dim()) +
-                       ";hidden=" + std::to_string(actor.hidden()) + ";";
-  for (const auto& item : actor.named_parameters()) {
-    layout += item.key() + ":";
-    for (int64_t d = 0; d < item.value().dim(); ++d) {
-      layout += (d ? "x" : "") + std::to_string(item.value().size(d));
-    }
-    layout += ";";
-  }
-  return util::Fnv1a(layout);
+  return PolicyLayoutHashOf(NetworkKind::kMlp, head, actor.in_dim(), gaussian ? actor.out_dim() / 2 : actor.out_dim(),
+                            actor.hidden(), MlpParameterShapes(actor.in_dim(), actor.hidden(), actor.out_dim()));
 }
 
 // ------------------------------------------------------------- policy.h
-
-const char* PolicyHeadName(PolicyHead head) { return head == PolicyHead::kGaussian ? "gaussian" : "deterministic"; }
-
-const char* NetworkKindName(NetworkKind network) {
-  return network == NetworkKind::kSetEncoder ? "set_encoder" : "mlp";
-}
-
-std::optional<NetworkKind> ParseNetworkKind(std::string_view name) {
-  if (name == "mlp") return NetworkKind::kMlp;
-  if (name == "set_encoder") return NetworkKind::kSetEncoder;
-  return std::nullopt;
-}
-
-bool SetEncoderTakesStateDim(int state_dim) {
-  return state_dim == env::kObsDimEgocentric || state_dim == env::kObsDimEgocentric + kSetEncoderFusedExtraDim;
-}
-
-uint64_t PolicyParameterCount(int obs_dim, int act_dim, int hidden, PolicyHead head, NetworkKind network) {
-  if (obs_dim < 1 || act_dim < 1 || hidden < 1) return 0;
-  if (head != PolicyHead::kDeterministic && head != PolicyHead::kGaussian) return 0;
-  // mlp.h's (network.h's) layout, in 128 bits (int inputs: no overflow here).
-  const unsigned __int128 in = static_cast<unsigned>(obs_dim), h = static_cast<unsigned>(hidden);
-  const unsigned __int128 out = static_cast<unsigned>(act_dim) * (head == PolicyHead::kGaussian ? 2u : 1u);
-  unsigned __int128 n = 0;
-  if (network == NetworkKind::kMlp) {
-    n = 2 * in /* obs mean, 1/std */ + (h * in + h) + (h * h + h) + (out * h + out);
-  } else if (network == NetworkKind::kSetEncoder) {
-    if (out > (1u << 30)) return 0;
-    const unsigned __int128 body = SetEncoderParameterCount(obs_dim, 0, hidden, static_cast<int>(out));
-    if (body == 0) return 0;
-    n = 2 * in + body;
-  } else {
-    return 0;
-  }
-  return n > (static_cast<unsigned __int128>(1) << 62) ? 0 : static_cast<uint64_t>(n);
-}
-
-std::optional<PolicyHead> ParsePolicyHead(std::string_view name) {
-  if (name == "deterministic") return PolicyHead::kDeterministic;
-  if (name == "gaussian") return PolicyHead::kGaussian;
-  return std::nullopt;
-}
-
-namespace {
-
-int HeadOutputs(int act_dim, PolicyHead head) {
-  DTD3_CHECK(act_dim >= 1) << "PolicyNetwork act_dim (" + std::to_string(act_dim) + ") must be >= 1";
-  DTD3_CHECK(head == PolicyHead::kDeterministic || head == PolicyHead::kGaussian)
-      << "PolicyNetwork head (" + std::to_string(static_cast<int>(head)) + ") is unknown";
-  return head == PolicyHead::kGaussian ? 2 * act_dim : act_dim;
-}
-
-}  // namespace
+// (policy.h's free functions other than SetTorchThreads are in policy_layout.cc.)
 
 struct PolicyNetwork::Impl {
   Impl(int obs_dim, int act_dim_, int hidden, uint64_t seed, PolicyHead head_, NetworkKind network)
-      : net(network, obs_dim, /*act_in=*/0, hidden, HeadOutputs(act_dim_, head_)),
+      : net(network, obs_dim, /*act_in=*/0, hidden, PolicyHeadOutputs(act_dim_, head_)),
         act_dim(act_dim_),
         head(head_),
         obs_mean(torch::zeros({1, obs_dim})),
@@ -252,12 +187,7 @@ void SetTorchThreads(int n) {
   torch::set_num_threads(n);
   static std::once_flag interop_once;
   std::call_once(interop_once, [n] { at::set_num_interop_threads(n); });
-  // Looked up at run time so this works whichever BLAS libtorch was linked
-  // against (Debian picks it through alternatives).
-  using SetBlasThreads = void (*)(int);
-  if (auto* set_blas = reinterpret_cast<SetBlasThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) {
-    set_blas(n);
-  }
+  SetOpenBlasThreads(n);  // the BLAS LibTorch runs on, and AtremInference's
 }
 
 }  // namespace dtd3::nn

@@ -1,5 +1,11 @@
 // PolicyNetwork: the actor as the actor processes run it, with a torch-free
-// interface (LibTorch stays inside policy.cc).
+// interface. Two implementations, linked one or the other: policy.cc
+// (LibTorch, library dtd3_nn, both networks) and policy_lean.cc (no
+// LibTorch, dtd3_nn_lean, for a lean actor: the MLP only, run by
+// mlp_forward.h; constructing a set encoder throws std::invalid_argument).
+// Both take parameter counts, names and layout hashes from policy_layout.h,
+// so they load the same flat vectors; policy_layout_test.cc checks that
+// they compute the same actions.
 //
 //   clip((obs - mean) / std) - Linear(obs, h) - ReLU - Linear(h, h) - ReLU
 //   - Linear(h, out) - head
@@ -100,8 +106,8 @@ class PolicyNetwork {
   PolicyNetwork& operator=(const PolicyNetwork&) = delete;
 
   // obs: [batch, obs_dim] row-major; actions_out: [batch, act_dim], each in
-  // [-1, 1]. Runs under c10::InferenceMode and writes straight into
-  // actions_out (no copy of the output). batch == 0 is a no-op; batch < 0
+  // [-1, 1]. Writes straight into actions_out (no copy of the output; the
+  // LibTorch build runs under c10::InferenceMode). batch == 0 is a no-op; batch < 0
   // is a DTD3_CHECK. Cost: one MLP pass, O(batch * h * (obs+h+act)).
   // Deterministic for both heads (the Gaussian head's tanh(mean)).
   void Forward(const float* obs, int batch, float* actions_out) const;
@@ -141,7 +147,8 @@ class PolicyNetwork {
 
 // Sets LibTorch's intra-op thread count to n (n >= 1, a DTD3_CHECK) and, on the first call only, the inter-op count to
 // n as well (LibTorch allows that once, before any inter-op work). If the
-// process's BLAS is OpenBLAS, its pool is also set to n. Call it from main()
+// process's BLAS is OpenBLAS, its pool is also set to n (the lean build has
+// no LibTorch and sets only that). Call it from main()
 // before any network runs. OPENBLAS_NUM_THREADS should still be set in the
 // environment before the process starts (OpenBLAS sizes its pool when it is
 // loaded, and a pthread OpenBLAS pool oversubscribes the cores otherwise).

@@ -1,5 +1,7 @@
 // Implements atrem.h and atrem_trainer.h: the only LibTorch translation unit
-// of common/perception (each one costs about a minute to build).
+// of common/perception (each one costs about a minute to build). The
+// torch-free build of atrem.h is atrem_lean.cc; both take the layout from
+// atrem_layout.h.
 #include "common/perception/atrem.h"
 
 #include <ATen/CPUGeneratorImpl.h>
@@ -12,9 +14,9 @@
 
 #include "common/env/rng.h"
 #include "common/perception/atrem_inference.h"
+#include "common/perception/atrem_layout.h"
 #include "common/perception/atrem_trainer.h"
 #include "common/util/check.h"
-#include "common/util/fnv1a.h"
 
 namespace dtd3::perception {
 namespace {
@@ -98,7 +100,18 @@ void ResetParameters(AtremNetImpl& net, int lstm_hidden, at::Generator& generato
 // ------------------------------------------------------------- atrem.h
 
 struct AtremPredictor::Impl {
-  Impl(const AtremShape& s, uint64_t seed) : shape((s.Check(), s)), net(s) {
+  Impl(const AtremShape& s, uint64_t seed) : shape((s.Check(), s)), net(s), num_parameters(AtremParameterCount(s)) {
+    // Counts, names and the layout hash come from atrem_layout.h (shared
+    // with the torch-free build), so the module must hold exactly that list.
+    const std::vector<util::ParameterShape> layout = AtremParameterShapes(s);
+    const auto named = net->named_parameters();
+    DTD3_CHECK(named.size() == layout.size()) << "ATREM module has " + std::to_string(named.size()) +
+                                                     " parameters, atrem_layout.h lists " +
+                                                     std::to_string(layout.size());
+    for (size_t i = 0; i < layout.size(); ++i) {
+      DTD3_CHECK(named[i].key() == layout[i].name && named[i].value().sizes().vec() == layout[i].dims)
+          << "ATREM module parameter " + named[i].key() + " differs from atrem_layout.h's " + layout[i].name;
+    }
     at::Generator generator = at::make_generator<at::CPUGeneratorImpl>(seed);
     ResetParameters(*net, s.lstm_hidden, generator);
     net->eval();
@@ -107,21 +120,12 @@ struct AtremPredictor::Impl {
   // they changed (inference_dirty).
   AtremInference& Inference() {
     if (inference_dirty) {
-      flat.resize(NumParameters());
+      flat.resize(num_parameters);
       CopyParameters(flat.data());
-      if (inference) {
-        inference->LoadFlatParameters(flat.data(), flat.size());
-      } else {
-        inference = std::make_unique<AtremInference>(shape, flat);
-      }
+      AtremInference::LoadOrBuild(shape, flat, &inference);
       inference_dirty = false;
     }
     return *inference;
-  }
-  size_t NumParameters() const {
-    size_t n = 0;
-    for (const auto& p : net->parameters()) n += static_cast<size_t>(p.numel());
-    return n;
   }
   void CopyParameters(float* out) const {
     for (const auto& p : net->parameters()) {
@@ -132,6 +136,7 @@ struct AtremPredictor::Impl {
   }
   AtremShape shape;
   AtremNet net;
+  size_t num_parameters;
   std::unique_ptr<AtremInference> inference;
   bool inference_dirty = true;  // set by every change of net's parameters
   std::vector<float> flat;      // Inference's gather buffer
@@ -192,29 +197,9 @@ void AtremPredictor::LoadFlatParameters(const float* flat, size_t n) {
   impl_->inference_dirty = true;
 }
 
-size_t AtremPredictor::num_parameters() const { return impl_->NumParameters(); }
-
-uint64_t AtremPredictor::LayoutHash() const {
-  const AtremShape& s = impl_->shape;
-  std::string layout = "atrem:v1;T=" + std::to_string(s.history_steps) + ";d=" + std::to_string(s.embed_width) +
-                       ";lstm=" + std::to_string(s.lstm_hidden) + ";heads=" + std::to_string(s.attention_heads) +
-                       ";h=" + std::to_string(s.horizon_steps) + ";dt=" + std::to_string(s.dt_s) +
-                       ";scales=" + std::to_string(kAtremPositionScaleM) + "," + std::to_string(kAtremVelocityScaleMps) +
-                       "," + std::to_string(kAtremAccelScaleMps2) + "," + std::to_string(kAtremDisplacementScaleM) + ";";
-  for (const auto& item : impl_->net->named_parameters()) {
-    layout += item.key() + ":";
-    for (int64_t d = 0; d < item.value().dim(); ++d) layout += (d ? "x" : "") + std::to_string(item.value().size(d));
-    layout += ";";
-  }
-  return util::Fnv1a(layout);
-}
-
-std::vector<std::string> AtremPredictor::ParameterNames() const {
-  std::vector<std::string> names;
-  for (const auto& item : impl_->net->named_parameters()) names.push_back(item.key());
-  return names;
-}
-
+size_t AtremPredictor::num_parameters() const { return impl_->num_parameters; }
+uint64_t AtremPredictor::LayoutHash() const { return AtremLayoutHash(impl_->shape); }
+std::vector<std::string> AtremPredictor::ParameterNames() const { return AtremParameterNames(impl_->shape); }
 const AtremShape& AtremPredictor::shape() const { return impl_->shape; }
 
 // ----------------------------------------------------- atrem_trainer.h

@@ -1,6 +1,10 @@
 // AtremPredictor: the paper's ATREM network, predicting where each threat
 // track will be h steps ahead, with a torch-free interface (LibTorch stays
-// in atrem.cc; docs/PERCEPTION.md, "ATREM").
+// in atrem.cc; docs/PERCEPTION.md, "ATREM"). A second implementation,
+// atrem_lean.cc (library dtd3_atrem_lean, linked instead of dtd3_atrem by a
+// lean actor), holds the weights as the flat vector and has no LibTorch:
+// Forward only (TorchForward is a DTD3_CHECK there, and there is no
+// AtremTrainer). Both take the layout from atrem_layout.h.
 //
 // For one track, input X [T, 6] (atrem_input.h: filtered [p, v, a] relative
 // to the anchor p_T, normalised by fixed scales):
@@ -26,7 +30,7 @@
 // (weight_ih_l0, weight_hh_l0, bias_ih_l0, bias_hh_l0, then the same with
 // _reverse), attn_in_proj (q, k, v rows stacked), attn_out_proj, head_fc1,
 // head_fc2; each .weight row-major [out, in], then .bias
-// (AtremInference::ParameterLayout spells it out).
+// (atrem_layout.h spells it out).
 // LayoutHash covers the shape (sizes, h, dt, the input
 // scales) and every name and tensor shape, so a receiver can reject weights
 // of another layout before loading them.

@@ -22,10 +22,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 #include "common/perception/atrem_kernels.h"
+#include "common/perception/atrem_layout.h"
 #include "common/util/check.h"
 
 namespace dtd3::perception {
@@ -70,35 +73,22 @@ class FlatReader {
 
 }  // namespace
 
-std::vector<std::pair<std::string, size_t>> AtremInference::ParameterLayout(const AtremShape& s) {
-  const size_t d = s.embed_width, h = s.lstm_hidden, e = s.attention_width(), f = kAtremStepFeatures;
-  std::vector<std::pair<std::string, size_t>> layout = {
-      {"gate", e},  // registered on the root module, so listed first
-      {"embed_fc1.weight", d * f},
-      {"embed_fc1.bias", d},
-      {"embed_norm.weight", d},
-      {"embed_norm.bias", d},
-      {"embed_fc2.weight", d * d},
-      {"embed_fc2.bias", d}};
-  for (const char* suffix : {"", "_reverse"}) {
-    const std::string p = "lstm.";
-    layout.push_back({p + "weight_ih_l0" + suffix, 4 * h * d});
-    layout.push_back({p + "weight_hh_l0" + suffix, 4 * h * h});
-    layout.push_back({p + "bias_ih_l0" + suffix, 4 * h});
-    layout.push_back({p + "bias_hh_l0" + suffix, 4 * h});
-  }
-  const std::vector<std::pair<std::string, size_t>> tail = {
-      {"attn_in_proj.weight", 3 * e * e}, {"attn_in_proj.bias", 3 * e}, {"attn_out_proj.weight", e * e},
-      {"attn_out_proj.bias", e},          {"head_fc1.weight", d * e},   {"head_fc1.bias", d},
-      {"head_fc2.weight", 3 * d},         {"head_fc2.bias", 3}};
-  layout.insert(layout.end(), tail.begin(), tail.end());
+std::vector<std::pair<std::string, size_t>> AtremInference::ParameterLayout(const AtremShape& shape) {
+  std::vector<std::pair<std::string, size_t>> layout;
+  for (util::ParameterShape& p : AtremParameterShapes(shape)) layout.emplace_back(std::move(p.name), p.numel());
   return layout;
 }
 
-size_t AtremInference::NumParameters(const AtremShape& shape) {
-  size_t n = 0;
-  for (const auto& item : ParameterLayout(shape)) n += item.second;
-  return n;
+size_t AtremInference::NumParameters(const AtremShape& shape) { return AtremParameterCount(shape); }
+
+AtremInference& AtremInference::LoadOrBuild(const AtremShape& shape, const std::vector<float>& flat,
+                                            std::unique_ptr<AtremInference>* inference) {
+  if (*inference) {
+    (*inference)->LoadFlatParameters(flat.data(), flat.size());
+  } else {
+    *inference = std::make_unique<AtremInference>(shape, flat);
+  }
+  return **inference;
 }
 
 double AtremInference::FlopsPerTrack(const AtremShape& s) {

@@ -29,6 +29,7 @@
 #define DTD3_COMMON_PERCEPTION_ATREM_INFERENCE_H_
 
 #include <cstddef>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
@@ -40,10 +41,17 @@ namespace dtd3::perception {
 
 class AtremInference {
  public:
-  // (name, float count) of every parameter tensor, in flat order; the names
-  // are those of AtremPredictor::ParameterNames.
+  // (name, float count) of every parameter tensor, in flat order
+  // (atrem_layout.h's list); the names are those of
+  // AtremPredictor::ParameterNames.
   static std::vector<std::pair<std::string, size_t>> ParameterLayout(const AtremShape& shape);
-  static size_t NumParameters(const AtremShape& shape);
+  static size_t NumParameters(const AtremShape& shape);  // AtremParameterCount (no allocation)
+
+  // *inference with the weights `flat` (NumParameters(shape) floats): built
+  // on the first call, loaded into the existing one after that (no
+  // allocation then). AtremPredictor's refresh after its weights changed.
+  static AtremInference& LoadOrBuild(const AtremShape& shape, const std::vector<float>& flat,
+                                     std::unique_ptr<AtremInference>* inference);
   // FLOPs of one track's forward on this path, counted from the shapes
   // (one multiply-add = 2 FLOPs; nonlinearities, normalisation and bias
   // additions not counted):
