@@ -16,7 +16,8 @@
 #   out_of_bounds,timeout,mean_cost,cost_limit,wall_s,sets
 #   (a failed run still gets its row, with status in the success column).
 # The binary is copied into the run directory first (DTD3_BIN, default
-# build/app/dtd3), so rebuilding while runs are queued changes no queued run.
+# build/app/dtd3, and the dtd3-actor beside it), so rebuilding while runs
+# are queued changes no queued run.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 if [ $# -lt 4 ] || [ "$1" = "-h" ] || [ "$1" = "--help" ]; then
@@ -30,6 +31,9 @@ RUN=runs/train/$NAME
 CSV=${RESULTS_CSV:-docs/results/runs.csv}
 rm -rf "$RUN"; mkdir -p "$RUN"
 cp "${DTD3_BIN:-build/app/dtd3}" "$RUN/dtd3" || exit 2
+# The lean actor beside it, if there is one (dtd3 launch then runs it).
+LEAN="$(dirname "${DTD3_BIN:-build/app/dtd3}")/dtd3-actor"
+[ -x "$LEAN" ] && cp "$LEAN" "$RUN/dtd3-actor"
 COMMIT=${DTD3_COMMIT:-$(git rev-parse --short HEAD)}
 # A domain in [100, 199] and a namespace from the name.
 DOMAIN=$((100 + $(printf '%s' "$NAME" | cksum | cut -d' ' -f1) % 100))
