@@ -24,6 +24,7 @@ struct BenchArgs {
   std::string scale_actors = "1,2,4,8,16,32,64";  // bench scale
   double scale_seconds = 20.0;
   double scale_pace = 100.0;
+  std::string scale_png;
   double learner_seconds = 1.0;
   // `bench learner` lists, comma-separated (validated by RunLearnerBench).
   std::string kinds = "td3,dynamic_td3,sac,ddpg";
@@ -57,7 +58,10 @@ std::vector<int> IntList(const std::string& flag, const std::string& text) {
 
 void AddLearnerOptions(CLI::App* learner, BenchArgs* args) {
   bench::LearnerBenchOptions& o = args->learner;
-  learner->add_option("--kinds", args->kinds, "agents, comma-separated: td3, itd3, dynamic_td3, ddpg, sac, td3_ee, td3_set_encoder")
+  learner
+      ->add_option("--kinds", args->kinds,
+                   "agents, comma-separated: td3, itd3, dynamic_td3, ddpg, sac, td3_ee, td3_set_encoder, "
+                   "dynamic_td3_set_encoder")
       ->capture_default_str();
   learner->add_option("--obs", args->obs, "state sizes, comma-separated")->capture_default_str();
   learner->add_option("--batch", args->batches, "batch sizes, comma-separated")->capture_default_str();
@@ -111,6 +115,7 @@ Command AddBenchCommand(CLI::App* parent) {
   scale->add_option("--pace", args->scale_pace, "env steps/s of every actor (actor.max_env_steps_per_s)")
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
+  scale->add_option("--png", args->scale_png, "also draw the curve into this PNG file");
   CLI::App* perception = app->add_subcommand(
       "perception", "per env step on s3d5, K = 1, 16, 64: simulator, PAG-KF pipeline, whole actor tick, ATREM forward "
       "(GFLOP/s against sgemm) and the tick with ATREM on");
@@ -157,6 +162,7 @@ Command AddBenchCommand(CLI::App* parent) {
               o.actors = IntList("--actors", args->scale_actors);
               o.seconds_per_case = args->scale_seconds;
               o.pace_env_steps_per_s = args->scale_pace;
+              o.png = args->scale_png;
               try {
                 return dtd3::bench::RunScaleBench(args->config.Load(), std::cout, o);
               } catch (const std::invalid_argument& e) {

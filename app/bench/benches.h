@@ -66,6 +66,7 @@ struct ScaleBenchOptions {
   double seconds_per_case = 20.0;
   std::vector<int> actors = {1, 2, 4, 8, 16, 32, 64};
   double pace_env_steps_per_s = 100.0;
+  std::string png;  // non-empty: the curve as a PNG there
 };
 int RunScaleBench(const config::Config& base, std::ostream& out, const ScaleBenchOptions& options);
 int RunPerceptionBench(const config::Config& base, std::ostream& out, double seconds_per_case);

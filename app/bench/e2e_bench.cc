@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <map>
 #include <stdexcept>
@@ -40,6 +41,7 @@
 #include "app/role_common.h"
 #include "app/supervisor.h"
 #include "common/dds/endpoints.h"
+#include "common/plot/line_chart.h"
 #include "idl/dds/wirePubSubTypes.h"
 
 namespace dtd3::bench {
@@ -71,6 +73,12 @@ struct ClusterCase {
   double pace_env_steps_per_s = 0;
 };
 
+// One point of the scale-out curve (RunScaleBench's PNG).
+struct ScalePoint {
+  double actors = 0, offered = 0, stored = 0, replay_cpu_fraction = 0, replay_cpu_per_1k = 0, latency_p50_ms = 0,
+         latency_p99_ms = 0, resident_total_mb = 0, resident_per_actor_mb = 0, updates_per_s = 0, headroom = 0;
+};
+
 // Latest value of a numeric field of the replay status in the window.
 struct ReplaySeen {
   Counter inserts;
@@ -78,7 +86,8 @@ struct ReplaySeen {
   int headroom_n = 0;
 };
 
-bool RunCase(const config::Config& base, const ClusterCase& c, int index, double seconds, std::ostream& out) {
+bool RunCase(const config::Config& base, const ClusterCase& c, int index, double seconds, std::ostream& out,
+             ScalePoint* point = nullptr) {
   const int actors = c.actors;
   const bool scale = c.pace_env_steps_per_s > 0;
   const std::string dir = MakeTempDir(std::string(c.bench) + "-" + std::to_string(actors));
@@ -237,6 +246,19 @@ bool RunCase(const config::Config& base, const ClusterCase& c, int index, double
   const double stored = replay.inserts.v1 - replay.inserts.v0;
   const bool zero_loss = ok && replay.rejected == 0 && replay.gaps == 0 && unsent_total == 0;
   const double replay_cpu = replay_cpu1 >= 0 && replay_cpu0 >= 0 ? replay_cpu1 - replay_cpu0 : -1;
+  if (point != nullptr) {
+    *point = {static_cast<double>(actors),
+              actors * c.pace_env_steps_per_s,
+              stored_rate,
+              replay_cpu >= 0 && window_s > 0 ? replay_cpu / window_s : 0,
+              replay_cpu >= 0 && stored > 0 ? 1000 * replay_cpu / stored : 0,
+              Percentile(latencies_ms, 0.5),
+              Percentile(latencies_ms, 0.99),
+              resident_total / 1048576.0,
+              actors > 0 ? resident_actors / 1048576.0 / actors : 0,
+              update_rate,
+              replay.headroom_n > 0 ? replay.headroom_sum / replay.headroom_n : 0};
+  }
   line("stored_transitions_per_s", stored_rate, "transitions/s")
       .Num("offered_transitions_per_s", actors * c.pace_env_steps_per_s)
       .Num("env_steps_per_s", env_rate)
@@ -258,6 +280,46 @@ bool RunCase(const config::Config& base, const ClusterCase& c, int index, double
   return ok && zero_loss;
 }
 
+// The curve, one chart per measure against the actor count.
+void WriteScalePng(const std::vector<ScalePoint>& points, const ScaleBenchOptions& options, const std::string& path) {
+  auto series = [&](const char* label, double ScalePoint::*field) {
+    plot::LineSeries s;
+    s.label = label;
+    for (const ScalePoint& p : points) {
+      s.x.push_back(p.actors);
+      s.y.push_back(p.*field);
+    }
+    return s;
+  };
+  auto chart = [&](const char* title, const char* y_label, std::vector<plot::LineSeries> s) {
+    plot::LineChart c;
+    c.title = title;
+    c.x_label = "actor processes";
+    c.y_label = y_label;
+    c.series = std::move(s);
+    c.x_includes_zero = true;
+    c.y_includes_zero = true;
+    return c;
+  };
+  const std::vector<plot::LineChart> charts = {
+      chart("transitions", "transitions/s",
+            {series("offered", &ScalePoint::offered), series("stored", &ScalePoint::stored)}),
+      chart(
+          "replay server CPU", "cores; CPU-ms per 1,000 stored",
+          {series("cores", &ScalePoint::replay_cpu_fraction), series("ms per 1,000", &ScalePoint::replay_cpu_per_1k)}),
+      chart("weights publish-to-applied", "ms",
+            {series("p50", &ScalePoint::latency_p50_ms), series("p99", &ScalePoint::latency_p99_ms)}),
+      chart("resident memory", "MB",
+            {series("all processes", &ScalePoint::resident_total_mb),
+             series("per actor", &ScalePoint::resident_per_actor_mb)}),
+      chart("learner", "updates/s", {series("updates/s", &ScalePoint::updates_per_s)}),
+  };
+  char title[160];
+  std::snprintf(title, sizeof title, "dtd3 bench scale: actors paced at %.0f env steps/s, %.0f s per point",
+                options.pace_env_steps_per_s, options.seconds_per_case);
+  plot::WriteChartGridPng(charts, 3, title, path);
+}
+
 }  // namespace
 
 int RunE2eBench(const config::Config& base, std::ostream& out, double seconds_per_case) {
@@ -274,9 +336,14 @@ int RunScaleBench(const config::Config& base, std::ostream& out, const ScaleBenc
   if (!(options.pace_env_steps_per_s > 0)) throw std::invalid_argument("--pace must be > 0 env steps/s");
   bool ok = true;
   int index = 20;
+  std::vector<ScalePoint> points;
   for (int actors : options.actors) {
-    ok = RunCase(base, {actors, "scale", options.pace_env_steps_per_s}, index++, options.seconds_per_case, out) && ok;
+    ScalePoint p;
+    ok = RunCase(base, {actors, "scale", options.pace_env_steps_per_s}, index++, options.seconds_per_case, out, &p) &&
+         ok;
+    points.push_back(p);
   }
+  if (!options.png.empty()) WriteScalePng(points, options, options.png);
   return ok ? 0 : 1;
 }
 

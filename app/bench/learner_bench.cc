@@ -38,15 +38,19 @@ struct KindName {
   Kind kind;
   config::AgentConfig::Network network = config::AgentConfig::MLP;
 };
-// td3_set_encoder: TD3 with agent.network SET_ENCODER, timed only at the
-// state sizes the encoder takes (72, 87), next to td3 (the MLP).
-constexpr KindName kKinds[] = {{"td3", config::AgentConfig::TD3},
-                               {"itd3", config::AgentConfig::ITD3},
-                               {"dynamic_td3", config::AgentConfig::DYNAMIC_TD3},
-                               {"ddpg", config::AgentConfig::DDPG},
-                               {"sac", config::AgentConfig::SAC},
-                               {"td3_ee", config::AgentConfig::TD3_EE},
-                               {"td3_set_encoder", config::AgentConfig::TD3, config::AgentConfig::SET_ENCODER}};
+// td3_set_encoder, dynamic_td3_set_encoder: TD3 / Dynamic-TD3 with
+// agent.network SET_ENCODER (the defaults' network on the default
+// observation), timed only at the state sizes the encoder takes (72, 87),
+// next to td3 (the MLP).
+constexpr KindName kKinds[] = {
+    {"td3", config::AgentConfig::TD3},
+    {"itd3", config::AgentConfig::ITD3},
+    {"dynamic_td3", config::AgentConfig::DYNAMIC_TD3},
+    {"ddpg", config::AgentConfig::DDPG},
+    {"sac", config::AgentConfig::SAC},
+    {"td3_ee", config::AgentConfig::TD3_EE},
+    {"td3_set_encoder", config::AgentConfig::TD3, config::AgentConfig::SET_ENCODER},
+    {"dynamic_td3_set_encoder", config::AgentConfig::DYNAMIC_TD3, config::AgentConfig::SET_ENCODER}};
 constexpr char kReferenceName[] = "td3_update_reference.py";
 constexpr int kPolicyForwardBatches[] = {16, 64};
 // Targets of the issue, judged on the mean over repetitions.
@@ -276,7 +280,8 @@ void Validate(const LearnerBenchOptions& o) {
   if (o.kinds.empty()) fail("--kinds must name at least one agent");
   for (const auto& k : o.kinds) {
     if (!KindOf(k)) {
-      fail("--kinds (" + k + ") must be among td3, itd3, dynamic_td3, ddpg, sac, td3_ee, td3_set_encoder");
+      fail("--kinds (" + k +
+           ") must be among td3, itd3, dynamic_td3, ddpg, sac, td3_ee, td3_set_encoder, dynamic_td3_set_encoder");
     }
   }
   if (o.obs.empty() || o.batches.empty()) fail("--obs and --batch must name at least one size");
