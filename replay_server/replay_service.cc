@@ -357,11 +357,13 @@ class ReplayService::Impl {
       }
       const size_t n = static_cast<size_t>(b);
       const auto t0 = Clock::now();
-      // The sampling thread's work on this request: sampling and sending.
+      // The sampling thread's work on this request: sampling and sending
+      // (not a wait for the rate limiter, which sets `total` to null).
       struct BusyScope {
         std::atomic<int64_t>* total;
         Clock::time_point start;
         ~BusyScope() {
+          if (total == nullptr) return;
           total->fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count(),
                            std::memory_order_relaxed);
         }
@@ -385,7 +387,10 @@ class ReplayService::Impl {
       so.keys = out.keys().data();
       so.weights = out.is_weights().data();
       const Status s = table_->SampleBatch(b, 10ms, so);
-      if (s.code() == StatusCode::kDeadlineExceeded) continue;  // rate limiter: retry
+      if (s.code() == StatusCode::kDeadlineExceeded) {  // rate limiter: retry
+        busy.total = nullptr;
+        continue;
+      }
       if (!s.ok()) {
         if (s.code() != StatusCode::kCancelled) spdlog::warn("replay: sampling failed: {}", s.message());
         pending.pop_front();
