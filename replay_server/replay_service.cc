@@ -38,6 +38,13 @@ namespace {
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
+// Adds the nanoseconds since `start` to a busy-time counter read by the
+// status thread.
+void AddBusySince(Clock::time_point start, std::atomic<int64_t>* total) {
+  total->fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count(),
+                   std::memory_order_relaxed);
+}
+
 // The answers a live learner can still need are its requests in flight:
 // the reply history keeps at least that many (docs/QOS.md).
 static_assert(dds::topics::kSampleBatches.info.writer_depth >= config::kMaxRequestsInFlight);
@@ -186,8 +193,7 @@ class ReplayService::Impl {
           [&](wire::TransitionBatch& m, uint64_t writer) {
             const auto t0 = Clock::now();
             Ingest(m, writer, &actor_ids, &versions);
-            ingest_busy_ns_.fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count(),
-                                      std::memory_order_relaxed);
+            AddBusySince(t0, &ingest_busy_ns_);
           },
           100ms);
     }
@@ -340,8 +346,7 @@ class ReplayService::Impl {
             if (!table_->UpdatePriorities(u.keys().data(), td.data(), static_cast<int64_t>(td.size())).ok()) {
               bad_priority_updates_.fetch_add(1, std::memory_order_relaxed);
             }
-            sample_busy_ns_.fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count(),
-                                      std::memory_order_relaxed);
+            AddBusySince(t0, &sample_busy_ns_);
           },
           0ms);
       // A batch written before the learner's reader matched would be lost
@@ -363,9 +368,7 @@ class ReplayService::Impl {
         std::atomic<int64_t>* total;
         Clock::time_point start;
         ~BusyScope() {
-          if (total == nullptr) return;
-          total->fetch_add(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - start).count(),
-                           std::memory_order_relaxed);
+          if (total != nullptr) AddBusySince(start, total);
         }
       } busy{&sample_busy_ns_, t0};
       out.layout_hash(layout_.Hash());

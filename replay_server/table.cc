@@ -85,20 +85,26 @@ double Table::Beta(const Lock&) const {
   return start + (end - start) * (static_cast<double>(counters_.samples) / static_cast<double>(anneal));
 }
 
-Status Table::MapInRing() {
-  Lock lock(mu_);
+bool Table::PrefaultSlots(int64_t end) {
   bool ok = true;
-#define DTD3_X(name, type, width) \
-  ok = ok && PrefaultZeroed(name##_, prefaulted_slots_ * shape_.Width(dds::FieldWidth::width), name##_.size());
+#define DTD3_X(name, type, width)                                                         \
+  ok = PrefaultZeroed(name##_, prefaulted_slots_ * shape_.Width(dds::FieldWidth::width),  \
+                      static_cast<size_t>(end) * shape_.Width(dds::FieldWidth::width)) && \
+       ok;
   DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
 #undef DTD3_X
-  if (!ok) {
+  prefaulted_slots_ = end;  // a range the kernel refused faults in as it is written
+  return ok;
+}
+
+Status Table::MapInRing() {
+  Lock lock(mu_);
+  if (!PrefaultSlots(capacity_)) {
     return Status::ResourceExhausted("cannot map in the replay table's " + std::to_string(RingBytes() >> 20) +
                                      " MB ring (replay.capacity " + std::to_string(capacity_) +
                                      "): lower replay.capacity, or set replay.prefault=false to take memory as it "
                                      "fills");
   }
-  prefaulted_slots_ = capacity_;
   return Status::Ok();
 }
 
@@ -106,13 +112,7 @@ void Table::CopyIn(const TransitionSpan& in, int64_t from, int64_t slot, int64_t
   if (slot + count > prefaulted_slots_) {
     // Map in the next chunk of every column at once (zeroed_allocator.h).
     const int64_t ahead = std::max<int64_t>(1, kPrefaultBytes / shape_.BytesPerTransition());
-    const int64_t end = std::min(capacity_, slot + count + ahead);
-#define DTD3_X(name, type, width)                                                  \
-  PrefaultZeroed(name##_, prefaulted_slots_* shape_.Width(dds::FieldWidth::width), \
-                 end* shape_.Width(dds::FieldWidth::width));
-    DTD3_TRANSITION_STORED_FIELDS(DTD3_X)
-#undef DTD3_X
-    prefaulted_slots_ = end;
+    PrefaultSlots(std::min(capacity_, slot + count + ahead));
   }
 #define DTD3_X(name, type, width) \
   CopyRows(in.name, from, name##_.data(), slot, count, shape_.Width(dds::FieldWidth::width));

@@ -258,6 +258,9 @@ class Table {
   int64_t SlotOf(Key key) const REQUIRES(mu_);
   double Beta(const Lock& lock) const REQUIRES(mu_);
   void CopyIn(const TransitionSpan& items, int64_t from, int64_t slot, int64_t count) REQUIRES(mu_);
+  // Maps in slots [prefaulted_slots_, end) of every column and moves the
+  // mark to `end`; false if the kernel refused some of it (ENOMEM).
+  bool PrefaultSlots(int64_t end) REQUIRES(mu_);
   void CopyOut(int64_t slot, const MutableTransitionSpan& out, int64_t index) const REQUIRES(mu_);
   // Slots [slot, slot + rows) into out's rows [index, index + rows).
   void CopyOutRows(int64_t slot, const MutableTransitionSpan& out, int64_t index, int64_t rows) const REQUIRES(mu_);

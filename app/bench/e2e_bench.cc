@@ -29,6 +29,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -111,6 +112,7 @@ bool RunCase(const config::Config& base, const ClusterCase& c, int index, double
   app::Supervisor sup;
   const std::string exe = SelfExe();
   auto argv = [&](const std::string& role) { return std::vector<std::string>{exe, role, "--config", config_path}; };
+  const std::vector<std::string> actor_command = app::ActorCommandLine(exe);  // the lean dtd3-actor if it is there
   setenv("OPENBLAS_NUM_THREADS", "1", 0);
   bool ok = true;
   std::map<uint32_t, Counter> steps;
@@ -130,7 +132,7 @@ bool RunCase(const config::Config& base, const ClusterCase& c, int index, double
       sup.Start("replay", true, argv("replay"));
       sup.Start("learner", true, argv("learner"));
       for (int i = 0; i < actors; ++i) {
-        std::vector<std::string> a = app::ActorCommandLine(exe);  // the lean dtd3-actor if it is there
+        std::vector<std::string> a = actor_command;
         a.insert(a.end(), {"--config", config_path});
         a.push_back("--actor-id");
         a.push_back(std::to_string(i));
@@ -228,7 +230,7 @@ bool RunCase(const config::Config& base, const ClusterCase& c, int index, double
         .Num("updates_per_env_step", env_rate > 0 ? update_rate / env_rate : 0)
         .Num("weights_latency_ms", weights_latency_n > 0 ? weights_latency_sum / weights_latency_n : 0)
         .Bool("ok", ok)
-        .Str("actor_exe", app::ActorCommandLine(exe).size() == 1 ? "dtd3-actor (lean)" : "dtd3 actor")
+        .Str("actor_exe", actor_command.size() == 1 ? "dtd3-actor (lean)" : "dtd3 actor")
         .Str("logs", dir);
     if (scale) l.Num("pace_env_steps_per_s", c.pace_env_steps_per_s);
     if (!why.empty()) l.Str("error", why);
@@ -246,32 +248,32 @@ bool RunCase(const config::Config& base, const ClusterCase& c, int index, double
   const double stored = replay.inserts.v1 - replay.inserts.v0;
   const bool zero_loss = ok && replay.rejected == 0 && replay.gaps == 0 && unsent_total == 0;
   const double replay_cpu = replay_cpu1 >= 0 && replay_cpu0 >= 0 ? replay_cpu1 - replay_cpu0 : -1;
-  if (point != nullptr) {
-    *point = {static_cast<double>(actors),
-              actors * c.pace_env_steps_per_s,
-              stored_rate,
-              replay_cpu >= 0 && window_s > 0 ? replay_cpu / window_s : 0,
-              replay_cpu >= 0 && stored > 0 ? 1000 * replay_cpu / stored : 0,
-              Percentile(latencies_ms, 0.5),
-              Percentile(latencies_ms, 0.99),
-              resident_total / 1048576.0,
-              actors > 0 ? resident_actors / 1048576.0 / actors : 0,
-              update_rate,
-              replay.headroom_n > 0 ? replay.headroom_sum / replay.headroom_n : 0};
-  }
-  line("stored_transitions_per_s", stored_rate, "transitions/s")
-      .Num("offered_transitions_per_s", actors * c.pace_env_steps_per_s)
+  // -1: the replay server's CPU time could not be read.
+  const ScalePoint p{static_cast<double>(actors),
+                     actors * c.pace_env_steps_per_s,
+                     stored_rate,
+                     replay_cpu >= 0 && window_s > 0 ? replay_cpu / window_s : -1,
+                     replay_cpu >= 0 && stored > 0 ? 1000 * replay_cpu / stored : -1,
+                     Percentile(latencies_ms, 0.5),
+                     Percentile(latencies_ms, 0.99),
+                     resident_total / 1048576.0,
+                     actors > 0 ? resident_actors / 1048576.0 / actors : 0,
+                     update_rate,
+                     replay.headroom_n > 0 ? replay.headroom_sum / replay.headroom_n : 0};
+  if (point != nullptr) *point = p;
+  line("stored_transitions_per_s", p.stored, "transitions/s")
+      .Num("offered_transitions_per_s", p.offered)
       .Num("env_steps_per_s", env_rate)
       .Bool("zero_loss", zero_loss)
-      .Num("replay_cpu_s_per_1k", replay_cpu >= 0 && stored > 0 ? 1000 * replay_cpu / stored : -1)
-      .Num("replay_cpu_fraction", replay_cpu >= 0 && window_s > 0 ? replay_cpu / window_s : -1)
-      .Num("weights_latency_p50_ms", Percentile(latencies_ms, 0.5))
-      .Num("weights_latency_p99_ms", Percentile(latencies_ms, 0.99))
+      .Num("replay_cpu_s_per_1k", p.replay_cpu_per_1k)
+      .Num("replay_cpu_fraction", p.replay_cpu_fraction)
+      .Num("weights_latency_p50_ms", p.latency_p50_ms)
+      .Num("weights_latency_p99_ms", p.latency_p99_ms)
       .Int("weights_latency_samples", static_cast<int64_t>(latencies_ms.size()))
-      .Num("insert_headroom_mean", replay.headroom_n > 0 ? replay.headroom_sum / replay.headroom_n : 0)
-      .Num("resident_mb_total", resident_total / 1048576.0)
-      .Num("resident_mb_per_actor", actors > 0 ? resident_actors / 1048576.0 / actors : 0)
-      .Num("updates_per_s", update_rate)
+      .Num("insert_headroom_mean", p.headroom)
+      .Num("resident_mb_total", p.resident_total_mb)
+      .Num("resident_mb_per_actor", p.resident_per_actor_mb)
+      .Num("updates_per_s", p.updates_per_s)
       .Num("busy_fraction", busy)
       .Num("rejected", replay.rejected)
       .Num("gap_batches", replay.gaps)
@@ -287,7 +289,7 @@ void WriteScalePng(const std::vector<ScalePoint>& points, const ScaleBenchOption
     s.label = label;
     for (const ScalePoint& p : points) {
       s.x.push_back(p.actors);
-      s.y.push_back(p.*field);
+      s.y.push_back(p.*field >= 0 ? p.*field : NAN);  // -1 (not measured) is not drawn
     }
     return s;
   };

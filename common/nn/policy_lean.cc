@@ -17,7 +17,6 @@
 #include <cstring>
 #include <memory>
 #include <mutex>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -27,6 +26,7 @@
 #include "common/nn/policy_layout.h"
 #include "common/nn/set_encoder_forward.h"
 #include "common/util/check.h"
+#include "common/util/parameter_layout.h"
 
 namespace dtd3::nn {
 namespace {
@@ -63,14 +63,11 @@ PolicyNetwork::PolicyNetwork(int obs_dim, int act_dim, int hidden, uint64_t seed
   flat.reserve(2 * static_cast<size_t>(obs_dim) + util::CountParameters(params));
   flat.assign(2 * static_cast<size_t>(obs_dim), 0.0f);
   std::fill(flat.begin() + obs_dim, flat.end(), 1.0f);
-  std::mt19937_64 rng(seed);
+  util::SymmetricUniform uniform(seed);
   double bound = 0.0;
   for (const util::ParameterShape& p : params) {
     if (p.dims.size() == 2) bound = 1.0 / std::sqrt(static_cast<double>(p.dims[1]));  // a weight; its bias follows
-    for (size_t i = 0; i < p.numel(); ++i) {
-      const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // [0, 1)
-      flat.push_back(static_cast<float>((2.0 * u - 1.0) * bound));
-    }
+    for (size_t i = 0; i < p.numel(); ++i) flat.push_back(uniform(bound));
   }
   if (network == NetworkKind::kSetEncoder) {
     impl_->encoder = std::make_unique<SetEncoderForward>(obs_dim, act_dim, hidden, head);

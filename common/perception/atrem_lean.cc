@@ -13,7 +13,6 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
-#include <random>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,6 +21,7 @@
 #include "common/perception/atrem_inference.h"
 #include "common/perception/atrem_layout.h"
 #include "common/util/check.h"
+#include "common/util/parameter_layout.h"
 
 namespace dtd3::perception {
 namespace {
@@ -36,11 +36,7 @@ namespace {
 // generator), so a seed gives other initial weights than the LibTorch
 // build's. Actors replace them with the learner's (or a model directory's).
 std::vector<float> InitialParameters(const AtremShape& shape, uint64_t seed) {
-  std::mt19937_64 rng(seed);
-  auto uniform = [&rng](double bound) {
-    const double u = static_cast<double>(rng() >> 11) * 0x1.0p-53;  // [0, 1)
-    return static_cast<float>((2.0 * u - 1.0) * bound);
-  };
+  util::SymmetricUniform uniform(seed);
   const double lstm_bound = 1.0 / std::sqrt(static_cast<double>(shape.lstm_hidden));
   std::vector<float> flat;
   flat.reserve(AtremParameterCount(shape));

@@ -9,6 +9,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -41,6 +42,21 @@ inline void AppendParameterShapes(const std::vector<ParameterShape>& params, std
     *layout += ";";
   }
 }
+
+// U(-bound, bound) draws for the torch-free builds' initial weights (the
+// distributions of PyTorch's default init; not its draws): a private
+// mt19937_64 seeded with `seed`, 53-bit uniforms.
+class SymmetricUniform {
+ public:
+  explicit SymmetricUniform(uint64_t seed) : rng_(seed) {}
+  float operator()(double bound) {
+    const double u = static_cast<double>(rng_() >> 11) * 0x1.0p-53;  // [0, 1)
+    return static_cast<float>((2.0 * u - 1.0) * bound);
+  }
+
+ private:
+  std::mt19937_64 rng_;
+};
 
 }  // namespace dtd3::util
 
