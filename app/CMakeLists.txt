@@ -2,6 +2,7 @@
 # multi-process tests.
 dtd3_library(dtd3_supervisor SOURCES supervisor.cc restart_policy.cc)
 dtd3_test(restart_policy_test SOURCES restart_policy_test.cc DEPS dtd3_supervisor)
+dtd3_test(supervisor_test SOURCES supervisor_test.cc DEPS dtd3_supervisor)
 # What `dtd3 monitor` knows of a run (transport-free).
 dtd3_library(dtd3_monitor_table SOURCES monitor_table.cc DEPS dtd3_util)
 dtd3_test(monitor_table_test SOURCES monitor_table_test.cc DEPS dtd3_monitor_table)

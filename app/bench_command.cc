@@ -21,6 +21,7 @@ struct BenchArgs {
   std::string transports = "shm,udp";  // bench transport lists, comma-separated
   std::string transport_actors;        // default: 1,2,4 (1,2 with --secure)
   std::string transport_cases = "raw,stored,wrapped,mixed";
+  double sample_rate = 0;                         // bench transport --sample-rate (mixed case)
   std::string scale_actors = "1,2,4,8,16,32,64";  // bench scale
   double scale_seconds = 20.0;
   double scale_pace = 100.0;
@@ -131,6 +132,12 @@ Command AddBenchCommand(CLI::App* parent) {
                    "cases, comma-separated: raw, stored (filling table), wrapped (a 65,536-item table that "
                    "has wrapped), mixed (stored while a client samples); ratios need raw")
       ->capture_default_str();
+  transport
+      ->add_option("--sample-rate", args->sample_rate,
+                   "mixed case: the sampling client's pace in items/s (a learner at 300 updates/s of batch 64 "
+                   "asks 19,200; 0 = as fast as its 4 requests in flight return)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   for (CLI::App* sub : {transport, weights, e2e, perception}) {
     args->config.AddTo(sub);
     sub->add_option("--seconds", args->seconds, "seconds per case")->check(CLI::PositiveNumber)->capture_default_str();
@@ -149,6 +156,7 @@ Command AddBenchCommand(CLI::App* parent) {
               o.actors = IntList("--actors", args->transport_actors.empty() ? (args->secure ? "1,2" : "1,2,4")
                                                                             : args->transport_actors);
               o.cases = SplitList(args->transport_cases);
+              o.sample_items_per_s = args->sample_rate;
               try {
                 return dtd3::bench::RunTransportBench(c, std::cout, o);
               } catch (const std::invalid_argument& e) {

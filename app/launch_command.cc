@@ -57,6 +57,7 @@ struct LaunchArgs {
   int metrics_port_base = 0;  // 0 = off; else replay P, learner P+1, actor i P+2+i
   std::string metrics_address = "0.0.0.0";
   bool full_actors = false;  // `dtd3 actor` (LibTorch) even when dtd3-actor is there
+  bool pin_learner = false;  // the learner alone on one CPU, every other role on the rest
 };
 
 // What launch does with each of its role processes beyond starting it.
@@ -130,8 +131,24 @@ int RunLaunch(const LaunchArgs& args) {
     }
     return argv;
   };
-  sup.Start("replay", true, role_argv("replay", 0));
-  sup.Start("learner", true, role_argv("learner", 1));
+  // --pin-learner: the learner gets the last of launch's CPUs to itself, the
+  // replay server and the actors share the others (docs/BENCHMARKS.md,
+  // "Learner in a run").
+  std::vector<int> learner_cpus, other_cpus;
+  if (args.pin_learner) {
+    other_cpus = AllowedCpus();
+    if (other_cpus.size() >= 2) {
+      learner_cpus = {other_cpus.back()};
+      other_cpus.pop_back();
+      spdlog::info("launch: the learner runs on CPU {}, the other roles on the other {} CPU(s)", learner_cpus[0],
+                   other_cpus.size());
+    } else {
+      spdlog::warn("launch: --pin-learner needs 2 CPUs or more; launch may run on {}: not pinned", other_cpus.size());
+      other_cpus.clear();
+    }
+  }
+  sup.Start("replay", true, role_argv("replay", 0), other_cpus);
+  sup.Start("learner", true, role_argv("learner", 1), learner_cpus);
   // The lean dtd3-actor beside this executable, unless --full-actors.
   const std::vector<std::string> actor_exe = ActorCommandLine(exe, args.full_actors);
   spdlog::info("launch: actors run {}",
@@ -142,7 +159,7 @@ int RunLaunch(const LaunchArgs& args) {
     argv.insert(argv.begin(), actor_exe.begin(), actor_exe.end());
     argv.push_back("--actor-id");
     argv.push_back(std::to_string(i));
-    sup.Start("actor-" + std::to_string(i), false, argv);
+    sup.Start("actor-" + std::to_string(i), false, argv, other_cpus);
   }
   std::vector<Watched> watched(sup.children().size(), Watched{RestartPolicy(args.restart), std::nullopt, false});
   spdlog::info(
@@ -359,6 +376,9 @@ Command AddLaunchCommand(CLI::App* parent) {
       ->capture_default_str();
   app->add_flag("--full-actors", args->full_actors,
                 "run the actors as `dtd3 actor` (with LibTorch) even when the lean dtd3-actor is next to dtd3");
+  app->add_flag("--pin-learner", args->pin_learner,
+                "run the learner alone on one CPU (the last launch may use) and the other roles on the rest "
+                "(needs 2 CPUs or more)");
   return {app, [args] { return RunLaunch(*args); }};
 }
 

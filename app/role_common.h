@@ -4,6 +4,8 @@
 #ifndef DTD3_APP_ROLE_COMMON_H_
 #define DTD3_APP_ROLE_COMMON_H_
 
+#include <spdlog/spdlog.h>
+
 #include <cstdint>
 #include <cstdlib>
 #include <memory>
@@ -14,6 +16,7 @@
 #include "common/metrics/exposition.h"
 #include "common/metrics/metrics_server.h"
 #include "common/nn/policy.h"
+#include "common/util/blas_core.h"
 #include "common/util/shutdown.h"
 #include "idl/config.pb.h"
 
@@ -45,6 +48,7 @@ std::unique_ptr<metrics::MetricsServer> StartMetrics(const RoleArgs& args, const
 inline void SetThreads(int n) {
   setenv("OPENBLAS_NUM_THREADS", std::to_string(n).c_str(), 0);
   nn::SetTorchThreads(n);
+  spdlog::info("{} compute thread(s); BLAS kernels: {}", n, util::DescribeBlasCore());
 }
 
 // A role that stopped to be started again (util::RequestRestart) exits

@@ -1,5 +1,6 @@
 #include "app/supervisor.h"
 
+#include <sched.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -18,8 +19,24 @@ std::string DescribeExit(const ChildProcess& c) {
   return "exited with status " + std::to_string(c.exit_code);
 }
 
-pid_t Supervisor::Spawn(const std::vector<std::string>& argv) {
+std::vector<int> AllowedCpus() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  std::vector<int> cpus;
+  if (sched_getaffinity(0, sizeof set, &set) != 0) return cpus;
+  for (int c = 0; c < CPU_SETSIZE; ++c) {
+    if (CPU_ISSET(c, &set)) cpus.push_back(c);
+  }
+  return cpus;
+}
+
+pid_t Supervisor::Spawn(const std::vector<std::string>& argv, const std::vector<int>& cpus) {
   if (argv.empty()) throw std::runtime_error("Supervisor: empty argv");
+  cpu_set_t set;  // built before fork: the child only makes the call
+  CPU_ZERO(&set);
+  for (int c : cpus) {
+    if (c >= 0 && c < CPU_SETSIZE) CPU_SET(c, &set);
+  }
   std::vector<char*> args;
   for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
@@ -32,18 +49,21 @@ pid_t Supervisor::Spawn(const std::vector<std::string>& argv) {
     signal(SIGINT, SIG_DFL);
     signal(SIGTERM, SIG_DFL);
     prctl(PR_SET_PDEATHSIG, SIGTERM);
+    if (!cpus.empty()) sched_setaffinity(0, sizeof set, &set);
     execv(args[0], args.data());
     _exit(127);
   }
   return pid;
 }
 
-int Supervisor::Start(const std::string& name, bool essential, const std::vector<std::string>& argv) {
+int Supervisor::Start(const std::string& name, bool essential, const std::vector<std::string>& argv,
+                      const std::vector<int>& cpus) {
   ChildProcess c;
   c.name = name;
   c.essential = essential;
   c.argv = argv;
-  c.pid = Spawn(argv);
+  c.cpus = cpus;
+  c.pid = Spawn(argv, cpus);
   c.running = true;
   c.starts = 1;
   children_.push_back(c);
@@ -53,7 +73,7 @@ int Supervisor::Start(const std::string& name, bool essential, const std::vector
 void Supervisor::Restart(int index) {
   ChildProcess& c = children_.at(static_cast<size_t>(index));
   if (c.running) throw std::runtime_error("Supervisor::Restart: " + c.name + " is still running");
-  c.pid = Spawn(c.argv);
+  c.pid = Spawn(c.argv, c.cpus);
   c.running = true;
   c.exit_code = 0;
   c.term_signal = 0;

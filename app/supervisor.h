@@ -23,16 +23,23 @@ struct ChildProcess {
   int term_signal = 0;  // valid once !running; the signal that killed it, 0 if it exited
   bool stop_requested = false;
   std::vector<std::string> argv;  // how it was started (Restart starts it so again)
+  std::vector<int> cpus;          // the CPUs it may run on; empty: the supervisor's own
   int starts = 0;                 // 1 + restarts
 };
 
 // "exited with status 3", "killed by signal 9 (Killed)".
 std::string DescribeExit(const ChildProcess& c);
 
+// The CPUs this process may run on (sched_getaffinity), in order.
+std::vector<int> AllowedCpus();
+
 class Supervisor {
  public:
-  // Starts `argv` (argv[0] is the program path). Throws std::runtime_error.
-  int Start(const std::string& name, bool essential, const std::vector<std::string>& argv);
+  // Starts `argv` (argv[0] is the program path), on `cpus` if not empty
+  // (sched_setaffinity in the child before exec; a CPU the system refuses
+  // leaves the child on the supervisor's CPUs). Throws std::runtime_error.
+  int Start(const std::string& name, bool essential, const std::vector<std::string>& argv,
+            const std::vector<int>& cpus = {});
   // Reaps exited children without blocking; returns indices that exited now.
   std::vector<int> Poll();
   // Starts child `index`, which must have exited, again with its argv: a
@@ -47,7 +54,7 @@ class Supervisor {
   const std::vector<ChildProcess>& children() const { return children_; }
 
  private:
-  static pid_t Spawn(const std::vector<std::string>& argv);
+  static pid_t Spawn(const std::vector<std::string>& argv, const std::vector<int>& cpus);
   std::vector<ChildProcess> children_;
 };
 

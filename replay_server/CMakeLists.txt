@@ -32,7 +32,7 @@ dtd3_test(replay_sender_registry_test SOURCES sender_registry_test.cc DEPS dtd3_
 
 # The DDS service layer.
 dtd3_library(dtd3_replay_service
-  SOURCES replay_service.cc sender_registry.cc
+  SOURCES replay_service.cc replay_snapshots.cc sender_registry.cc
   DEPS dtd3_replay_core dtd3_dds dtd3_util)
 # The service in-process, over real DDS on a domain of its own.
 dtd3_test(replay_service_test SOURCES replay_service_test.cc DEPS dtd3_replay_service TIMEOUT 120)

@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cstdio>
 #include <deque>
-#include <filesystem>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -27,9 +26,10 @@
 #include "common/util/shutdown.h"
 #include "idl/dds/wirePubSubTypes.h"
 #include "replay_server/batch_span.h"
+#include "replay_server/replay_config.h"
+#include "replay_server/replay_snapshots.h"
 #include "replay_server/sender_registry.h"
 #include "replay_server/sequence_tracker.h"
-#include "replay_server/snapshot.h"
 #include "replay_server/table.h"
 
 namespace dtd3::replay {
@@ -52,17 +52,6 @@ static_assert(dds::topics::kSampleBatches.info.writer_depth >= config::kMaxReque
 enum Reject { kLayoutHash, kDimensions, kSize, kInvalidValue, kSequence, kNumRejects };
 constexpr const char* kRejectNames[kNumRejects] = {"layout_hash", "dimensions", "size", "invalid_value", "sequence"};
 
-// What the snapshots did so far, for the status report.
-struct SnapshotCounters {
-  uint64_t written = 0;
-  uint64_t failed = 0;
-  int64_t last_items = 0;
-  double last_ms = 0.0;
-  double last_stall_ms = 0.0;
-  double max_stall_ms = 0.0;
-  uint64_t last_unix_ns = 0;
-};
-
 }  // namespace
 
 class ReplayService::Impl {
@@ -71,7 +60,6 @@ class ReplayService::Impl {
        dds::DdsContext* dds, util::StopToken stop, const ReplayServiceOptions& options, metrics::Registry* metrics)
       : config_(config),
         options_(options),
-        snapshot_dir_(SnapshotDir(config)),
         layout_(layout),
         table_(std::move(table)),
         dds_(dds),
@@ -83,13 +71,10 @@ class ReplayService::Impl {
         priorities_(dds_, dds::topics::kPriorities),
         batches_(dds_, dds::topics::kSampleBatches, stop_),
         credits_(dds_, dds::topics::kInsertCredits, stop_),
-        status_(dds_, "replay", 0, util::WallNanos(), metrics) {
+        status_(dds_, "replay", 0, util::WallNanos(), metrics),
+        snapshots_(config, layout, table_.get(), &sequences_, stop_) {
     DTD3_CHECK(table_ != nullptr);
     DTD3_CHECK(table_->shape().obs_dim == layout.obs_dim && table_->shape().act_dim == layout.action_width());
-  }
-
-  ~Impl() {
-    if (snapshot_thread_.joinable()) snapshot_thread_.join();
   }
 
   int Run() {
@@ -98,8 +83,11 @@ class ReplayService::Impl {
                  config_.transport().domain_id(), dds_->run_namespace(), dds_->profile());
     const bool snapshots = config_.replay().snapshot();
     if (snapshots) {
-      if (!RestoreSnapshot()) return 2;
-      snapshot_thread_ = std::thread([this] { SnapshotLoop(); });
+      if (!snapshots_.RestoreAtStart(options_.ignore_bad_snapshot)) return 2;
+      // A restored tracker's senders and gaps (none when nothing was restored).
+      senders_.store(sequences_.senders());
+      gap_batches_.store(sequences_.gaps());
+      snapshots_.Start();
     }
     std::thread ingest([this] { IngestLoop(); });
     std::thread sampler([this] { SampleLoop(); });
@@ -118,11 +106,11 @@ class ReplayService::Impl {
       Report(now, (now.inserts - last.inserts) / dt, (now.samples - last.samples) / dt);
       last = now;
     }
-    ingest.join();                                             // drains what already arrived
-    if (snapshot_thread_.joinable()) snapshot_thread_.join();  // ends within 100 ms, or after its snapshot
+    ingest.join();      // drains what already arrived
+    snapshots_.Join();  // ends within 100 ms, or after its snapshot
     table_->Close();
     sampler.join();
-    if (snapshots) TakeSnapshot("stop");  // nothing changes the table any more
+    if (snapshots) snapshots_.TakeFinal();  // nothing changes the table any more
     Report(table_->Stats(), 0, 0);
     status_.Flush();
     spdlog::info("replay: stopped");
@@ -409,96 +397,6 @@ class ReplayService::Impl {
     }
   }
 
-  // Loads the snapshot, if any. False: it cannot be restored and the server
-  // must not start (ReplayServiceOptions::ignore_bad_snapshot not set).
-  bool RestoreSnapshot() {
-    const SnapshotExpectation expect{layout_.Hash(), table_->shape(), table_->capacity(),
-                                     SamplerOf(table_->prioritized()),
-                                     table_->alpha()};
-    const auto t0 = Clock::now();
-    SnapshotContents c;
-    Status st = ReadSnapshot(snapshot_dir_, expect, &c);
-    if (st.code() == StatusCode::kNotFound) {
-      spdlog::info("replay: no snapshot in {}; starting empty", snapshot_dir_);
-      return true;
-    }
-    if (st.ok()) st = table_->Restore(c.table);
-    if (st.ok()) {
-      sequences_.Restore(c.senders, c.sequence_gaps);
-      senders_.store(sequences_.senders());
-      gap_batches_.store(c.sequence_gaps);
-      restored_items_ = c.table.size;
-      const double age_s = static_cast<double>(util::WallNanos() - c.created_unix_ns) * 1e-9;
-      spdlog::info(
-          "replay: restored {} items from {} (snapshot of {:.1f} s ago: {} inserts, {} samples, {} senders) in {:.0f} "
-          "ms; transitions sent after it are lost and show as sequence gaps",
-          c.table.size, snapshot_dir_, age_s, c.table.counters.inserts, c.table.counters.samples, c.senders.size(),
-          std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
-      return true;
-    }
-    const std::string file = (std::filesystem::path(snapshot_dir_) / kSnapshotFileName).string();
-    if (!options_.ignore_bad_snapshot) {
-      spdlog::error(
-          "replay: refusing to start: the snapshot {} cannot be restored: {}. Move it away, fix the configuration, "
-          "or start with --ignore-bad-snapshot to set it aside and start empty",
-          file, st.ToString());
-      return false;
-    }
-    std::error_code ec;
-    std::filesystem::rename(file, file + ".refused", ec);
-    spdlog::warn("replay: IGNORING the snapshot {} that cannot be restored ({}); set aside as {}{}; starting EMPTY",
-                 file, st.ToString(), file + ".refused", ec ? " (rename failed: " + ec.message() + ")" : "");
-    return true;
-  }
-
-  // Periodic snapshots; the final one is Run's, after ingest stopped.
-  void SnapshotLoop() {
-    const double every_s = config_.replay().snapshot_every_s();
-    if (every_s <= 0.0) return;  // only on a clean stop
-    const auto every = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(every_s));
-    auto next = Clock::now() + every;
-    while (!stop_.StopRequested()) {
-      std::this_thread::sleep_for(std::min<Clock::duration>(every, 100ms));
-      if (Clock::now() < next) continue;
-      TakeSnapshot("periodic");
-      next = Clock::now() + every;
-    }
-  }
-
-  void TakeSnapshot(const char* why) {
-    const auto t0 = Clock::now();
-    SnapshotContents c;
-    c.layout_hash = layout_.Hash();
-    c.created_unix_ns = util::WallNanos();
-    // The tracker is written under the table's lock (Ingest), so it is read
-    // there too: the senders' state at the same instant as the items.
-    const ExportStats es = table_->Export(&c.table, [&] {
-      c.senders = sequences_.Export();
-      c.sequence_gaps = sequences_.gaps();
-    });
-    SnapshotWriteStats ws;
-    const Status st = WriteSnapshot(snapshot_dir_, c, &ws);
-    const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
-    util::MutexLock lock(snapshot_mu_);
-    if (!st.ok()) {
-      ++snapshot_counters_.failed;
-      spdlog::error("replay: {} snapshot failed ({}); the previous one, if any, stays", why, st.ToString());
-      return;
-    }
-    SnapshotCounters& sc = snapshot_counters_;
-    ++sc.written;
-    sc.last_items = c.table.size;
-    sc.last_ms = ms;
-    sc.last_stall_ms = es.longest_hold_ms;
-    sc.max_stall_ms = std::max(sc.max_stall_ms, es.longest_hold_ms);
-    sc.last_unix_ns = c.created_unix_ns;
-    spdlog::info(
-        "replay: {} snapshot of {} items ({} senders) in {:.0f} ms to {}, longest table stall {:.2f} ms (copy {:.0f} "
-        "ms in {} lock holds, {} slots copied on write; {:.1f} MB written in {:.0f} ms)",
-        why, c.table.size, c.senders.size(), ms, snapshot_dir_, es.longest_hold_ms, es.total_ms, es.lock_holds,
-        es.copied_by_writers, ws.bytes / 1e6, ws.write_ms);
-  }
-
   void Report(const TableStats& s, double inserts_per_s, double samples_per_s) {
     uint64_t rejected = 0;
     std::string by_reason;
@@ -526,11 +424,8 @@ class ReplayService::Impl {
                      "\":" + std::to_string(sender.inserts);
       }
     }
-    SnapshotCounters sc;
-    {
-      util::MutexLock lock(snapshot_mu_);
-      sc = snapshot_counters_;
-    }
+    std::string snapshot_fields;
+    snapshots_.AppendStatusJson(&snapshot_fields);
     char json[4096];
     std::snprintf(
         json, sizeof json,
@@ -540,9 +435,7 @@ class ReplayService::Impl {
         "\"duplicate_batches\":%llu,\"conflicting_batches\":%llu,\"senders\":%llu,\"stale_priority_updates\":%lld,"
         "\"bad_priority_updates\":%llu,\"bad_requests\":%llu,\"foreign_requests\":%llu,"
         "\"foreign_priority_updates\":%llu,"
-        "\"unsent_batches\":%llu,\"beta\":%.4f,\"priority_updates\":%lld,\"restored_items\":%lld,"
-        "\"snapshots\":%llu,\"failed_snapshots\":%llu,\"last_snapshot_items\":%lld,\"last_snapshot_ms\":%.1f,"
-        "\"last_snapshot_stall_ms\":%.3f,\"max_snapshot_stall_ms\":%.3f,\"last_snapshot_unix_ns\":%llu}",
+        "\"unsent_batches\":%llu,\"beta\":%.4f,\"priority_updates\":%lld,%s}",
         by_actor.c_str(), static_cast<long long>(s.size), static_cast<long long>(s.inserts),
         static_cast<long long>(s.samples), static_cast<long long>(s.evictions), inserts_per_s, samples_per_s,
         static_cast<unsigned long long>(rejected), by_reason.c_str(),
@@ -553,11 +446,8 @@ class ReplayService::Impl {
         static_cast<unsigned long long>(bad_requests_.load()),
         static_cast<unsigned long long>(foreign_requests_.load()),
         static_cast<unsigned long long>(foreign_priority_updates_.load()),
-        static_cast<unsigned long long>(unsent_batches_.load()),
-        s.beta, static_cast<long long>(s.priority_updates), static_cast<long long>(restored_items_),
-        static_cast<unsigned long long>(sc.written), static_cast<unsigned long long>(sc.failed),
-        static_cast<long long>(sc.last_items), sc.last_ms, sc.last_stall_ms, sc.max_stall_ms,
-        static_cast<unsigned long long>(sc.last_unix_ns));
+        static_cast<unsigned long long>(unsent_batches_.load()), s.beta, static_cast<long long>(s.priority_updates),
+        snapshot_fields.c_str());
     spdlog::info(
         "replay: size {} inserts/s {:.0f} samples/s {:.0f} inserts {} samples {} evictions {} rejected {} "
         "gaps {} duplicates {}",
@@ -590,7 +480,6 @@ class ReplayService::Impl {
 
   const config::Config config_;
   const ReplayServiceOptions options_;
-  const std::string snapshot_dir_;
   const dds::TransitionLayout layout_;
   const std::unique_ptr<Table> table_;
   dds::DdsContext* const dds_;  // not owned: outlives the service
@@ -610,10 +499,9 @@ class ReplayService::Impl {
   // Checked and read on the ingest thread; written there under the table's
   // lock (InsertBatch's on_stored) and read under it by snapshots.
   SequenceTracker sequences_;
-  int64_t restored_items_ = 0;  // set before the threads start
-  std::thread snapshot_thread_;
-  util::Mutex snapshot_mu_;
-  SnapshotCounters snapshot_counters_ GUARDED_BY(snapshot_mu_);
+  // The restore at start, the periodic snapshots' thread (joined before
+  // the table and the tracker go) and the final snapshot.
+  ReplaySnapshots snapshots_;
   std::atomic<uint64_t> senders_{0};
   std::atomic<uint64_t> rejects_[kNumRejects] = {};
   util::RateLimitedLog reject_log_[kNumRejects];  // ingest thread only
@@ -637,11 +525,6 @@ class ReplayService::Impl {
   mutable util::Mutex by_actor_mu_;
   SenderRegistry registry_ GUARDED_BY(by_actor_mu_);
 };
-
-std::string SnapshotDir(const config::Config& config) {
-  if (!config.replay().snapshot_dir().empty()) return config.replay().snapshot_dir();
-  return (std::filesystem::path(config.run().run_dir()) / "replay_snapshot").string();
-}
 
 ReplayService::ReplayService(const config::Config& config, const dds::TransitionLayout& layout,
                              std::unique_ptr<Table> table, dds::DdsContext* dds, util::StopToken stop,

@@ -12,7 +12,7 @@
 // (layout hash, dimensions, size, non-finite value, sequence number) and a
 // rate-limited warning; nothing is dropped silently, nothing crashes.
 // Threads: one ingest thread (transitions), one sampling thread (requests
-// and priorities), one snapshot thread (periodic snapshots, snapshot.h), and
+// and priorities), one snapshot thread (periodic snapshots, replay_snapshots.h), and
 // the caller's thread for status; all owned, joined by Run before it returns.
 // The service is a class (ReplayService, below) so that tests and other
 // programs can build it from their own parts and run it in-process

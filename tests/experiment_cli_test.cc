@@ -64,7 +64,9 @@ class ExperimentCliTest : public ClusterFixture<> {};
 TEST_F(ExperimentCliTest, ATinyTableIsMadeAndARerunSkipsItsCells) {
   TestRun run("experiment_tiny");
   const std::string out = run.dir + "/ex";
-  ASSERT_EQ(RunCommand(TinyExperiment(out, 2, 300, "apf"), 240), 0) << "see " << out;
+  // 1,500 updates a cell: each seed then has learner points over most of its run, so the seeds' curves
+  // overlap and the band has points (at 300 a seed could have one point, after the other's last).
+  ASSERT_EQ(RunCommand(TinyExperiment(out, 2, 1500, "apf"), 240), 0) << "see " << out;
   const std::string table = Read(out + "/table1.md");
   EXPECT_NE(table.find("| s1d1 | td3 | 2 |"), std::string::npos) << table;
   EXPECT_NE(table.find("| s1d1 | apf | 1 |"), std::string::npos) << table;
@@ -78,7 +80,7 @@ TEST_F(ExperimentCliTest, ATinyTableIsMadeAndARerunSkipsItsCells) {
   const std::string report = out + "/cells/td3/s1d1/seed1/eval/s1d1.json";
   const auto before = fs::last_write_time(report);
   const auto log_size = fs::file_size(out + "/cells/td3/s1d1/seed1/launch.log");
-  ASSERT_EQ(RunCommand(TinyExperiment(out, 2, 300, "apf"), 60), 0);
+  ASSERT_EQ(RunCommand(TinyExperiment(out, 2, 1500, "apf"), 60), 0);
   EXPECT_EQ(fs::last_write_time(report), before) << "a finished cell is not evaluated again";
   EXPECT_EQ(fs::file_size(out + "/cells/td3/s1d1/seed1/launch.log"), log_size) << "nor trained again";
   EXPECT_EQ(Read(out + "/table1.md"), table);

@@ -48,13 +48,16 @@ struct TransportBenchOptions {
   // raw, stored (a filling table), wrapped (a table that has wrapped: every
   // insert overwrites), mixed (stored while a client samples).
   std::vector<std::string> cases = {"raw", "stored", "wrapped", "mixed"};
+  // mixed: the sampling client's pace in items/s (0 = as fast as its 4
+  // requests in flight return).
+  double sample_items_per_s = 0;
   // Instead: the stored case plain and in secure mode (base
   // transport.security_dir), 1 and 2 actors, and the ratio of the two.
   bool secure = false;
 };
 
-// Throws std::invalid_argument for an unknown transport or case or an actor
-// count outside [1, 64].
+// Throws std::invalid_argument for an unknown transport or case, an actor
+// count outside [1, 64] or a negative sample rate.
 int RunTransportBench(const config::Config& base, std::ostream& out, const TransportBenchOptions& options);
 int RunWeightsBench(const config::Config& base, std::ostream& out, double seconds_per_case);
 int RunE2eBench(const config::Config& base, std::ostream& out, double seconds_per_case);

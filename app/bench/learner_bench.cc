@@ -9,8 +9,8 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <cmath>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -23,6 +23,7 @@
 
 #include "app/bench/bench_util.h"
 #include "common/nn/policy.h"
+#include "common/util/blas_core.h"
 #include "idl/config.pb.h"
 #include "learner/learner_bench.h"
 
@@ -360,6 +361,7 @@ int RunLearnerBench(const LearnerBenchOptions& o, std::ostream& out) {
             .Int("n", hidden)
             .Int("threads", o.threads)
             .Int("rep", rep + 1)
+            .Str("blas_core", util::DescribeBlasCore())
             .Emit(out);
         for (const std::string& name : kinds) {
           if (dropped.count(name) != 0) continue;

@@ -18,6 +18,12 @@
 //           in flight and answers every batch with a priority update of its
 //           64 keys (PRIORITIZED sampler, min_size_to_sample 10,000, no
 //           rate limit), as the learner does. Both rates are reported.
+//           --sample-rate R paces its requests to R sampled items/s (a
+//           learner's demand: 300 updates/s at batch 64 is 19,200), where
+//           0 asks as fast as the 4 requests in flight return. Per process
+//           CPU over the window (writers, replay server, sampler) and the
+//           server's ingest and sampling threads' busy fractions say which
+//           of the machine's cores and threads bound the case.
 // Writers are synthetic actors (no simulator): one message of the real
 // size (actor.batch_transitions of obs_dim PolicyStateDim, act_dim 2, finite
 // data, valid flags, the dds::TransitionLayout hash), re-sent with
@@ -181,6 +187,8 @@ int RunSampler(const ChildArgs& a) {
     WriteFileAtomic(a.at("out"), "matched 1\nno_go 1\n");
     return 1;
   }
+  const double rate = a.count("rate") != 0 ? std::stod(a.at("rate")) : 0.0;
+  const double cpu0 = SelfCpuSeconds();
   std::mt19937 rng(17);
   std::uniform_real_distribution<float> td(0.0f, 2.0f);
   wire::SampleRequest request;
@@ -205,8 +213,13 @@ int RunSampler(const ChildArgs& a) {
       ++failed;
     }
   };
+  // Paced: request i (from 0) is due when i * kBatch items would have been
+  // served at `rate` since the start.
+  const auto due = [&](uint64_t i) {
+    return rate <= 0 || static_cast<double>(i) * kBatch <= rate * (WallNanos() - start_ns) * 1e-9;
+  };
   while (WallNanos() < end_ns && !util::StopRequested()) {
-    while (next_id - 1 - received < kInFlight) {
+    while (next_id - 1 - received < kInFlight && due(next_id - 1)) {
       request.request_id(next_id);
       if (!requests.Write(request, 1s).ok()) {
         ++failed;
@@ -214,18 +227,19 @@ int RunSampler(const ChildArgs& a) {
       }
       ++next_id;
     }
-    batches.Take(on_batch, 5ms);
+    batches.Take(on_batch, rate > 0 ? 1ms : 5ms);
   }
+  const double cpu_s = SelfCpuSeconds() - cpu0;
   const bool acked = priorities.WaitForAcks(20s).ok();
-  char buf[384];
+  char buf[416];
   // The sampling window runs from the first batch (the table reaches
   // min_size_to_sample some time after the start) to the last.
   std::snprintf(buf, sizeof buf,
                 "matched 1\nbatches %llu\nitems %llu\npriority_updates %llu\nfailed %llu\nacked %d\n"
-                "first_ns %llu\nlast_ns %llu\n",
+                "first_ns %llu\nlast_ns %llu\ncpu_s %.3f\n",
                 static_cast<unsigned long long>(received), static_cast<unsigned long long>(items),
                 static_cast<unsigned long long>(updates), static_cast<unsigned long long>(failed), acked ? 1 : 0,
-                static_cast<unsigned long long>(first_batch_ns), static_cast<unsigned long long>(last_batch_ns));
+                static_cast<unsigned long long>(first_batch_ns), static_cast<unsigned long long>(last_batch_ns), cpu_s);
   WriteFileAtomic(a.at("out"), buf);
   return failed == 0 && acked ? 0 : 1;
 }
@@ -261,6 +275,7 @@ struct CaseSpec {
   Case kind = Case::kStored;
   int index = 0;
   bool secure = false;  // DDS Security from base transport.security_dir
+  double sample_rate = 0;  // mixed: the sampler's items/s, 0 = unpaced
   bool raw() const { return kind == Case::kRaw; }
 };
 
@@ -327,6 +342,7 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
     sampler = kids.SpawnSelf("transport",
                              {{"role", "sampler"},
                               {"config", config_path},
+                              {"rate", std::to_string(spec.sample_rate)},
                               {"go", go},
                               {"out", dir + "/sampler.txt"}},
                              dir + "/sampler.log");
@@ -348,12 +364,18 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
   const auto deadline =
       Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds + 60));
   bool server_died = false;
+  // The server's CPU from the start to the last writer's end: cores it used.
+  if (WallNanos() < start_ns) std::this_thread::sleep_for(std::chrono::nanoseconds(start_ns - WallNanos()));
+  const double server_cpu_at_start = ProcessCpuSeconds(kids.pid(server));
+  const uint64_t cpu_window_start_ns = WallNanos();
   for (int w : writers) {
     while (!kids.Exited(w) && Clock::now() < deadline) {
       poll(50ms);
       server_died = server_died || kids.Exited(server);
     }
   }
+  const double server_cores = (ProcessCpuSeconds(kids.pid(server)) - server_cpu_at_start) /
+                              std::max(1e-9, (WallNanos() - cpu_window_start_ns) * 1e-9);
   Sent sent;
   for (int i = 0; i < spec.actors; ++i) {
     const int code = kids.Wait(writers[i], 1s);  // kills a writer stuck past the deadline
@@ -421,6 +443,8 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
           .Num("priority_updates_per_s", sample_window > 0 ? sampled["priority_updates"] / sample_window : 0)
           .Int("sampled_items", static_cast<int64_t>(sampled["items"]))
           .Int("sampler_failures", static_cast<int64_t>(sampled["failed"]))
+          .Num("sample_rate_asked", spec.sample_rate)
+          .Num("sampler_cores", sample_window > 0 ? sampled["cpu_s"] / seconds : 0)
           .Num("sample_window_s", sample_window)
           .Int("applied_priority_updates", static_cast<int64_t>(JsonNumber(replay_json, "priority_updates", -1)));
     }
@@ -431,6 +455,8 @@ double RunCase(const config::Config& base, const CaseSpec& spec, double seconds,
         .Num("raw_transitions_per_s", raw_rate)
         .Num("ratio", raw_rate > 0 ? rate / raw_rate : 0)
         .Num("replay_cpu_s", server_cpu)
+        .Num("replay_cores", server_cores)
+        .Num("writers_cores", sent.cpu_s / std::max(1e-9, seconds))
         .Str("sampler", config::ReplayConfig::Sampler_Name(cfg.replay().sampler()))
         .Int("capacity", cfg.replay().capacity());
     return l;
@@ -464,6 +490,9 @@ int RunTransportBench(const config::Config& base, std::ostream& out, const Trans
   }
   for (const std::string& t : options.transports) {
     if (t != "shm" && t != "udp") throw std::invalid_argument("--transports: '" + t + "' is not shm or udp");
+  }
+  if (!(options.sample_items_per_s >= 0)) {
+    throw std::invalid_argument("--sample-rate: " + std::to_string(options.sample_items_per_s) + " is negative");
   }
   for (int n : options.actors) {
     if (n < 1 || n > 64) throw std::invalid_argument("--actors: " + std::to_string(n) + " is outside [1, 64]");
@@ -503,7 +532,9 @@ int RunTransportBench(const config::Config& base, std::ostream& out, const Trans
     for (int actors : options.actors) {
       double raw = 0;
       for (Case c : cases) {
-        const double rate = RunCase(base, {transport, actors, c, index++}, seconds, raw, out, &failed);
+        CaseSpec spec{transport, actors, c, index++};
+        spec.sample_rate = options.sample_items_per_s;
+        const double rate = RunCase(base, spec, seconds, raw, out, &failed);
         if (c == Case::kRaw) raw = rate;
       }
     }
