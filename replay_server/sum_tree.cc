@@ -30,6 +30,21 @@ void SumTree::Set(int64_t index, double value) {
   for (node /= 2; node >= 1; node /= 2) Recompute(node);
 }
 
+void SumTree::SetRange(int64_t first, const double* values, int64_t n) {
+  DTD3_CHECK(first >= 0 && n >= 0 && first + n <= capacity_)
+      << "range [" << first << ", " << first + n << ") capacity " << capacity_;
+  if (n == 0) return;
+  for (int64_t i = 0; i < n; ++i) {
+    DTD3_CHECK(std::isfinite(values[i]) && values[i] >= 0.0) << "value " << values[i];
+    sum_[leaves_ + first + i] = values[i];
+    max_[leaves_ + first + i] = values[i];
+  }
+  // Each level's touched nodes are the parents of the level below's.
+  for (int64_t lo = (leaves_ + first) / 2, hi = (leaves_ + first + n - 1) / 2; lo >= 1; lo /= 2, hi /= 2) {
+    for (int64_t node = lo; node <= hi; ++node) Recompute(node);
+  }
+}
+
 double SumTree::Get(int64_t index) const {
   DTD3_CHECK(index >= 0 && index < capacity_) << "index " << index << " capacity " << capacity_;
   return sum_[leaves_ + index];

@@ -38,6 +38,11 @@ class SumTree {
   // violations are CHECK failures. O(log n).
   void Set(int64_t index, double value);
 
+  // Sets leaves [first, first + n) to values[0, n) (each finite, >= 0;
+  // first + n <= capacity): the same tree as n calls of Set, bit for bit,
+  // with each touched inner node recomputed once, level by level.
+  // O(n + log capacity).
+  void SetRange(int64_t first, const double* values, int64_t n);
   // Value of leaf `index`. O(1).
   double Get(int64_t index) const;
 

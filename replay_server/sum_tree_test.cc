@@ -143,12 +143,44 @@ TEST(SumTreeTest, RoundingDriftStaysBoundedAfterMillionsOfUpdates) {
   EXPECT_EQ(tree.Total(), before);  // Rebuild finds nothing to fix
 }
 
+// SetRange must leave exactly the tree that one Set per leaf leaves: every
+// node's sum and max, so Total, Max, ArgMax and Find agree bit for bit.
+TEST(SumTreeTest, SetRangeGivesTheTreeOfOneSetPerLeaf) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> value(0.0, 3.0);
+  for (const int64_t capacity : {1, 5, 64, 1000}) {
+    SumTree by_leaf(capacity), by_range(capacity);
+    for (int round = 0; round < 200; ++round) {
+      const int64_t first = static_cast<int64_t>(rng() % capacity);
+      const int64_t n = 1 + static_cast<int64_t>(rng() % std::min<int64_t>(capacity - first, 70));
+      std::vector<double> v(static_cast<size_t>(n));
+      for (double& x : v) x = round % 7 == 0 ? 0.0 : value(rng);
+      for (int64_t i = 0; i < n; ++i) by_leaf.Set(first + i, v[i]);
+      by_range.SetRange(first, v.data(), n);
+      ASSERT_EQ(by_range.Total(), by_leaf.Total()) << "capacity " << capacity << " round " << round;
+      ASSERT_EQ(by_range.Max(), by_leaf.Max());
+      ASSERT_EQ(by_range.ArgMax(), by_leaf.ArgMax());
+      for (int64_t i = 0; i < capacity; ++i) ASSERT_EQ(by_range.Get(i), by_leaf.Get(i));
+      if (by_leaf.Total() > 0) {
+        for (int k = 0; k < 20; ++k) {
+          const double x = value(rng) / 3.0 * by_leaf.Total();
+          ASSERT_EQ(by_range.Find(x), by_leaf.Find(x)) << "prefix sum " << x;
+        }
+      }
+    }
+    EXPECT_EQ(by_range.RelativeDrift(), by_leaf.RelativeDrift());
+  }
+}
+
 TEST(SumTreeDeathTest, RejectsInvalidUse) {
   SumTree tree(4);
   EXPECT_DEATH(tree.Set(0, -1.0), "check failed");
   EXPECT_DEATH(tree.Set(0, std::nan("")), "check failed");
   EXPECT_DEATH(tree.Set(4, 1.0), "check failed");
   EXPECT_DEATH(tree.Find(0.0), "check failed");  // empty tree
+  const double values[3] = {1.0, -1.0, 1.0};
+  EXPECT_DEATH(tree.SetRange(0, values, 3), "check failed");
+  EXPECT_DEATH(tree.SetRange(2, values, 3), "check failed");  // past the last leaf
 }
 
 }  // namespace

@@ -179,18 +179,18 @@ Status Table::InsertBatch(const TransitionSpan& items, const double* priorities,
     const int64_t run = std::min(n - done, capacity_ - head_);  // up to the ring's end
     if (export_) PreserveForExport(lock, head_, run);
     CopyIn(items, done, head_, run);
+    // A run is all new slots (the ring is filling: head_ == size_) or all
+    // present ones (full: the oldest item sits at the write slot, and
+    // replacing it is an Update, since selectors know items by slot).
+    const bool full = size_ == capacity_;
+    DTD3_CHECK(full || head_ == size_) << "head " << head_ << " size " << size_;
+    selector_->PutRun(head_, run, priorities ? priorities + done : nullptr, default_priority, full);
+    if (full) {
+      evicted += run;
+    } else {
+      size_ += run;
+    }
     for (int64_t i = 0; i < run; ++i) {
-      const int64_t slot = head_ + i;
-      const double priority = priorities ? priorities[done + i] : default_priority;
-      if (size_ == capacity_) {
-        // FIFO: the oldest item sits at the write slot. Selectors know items
-        // by slot, so replacing it is an Update (one tree walk, not two).
-        selector_->Update(slot, priority);
-        ++evicted;
-      } else {
-        selector_->Insert(slot, priority);
-        ++size_;
-      }
       if (keys_out) keys_out[done + i] = next_key_;
       ++next_key_;
     }

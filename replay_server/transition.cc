@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 #include <string>
 
@@ -9,19 +11,31 @@ namespace dtd3::replay {
 
 namespace {
 
-// Index of the first non-finite value in x[0, n), or -1. Branch-free inner
-// loop so the compiler vectorises it (this runs on every inserted batch).
+// Whether any of x[0, kBlock) is not finite: its exponent bits all ones
+// (inf or NaN). Integer operations over a block of constant length, so that
+// -O2's cheap vectoriser takes the loop (SSE2: and, compare, or); the float
+// form `!(fabs(x) <= FLT_MAX)` over a variable range stayed scalar and was
+// two thirds of the replay server's ingest thread (docs/BENCHMARKS.md).
+constexpr int64_t kBlock = 256;
+constexpr uint32_t kExponent = 0x7f800000u;
+
+bool BlockHasNonFinite(const float* x) {
+  uint32_t bits[kBlock];
+  std::memcpy(bits, x, sizeof bits);
+  uint32_t any = 0;
+  for (int64_t i = 0; i < kBlock; ++i) any |= static_cast<uint32_t>((bits[i] & kExponent) == kExponent);
+  return any != 0;
+}
+
+// Index of the first non-finite value in x[0, n), or -1. This runs on every
+// inserted batch.
 int64_t FirstNonFinite(const float* x, int64_t n) {
-  constexpr int64_t kBlock = 256;
-  for (int64_t begin = 0; begin < n; begin += kBlock) {
-    const int64_t end = std::min(n, begin + kBlock);
-    bool bad = false;
-    for (int64_t i = begin; i < end; ++i) bad |= !(std::fabs(x[i]) <= 3.4028234663852886e38f);
-    if (bad) {
-      for (int64_t i = begin; i < end; ++i) {
-        if (!std::isfinite(x[i])) return i;
-      }
-    }
+  int64_t begin = 0;
+  for (; begin + kBlock <= n; begin += kBlock) {
+    if (BlockHasNonFinite(x + begin)) break;  // find it below
+  }
+  for (int64_t i = begin; i < n; ++i) {
+    if (!std::isfinite(x[i])) return i;
   }
   return -1;
 }

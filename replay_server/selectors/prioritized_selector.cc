@@ -36,6 +36,23 @@ void PrioritizedSelector::Update(int64_t slot, double priority) {
   tree_.Set(slot, w);
 }
 
+void PrioritizedSelector::PutRun(int64_t first, int64_t n, const double* priorities, double fill, bool present) {
+  if (n <= 0) return;
+  if (static_cast<int64_t>(run_weights_.size()) < n) run_weights_.resize(static_cast<size_t>(n));
+  for (int64_t i = 0; i < n; ++i) {
+    const int64_t slot = first + i;
+    const double p = priorities != nullptr ? priorities[i] : fill;
+    run_weights_[i] = Weight(p);
+    if (present) {
+      DTD3_CHECK(present_.Contains(slot)) << "update of absent slot " << slot;
+    } else {
+      present_.Insert(slot);
+    }
+    priority_[slot] = p;
+  }
+  tree_.SetRange(first, run_weights_.data(), n);
+}
+
 void PrioritizedSelector::Delete(int64_t slot) {
   present_.Erase(slot);
   priority_[slot] = 0.0;

@@ -32,6 +32,8 @@ class PrioritizedSelector : public ItemSelector {
 
   void Insert(int64_t slot, double priority) override;
   void Update(int64_t slot, double priority) override;
+  // One tree pass for the whole run (SumTree::SetRange).
+  void PutRun(int64_t first, int64_t n, const double* priorities, double fill, bool present) override;
   void Delete(int64_t slot) override;
   Selection Sample(Rng& rng) override;
   double Probability(int64_t slot) const override;
@@ -52,6 +54,7 @@ class PrioritizedSelector : public ItemSelector {
   SumTree tree_;                  // slot -> p^alpha
   std::vector<double> priority_;  // slot -> raw p (0 when absent)
   SlotSet present_;
+  std::vector<double> run_weights_;  // PutRun's p^alpha; grows to the largest run once
 };
 
 }  // namespace dtd3::replay

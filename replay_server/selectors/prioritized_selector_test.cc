@@ -38,6 +38,33 @@ std::vector<double> PowerProbabilities(const std::vector<double>& priorities, do
   return probs;
 }
 
+// A run put at once is the selector that one Insert (then Update) per slot
+// makes: the same priorities, probabilities, size and max, and the same draws.
+TEST(PrioritizedSelectorTest, APutRunEqualsOneCallPerSlot) {
+  PrioritizedSelector by_slot(16, 0.6), by_run(16, 0.6);
+  const std::vector<double> first = {0.5, 2.0, 0.0, 7.0, 1.0};
+  for (int i = 0; i < 5; ++i) by_slot.Insert(3 + i, first[i]);
+  by_run.PutRun(3, 5, first.data(), 0.0, false);
+  for (int i = 8; i < 12; ++i) by_slot.Insert(i, 4.5);  // no priorities: the fill value
+  by_run.PutRun(8, 4, nullptr, 4.5, false);
+  const std::vector<double> again = {3.0, 0.25};
+  for (int i = 0; i < 2; ++i) by_slot.Update(4 + i, again[i]);
+  by_run.PutRun(4, 2, again.data(), 0.0, true);
+  EXPECT_EQ(by_run.Size(), by_slot.Size());
+  EXPECT_EQ(by_run.MaxPriority(), by_slot.MaxPriority());
+  for (int slot = 0; slot < 16; ++slot) {
+    EXPECT_EQ(by_run.Priority(slot), by_slot.Priority(slot)) << "slot " << slot;
+    EXPECT_EQ(by_run.Probability(slot), by_slot.Probability(slot)) << "slot " << slot;
+  }
+  Rng a(5), b(5);
+  for (int d = 0; d < 100; ++d) EXPECT_EQ(by_run.Sample(a).slot, by_slot.Sample(b).slot);
+}
+
+TEST(PrioritizedSelectorDeathTest, APutRunOverAbsentSlotsAsPresentIsABug) {
+  PrioritizedSelector selector(8, 0.6);
+  EXPECT_DEATH(selector.PutRun(0, 2, nullptr, 1.0, true), "absent slot");
+}
+
 TEST(PrioritizedSelectorTest, FrequenciesMatchPowerOfPriorities) {
   // P(i) = p_i^0.6 / sum p^0.6 over 10 slots (9 dof; chi2 0.999 quantile
   // 27.88). Sampling by p instead of p^alpha gives a chi-square in the

@@ -45,6 +45,22 @@ class ItemSelector {
   // Changes the priority of a present slot. The table also calls it when a
   // new item overwrites the oldest one in place (the slot stays present).
   virtual void Update(int64_t slot, double priority) = 0;
+  // Slots [first, first + n), all absent (`present` false: Insert) or all
+  // present (true: Update), get priorities[i], or `fill` when priorities is
+  // null: the state that Insert or Update per slot gives, in one call (the
+  // table stores a batch as one or two such runs of its ring). A selector
+  // may do it in less than n times the work of one (prioritized: O(n + log
+  // capacity), not O(n log capacity)).
+  virtual void PutRun(int64_t first, int64_t n, const double* priorities, double fill, bool present) {
+    for (int64_t i = 0; i < n; ++i) {
+      const double p = priorities != nullptr ? priorities[i] : fill;
+      if (present) {
+        Update(first + i, p);
+      } else {
+        Insert(first + i, p);
+      }
+    }
+  }
   // Removes a present slot.
   virtual void Delete(int64_t slot) = 0;
   // Draws one present slot (with replacement).
