@@ -9,6 +9,7 @@
 #include "app/bench/learner_bench.h"
 #include "app/command.h"
 #include "common/env/env_bench.h"
+#include "common/policy/state_dim.h"
 #include "replay_server/replay_bench.h"
 
 namespace dtd3::app {
@@ -28,8 +29,10 @@ struct BenchArgs {
   std::string scale_png;
   double learner_seconds = 1.0;
   // `bench learner` lists, comma-separated (validated by RunLearnerBench).
-  std::string kinds = "td3,dynamic_td3,sac,ddpg";
-  std::string obs = "29,44";
+  // The defaults' agent and network (Dynamic-TD3 with the set encoder) at
+  // the defaults' state size, beside the MLP kinds at the same size.
+  std::string kinds = "dynamic_td3_set_encoder,td3,dynamic_td3,sac,ddpg";
+  std::string obs = std::to_string(policy::PolicyStateDim(config::Config()));
   std::string batches = "64,256";
   bench::LearnerBenchOptions learner;
 };

@@ -4,9 +4,9 @@
 // floats = 582 KB with the defaults' set encoder), to 1 and 4 subscriber processes, on Channel::kLatest (as the
 // learner and the actors), over the shm profile and over the udp profile
 // (loopback here; what actors on other hosts use), each signed with a key
-// of its own as a launched run is, after one unsigned shm case (the
-// reference for what signing adds; sign_p50 and verify_p50 lines say what
-// the HMAC costs per bundle).
+// of its own as a launched run is, after unsigned shm cases with 1 and 4
+// subscribers (the reference for what signing adds; sign_p50 and
+// verify_p50 lines say what the HMAC costs per bundle).
 //
 // The publisher (this process) sends a new version at 20 Hz, stamping
 // publish_time_ns (CLOCK_REALTIME) just before the write as the learner
@@ -216,9 +216,10 @@ int RunWeightsBench(const config::Config& base, std::ostream& out, double second
   }
   bool ok = true;
   int index = 0;
-  // An unsigned case first: the reference for what signing adds, in the
-  // same run. Then every case signed, as a launched run publishes.
-  ok = RunCase(base, "shm", 1, false, index++, seconds_per_case, out) && ok;
+  // Unsigned shm cases first, 1 and 4 subscribers: the reference for what
+  // signing adds, in the same run. Then every case signed, as a launched
+  // run publishes.
+  for (int subscribers : {1, 4}) ok = RunCase(base, "shm", subscribers, false, index++, seconds_per_case, out) && ok;
   for (const std::string transport : {"shm", "udp"}) {
     for (int subscribers : {1, 4}) {
       ok = RunCase(base, transport, subscribers, true, index++, seconds_per_case, out) && ok;

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Wall-clock seconds from a run's first status to the first learner status
 whose windowed training success_rate reaches a threshold, from the run's
-metrics.jsonl (written by `dtd3 launch`), plus the run's mean learner
-updates/s and wall-time breakdown (the status "time_*" fields).
+metrics.jsonl (written by `dtd3 launch`), plus the run's mean and median
+learner updates/s and wall-time breakdown (the status "time_*" fields).
 
   time_to_success.py RUN_DIR [RUN_DIR ...] [--threshold 0.9] [--min-episodes 100] [--csv]
 
@@ -43,6 +43,9 @@ def summarize(run_dir, threshold, min_episodes):
         "seconds_to_threshold": round(reached - first, 1) if reached is not None else None,
         "updates_at_threshold": updates_at,
         "mean_updates_per_s": round(mean(rates), 1),
+        # Steady state: the median status, which the start-up ramp and the
+        # last partial period do not move.
+        "median_updates_per_s": round(sorted(rates)[len(rates) // 2], 1) if rates else 0.0,
         **{k: round(mean(v), 3) for k, v in sorted(fractions.items())},
     }
 

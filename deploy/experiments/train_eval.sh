@@ -15,6 +15,8 @@
 #   name,scenario,seed,budget_updates,commit,agent,success,collision,
 #   out_of_bounds,timeout,mean_cost,cost_limit,wall_s,sets
 #   (a failed run still gets its row, with status in the success column).
+# LAUNCH_ARGS (environment) adds `dtd3 launch` flags; they are not in the
+# row's sets column, so a script that uses them records them itself.
 # The binary is copied into the run directory first (DTD3_BIN, default
 # build/app/dtd3, and the dtd3-actor beside it), so rebuilding while runs
 # are queued changes no queued run.
@@ -40,7 +42,9 @@ DOMAIN=$((100 + $(printf '%s' "$NAME" | cksum | cut -d' ' -f1) % 100))
 NS="tr_$(printf '%s' "$NAME" | tr -c 'a-zA-Z0-9_' '_')"
 export OPENBLAS_NUM_THREADS=1
 start=$(date +%s)
-"$RUN/dtd3" launch --actors 2 --config "$CONFIG" --run-dir "$RUN" \
+# LAUNCH_ARGS: more `dtd3 launch` flags (e.g. --pin-learner), space-separated.
+# shellcheck disable=SC2086
+"$RUN/dtd3" launch --actors 2 ${LAUNCH_ARGS:-} --config "$CONFIG" --run-dir "$RUN" \
   --set run.budget_updates="$BUDGET" --set agent.seed="$SEED" --set actor.seed="${SEED}000" \
   --set transport.domain_id="$DOMAIN" --set transport.run_namespace="$NS" "${SETS[@]}" > "$RUN/launch.out" 2>&1
 rc=$?
