@@ -82,6 +82,13 @@ void AddLearnerOptions(CLI::App* learner, BenchArgs* args) {
                       "the PyTorch reference (default: td3_update_reference.py next to this executable, else "
                       "<exe dir>/../share/dtd3/; a missing one means no reference and no ratio)");
   learner->add_option("--python", o.python, "interpreter for the reference (with torch)")->capture_default_str();
+  learner
+      ->add_option("--teacher-fraction", o.teacher_fraction,
+                   "items of every batch labelled with a teacher action, in [0, 1]: 1 times the update a launched "
+                   "run of the defaults does (actor.teacher_fraction 1, the teacher term on); above 0 there is no "
+                   "reference and no FLOP count, which have no teacher term")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
 }
 
 }  // namespace

@@ -1,10 +1,12 @@
 #include "learner/learner_bench.h"
 
+#include <time.h>
 #include <torch/torch.h>
 
-#include <time.h>
-
+#include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <limits>
 #include <memory>
 #include <random>
 #include <stdexcept>
@@ -50,7 +52,7 @@ struct MlpShape {
 }  // namespace
 
 UpdateTiming TimeAgentUpdates(const config::AgentConfig& config, int obs_dim, int batch, int warmup, int updates,
-                              bool is_weights) {
+                              bool is_weights, double teacher_fraction) {
   if (batch < 1 || updates < 1 || warmup < 0) {
     throw std::invalid_argument("TimeAgentUpdates: batch (" + std::to_string(batch) + ") and updates (" +
                                 std::to_string(updates) + ") must be >= 1, warmup (" + std::to_string(warmup) +
@@ -70,6 +72,10 @@ UpdateTiming TimeAgentUpdates(const config::AgentConfig& config, int obs_dim, in
   fill(&reward, std::normal_distribution<float>(0.0f, 1.0f));
   fill(&cost, std::uniform_real_distribution<float>(0.0f, 1.0f));
   fill(&weights, std::uniform_real_distribution<float>(0.1f, 1.0f));
+  std::vector<float> expert(n * kBenchActDim, std::numeric_limits<float>::quiet_NaN());
+  const size_t labelled = static_cast<size_t>(std::lround(std::clamp(teacher_fraction, 0.0, 1.0) * batch));
+  std::uniform_real_distribution<float> teacher(-1.0f, 1.0f);
+  for (size_t i = 0; i < labelled * kBenchActDim; ++i) expert[i] = teacher(rng);
   Batch b;
   b.size = batch;
   b.obs_dim = obs_dim;
@@ -81,6 +87,7 @@ UpdateTiming TimeAgentUpdates(const config::AgentConfig& config, int obs_dim, in
   b.next_obs = next_obs.data();
   b.terminated = terminated.data();
   b.is_weights = is_weights ? weights.data() : nullptr;
+  b.expert_act = labelled > 0 ? expert.data() : nullptr;
   for (int i = 0; i < warmup; ++i) agent->Update(b);
   const double cpu_start = ProcessCpuSeconds();
   const auto start = Clock::now();

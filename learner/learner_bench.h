@@ -31,13 +31,16 @@ struct UpdateTiming {
 // Builds MakeAgent(config, obs_dim, kBenchActDim) and times Agent::Update
 // on one fixed random batch of `batch` transitions (states N(0, 1), actions
 // U(-1, 1), rewards N(0, 1), costs U(0, 1), terminated 0, and prioritized
-// importance weights U(0.1, 1) when `is_weights`): `warmup` untimed updates,
-// then `updates` timed ones. MakeAgent's exceptions propagate unchanged
+// importance weights U(0.1, 1) when `is_weights`, and the first
+// round(teacher_fraction * batch) items labelled with a teacher action
+// U(-1, 1), the rest NaN rows, as the MPC teacher labels a launched run's
+// transitions: actor.teacher_fraction): `warmup` untimed updates, then
+// `updates` timed ones. MakeAgent's exceptions propagate unchanged
 // (std::invalid_argument "... is not implemented yet ..." for a kind that
 // has not landed). Throws std::invalid_argument for batch or updates < 1
 // or warmup < 0.
 UpdateTiming TimeAgentUpdates(const config::AgentConfig& config, int obs_dim, int batch, int warmup, int updates,
-                              bool is_weights);
+                              bool is_weights, double teacher_fraction = 0.0);
 
 // Plain single-precision GEMM C[m x n] = A[m x k] B[k x n] through
 // torch::mm_out (LibTorch's BLAS: OpenBLAS here), repeated for at least

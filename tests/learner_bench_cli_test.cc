@@ -187,6 +187,27 @@ TEST(LearnerBenchCliTest, EveryKindIsTimedAndTheSetEncoderOnlyAtItsSizes) {
   EXPECT_EQ(skipped, 1) << "kQuick's observation size is not one the set encoder takes: " << r.output;
 }
 
+// Batches labelled by the teacher (a launched run of the defaults) time the
+// update with its teacher term; the reference and the FLOP count have none,
+// so they are not reported, and the line says what the batch held.
+TEST(LearnerBenchCliTest, ATeacherLabelledBatchHasNoReferenceAndNoFlopFraction) {
+  const Result r = RunDtd3(std::string(kQuick) + " --kinds td3,dynamic_td3 --teacher-fraction 1");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::vector<Line> lines = ParseLines(r.output);
+  const Line* ref = Find(lines, "reference_updates_per_s");
+  ASSERT_NE(ref, nullptr) << r.output;
+  EXPECT_NE(ref->text.find("--teacher-fraction 0"), std::string::npos) << ref->text;
+  EXPECT_EQ(Count(lines, "td3_vs_reference"), 0) << r.output;
+  EXPECT_EQ(Count(lines, "sgemm_fraction_summary"), 0) << r.output;
+  ASSERT_EQ(Count(lines, "updates_per_s"), 2) << r.output;
+  for (const Line& l : lines) {
+    if (!l.Is("updates_per_s")) continue;
+    EXPECT_EQ(util::JsonNumber(l.text, "teacher_fraction"), 1.0) << l.text;
+    EXPECT_GT(util::JsonNumber(l.text, "value"), 0) << l.text;
+    EXPECT_FALSE(l.Has("sgemm_fraction")) << l.text;
+  }
+}
+
 TEST(LearnerBenchCliTest, HelpNamesTheReferenceScriptOption) {
   const Result r = RunDtd3("bench learner --help");
   EXPECT_EQ(r.status, 0) << r.output;
@@ -216,6 +237,7 @@ INSTANTIATE_TEST_SUITE_P(
                       BadFlag{"--updates 0", "--updates (0) must be >= 1"},
                       BadFlag{"--repetitions 0", "--repetitions (0) must be >= 1"},
                       BadFlag{"--seconds -1", "--seconds (-1) must be > 0"},
+                      BadFlag{"--teacher-fraction 2", "--teacher-fraction"},
                       BadFlag{"--no-such-flag", "--no-such-flag"}));
 
 }  // namespace

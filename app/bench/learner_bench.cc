@@ -328,6 +328,8 @@ int RunLearnerBench(const LearnerBenchOptions& o, std::ostream& out) {
   std::error_code ec;
   if (!with_td3) {
     no_reference = "td3 is not among --kinds (the reference is paired with it)";
+  } else if (o.teacher_fraction > 0) {
+    no_reference = "the reference has no teacher term: --teacher-fraction 0 pairs it with td3";
   } else if (!std::filesystem::is_regular_file(script, ec)) {
     no_reference = "reference script " + script + " not found (--reference-script)";
   } else if (access(o.python.c_str(), X_OK) != 0) {
@@ -383,7 +385,7 @@ int RunLearnerBench(const LearnerBenchOptions& o, std::ostream& out) {
           learner::UpdateTiming t;
           std::string failure;
           try {
-            t = learner::TimeAgentUpdates(c, obs, batch, o.warmup, o.updates, o.is_weights);
+            t = learner::TimeAgentUpdates(c, obs, batch, o.warmup, o.updates, o.is_weights, o.teacher_fraction);
           } catch (const std::exception& e) {  // LibTorch's c10::Error, e.g. out of memory
             failure = e.what();
           }
@@ -409,8 +411,11 @@ int RunLearnerBench(const LearnerBenchOptions& o, std::ostream& out) {
               .Int("threads", o.threads)
               .Int("rep", rep + 1)
               .Int("updates", t.updates)
-              .Bool("is_weights", o.is_weights);
-          if (const auto flops = learner::UpdateFlops(c, obs, learner::kBenchActDim, batch)) {
+              .Bool("is_weights", o.is_weights)
+              .Num("teacher_fraction", o.teacher_fraction);
+          const auto flops = o.teacher_fraction > 0 ? std::nullopt  // counted without the teacher term
+                                                    : learner::UpdateFlops(c, obs, learner::kBenchActDim, batch);
+          if (flops) {
             const double gflops = flops->per_update * t.updates_per_s / 1e9;
             const double cpu_gflops = flops->per_update * t.cpu_updates_per_s / 1e9;
             fraction[name].push_back(gflops / sgemm.wall);

@@ -22,6 +22,11 @@ struct LearnerBenchOptions {
   int updates = 500;      // timed updates per run (both sides)
   int repetitions = 3;    // paired repetitions per (obs, batch)
   bool is_weights = true; // prioritized importance weights in every batch
+  // Items of every batch labelled by the teacher (the defaults' launched
+  // runs: actor.teacher_fraction 1). Above 0 the update carries the
+  // teacher term, which the PyTorch reference and the FLOP count do not:
+  // neither is then reported.
+  double teacher_fraction = 0.0;
   double seconds = 1.0;   // per sgemm and per policy-forward case
   std::string reference_script;  // the PyTorch reference; "" = DefaultReferenceScript()
   std::string python = "/usr/bin/python3";

@@ -16,7 +16,10 @@
 // stopped, which this process reads after reaping it. At least 100 versions
 // are published (more if seconds_per_case * 20 is larger). Lines: p50, p99
 // and max in ms, with the count received (KEEP_LAST 1 may skip versions
-// under load; skipped ones are reported, not hidden).
+// under load; skipped ones are reported, not hidden), and the same
+// percentiles of the transport alone (transport_p50, ...: publish to the
+// sample reaching the subscriber's reader, before its take, check,
+// verification and load).
 #include <unistd.h>
 
 #include <chrono>
@@ -71,7 +74,8 @@ int RunSubscriber(const ChildArgs& a) {
   actor::BundleExpectation expected;
   expected.policy_layout_hash = network.LayoutHash();
   expected.policy_floats = network.num_parameters();
-  auto apply = [&](wire::Weights& w) {
+  std::string transport_ms;  // publish -> reached this reader (the rest is take, check, verify, load)
+  auto apply = [&](wire::Weights& w, uint64_t /*writer*/, std::chrono::nanoseconds received) {
     if (w.version() <= version) return;  // transient-local redelivery
     if (key.has_value()) {
       const auto t0 = Clock::now();
@@ -95,10 +99,14 @@ int RunSubscriber(const ChildArgs& a) {
     char buf[32];
     std::snprintf(buf, sizeof buf, "%.4f\n", ms);
     latencies += buf;
+    std::snprintf(buf, sizeof buf, "%.4f\n",
+                  (static_cast<double>(received.count()) - static_cast<double>(w.publish_time_ns())) * 1e-6);
+    transport_ms += buf;
   };
   while (!util::StopRequested()) reader.Take(apply, 100ms);
   WriteFileAtomic(a.at("out") + ".rejected", "rejected " + std::to_string(rejected) + "\n");
   WriteFileAtomic(a.at("out") + ".verify", verify_ms);
+  WriteFileAtomic(a.at("out") + ".transport", transport_ms);
   WriteFileAtomic(a.at("out"), latencies);
   return 0;
 }
@@ -160,7 +168,7 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
   }
   writer.WaitForAcks(2s);
   std::this_thread::sleep_for(200ms);
-  std::vector<double> all, verify_ms;
+  std::vector<double> all, verify_ms, transport_ms;
   int rejected = 0;
   bool ok = matched && unsent == 0;
   for (int i = 0; i < subscribers; ++i) {
@@ -170,6 +178,8 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
     all.insert(all.end(), l.begin(), l.end());
     const std::vector<double> v = ReadNumbers(file + ".verify");
     verify_ms.insert(verify_ms.end(), v.begin(), v.end());
+    const std::vector<double> t = ReadNumbers(file + ".transport");
+    transport_ms.insert(transport_ms.end(), t.begin(), t.end());
     rejected += static_cast<int>(ReadKeyValues(file + ".rejected")["rejected"]);
   }
   ok = ok && rejected == 0 && !all.empty();
@@ -177,6 +187,7 @@ bool RunCase(const config::Config& base, const std::string& transport, int subsc
   for (const auto& [metric, p] :
        {std::pair<const char*, double>{"latency_p50", 0.5}, {"latency_p99", 0.99}, {"latency_max", 1.0}}) {
     JsonLine(std::string("weights"), metric, Percentile(all, p), "ms")
+        .Num("transport_" + std::string(metric).substr(8), Percentile(transport_ms, p))
         .Str("transport", transport)
         .Int("subscribers", subscribers)
         .Bool("signed", sign)
