@@ -135,6 +135,12 @@ class LearnerService::Impl {
                 break;
             }
             Learn(b);
+            // Refill at once: one new request per batch used, so the
+            // replay server always has requests_in_flight to answer while
+            // this loop trains on what arrived (refilling only after the
+            // Take returned drained the pipeline every round: the learner
+            // then waited one round trip per requests_in_flight updates).
+            IssueRequests();
             const double d = std::chrono::duration<double>(Clock::now() - t0).count();
             busy_s += d;
             handled_s += d;

@@ -20,10 +20,10 @@
 //           rate limit), as the learner does. Both rates are reported.
 //           --sample-rate R paces its requests to R sampled items/s (a
 //           learner's demand: 300 updates/s at batch 64 is 19,200), where
-//           0 asks as fast as the 4 requests in flight return. Per process
-//           CPU over the window (writers, replay server, sampler) and the
-//           server's ingest and sampling threads' busy fractions say which
-//           of the machine's cores and threads bound the case.
+//           0 asks as fast as the 4 requests in flight return. The cores
+//           each process used over the window (writers, replay server,
+//           sampler) say which one bounds the case (docs/BENCHMARKS.md, "The
+//           mixed transport case").
 // Writers are synthetic actors (no simulator): one message of the real
 // size (actor.batch_transitions of obs_dim PolicyStateDim, act_dim 2, finite
 // data, valid flags, the dds::TransitionLayout hash), re-sent with

@@ -16,6 +16,10 @@ write it, doing the same work as the C++ agent (learner/td3_agent.cc):
   * every policy_delay updates: actor loss -mean Q1(s, pi(s)) with critic1's
     weights frozen, one Adam step, Polyak tau on all three targets.
 
+With --jit 1 the networks are TorchScript modules and Adam runs its
+foreach implementation: the second reference (PyTorch 1.13 has no
+torch.compile), run by deploy/experiments/jit_reference_s20.sh.
+
 One fixed random batch is reused, as in the C++ bench. `warmup` untimed
 updates, then `updates` timed ones; prints one JSON line on stdout:
 
@@ -54,6 +58,9 @@ def parse_args():
     p.add_argument("--target-noise", type=float, default=0.2)
     p.add_argument("--target-noise-clip", type=float, default=0.5)
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--jit", type=int, choices=(0, 1), default=0,
+                   help="1: the six networks as TorchScript modules (torch.jit.script) and Adam's foreach "
+                        "implementation, the faster PyTorch a user can reach without torch.compile (PyTorch 2)")
     a = p.parse_args()
     for name in ("obs", "act", "batch", "hidden", "updates", "threads", "policy_delay"):
         if getattr(a, name) < 1:
@@ -82,18 +89,21 @@ def main():
                              nn.Linear(args.hidden, n_out))
 
     obs_dim, act_dim, b = args.obs, args.act, args.batch
-    actor = mlp(obs_dim, act_dim)
-    critic1 = mlp(obs_dim + act_dim, 1)
-    critic2 = mlp(obs_dim + act_dim, 1)
-    actor_t = mlp(obs_dim, act_dim)
-    critic1_t = mlp(obs_dim + act_dim, 1)
-    critic2_t = mlp(obs_dim + act_dim, 1)
+    build = (lambda n_in, n_out: torch.jit.script(mlp(n_in, n_out))) if args.jit else mlp
+    actor = build(obs_dim, act_dim)
+    critic1 = build(obs_dim + act_dim, 1)
+    critic2 = build(obs_dim + act_dim, 1)
+    actor_t = build(obs_dim, act_dim)
+    critic1_t = build(obs_dim + act_dim, 1)
+    critic2_t = build(obs_dim + act_dim, 1)
     for online, target in ((actor, actor_t), (critic1, critic1_t), (critic2, critic2_t)):
         target.load_state_dict(online.state_dict())
         for p in target.parameters():
             p.requires_grad_(False)
-    actor_opt = torch.optim.Adam(actor.parameters(), lr=args.actor_lr)
-    critic_opt = torch.optim.Adam(list(critic1.parameters()) + list(critic2.parameters()), lr=args.critic_lr)
+    fast = {"foreach": True} if args.jit else {}
+    actor_opt = torch.optim.Adam(actor.parameters(), lr=args.actor_lr, **fast)
+    critic_opt = torch.optim.Adam(list(critic1.parameters()) + list(critic2.parameters()), lr=args.critic_lr,
+                                  **fast)
     online_params = list(actor.parameters()) + list(critic1.parameters()) + list(critic2.parameters())
     target_params = list(actor_t.parameters()) + list(critic1_t.parameters()) + list(critic2_t.parameters())
 
@@ -178,7 +188,8 @@ def main():
         update()
     seconds = time.perf_counter() - start
     cpu_seconds = time.process_time() - cpu_start
-    print(json.dumps({"reference": "pytorch_eager_td3", "updates_per_s": args.updates / seconds,
+    print(json.dumps({"reference": "pytorch_jit_td3" if args.jit else "pytorch_eager_td3",
+                      "updates_per_s": args.updates / seconds,
                       "cpu_updates_per_s": args.updates / cpu_seconds,
                       "updates": args.updates, "seconds": seconds, "batch": b, "obs": obs_dim,
                       "threads": args.threads, "is_weights": bool(args.is_weights),
