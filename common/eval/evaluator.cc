@@ -3,6 +3,7 @@
 #include <google/protobuf/util/json_util.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 
@@ -123,6 +124,7 @@ report::EvalReport Aggregate(const std::vector<env::EpisodeMetrics>& episodes) {
   const int n = static_cast<int>(episodes.size());
   int goal = 0, collision = 0, oob = 0, timeout = 0;
   double flight = 0, traj = 0, energy = 0, cost = 0, ret = 0, gap = 0;
+  int gaps = 0;  // episodes with an obstacle or threat to measure a gap to
   for (const auto& m : episodes) {
     switch (m.outcome) {
       case env::Outcome::kGoal:
@@ -145,7 +147,10 @@ report::EvalReport Aggregate(const std::vector<env::EpisodeMetrics>& episodes) {
     }
     cost += m.episode_cost;
     ret += m.episode_return;
-    gap += m.min_gap_m;
+    if (std::isfinite(m.min_gap_m)) {
+      gap += m.min_gap_m;
+      ++gaps;
+    }
   }
   const double dn = n > 0 ? n : 1;
   r.set_episodes(n);
@@ -158,7 +163,7 @@ report::EvalReport Aggregate(const std::vector<env::EpisodeMetrics>& episodes) {
   r.set_energy(goal ? energy / goal : 0.0);
   r.set_mean_cost(cost / dn);
   r.set_mean_return(ret / dn);
-  r.set_mean_min_gap_m(gap / dn);
+  if (gaps > 0) r.set_mean_min_gap_m(gap / gaps);  // unset (JSON null) when no episode had a gap
   return r;
 }
 
@@ -169,6 +174,13 @@ std::string ReportToJson(const report::EvalReport& report) {
   options.preserve_proto_field_names = true;
   std::string out;
   google::protobuf::util::MessageToJsonString(report, &out, options);
+  // An unset mean_min_gap_m (no episode had an obstacle or threat) prints
+  // as null, not as the default 0, which would read as a collision.
+  if (!report.has_mean_min_gap_m()) {
+    const std::string zero = "\"mean_min_gap_m\": 0";
+    if (const size_t at = out.find(zero); at != std::string::npos)
+      out.replace(at, zero.size(), "\"mean_min_gap_m\": null");
+  }
   return out;
 }
 

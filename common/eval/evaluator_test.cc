@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "common/config/config.h"
@@ -45,6 +46,26 @@ TEST(AggregateTest, NoSuccessGivesZeroEfficiency) {
   const report::EvalReport r = Aggregate({Episode(env::Outcome::kCollision, 5, 5, 5, 1)});
   EXPECT_DOUBLE_EQ(r.success_rate(), 0.0);
   EXPECT_DOUBLE_EQ(r.flight_time_s(), 0.0);
+}
+
+// The mean gap is over the episodes that had an obstacle or threat to
+// measure one to; with none it is unset and the JSON report says null
+// (a 0 would read as a collision, "Infinity" is not a JSON number).
+TEST(AggregateTest, TheMeanMinGapSkipsEpisodesWithoutAnyObstacleAndIsNullWithNone) {
+  env::EpisodeMetrics near = Episode(env::Outcome::kGoal, 10, 20, 1, 0);
+  near.min_gap_m = 1.5;
+  env::EpisodeMetrics empty = Episode(env::Outcome::kGoal, 10, 20, 1, 0);
+  empty.min_gap_m = std::numeric_limits<double>::infinity();
+  const report::EvalReport some = Aggregate({near, empty});
+  ASSERT_TRUE(some.has_mean_min_gap_m());
+  EXPECT_DOUBLE_EQ(some.mean_min_gap_m(), 1.5);
+  EXPECT_NE(ReportToJson(some).find("\"mean_min_gap_m\": 1.5"), std::string::npos) << ReportToJson(some);
+
+  const report::EvalReport none = Aggregate({empty, empty});
+  EXPECT_FALSE(none.has_mean_min_gap_m());
+  const std::string json = ReportToJson(none);
+  EXPECT_NE(json.find("\"mean_min_gap_m\": null"), std::string::npos) << json;
+  EXPECT_EQ(json.find("Infinity"), std::string::npos) << json;
 }
 
 TEST(EpisodesToCsvTest, OneRowPerEpisodeInOrderWithItsOutcomeAndCost) {
