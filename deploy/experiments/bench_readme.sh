@@ -21,7 +21,9 @@
 #   e2e         dtd3 bench e2e on s3d5, 1 / 2 / 4 actors
 #   scale       1 ... 64 lean actors paced at 100 env steps/s (+ scale.png)
 # The launch row (the learner inside `dtd3 launch`) is
-# deploy/experiments/learner_launch_s20.sh's.
+# deploy/experiments/learner_launch_s20.sh's. This replaces session 19's
+# bench_s19.sh (the rows of commit 279f7f0, docs/results/bench/279f7f0/),
+# which ran the transport, scale, weights, learner and memory cases alone.
 # OpenBLAS chooses its kernels from the CPU: OPENBLAS_CORETYPE is unset
 # here (the sessions' shell on this machine pins it to Haswell, which
 # slows every BLAS-bound row: docs/BENCHMARKS.md, "OpenBLAS kernels").
