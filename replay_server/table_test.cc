@@ -11,6 +11,7 @@
 #include <map>
 #include <memory>
 #include <set>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -236,6 +237,29 @@ TEST(TableTest, NewItemsGetTheMaxPriorityOfPresentItems) {
   const std::vector<double> td = {0.0, 0.0};
   ASSERT_TRUE(table.UpdatePriorities(keys.data(), td.data(), 2).ok());
   EXPECT_DOUBLE_EQ(table.Stats().max_priority, 2.0);  // decreases are tracked
+}
+
+// The finite check tests whole blocks of 256 floats first and then the
+// rest one by one: a bad value in the first block, in a later block and in
+// the tail past the last whole block is each found at its own index.
+TEST(TableTest, ANonFiniteValueIsFoundInAWholeBlockOrInTheTail) {
+  Table table(TablePartsFrom(MakeConfig(ReplayConfig::UNIFORM, 256)), kShape);
+  const int64_t n = 200;  // n * obs_dim floats: whole blocks, then a tail
+  ASSERT_GT(n * kShape.obs_dim, 2 * 256 + 1);
+  const int64_t floats = n * kShape.obs_dim;
+  for (const int64_t at : {int64_t{5}, int64_t{300}, floats - 1}) {
+    for (const float bad : {std::nanf(""), INFINITY, -INFINITY}) {
+      TransitionBatch items = MakeItems(n, 0);
+      items.obs[at] = bad;
+      const Status st = Insert(table, items);
+      std::ostringstream want;
+      want << "transitions[" << at / kShape.obs_dim << "].obs[" << at % kShape.obs_dim << "] (" << bad
+           << ") must be finite";
+      EXPECT_EQ(st.message(), want.str()) << "at " << at;
+    }
+  }
+  EXPECT_EQ(table.Stats().size, 0) << "every bad batch was refused whole";
+  EXPECT_TRUE(Insert(table, MakeItems(n, 0)).ok()) << "the same batch without the bad value is stored";
 }
 
 TEST(TableTest, BadInputIsRejectedWholeNamedAndCounted) {
