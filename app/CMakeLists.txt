@@ -19,12 +19,12 @@ dtd3_library(dtd3_role_common SOURCES role_common.cc cli_main.cc DEPS dtd3_confi
 
 # The `dtd3` executable: subcommands over the component libraries.
 add_executable(dtd3 main.cc eval_command.cc bench_command.cc role_commands.cc actor_command.cc launch_command.cc monitor_command.cc
-  plot_command.cc pretrain_atrem_command.cc experiment_command.cc bench/bench_util.cc bench/transport_bench.cc bench/weights_bench.cc bench/e2e_bench.cc bench/perception_bench.cc
+  plot_command.cc pretrain_atrem_command.cc experiment_command.cc export_command.cc bench/bench_util.cc bench/transport_bench.cc bench/weights_bench.cc bench/e2e_bench.cc bench/perception_bench.cc
   bench/learner_bench.cc)
 target_compile_options(dtd3 PRIVATE ${DTD3_WARNINGS})
 target_include_directories(dtd3 PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(dtd3 PRIVATE dtd3_role_common dtd3_config dtd3_env dtd3_eval dtd3_perception dtd3_atrem dtd3_planners dtd3_render dtd3_util
-  dtd3_replay_service dtd3_learner_service dtd3_actor_service dtd3_learner dtd3_dds dtd3_weights_signature dtd3_supervisor dtd3_nn dtd3_plot dtd3_metrics dtd3_metrics_server dtd3_monitor_table dtd3_experiment dtd3_shm_sweep)
+  dtd3_checkpoint_policy dtd3_policy_export dtd3_replay_service dtd3_learner_service dtd3_actor_service dtd3_learner dtd3_dds dtd3_weights_signature dtd3_supervisor dtd3_nn dtd3_plot dtd3_metrics dtd3_metrics_server dtd3_monitor_table dtd3_experiment dtd3_shm_sweep)
 
 # `dtd3 bench learner` runs the eager-PyTorch reference of the TD3 update
 # with /usr/bin/python3; it looks for the script next to the executable

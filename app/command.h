@@ -49,6 +49,7 @@ Command AddMonitorCommand(CLI::App* parent);
 Command AddPlotCommand(CLI::App* parent);
 Command AddPretrainAtremCommand(CLI::App* parent);
 Command AddExperimentCommand(CLI::App* parent);
+Command AddExportCommand(CLI::App* parent);
 
 }  // namespace dtd3::app
 

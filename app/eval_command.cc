@@ -5,20 +5,15 @@
 #include <fstream>
 #include <memory>
 
+#include "app/checkpoint_input.h"
 #include "app/command.h"
 #include "common/config/config.h"
-#include "common/config/policy_input.h"
 #include "common/env/types.h"
 #include "common/eval/evaluator.h"
 #include "common/nn/policy.h"
-#include "common/perception/front_end.h"
 #include "common/planners/apf_planner.h"
 #include "common/planners/mpc_planner.h"
-#include "common/policy/network_policy.h"
-#include "common/perception/pipeline_policy.h"
-#include "common/policy/state_dim.h"
 #include "common/render/episode_renderer.h"
-#include "learner/checkpoint.h"
 
 namespace dtd3::app {
 namespace {
@@ -46,43 +41,12 @@ void WriteFileAtomically(const std::string& path, const std::string& text) {
   std::filesystem::rename(tmp, path);
 }
 
-// The checkpoint says what its policy's input means (policy_input.textproto,
-// written by the learner): its settings replace the configuration's, a
-// contradicting --set is refused. An older checkpoint without the record is
-// evaluated with the configuration as given, and the user is told what to
-// pass if it was trained otherwise.
-void TakePolicyInputFromCheckpoint(const EvalArgs& args, const std::string& resolved, config::Config* cfg) {
-  const util::StatusOr<std::optional<config::Config>> record = config::ReadPolicyInput(resolved);
-  if (!record.ok()) throw BadInput{"--checkpoint " + args.checkpoint + ": " + record.status().message()};
-  try {
-    if (!record->has_value()) {
-      std::fprintf(stderr,
-                   "eval: warning: checkpoint %s does not record its policy-input settings (written by an older "
-                   "build); evaluating it with this configuration's env.observation %s, perception.pag_kf %s, "
-                   "perception.atrem %s. If it was trained otherwise, pass the training run's configuration: "
-                   "--config <run dir>/config.textproto\n",
-                   args.checkpoint.c_str(), config::EnvConfig::ObservationLayout_Name(cfg->env().observation()).c_str(),
-                   cfg->perception().pag_kf() ? "true" : "false", cfg->perception().atrem() ? "true" : "false");
-      return;
-    }
-    for (const config::InputDifference& d : config::ResolvePolicyInput(**record, args.config.overrides, cfg)) {
-      std::fprintf(stderr, "eval: %s %s, as the checkpoint was trained (the configuration says %s)\n", d.field.c_str(),
-                   d.saved.c_str(), d.given.c_str());
-    }
-    config::Validate(*cfg);
-  } catch (const std::exception& e) {
-    throw BadInput{"--checkpoint " + args.checkpoint + ": " + e.what()};
-  }
-}
-
 int RunEval(const EvalArgs& args) {
   config::Config cfg = args.config.Load();
   if (args.episodes < 0) throw BadInput{"--episodes (" + std::to_string(args.episodes) + ") must be > 0"};
   if (args.episodes > 0) cfg.mutable_eval()->set_episodes(args.episodes);
   if (args.seed >= 0) cfg.mutable_eval()->set_seed(static_cast<uint64_t>(args.seed));
 
-  std::unique_ptr<nn::PolicyNetwork> network;
-  std::unique_ptr<policy::BatchPolicy> network_policy;  // behind the perception pipeline, if any
   std::unique_ptr<policy::BatchPolicy> policy;
   const std::string kind = args.policy.empty() ? (args.checkpoint.empty() ? "apf" : "checkpoint") : args.policy;
   if (kind != "checkpoint" && !args.checkpoint.empty()) {
@@ -96,52 +60,9 @@ int RunEval(const EvalArgs& args) {
         kind == "mpc" ? planners::MpcPlanner::Mode::kObservation : planners::MpcPlanner::Mode::kOracle);
   } else if (kind == "checkpoint") {
     if (args.checkpoint.empty()) throw BadInput{"--policy checkpoint needs --checkpoint DIR"};
-    // Expected failures of the checkpoint's files are Statuses; here, at
-    // the app's boundary, they become bad input (exit status 2).
-    auto or_bad_input = [&args](auto result) {
-      if (!result.ok()) throw BadInput{"--checkpoint " + args.checkpoint + ": " + result.status().message()};
-      return std::move(result).value();
-    };
-    network = or_bad_input(learner::LoadPolicyFromCheckpoint(args.checkpoint));
-    const std::string resolved = or_bad_input(learner::ResolveCheckpointDir(args.checkpoint));
-    const std::string kind_name = or_bad_input(learner::ReadManifest(resolved)).kind;
-    TakePolicyInputFromCheckpoint(args, resolved, &cfg);
-    const policy::PolicyStateLayout layout = policy::PolicyStateLayoutFor(cfg);
-    if (network->obs_dim() != layout.size()) {
-      throw BadInput{"--checkpoint " + args.checkpoint + ": its policy takes " + std::to_string(network->obs_dim()) +
-                     " inputs, but the policy state of this configuration has " + std::to_string(layout.size()) +
-                     " (env.observation " + config::EnvConfig::ObservationLayout_Name(cfg.env().observation()) +
-                     ", perception.pag_kf " + (cfg.perception().pag_kf() ? "true" : "false") + ", perception.atrem " +
-                     (cfg.perception().atrem() ? "true" : "false") +
-                     "); evaluate with the configuration the run was trained with"};
-    }
+    const learner::CheckpointPolicy checkpoint = LoadCheckpointInto("eval", args.checkpoint, args.config, &cfg);
     nn::SetTorchThreads(1);
-    // Named after the agent that trained it (TD3, ITD3, ...), for the results table.
-    network_policy = std::make_unique<policy::NetworkPolicy>(network.get(), kind_name);
-    if (layout.raw()) {
-      policy = std::move(network_policy);
-    } else {
-      // The same front end the actors ran: the policy sees filtered states.
-      // With ATREM: the model of the checkpoint's bundle (saved beside the
-      // policy by a learner that trained it online), else atrem_init.
-      std::string atrem_dir;
-      if (cfg.perception().atrem()) {
-        const std::string saved = resolved + "/atrem";
-        if (std::filesystem::exists(saved + "/atrem_manifest.txt")) {
-          atrem_dir = saved;
-        } else if (cfg.perception().atrem_init().empty()) {
-          throw BadInput{"--checkpoint " + args.checkpoint + " has no ATREM model (" + saved +
-                         ") and perception.atrem_init is empty: its policy would run with an untrained ATREM"};
-        }
-      }
-      std::unique_ptr<perception::ObservationPipeline> front_end;
-      try {
-        front_end = perception::BuildPerceptionFrontEnd(cfg, cfg.eval().num_envs(), atrem_dir).pipeline;
-      } catch (const std::runtime_error& e) {  // the model does not fit the configuration
-        throw BadInput{e.what()};
-      }
-      policy = std::make_unique<perception::PipelinePolicy>(std::move(front_end), network_policy.get());
-    }
+    policy = OrBadInput(checkpoint.MakePolicy(cfg, cfg.eval().num_envs()));
   } else {
     throw BadInput{"--policy (" + kind + ") must be one of: apf, mpc, mpc-oracle, checkpoint"};
   }

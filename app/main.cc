@@ -13,10 +13,10 @@ int main(int argc, char** argv) {
   using namespace dtd3::app;
   CLI::App app{"dtd3: Dynamic-TD3 safe reinforcement learning for UAV path planning over DDS"};
   app.require_subcommand(1);
-  std::vector<Command> commands = {AddLaunchCommand(&app),    AddReplayCommand(&app),  AddLearnerCommand(&app),
-                                   AddActorCommand(&app),     AddMonitorCommand(&app), AddEvalCommand(&app),
-                                   AddBenchCommand(&app),     AddPlotCommand(&app),    AddPretrainAtremCommand(&app),
-                                   AddExperimentCommand(&app)};
+  std::vector<Command> commands = {AddLaunchCommand(&app),     AddReplayCommand(&app),  AddLearnerCommand(&app),
+                                   AddActorCommand(&app),      AddMonitorCommand(&app), AddEvalCommand(&app),
+                                   AddBenchCommand(&app),      AddPlotCommand(&app),    AddPretrainAtremCommand(&app),
+                                   AddExperimentCommand(&app), AddExportCommand(&app)};
   if (argc > 1 && argv[1][0] != '-') {
     bool known = false;
     std::string names;

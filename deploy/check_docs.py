@@ -18,7 +18,7 @@ import re
 import sys
 
 ROOT = os.path.normpath(os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."))
-SOURCE_DIRS = ["actor", "app", "common", "deploy", "idl", "learner", "replay_server", "tests", ".ci"]
+SOURCE_DIRS = ["actor", "app", "common", "deploy", "examples", "idl", "learner", "python", "replay_server", "tests", ".ci"]
 SOURCE_EXT = (".h", ".cc", ".proto", ".idl", ".py", ".sh", ".txt", ".textproto", ".cmake")
 TOP_DIRS = SOURCE_DIRS + ["docs", "README.md", "CMakeLists.txt", ".ci"]
 # Path prefixes of what a run or a machine makes, not the repository.

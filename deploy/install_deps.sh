@@ -23,6 +23,8 @@ done
 PACKAGES=(
   build-essential cmake ninja-build ccache pkg-config git
   python3                               # deploy/check_docs.py, the run scripts' CSV rows, the bench's reference
+  python3-dev pybind11-dev python3-numpy  # the `dtd3` Python module (python/, docs/PYTHON.md)
+  python3-pytest                        # its tests
   libfastrtps-dev fastddsgen            # Fast DDS 2.9 + IDL compiler
   libtorch-dev libopenblas0-pthread     # LibTorch 1.13 CPU on a threaded OpenBLAS (18x faster than reference BLAS)
   libopenblas-dev                       # cblas.h + libopenblas.so: ATREM's torch-free forward calls sgemm directly

@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "common/util/build_info.h"
 #include "common/util/check.h"
 #include "common/util/parse_int.h"
 
@@ -108,7 +109,8 @@ Status WriteManifest(const std::string& checkpoint_dir, const CheckpointManifest
        << "network " << nn::NetworkKindName(m.network) << "\n"
        << "policy_layout_hash " << m.policy_layout_hash << "\n"
        << "policy_floats " << m.policy_floats << "\n"
-       << "updates " << m.updates << "\n";
+       << "updates " << m.updates << "\n"
+       << "commit " << util::BuildCommit() << "\n";
   return WriteTextFile((fs::path(checkpoint_dir) / kManifest).string(), text.str());
 }
 
@@ -128,6 +130,7 @@ StatusOr<CheckpointManifest> ReadManifest(const std::string& checkpoint_dir) {
   if (values["format"] != kFormat) return bad("format (" + values["format"] + ") is not " + kFormat);
   CheckpointManifest m;
   m.kind = values["kind"];
+  if (auto it = values.find("commit"); it != values.end()) m.commit = it->second;  // absent before the key
   auto integer = [&](const char* k, auto* out) -> Status {
     if (!util::ParseWholeInt(values[k], out))
       return bad(std::string("malformed value of ") + k + " (" + values[k] + ")");

@@ -4,8 +4,8 @@
 // A checkpoint is a directory:
 //   manifest.txt           "key value" lines: format, kind, obs_dim, act_dim,
 //                          hidden, policy_head, network, policy_layout_hash,
-//                          policy_floats, updates (policy_head and network
-//                          are optional: a manifest without policy_head,
+//                          policy_floats, updates, commit (policy_head,
+//                          network and commit are optional: a manifest without policy_head,
 //                          from a build before the Gaussian head, is
 //                          deterministic; one without network, from a build
 //                          before the set encoder, is mlp)
@@ -42,6 +42,10 @@ namespace dtd3::learner {
 
 struct CheckpointManifest {
   std::string kind;  // AgentConfig.Kind name, e.g. "TD3"
+  // The git commit of the build that wrote it (util::BuildCommit); empty
+  // for a checkpoint from before the key. WriteManifest writes the running
+  // build's, whatever this holds.
+  std::string commit;
   int obs_dim = 0;
   int act_dim = 0;
   int hidden = 0;

@@ -3,6 +3,7 @@ dtd3_library(dtd3_env
   SOURCES
     env_bench.cc
     observation.cc
+    observation_names.cc
     rng.cc
     sensor.cc
     threat_motion.cc
@@ -15,6 +16,7 @@ dtd3_test(env_test
   SOURCES
     no_alloc_test.cc
     observation_test.cc
+    observation_names_test.cc
     rng_test.cc
     sensor_test.cc
     threat_motion_test.cc

@@ -42,6 +42,12 @@ void VecEnv::Reset(float* obs) {
   }
 }
 
+void VecEnv::ResetCopy(int i, uint64_t episode_seed, float* obs_row) {
+  DTD3_CHECK(i >= 0 && i < size()) << "copy " << i << " of " << size();
+  ++episode_index_[i];
+  envs_[i].Reset(episode_seed, obs_row);
+}
+
 void VecEnv::Step(const float* actions, float* obs, float* final_obs, StepResult* results,
                   EpisodeMetrics* finished_metrics, SensorFrame* final_frames) {
   for (int i = 0; i < size(); ++i) {

@@ -45,6 +45,15 @@ class VecEnv {
   // finished copy: the first frame of its next episode).
   void Step(const float* actions, float* obs, float* final_obs, StepResult* results, EpisodeMetrics* finished_metrics,
             SensorFrame* final_frames = nullptr);
+  // Starts copy i's next episode from `episode_seed` itself (not from the
+  // MixSeed rule), e.g. to replay episode e of an evaluation, whose seed is
+  // MixSeed(eval seed, e) (common/eval/evaluator.h); writes its first
+  // observation to `obs_row` (obs_dim() floats). Its later automatic resets
+  // go on with the rule from its episode index, which this counts as an
+  // episode. O(1) but for the reset itself.
+  void ResetCopy(int i, uint64_t episode_seed, float* obs_row);
+  // The seed of the MixSeed rule from now on (Reset restarts from episode 0).
+  void set_seed(uint64_t seed) { seed_ = seed; }
   const UavEnv& env(int i) const { return envs_[i]; }
   // UavEnv::set_threat_presence on every copy (takes effect at each copy's next reset).
   void set_threat_presence(double p) {

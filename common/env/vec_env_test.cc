@@ -105,6 +105,31 @@ TEST(VecEnvTest, CopiesMatchALoneEnvAndAutoReset) {
   EXPECT_EQ(ends, 3);
 }
 
+// A copy reset from an explicit seed plays the episode a lone UavEnv plays
+// from that seed, and the other copies are left as they were.
+TEST(VecEnvTest, ResetCopyPlaysTheEpisodeOfItsSeed) {
+  config::EnvConfig config;
+  config.set_observation(config::EnvConfig::PAPER);
+  VecEnv vec(config, 2, 5);
+  std::vector<float> obs(2 * kObsDim), before(2 * kObsDim), lone_obs(kObsDim);
+  vec.Reset(obs.data());
+  before = obs;
+  const uint64_t seed = MixSeed(77, 3);
+  vec.ResetCopy(1, seed, obs.data() + kObsDim);
+  UavEnv lone(config);
+  lone.Reset(seed, lone_obs.data());
+  EXPECT_EQ(std::memcmp(obs.data() + kObsDim, lone_obs.data(), kObsDim * sizeof(float)), 0);
+  EXPECT_EQ(std::memcmp(obs.data(), before.data(), kObsDim * sizeof(float)), 0);  // copy 0 untouched
+  EXPECT_NE(std::memcmp(obs.data() + kObsDim, before.data() + kObsDim, kObsDim * sizeof(float)), 0);
+  EXPECT_EQ(vec.episode_index(1), 1u);
+  const float actions[2 * kActDim] = {0.5f, 0.1f, 0.5f, 0.1f};
+  std::vector<StepResult> results(2);
+  vec.Step(actions, obs.data(), nullptr, results.data(), nullptr);
+  const StepResult lone_result = lone.Step(actions, lone_obs.data());
+  EXPECT_EQ(results[1].reward, lone_result.reward);
+  EXPECT_EQ(std::memcmp(obs.data() + kObsDim, lone_obs.data(), kObsDim * sizeof(float)), 0);
+}
+
 TEST(VecEnvTest, MixSeedSpreadsNeighbouringInputs) {
   EXPECT_NE(MixSeed(1, 0), MixSeed(1, 1));
   EXPECT_NE(MixSeed(1, 0), MixSeed(0, 1));

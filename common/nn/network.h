@@ -104,6 +104,12 @@ class SetEncoderImpl : public torch::nn::Module {
   int hidden() const { return hidden_; }
   int out_dim() const { return out_dim_; }
   bool fused() const { return fused_; }
+  // The int64 column indices of the global features (into the normalised
+  // input) and of the static and threat slots' features (into the raw
+  // rows), in the order the encoder reads them (for dtd3 export).
+  const torch::Tensor& global_index() const { return global_index_; }
+  const torch::Tensor& static_index() const { return static_index_; }
+  const torch::Tensor& threat_index() const { return threat_index_; }
 
  private:
   // raw's entity features, computed on its first read.
