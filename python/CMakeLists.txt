@@ -17,7 +17,7 @@ target_compile_options(dtd3_python PRIVATE ${DTD3_WARNINGS})
 target_include_directories(dtd3_python PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(dtd3_python PRIVATE DTD3_DEFAULT_CONFIG_DIR="${PROJECT_SOURCE_DIR}/deploy/configs")
 target_link_libraries(dtd3_python PRIVATE dtd3_checkpoint_policy dtd3_eval dtd3_planners dtd3_env dtd3_config
-  dtd3_experiment dtd3_util)
+  dtd3_experiment dtd3_plot dtd3_util)
 
 # A checkpoint without a cluster, for the tests.
 add_executable(dtd3_make_test_checkpoint tests/make_checkpoint.cc)

@@ -15,6 +15,7 @@
 #include "common/env/types.h"
 #include "common/env/vec_env.h"
 #include "common/eval/evaluator.h"
+#include "common/plot/line_chart.h"
 #include "python/py_policy.h"
 #include "python/py_vector_env.h"
 #include "python/scenario_config.h"
@@ -230,6 +231,41 @@ PYBIND11_MODULE(dtd3, m) {
         "return_episodes=False) -> dict: dtd3 eval's report (Table I metrics) for the same arguments; the defaults "
         "are the configuration's eval.*. policy: a Policy, 'apf' / 'mpc' / 'mpc-oracle', or a callable obs [n, D] "
         "-> actions [n, 2] (a stateless policy). return_episodes adds one dict per episode.");
+  m.def(
+      "plot_lines",
+      [](const std::string& path, const py::list& series, const std::string& title, const std::string& x_label,
+         const std::string& y_label, const py::object& y_range) {
+        plot::LineChart chart;
+        chart.title = title;
+        chart.x_label = x_label;
+        chart.y_label = y_label;
+        for (const auto& item : series) {
+          const py::dict d = item.cast<py::dict>();
+          plot::LineSeries line;
+          line.label = d.contains("label") ? d["label"].cast<std::string>() : "";
+          line.x = d["x"].cast<std::vector<double>>();
+          line.y = d["y"].cast<std::vector<double>>();
+          if (d.contains("band_low")) line.band_low = d["band_low"].cast<std::vector<double>>();
+          if (d.contains("band_high")) line.band_high = d["band_high"].cast<std::vector<double>>();
+          if (line.x.size() != line.y.size() || line.band_low.size() != line.band_high.size() ||
+              (!line.band_low.empty() && line.band_low.size() != line.x.size())) {
+            throw py::value_error("plot_lines: series '" + line.label +
+                                  "': x, y (and band_low, band_high) differ in length");
+          }
+          chart.series.push_back(std::move(line));
+        }
+        if (!y_range.is_none()) {
+          const auto r = y_range.cast<std::pair<double, double>>();
+          chart.fixed_y = true;
+          chart.y_min = r.first;
+          chart.y_max = r.second;
+        }
+        plot::WriteLineChartPng(chart, path);
+      },
+      py::arg("path"), py::arg("series"), py::arg("title") = "", py::arg("x_label") = "", py::arg("y_label") = "",
+      py::arg("y_range") = py::none(),
+      "plot_lines(path, [{'label', 'x', 'y', optional 'band_low', 'band_high'}, ...], title, x_label, y_label, "
+      "y_range=None): a PNG line chart (the project's Cairo charts: no matplotlib needed)");
   m.def(
       "evaluation_seed", [](uint64_t seed, uint64_t episode) { return env::MixSeed(seed, episode); }, py::arg("seed"),
       py::arg("episode"), "the seed dtd3 eval --seed SEED plays episode EPISODE from");

@@ -127,3 +127,13 @@ def test_bad_input_raises_naming_the_field():
         env.step(np.array([[0, 0], [np.nan, 0]], np.float32))
     with pytest.raises(ValueError, match="episode_seeds"):
         env.reset(options={"episode_seeds": [1]})
+
+
+def test_plot_lines_writes_a_png_and_refuses_ragged_series(tmp_path):
+    path = tmp_path / "chart.png"
+    dtd3.plot_lines(str(path), [{"label": "a", "x": [0, 1, 2], "y": [0.1, 0.5, 0.9],
+                                 "band_low": [0, 0.4, 0.8], "band_high": [0.2, 0.6, 1.0]}],
+                    title="t", x_label="s", y_label="success", y_range=(0, 1))
+    assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    with pytest.raises(ValueError, match="differ in length"):
+        dtd3.plot_lines(str(path), [{"label": "b", "x": [0, 1], "y": [0.5]}])
