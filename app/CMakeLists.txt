@@ -10,7 +10,7 @@ dtd3_test(monitor_table_test SOURCES monitor_table_test.cc DEPS dtd3_monitor_tab
 # `dtd3 experiment`'s core (process-free but for ProcessExecutor): the
 # cells of Tables I and II, the resumable runner, the statistics and tables.
 dtd3_library(dtd3_experiment SOURCES experiment/plan.cc experiment/runner.cc experiment/stats.cc experiment/tables.cc
-  experiment/curves.cc DEPS dtd3_util dtd3_plot)
+  experiment/curves.cc experiment/pictures.cc DEPS dtd3_util dtd3_plot dtd3_render)
 dtd3_test(experiment_test SOURCES experiment/plan_test.cc experiment/runner_test.cc experiment/stats_test.cc
   experiment/tables_test.cc experiment/curves_test.cc DEPS dtd3_experiment)
 

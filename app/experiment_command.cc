@@ -11,6 +11,7 @@
 
 #include "app/command.h"
 #include "app/experiment/curves.h"
+#include "app/experiment/pictures.h"
 #include "app/experiment/plan.h"
 #include "app/experiment/runner.h"
 #include "app/experiment/tables.h"
@@ -29,6 +30,7 @@ struct ExperimentArgs {
   std::string paper_dir = "docs/paper";
   int actors = 2;
   bool dry_run = false;
+  int picture_episodes = 3;
 };
 
 std::string SelfPath() {
@@ -162,11 +164,17 @@ int RunExperiment(ExperimentArgs args) {
   WriteText(stem + ".csv", t.table_csv);
   WriteText(stem + ".md", t.markdown);
   const std::vector<std::string> curves = ex::WriteCurves(planned, args.out);
+  std::vector<std::string> picture_failures;
+  std::vector<std::string> pictures;
+  if (!summary.interrupted) {
+    pictures = ex::WritePictures(planned, o, &executor, args.picture_episodes, &picture_failures);
+    for (const auto& f : picture_failures) std::fprintf(stderr, "experiment: %s\n", f.c_str());
+  }
   std::fprintf(stderr,
                "experiment: %d of %zu cells done (%d from before), %zu failed; tables in %s.md and .csv, %zu learning "
-               "curve chart(s) in %s\n",
+               "curve chart(s) and %zu episode montage(s) in %s\n",
                summary.done, planned.size(), summary.skipped, summary.failed.size(), stem.c_str(), curves.size(),
-               args.out.c_str());
+               pictures.size(), args.out.c_str());
   for (const auto& f : summary.failed) std::fprintf(stderr, "experiment: failed: %s\n", f.c_str());
   if (summary.interrupted) {
     std::fprintf(stderr, "experiment: interrupted; the same command resumes it\n");
@@ -197,6 +205,11 @@ Command AddExperimentCommand(CLI::App* parent) {
       ->delimiter(',');
   app->add_option("--budget-updates", args->spec.budget_updates, "updates per training run (default: the config's)");
   app->add_option("--budget-seconds", args->spec.budget_seconds, "seconds per training run instead");
+  app->add_option("--picture-episodes", args->picture_episodes,
+                  "draw the first N evaluation episodes of every row side by side per scenario "
+                  "(OUT/episodes_<scenario>_<e>.png; 0 = none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   app->add_option("--train-on", args->train_on, "per-scenario (one run per scenario) or mixture (one run for all)")
       ->capture_default_str();
   app->add_option("--episodes", args->spec.eval_episodes, "evaluation episodes per cell and scenario")

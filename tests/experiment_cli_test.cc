@@ -75,6 +75,12 @@ TEST_F(ExperimentCliTest, ATinyTableIsMadeAndARerunSkipsItsCells) {
   EXPECT_EQ(std::count(cells.begin(), cells.end(), '\n'), 4) << cells;  // header + 3 cells
   EXPECT_NE(Read(out + "/table1.csv").find("s1d1,td3,2,"), std::string::npos);
   EXPECT_TRUE(fs::exists(out + "/curves_s1d1.png")) << "the learning curves with their band over seeds";
+  for (int e = 0; e < 3; ++e) {  // the same evaluation episodes, every row side by side
+    EXPECT_TRUE(fs::exists(out + "/episodes_s1d1_" + std::to_string(e) + ".png")) << e;
+  }
+  EXPECT_TRUE(fs::exists(out + "/cells/td3/s1d1/seed1/pictures_s1d1/episode_0002.png"));
+  EXPECT_TRUE(fs::exists(out + "/cells/apf/s1d1/pictures_s1d1/episode_0000.png"));
+  EXPECT_FALSE(fs::exists(out + "/cells/td3/s1d1/seed2/pictures_s1d1")) << "a row is drawn by its lowest seed";
   EXPECT_NE(Read(out + "/curves.csv").find("s1d1,td3,2,"), std::string::npos) << Read(out + "/curves.csv");
 
   const std::string report = out + "/cells/td3/s1d1/seed1/eval/s1d1.json";

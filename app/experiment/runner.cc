@@ -119,6 +119,26 @@ int64_t CheckpointUpdates(const std::string& checkpoint_dir) {
   return -1;
 }
 
+std::vector<std::string> EvalCommand(const Cell& cell, const Scenario& scenario, const RunnerOptions& o,
+                                     const std::string& cell_dir, int episodes) {
+  std::vector<std::string> argv = {o.dtd3,       "eval",
+                                   "--config",   scenario.config,
+                                   "--episodes", std::to_string(episodes),
+                                   "--seed",     std::to_string(o.eval_seed)};
+  if (cell.planner) {
+    argv.insert(argv.end(), {"--policy", cell.row});
+  } else {
+    argv.insert(argv.end(), {"--checkpoint", cell_dir + "/run/checkpoint"});
+  }
+  std::vector<std::string> sets = scenario.settings;
+  // The agent and perception of the run; its budget and seeds do not matter here.
+  for (const auto& set : cell.settings) {
+    if (set.rfind("run.", 0) != 0) sets.push_back(set);
+  }
+  for (const auto& set : sets) argv.insert(argv.end(), {"--set", set});
+  return argv;
+}
+
 RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& o, Executor* executor) {
   RunSummary summary;
   const auto started = Clock::now();
@@ -199,22 +219,8 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
     }
     for (size_t s = 0; failure.empty() && s < cell.eval_scenarios.size(); ++s) {
       const Scenario& scenario = cell.eval_scenarios[s];
-      std::vector<std::string> argv = {o.dtd3,       "eval",
-                                       "--config",   scenario.config,
-                                       "--episodes", std::to_string(o.eval_episodes),
-                                       "--seed",     std::to_string(o.eval_seed),
-                                       "--report",   dir + "/eval/" + scenario.name + ".json"};
-      if (cell.planner) {
-        argv.insert(argv.end(), {"--policy", cell.row});
-      } else {
-        argv.insert(argv.end(), {"--checkpoint", run_dir + "/checkpoint"});
-      }
-      std::vector<std::string> sets = scenario.settings;
-      // The agent and perception of the run; its budget and seeds do not matter here.
-      for (const auto& set : cell.settings) {
-        if (set.rfind("run.", 0) != 0) sets.push_back(set);
-      }
-      for (const auto& set : sets) argv.insert(argv.end(), {"--set", set});
+      std::vector<std::string> argv = EvalCommand(cell, scenario, o, dir, o.eval_episodes);
+      argv.insert(argv.end(), {"--report", dir + "/eval/" + scenario.name + ".json"});
       int rc = -1;
       for (int attempt = 1; attempt <= 2 && rc != 0 && !o.stop_requested(); ++attempt) {
         rc = executor->Run(argv, dir + "/eval_" + scenario.name + ".log", {});

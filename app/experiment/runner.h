@@ -82,6 +82,14 @@ int64_t CheckpointUpdates(const std::string& checkpoint_dir);
 
 RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& options, Executor* executor);
 
+// The `dtd3 eval` command line of `cell` (its directory `cell_dir`) on
+// `scenario`: `episodes` episodes of options.eval_seed, the cell's planner
+// or its run's checkpoint, the scenario's settings and the cell's agent and
+// perception settings (not its run.* ones). The caller adds --report or
+// --render.
+std::vector<std::string> EvalCommand(const Cell& cell, const Scenario& scenario, const RunnerOptions& options,
+                                     const std::string& cell_dir, int episodes);
+
 }  // namespace dtd3::app::experiment
 
 #endif  // DTD3_APP_EXPERIMENT_RUNNER_H_
