@@ -15,3 +15,5 @@ add_test(NAME example_run_exported_policy
     grep -q 'observation layout EGOCENTRIC' $d/err"
   sh $<TARGET_FILE:dtd3_make_test_checkpoint> $<TARGET_FILE:dtd3> $<TARGET_FILE:run_exported_policy> ${PROJECT_SOURCE_DIR})
 set_tests_properties(example_run_exported_policy PROPERTIES TIMEOUT 120 ENVIRONMENT "OPENBLAS_NUM_THREADS=1")
+
+# examples/python_rollout.py is run by a test of python/CMakeLists.txt (where the interpreter is found).

@@ -33,4 +33,10 @@ foreach(test_file test_env test_policy test_evaluate test_export)
 endforeach()
 
 # Where Debian's python3 looks under the prefix (/usr/local/lib/python3.11/dist-packages).
+# The Python loop example runs (the MPC drives copies to the goal).
+add_test(NAME example_python_rollout
+  COMMAND ${Python_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python_rollout.py --scenario s1d1 --steps 150 --episodes 4)
+set_tests_properties(example_python_rollout PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "'goal': [1-9].*evaluation .4 episodes" FAIL_REGULAR_EXPRESSION "Traceback"
+  ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;OPENBLAS_NUM_THREADS=1")
+
 install(TARGETS dtd3_python LIBRARY DESTINATION lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages)
