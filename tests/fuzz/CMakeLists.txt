@@ -31,13 +31,13 @@ dtd3_fuzzer(fuzz_status SOURCES status_fuzzer.cc DEPS dtd3_wire_checks dtd3_moni
 dtd3_fuzzer(fuzz_snapshot SOURCES snapshot_fuzzer.cc DEPS dtd3_replay_core)
 # The evaluation loader: checkpoint.cc and the PolicyNetwork (LibTorch).
 dtd3_fuzzer(fuzz_checkpoint SOURCES checkpoint_fuzzer.cc ${PROJECT_SOURCE_DIR}/learner/checkpoint.cc
-  DEPS dtd3_nn dtd3_proto)
+  DEPS dtd3_nn dtd3_proto dtd3_build_info)
 
 # Writes the generated seeds (tests/fuzz/corpus/*; see make_seeds.cc).
 add_executable(fuzz_make_seeds make_seeds.cc ${PROJECT_SOURCE_DIR}/learner/checkpoint.cc)
 target_include_directories(fuzz_make_seeds PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_options(fuzz_make_seeds PRIVATE ${DTD3_WARNINGS})
-target_link_libraries(fuzz_make_seeds PRIVATE dtd3_wire dtd3_replay_core dtd3_nn dtd3_proto)
+target_link_libraries(fuzz_make_seeds PRIVATE dtd3_wire dtd3_replay_core dtd3_nn dtd3_proto dtd3_build_info)
 
 # Every library with annotated locking (util::Mutex, GUARDED_BY), compiled by
 # clang with -Werror=thread-safety: deploy/fuzz.sh builds it beside the
