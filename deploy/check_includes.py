@@ -14,7 +14,7 @@ import sys
 from collections import defaultdict
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-TOP = ["actor", "learner", "replay_server", "app", "common", "tests", "idl"]
+TOP = ["actor", "learner", "replay_server", "app", "common", "tests", "idl", "python", "examples"]
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
 
 
