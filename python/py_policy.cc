@@ -35,9 +35,10 @@ std::shared_ptr<PyPolicy> PyPolicy::FromCheckpoint(const std::string& dir, const
   p->checkpoint_ = std::make_shared<learner::CheckpointPolicy>(OrRaise(learner::CheckpointPolicy::Load(dir)));
   p->overrides_ = overrides;
   config::Config config = config::LoadConfig("", {});
-  p->free_ = p->Build(&config, overrides, 1);  // checks the overrides now
+  OrRaise(p->checkpoint_->AdoptPolicyInput(overrides, &config));  // checks the overrides now
   p->needs_env_ = !policy::PolicyStateLayoutFor(config).raw();
-  if (p->needs_env_) p->free_.reset();
+  // A raw policy is also callable without an env; a front end is built per bound env only.
+  if (!p->needs_env_) p->free_ = p->Build(&config, overrides, 1);
   return p;
 }
 
