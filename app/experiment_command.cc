@@ -79,11 +79,7 @@ std::string CommandLine(const ExperimentArgs& a) {
 }
 
 int RunExperiment(ExperimentArgs args) {
-  if (args.train_on == "mixture") {
-    args.spec.train_on = ex::TrainOn::kMixture;
-  } else if (args.train_on != "per-scenario") {
-    throw BadInput{"--train-on: '" + args.train_on + "' must be per-scenario or mixture"};
-  }
+  args.spec.train_on = args.train_on;  // checked by BuildCells
   if (args.actors < 1) throw BadInput{"--actors: " + std::to_string(args.actors) + " must be >= 1"};
   const std::vector<ex::Cell> cells = ex::BuildCells(args.spec);  // std::invalid_argument -> exit 2
 
@@ -112,8 +108,16 @@ int RunExperiment(ExperimentArgs args) {
   }
   if (args.dry_run) {
     for (const auto& p : planned) {
-      const bool done = std::filesystem::exists(args.out + "/cells/" + p.cell.id + "/done");
-      std::printf("%s%s", p.cell.id.c_str(), done ? " (done)" : "");
+      const std::string dir = args.out + "/cells/" + p.cell.id;
+      std::vector<std::string> missing;  // of a finished cell: scenarios the plan added since
+      for (const auto& s : p.cell.eval_scenarios) {
+        if (!std::filesystem::exists(dir + "/eval/" + s.name + ".json")) missing.push_back(s.name);
+      }
+      std::string state;
+      if (std::filesystem::exists(dir + "/done")) {
+        state = missing.empty() ? " (done)" : " (trained; to evaluate on " + Join(missing, ", ") + ")";
+      }
+      std::printf("%s%s", p.cell.id.c_str(), state.c_str());
       if (!p.cell.planner) {
         std::vector<std::string> sets = p.cell.train.settings;
         sets.insert(sets.end(), p.cell.settings.begin(), p.cell.settings.end());
@@ -210,7 +214,10 @@ Command AddExperimentCommand(CLI::App* parent) {
                   "(OUT/episodes_<scenario>_<e>.png; 0 = none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app->add_option("--train-on", args->train_on, "per-scenario (one run per scenario) or mixture (one run for all)")
+  app->add_option(
+         "--train-on", args->train_on,
+         "per-scenario (one run per scenario, evaluated there), mixture, or a scenario name "
+         "(one run per row and seed trained on it, evaluated on every scenario; Table II: s3d5 as in the paper)")
       ->capture_default_str();
   app->add_option("--episodes", args->spec.eval_episodes, "evaluation episodes per cell and scenario")
       ->capture_default_str();

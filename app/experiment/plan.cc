@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
+#include <optional>
 #include <stdexcept>
 #include <utility>
 
@@ -103,6 +104,17 @@ std::vector<Cell> BuildCells(const Spec& spec) {
     budget = {"run.budget_updates=0", "run.budget_seconds=" + std::to_string(spec.budget_seconds)};
   }
 
+  // One training scenario for every cell, or none (per-scenario).
+  std::optional<Scenario> train_on;
+  if (spec.train_on != "per-scenario") {
+    try {
+      train_on = ScenarioNamed(spec.train_on, spec.config_dir);
+    } catch (const std::invalid_argument&) {
+      throw std::invalid_argument("--train-on: '" + spec.train_on + "' is not per-scenario, mixture or one of " +
+                                  Joined(PaperScenarios()) + ", s3d5_noisy");
+    }
+  }
+
   std::vector<Cell> cells;
   std::vector<std::pair<std::string, std::vector<std::string>>> rows;  // row -> its settings
   if (spec.table == 1) {
@@ -129,9 +141,8 @@ std::vector<Cell> BuildCells(const Spec& spec) {
       settings.insert(settings.end(), budget.begin(), budget.end());
       settings.insert(settings.end(), spec.overrides.begin(), spec.overrides.end());
       const std::string tag = "seed" + std::to_string(seed);
-      if (spec.train_on == TrainOn::kMixture) {
-        cells.push_back({row + "/mixture/" + tag, row, false, seed, ScenarioNamed("mixture", spec.config_dir), settings,
-                         scenarios});
+      if (train_on) {
+        cells.push_back({row + "/" + train_on->name + "/" + tag, row, false, seed, *train_on, settings, scenarios});
       } else {
         for (const auto& s : scenarios)
           cells.push_back({row + "/" + s.name + "/" + tag, row, false, seed, s, settings, {s}});

@@ -11,8 +11,6 @@
 
 namespace dtd3::app::experiment {
 
-enum class TrainOn { kPerScenario, kMixture };
-
 struct Spec {
   int table = 1;                       // 1 or 2
   int seeds = 3;                       // training seeds 1..seeds
@@ -21,7 +19,10 @@ struct Spec {
   std::vector<std::string> planners;   // Table I planner rows (empty: apf, mpc); "none" for no planner
   int64_t budget_updates = 0;          // 0: the config's run.budget_updates
   double budget_seconds = 0;           // 0: no time budget
-  TrainOn train_on = TrainOn::kPerScenario;
+  // "per-scenario": one run per evaluation scenario, evaluated there; or a
+  // scenario name ("mixture", "s3d5", ...): one run trained on it per row
+  // and seed, evaluated on every evaluation scenario.
+  std::string train_on = "per-scenario";
   int eval_episodes = 200;
   uint64_t eval_seed = 1;  // the planners' and every policy's episodes; training seeds are N000
   std::string config_dir = "deploy/configs";
@@ -59,8 +60,8 @@ std::vector<std::string> AblationSettings(const std::string& row);
 
 // Every cell of `spec` in run order (planners first: they are quick).
 // Throws std::invalid_argument naming the argument for an unknown agent,
-// planner or scenario, a table other than 1 or 2, seeds < 1, episodes < 1,
-// or a negative budget.
+// planner, scenario or training scenario, a table other than 1 or 2,
+// seeds < 1, episodes < 1, or a negative budget.
 std::vector<Cell> BuildCells(const Spec& spec);
 
 }  // namespace dtd3::app::experiment

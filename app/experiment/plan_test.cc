@@ -46,7 +46,7 @@ TEST(ExperimentPlanTest, TableOneIsEveryAgentOnEveryScenarioPerSeedPlusThePlanne
 TEST(ExperimentPlanTest, MixtureTrainingIsOneRunPerAgentAndSeedEvaluatedEverywhere) {
   Spec spec;
   spec.seeds = 2;
-  spec.train_on = TrainOn::kMixture;
+  spec.train_on = "mixture";
   spec.agents = {"td3", "dynamic_td3"};
   spec.planners = {"none"};
   spec.budget_updates = 5000;
@@ -79,6 +79,24 @@ TEST(ExperimentPlanTest, TableTwoIsTheSixAblationRowsOnS3d5AndItsNoisierVariant)
   EXPECT_TRUE(Has(cells.back().settings, "agent.hidden=64"));
 }
 
+TEST(ExperimentPlanTest, TableTwoTrainedOnS3d5IsOneRunPerRowAndSeedEvaluatedOnBothVariants) {
+  Spec spec;
+  spec.table = 2;
+  spec.seeds = 3;
+  spec.train_on = "s3d5";
+  const std::vector<Cell> cells = BuildCells(spec);
+  ASSERT_EQ(cells.size(), 6u * 3);         // the paper's 18 runs
+  EXPECT_EQ(cells[0].id, "A/s3d5/seed1");  // the per-scenario s3d5 cell's id: its run is reused
+  EXPECT_EQ(cells.back().id, "F/s3d5/seed3");
+  for (const auto& c : cells) {
+    EXPECT_EQ(c.train.config, "deploy/configs/s3d5.textproto");
+    EXPECT_TRUE(c.train.settings.empty()) << "trained on s3d5 itself, not the noisy variant";
+    ASSERT_EQ(c.eval_scenarios.size(), 2u);
+    EXPECT_EQ(c.eval_scenarios[0].name, "s3d5");
+    EXPECT_EQ(c.eval_scenarios[1].name, "s3d5_noisy");
+  }
+}
+
 TEST(ExperimentPlanTest, BadArgumentsAreRefusedByName) {
   Spec spec;
   spec.agents = {"ppo"};
@@ -99,6 +117,10 @@ TEST(ExperimentPlanTest, BadArgumentsAreRefusedByName) {
   spec.budget_updates = 10;
   spec.budget_seconds = 5;
   EXPECT_NE(ErrorOf(spec).find("give one of them"), std::string::npos) << ErrorOf(spec);
+  spec = Spec();
+  spec.train_on = "s9d9";
+  EXPECT_NE(ErrorOf(spec).find("--train-on: 's9d9' is not per-scenario, mixture or one of"), std::string::npos)
+      << ErrorOf(spec);
   EXPECT_THROW(AblationSettings("G"), std::invalid_argument);
 }
 

@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cinttypes>
 #include <cstdio>
@@ -152,7 +153,13 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
   for (size_t i = 0; i < cells.size(); ++i) {
     const Cell& cell = cells[i].cell;
     const std::string dir = o.out_dir + "/cells/" + cell.id;
-    if (fs::exists(dir + "/done")) {
+    // A finished cell whose plan gained an evaluation scenario (a
+    // per-scenario cell now trained for several) is evaluated on the ones
+    // it lacks, and not trained again.
+    const bool was_done = fs::exists(dir + "/done");
+    auto report = [&](const Scenario& s) { return dir + "/eval/" + s.name + ".json"; };
+    if (was_done && std::all_of(cell.eval_scenarios.begin(), cell.eval_scenarios.end(),
+                                [&](const Scenario& s) { return fs::exists(report(s)); })) {
       ++summary.done;
       ++summary.skipped;
       continue;
@@ -192,7 +199,7 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
         o.progress(line);
       };
       // Interrupted after its budget was reached: nothing left to train.
-      bool finished = budget > 0 && CheckpointUpdates(run_dir + "/checkpoint") >= budget;
+      bool finished = was_done || (budget > 0 && CheckpointUpdates(run_dir + "/checkpoint") >= budget);
       for (int attempt = 1; attempt <= 2 && !finished && !o.stop_requested(); ++attempt) {
         const int rc = executor->Run(argv, dir + "/launch.log", tick);
         const int64_t done = CheckpointUpdates(run_dir + "/checkpoint");
@@ -209,7 +216,7 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
         summary.interrupted = true;
         break;
       }
-      if (finished) {
+      if (finished && !was_done) {
         finished_training = true;
         failure.clear();
         training_s += std::chrono::duration<double>(Clock::now() - cell_start).count();
@@ -219,8 +226,9 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
     }
     for (size_t s = 0; failure.empty() && s < cell.eval_scenarios.size(); ++s) {
       const Scenario& scenario = cell.eval_scenarios[s];
+      if (was_done && fs::exists(report(scenario))) continue;  // written by the finished cell
       std::vector<std::string> argv = EvalCommand(cell, scenario, o, dir, o.eval_episodes);
-      argv.insert(argv.end(), {"--report", dir + "/eval/" + scenario.name + ".json"});
+      argv.insert(argv.end(), {"--report", report(scenario)});
       int rc = -1;
       for (int attempt = 1; attempt <= 2 && rc != 0 && !o.stop_requested(); ++attempt) {
         rc = executor->Run(argv, dir + "/eval_" + scenario.name + ".log", {});
@@ -233,7 +241,7 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
       break;
     }
     if (!failure.empty()) {
-      if (!cell.planner && !finished_training) --training_left;  // not to be waited for in this run
+      if (!cell.planner && !finished_training && !was_done) --training_left;  // not to be waited for in this run
       WriteFile(dir + "/failed", failure + "\n");
       summary.failed.push_back(cell.id + ": " + failure);
       o.progress("experiment: " + where + ": FAILED: " + failure);

@@ -160,6 +160,34 @@ TEST_F(ExperimentRunnerTest, ACellInterruptedAfterItsBudgetIsEvaluatedWithoutAno
   EXPECT_EQ(fake_.Launches(), 1);  // seed 2 only
 }
 
+TEST_F(ExperimentRunnerTest, AFinishedCellGivenAnotherEvaluationScenarioIsEvaluatedThereAndNotTrainedAgain) {
+  ASSERT_EQ(RunCells(cells_, options_, &fake_).done, 3);
+  // The same cells trained on s1d1 and now evaluated on s3d4 too (--train-on
+  // s1d1 over a per-scenario experiment), with a time budget: nothing in the
+  // checkpoint says the budget was reached, the done file does.
+  Spec spec;
+  spec.scenarios = {"s3d4"};
+  const Scenario s3d4 = BuildCells(spec)[0].eval_scenarios[0];
+  for (auto& p : cells_) {
+    p.cell.eval_scenarios.push_back(s3d4);
+    p.budget_updates = 0;
+  }
+  fake_.calls.clear();
+  const RunSummary s = RunCells(cells_, options_, &fake_);
+  EXPECT_EQ(s.done, 3);
+  EXPECT_EQ(s.skipped, 0);
+  EXPECT_EQ(fake_.Launches(), 0);
+  ASSERT_EQ(fake_.calls.size(), 3u);  // one eval per cell, on s3d4 only
+  for (const auto& call : fake_.calls) {
+    EXPECT_EQ(call[1], "eval");
+    const std::string report = ValueAfter(call, "--report");
+    EXPECT_EQ(report.substr(report.size() - 10), "/s3d4.json") << report;
+  }
+  fake_.calls.clear();
+  EXPECT_EQ(RunCells(cells_, options_, &fake_).skipped, 3);
+  EXPECT_TRUE(fake_.calls.empty());
+}
+
 TEST(ExperimentRunnerHelpersTest, CellDomainsAndNamespacesDifferAcrossCellsAndExperiments) {
   EXPECT_NE(CellNamespace("/a", "td3/s1d1/seed1"), CellNamespace("/a", "td3/s1d1/seed2"));
   EXPECT_NE(CellNamespace("/a", "td3/s1d1/seed1"), CellNamespace("/b", "td3/s1d1/seed1"));

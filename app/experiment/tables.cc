@@ -64,7 +64,9 @@ std::vector<EvalRow> CollectRows(const std::vector<PlannedCell>& cells, const st
     const std::string dir = out_dir + "/cells/" + p.cell.id;
     if (!fs::exists(dir + "/done")) continue;
     for (const auto& s : p.cell.eval_scenarios) {
-      const std::string json = ReadFile(dir + "/eval/" + s.name + ".json");
+      const std::string report = dir + "/eval/" + s.name + ".json";
+      if (!fs::exists(report)) continue;  // a finished cell not yet evaluated on a scenario added since
+      const std::string json = ReadFile(report);
       EvalRow r;
       r.cell_id = p.cell.id;
       r.row = p.cell.row;
