@@ -35,6 +35,22 @@ def warmup_steps(run):
     return int(m.group(1)) if m else 10_000
 
 
+def volume(run):
+    """(updates, env steps) at the end of a run: the learner's and the actors' last statuses, or the reference's."""
+    updates, actor_steps = 0, {}
+    for line in open(os.path.join(run, "metrics.jsonl")):
+        if not line.strip():
+            continue
+        r = json.loads(line)
+        if "t_s" in r:
+            updates, actor_steps = r["updates"], {0: r["env_steps"]}
+        elif r["role"] == "learner":
+            updates = r["status"].get("updates", updates)
+        elif r["role"] == "actor":
+            actor_steps[r["id"]] = r["status"].get("env_steps", 0)
+    return updates, sum(actor_steps.values())
+
+
 def curve(run):
     """[(t, success, episodes)] and the episode count when the warm-up ended (None: it never did)."""
     points, first, warm_end, warm_episodes = [], None, None, None
@@ -96,7 +112,9 @@ def main():
         reached = None if warm_episodes is None else next(
             (t for t, s, e in pts if e >= warm_episodes + a.window and s >= threshold), None)
         ev = json.load(open(os.path.join(run, "eval.json"))) if os.path.exists(os.path.join(run, "eval.json")) else {}
+        updates, env_steps = volume(run)
         rows.append({"arm": arm, "scenario": scenario, "seed": seed, "wall_s": round(pts[-1][0], 1) if pts else 0,
+                     "updates": updates, "env_steps": env_steps,
                      "threshold": threshold, "time_to_threshold_s": round(reached, 1) if reached is not None else "",
                      "final_train_success": round(pts[-1][1], 3) if pts else "",
                      "eval_success": ev.get("success_rate", ""), "eval_mean_cost": ev.get("mean_cost", "")})
@@ -118,12 +136,14 @@ def main():
             return f"{values[0]:.3g}"
         return f"{statistics.mean(values):.3g} (sd {statistics.stdev(values):.2g})"
 
-    lines = ["| scenario | arm | seeds | threshold | time to it, training success (s) | reached in | "
-             "eval success after the budget | eval mean cost |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| scenario | arm | seeds | updates in the budget | env steps | threshold | "
+             "time to it, training success (s) | reached in | eval success after the budget | eval mean cost |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for (scenario, arm) in sorted({(r["scenario"], r["arm"]) for r in rows}):
         rs = [r for r in rows if r["scenario"] == scenario and r["arm"] == arm]
         reached = [r["time_to_threshold_s"] for r in rs]
-        lines.append(f"| {scenario} | {arm} | {len(rs)} | {rs[0]['threshold']} | {spread(reached)} | "
+        lines.append(f"| {scenario} | {arm} | {len(rs)} | {statistics.mean(r['updates'] for r in rs):,.0f} | "
+                     f"{statistics.mean(r['env_steps'] for r in rs):,.0f} | {rs[0]['threshold']} | {spread(reached)} | "
                      f"{sum(x != '' for x in reached)} of {len(rs)} | {spread([r['eval_success'] for r in rs])} | "
                      f"{spread([r['eval_mean_cost'] for r in rs])} |")
     open(a.out + ".md", "w").write("\n".join(lines) + "\n")

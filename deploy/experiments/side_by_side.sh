@@ -10,7 +10,7 @@
 # replay server's credits alone hold the update-to-data ratio and the
 # learner sets the pace).
 # Runs go to runs/side_by_side/<arm>_<scenario>_s<seed>; the dtd3 rows are
-# also appended to docs/results/side_by_side_runs.csv by train_eval.sh.
+# also appended to docs/results/side_by_side/runs.csv by train_eval.sh.
 # Then tools/side_by_side_summary.py runs/side_by_side writes the table and
 # the plot. Needs python3-torch (deploy/install_deps.sh --bench) and the
 # dtd3 Python module (build/python).
@@ -40,7 +40,7 @@ for sc in $SCENARIOS; do
                                  --set actor.max_env_steps_per_s=0) ;;
         *) echo "side_by_side: unknown arm $arm" >&2; exit 2 ;;
       esac
-      DTD3_BIN=$BIN RESULTS_CSV=docs/results/side_by_side_runs.csv \
+      DTD3_BIN=$BIN RESULTS_CSV=docs/results/side_by_side/runs.csv \
         deploy/experiments/train_eval.sh "sbs_${arm}_${sc}_s${seed}" "$sc" "$seed" 100000000 "${sets[@]}"
       rm -rf "$OUT/${arm}_${sc}_s${seed}"
       mv "runs/train/sbs_${arm}_${sc}_s${seed}" "$OUT/${arm}_${sc}_s${seed}"
