@@ -51,8 +51,9 @@ def volume(run):
     return updates, sum(actor_steps.values())
 
 
-def curve(run):
-    """[(t, success, episodes)] and the episode count when the warm-up ended (None: it never did)."""
+def curve(run, actors=2):
+    """[(t, success, episodes)] and the episode count when the warm-up of all `actors` had ended (None: it
+    never did)."""
     points, first, warm_end, warm_episodes = [], None, None, None
     actor_done = {}  # dtd3 actor id -> time its warm-up ended
     actors_seen = set()
@@ -73,7 +74,7 @@ def curve(run):
             actors_seen.add(r["id"])
             if r["status"].get("env_steps", 0) >= steps:
                 actor_done.setdefault(r["id"], t)
-            if warm_end is None and actors_seen and set(actor_done) == actors_seen and len(actors_seen) >= 2:
+            if warm_end is None and actors_seen and set(actor_done) == actors_seen and len(actors_seen) >= actors:
                 warm_end = max(actor_done.values())
         elif r["role"] == "learner":
             s = r["status"]
@@ -97,6 +98,7 @@ def main():
     ap.add_argument("runs")
     ap.add_argument("--threshold", default="s1d1=0.9,s3d4=0.7")
     ap.add_argument("--window", type=int, default=100, help="the training success window, in episodes")
+    ap.add_argument("--actors", type=int, default=2, help="actor processes of the dtd3 runs (side_by_side.sh: 2)")
     ap.add_argument("--out", default="docs/results/side_by_side")
     a = ap.parse_args()
     per_scenario, default_threshold = thresholds(a.threshold)
@@ -107,7 +109,7 @@ def main():
         if not m or not os.path.exists(os.path.join(run, "metrics.jsonl")):
             continue
         arm, scenario, seed = m.group(1), m.group(2), int(m.group(3))
-        pts, warm_episodes = curve(run)
+        pts, warm_episodes = curve(run, a.actors)
         threshold = per_scenario.get(scenario, default_threshold)
         reached = None if warm_episodes is None else next(
             (t for t, s, e in pts if e >= warm_episodes + a.window and s >= threshold), None)
