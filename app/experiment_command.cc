@@ -205,7 +205,7 @@ Command AddExperimentCommand(CLI::App* parent) {
                   "evaluation scenarios: s1d1, s3d2, s3d3, s3d4, s3d5, s3d5_noisy (default: Table I the five, "
                   "Table II s3d5 and s3d5_noisy)")
       ->delimiter(',');
-  app->add_option("--planners", args->spec.planners, "Table I planner rows: apf, mpc, or none (default apf,mpc)")
+  app->add_option("--planners", args->spec.planners, "planner rows (both tables): apf, mpc, or none (default apf,mpc)")
       ->delimiter(',');
   app->add_option("--budget-updates", args->spec.budget_updates, "updates per training run (default: the config's)");
   app->add_option("--budget-seconds", args->spec.budget_seconds, "seconds per training run instead");

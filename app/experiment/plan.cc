@@ -117,15 +117,16 @@ std::vector<Cell> BuildCells(const Spec& spec) {
 
   std::vector<Cell> cells;
   std::vector<std::pair<std::string, std::vector<std::string>>> rows;  // row -> its settings
-  if (spec.table == 1) {
-    std::vector<std::string> planners = spec.planners.empty() ? PlannerNames() : spec.planners;
-    if (planners == std::vector<std::string>{"none"}) planners.clear();
-    for (const auto& p : planners) {
-      if (!Contains(PlannerNames(), p)) {
-        throw std::invalid_argument("--planners: '" + p + "' is not one of " + Joined(PlannerNames()) + ", none");
-      }
-      for (const auto& s : scenarios) cells.push_back({p + "/" + s.name, p, true, 0, {}, {}, {s}});
+  // The planners are rows of both tables (Table II's "our MPC" column).
+  std::vector<std::string> planners = spec.planners.empty() ? PlannerNames() : spec.planners;
+  if (planners == std::vector<std::string>{"none"}) planners.clear();
+  for (const auto& p : planners) {
+    if (!Contains(PlannerNames(), p)) {
+      throw std::invalid_argument("--planners: '" + p + "' is not one of " + Joined(PlannerNames()) + ", none");
     }
+    for (const auto& s : scenarios) cells.push_back({p + "/" + s.name, p, true, 0, {}, {}, {s}});
+  }
+  if (spec.table == 1) {
     for (const auto& a : spec.agents.empty() ? AgentNames() : spec.agents) {
       if (!Contains(AgentNames(), a)) {
         throw std::invalid_argument("--agents: '" + a + "' is not one of " + Joined(AgentNames()));

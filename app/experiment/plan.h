@@ -16,7 +16,7 @@ struct Spec {
   int seeds = 3;                       // training seeds 1..seeds
   std::vector<std::string> agents;     // Table I rows (empty: all six); Table II: ignored
   std::vector<std::string> scenarios;  // evaluation scenarios (empty: the table's own)
-  std::vector<std::string> planners;   // Table I planner rows (empty: apf, mpc); "none" for no planner
+  std::vector<std::string> planners;   // planner rows of either table (empty: apf, mpc); "none" for none
   int64_t budget_updates = 0;          // 0: the config's run.budget_updates
   double budget_seconds = 0;           // 0: no time budget
   // "per-scenario": one run per evaluation scenario, evaluated there; or a

@@ -64,6 +64,7 @@ TEST(ExperimentPlanTest, TableTwoIsTheSixAblationRowsOnS3d5AndItsNoisierVariant)
   spec.table = 2;
   spec.seeds = 1;
   spec.overrides = {"agent.hidden=64"};
+  spec.planners = {"none"};
   const std::vector<Cell> cells = BuildCells(spec);
   ASSERT_EQ(cells.size(), 6u * 2);
   for (const auto& c : cells) EXPECT_FALSE(c.planner);
@@ -85,10 +86,13 @@ TEST(ExperimentPlanTest, TableTwoTrainedOnS3d5IsOneRunPerRowAndSeedEvaluatedOnBo
   spec.seeds = 3;
   spec.train_on = "s3d5";
   const std::vector<Cell> cells = BuildCells(spec);
-  ASSERT_EQ(cells.size(), 6u * 3);         // the paper's 18 runs
-  EXPECT_EQ(cells[0].id, "A/s3d5/seed1");  // the per-scenario s3d5 cell's id: its run is reused
+  ASSERT_EQ(cells.size(), 2u * 2 + 6u * 3);  // the planners on both variants, and the paper's 18 runs
+  EXPECT_EQ(cells[0].id, "apf/s3d5");
+  EXPECT_EQ(cells[3].id, "mpc/s3d5_noisy");
+  EXPECT_EQ(cells[4].id, "A/s3d5/seed1");  // the per-scenario s3d5 cell's id: its run is reused
   EXPECT_EQ(cells.back().id, "F/s3d5/seed3");
   for (const auto& c : cells) {
+    if (c.planner) continue;
     EXPECT_EQ(c.train.config, "deploy/configs/s3d5.textproto");
     EXPECT_TRUE(c.train.settings.empty()) << "trained on s3d5 itself, not the noisy variant";
     ASSERT_EQ(c.eval_scenarios.size(), 2u);
