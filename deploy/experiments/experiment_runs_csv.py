@@ -2,13 +2,16 @@
 """One row per finished training cell of a `dtd3 experiment` output directory:
 the runs.csv kept beside each table in docs/results/.
 
-  experiment_runs_csv.py OUT_DIR --command "..." [--default-commit C] > runs.csv
+  experiment_runs_csv.py OUT_DIR --command "..." [--default-commit C] [--planner-commit C]
+                         [--skip CELL_PREFIX ...] > runs.csv
 
 Columns: cell, row, seed, budget_updates (the checkpoint's updates), wall_s
 (the run's first to last learner status: a resumed cell's includes the time it
 was stopped), commit (the checkpoint manifest's `commit`; binaries before the
 build commit was recorded wrote none, so --default-commit names theirs) and the
-command. Planner cells are listed with empty budget and wall time."""
+command. Planner cells are listed with empty budget and wall time and the
+commit of --planner-commit (the binary that evaluated them). --skip leaves out
+the cells under a prefix (cells of an earlier plan kept in the same OUT_DIR)."""
 import argparse
 import csv
 import json
@@ -39,6 +42,8 @@ def main():
     ap.add_argument("out_dir")
     ap.add_argument("--command", required=True)
     ap.add_argument("--default-commit", default="")
+    ap.add_argument("--planner-commit", default="")
+    ap.add_argument("--skip", action="append", default=[])
     a = ap.parse_args()
     cells = os.path.join(a.out_dir, "cells")
     if not os.path.isdir(cells):
@@ -51,10 +56,12 @@ def main():
         if "done" not in files:
             continue
         cell = os.path.relpath(root, cells)
+        if any(cell.startswith(p) for p in a.skip):
+            continue
         parts = cell.split("/")
         run = os.path.join(root, "run")
         if not os.path.isdir(run):  # a planner
-            w.writerow([cell, parts[0], 0, "", "", a.default_commit, a.command])
+            w.writerow([cell, parts[0], 0, "", "", a.planner_commit, a.command])
             continue
         m = manifest(os.path.join(run, "checkpoint", "manifest.txt"))
         w.writerow([cell, parts[0], parts[-1].removeprefix("seed"), m.get("updates", ""),
