@@ -108,13 +108,10 @@ int RunExperiment(ExperimentArgs args) {
   }
   if (args.dry_run) {
     for (const auto& p : planned) {
-      const std::string dir = args.out + "/cells/" + p.cell.id;
-      std::vector<std::string> missing;  // of a finished cell: scenarios the plan added since
-      for (const auto& s : p.cell.eval_scenarios) {
-        if (!std::filesystem::exists(dir + "/eval/" + s.name + ".json")) missing.push_back(s.name);
-      }
+      // Of a finished cell: the scenarios the plan added since.
+      const std::vector<std::string> missing = ex::MissingReports(args.out, p.cell);
       std::string state;
-      if (std::filesystem::exists(dir + "/done")) {
+      if (std::filesystem::exists(args.out + "/cells/" + p.cell.id + "/done")) {
         state = missing.empty() ? " (done)" : " (trained; to evaluate on " + Join(missing, ", ") + ")";
       }
       std::printf("%s%s", p.cell.id.c_str(), state.c_str());

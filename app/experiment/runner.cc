@@ -109,6 +109,18 @@ int64_t LatestLearnerUpdates(const std::string& metrics_path) {
   return std::strtoll(tail.c_str() + at + 10, nullptr, 10);
 }
 
+std::string ReportPath(const std::string& out_dir, const std::string& cell_id, const std::string& scenario) {
+  return out_dir + "/cells/" + cell_id + "/eval/" + scenario + ".json";
+}
+
+std::vector<std::string> MissingReports(const std::string& out_dir, const Cell& cell) {
+  std::vector<std::string> missing;
+  for (const auto& s : cell.eval_scenarios) {
+    if (!fs::exists(ReportPath(out_dir, cell.id, s.name))) missing.push_back(s.name);
+  }
+  return missing;
+}
+
 int64_t CheckpointUpdates(const std::string& checkpoint_dir) {
   std::istringstream manifest(ReadFile(checkpoint_dir + "/manifest.txt"));
   std::string key;
@@ -157,9 +169,8 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
     // per-scenario cell now trained for several) is evaluated on the ones
     // it lacks, and not trained again.
     const bool was_done = fs::exists(dir + "/done");
-    auto report = [&](const Scenario& s) { return dir + "/eval/" + s.name + ".json"; };
-    if (was_done && std::all_of(cell.eval_scenarios.begin(), cell.eval_scenarios.end(),
-                                [&](const Scenario& s) { return fs::exists(report(s)); })) {
+    auto report = [&](const Scenario& s) { return ReportPath(o.out_dir, cell.id, s.name); };
+    if (was_done && MissingReports(o.out_dir, cell).empty()) {
       ++summary.done;
       ++summary.skipped;
       continue;

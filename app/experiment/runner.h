@@ -80,6 +80,11 @@ int64_t LatestLearnerUpdates(const std::string& metrics_path);
 // The updates a checkpoint's manifest records, -1 without one.
 int64_t CheckpointUpdates(const std::string& checkpoint_dir);
 
+// A cell's `dtd3 eval` report on a scenario: OUT/cells/<id>/eval/<scenario>.json.
+std::string ReportPath(const std::string& out_dir, const std::string& cell_id, const std::string& scenario);
+// The evaluation scenarios of `cell` that have no report yet.
+std::vector<std::string> MissingReports(const std::string& out_dir, const Cell& cell);
+
 RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& options, Executor* executor);
 
 // The `dtd3 eval` command line of `cell` (its directory `cell_dir`) on

@@ -64,7 +64,7 @@ std::vector<EvalRow> CollectRows(const std::vector<PlannedCell>& cells, const st
     const std::string dir = out_dir + "/cells/" + p.cell.id;
     if (!fs::exists(dir + "/done")) continue;
     for (const auto& s : p.cell.eval_scenarios) {
-      const std::string report = dir + "/eval/" + s.name + ".json";
+      const std::string report = ReportPath(out_dir, p.cell.id, s.name);
       if (!fs::exists(report)) continue;  // a finished cell not yet evaluated on a scenario added since
       const std::string json = ReadFile(report);
       EvalRow r;
