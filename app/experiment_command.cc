@@ -171,11 +171,12 @@ int RunExperiment(ExperimentArgs args) {
     pictures = ex::WritePictures(planned, o, &executor, args.picture_episodes, &picture_failures);
     for (const auto& f : picture_failures) std::fprintf(stderr, "experiment: %s\n", f.c_str());
   }
-  std::fprintf(stderr,
-               "experiment: %d of %zu cells done (%d from before), %zu failed; tables in %s.md and .csv, %zu learning "
-               "curve chart(s) and %zu episode montage(s) in %s\n",
-               summary.done, planned.size(), summary.skipped, summary.failed.size(), stem.c_str(), curves.size(),
-               pictures.size(), args.out.c_str());
+  std::fprintf(
+      stderr,
+      "experiment: %d of %zu cells done (%d finished before, %d of those evaluated again), %zu failed; tables in "
+      "%s.md and .csv, %zu learning curve chart(s) and %zu episode montage(s) in %s\n",
+      summary.done, planned.size(), summary.skipped + summary.reevaluated, summary.reevaluated, summary.failed.size(),
+      stem.c_str(), curves.size(), pictures.size(), args.out.c_str());
   for (const auto& f : summary.failed) std::fprintf(stderr, "experiment: failed: %s\n", f.c_str());
   if (summary.interrupted) {
     std::fprintf(stderr, "experiment: interrupted; the same command resumes it\n");

@@ -260,6 +260,7 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
     }
     WriteFile(dir + "/done", "");
     ++summary.done;
+    summary.reevaluated += was_done;
     o.progress("experiment: " + where + " done in " +
                Duration(std::chrono::duration<double>(Clock::now() - cell_start).count()) + "; " +
                std::to_string(summary.done) + " of " + std::to_string(total) + " cells done, " +

@@ -63,7 +63,8 @@ struct PlannedCell {
 
 struct RunSummary {
   int done = 0;                     // finished, now or before
-  int skipped = 0;                  // of those, finished before this run
+  int skipped = 0;                  // of those, finished before this run, nothing run now
+  int reevaluated = 0;              // of those, trained before, evaluated on a new scenario now
   std::vector<std::string> failed;  // "cell id: reason"
   bool interrupted = false;
 };

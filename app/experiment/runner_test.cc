@@ -176,6 +176,7 @@ TEST_F(ExperimentRunnerTest, AFinishedCellGivenAnotherEvaluationScenarioIsEvalua
   const RunSummary s = RunCells(cells_, options_, &fake_);
   EXPECT_EQ(s.done, 3);
   EXPECT_EQ(s.skipped, 0);
+  EXPECT_EQ(s.reevaluated, 3);
   EXPECT_EQ(fake_.Launches(), 0);
   ASSERT_EQ(fake_.calls.size(), 3u);  // one eval per cell, on s3d4 only
   for (const auto& call : fake_.calls) {
@@ -184,7 +185,9 @@ TEST_F(ExperimentRunnerTest, AFinishedCellGivenAnotherEvaluationScenarioIsEvalua
     EXPECT_EQ(report.substr(report.size() - 10), "/s3d4.json") << report;
   }
   fake_.calls.clear();
-  EXPECT_EQ(RunCells(cells_, options_, &fake_).skipped, 3);
+  const RunSummary again = RunCells(cells_, options_, &fake_);
+  EXPECT_EQ(again.skipped, 3);
+  EXPECT_EQ(again.reevaluated, 0);
   EXPECT_TRUE(fake_.calls.empty());
 }
 
