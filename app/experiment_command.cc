@@ -111,7 +111,7 @@ int RunExperiment(ExperimentArgs args) {
       // Of a finished cell: the scenarios the plan added since.
       const std::vector<std::string> missing = ex::MissingReports(args.out, p.cell);
       std::string state;
-      if (std::filesystem::exists(args.out + "/cells/" + p.cell.id + "/done")) {
+      if (ex::CellDone(args.out, p.cell.id)) {
         state = missing.empty() ? " (done)" : " (trained; to evaluate on " + Join(missing, ", ") + ")";
       }
       std::printf("%s%s", p.cell.id.c_str(), state.c_str());

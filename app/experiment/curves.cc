@@ -54,8 +54,8 @@ std::vector<std::string> WriteCurves(const std::vector<PlannedCell>& cells, cons
   std::map<std::pair<std::string, std::string>, std::vector<SeedCurve>> curves;
   for (const auto& p : cells) {
     const Cell& c = p.cell;
-    const std::string dir = out_dir + "/cells/" + c.id;
-    if (c.planner || !fs::exists(dir + "/done")) continue;
+    if (c.planner || !CellDone(out_dir, c.id)) continue;
+    const std::string dir = CellDir(out_dir, c.id);
     SeedCurve curve;
     try {
       const plot::RunMetrics m = plot::LoadMetricsFile(dir + "/run/metrics.jsonl");

@@ -40,7 +40,7 @@ std::vector<std::string> WritePictures(const std::vector<PlannedCell>& cells, co
       const Cell& c = p.cell;
       bool evaluates = false;
       for (const Scenario& s : c.eval_scenarios) evaluates = evaluates || s.name == scenario.name;
-      if (!evaluates || !fs::exists(o.out_dir + "/cells/" + c.id + "/done")) continue;
+      if (!evaluates || !CellDone(o.out_dir, c.id)) continue;
       auto it = chosen.find(c.row);
       if (it == chosen.end()) {
         rows.push_back(c.row);
@@ -53,7 +53,7 @@ std::vector<std::string> WritePictures(const std::vector<PlannedCell>& cells, co
     std::vector<std::string> dirs, labels;
     for (const std::string& row : rows) {
       const Cell& c = *chosen[row];
-      const std::string cell_dir = o.out_dir + "/cells/" + c.id;
+      const std::string cell_dir = CellDir(o.out_dir, c.id);
       const std::string dir = cell_dir + "/pictures_" + scenario.name;
       if (!fs::exists(EpisodeFile(dir, episodes - 1))) {
         std::vector<std::string> argv = EvalCommand(c, scenario, o, cell_dir, episodes);

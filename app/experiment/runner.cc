@@ -109,8 +109,14 @@ int64_t LatestLearnerUpdates(const std::string& metrics_path) {
   return std::strtoll(tail.c_str() + at + 10, nullptr, 10);
 }
 
+std::string CellDir(const std::string& out_dir, const std::string& cell_id) { return out_dir + "/cells/" + cell_id; }
+
+bool CellDone(const std::string& out_dir, const std::string& cell_id) {
+  return fs::exists(CellDir(out_dir, cell_id) + "/done");
+}
+
 std::string ReportPath(const std::string& out_dir, const std::string& cell_id, const std::string& scenario) {
-  return out_dir + "/cells/" + cell_id + "/eval/" + scenario + ".json";
+  return CellDir(out_dir, cell_id) + "/eval/" + scenario + ".json";
 }
 
 std::vector<std::string> MissingReports(const std::string& out_dir, const Cell& cell) {
@@ -158,17 +164,16 @@ RunSummary RunCells(const std::vector<PlannedCell>& cells, const RunnerOptions& 
   double training_s = 0;  // spent training cells in this run
   int trained = 0;        // training cells finished in this run
   int training_left = 0;
-  for (const auto& p : cells)
-    training_left += (!p.cell.planner && !fs::exists(o.out_dir + "/cells/" + p.cell.id + "/done"));
+  for (const auto& p : cells) training_left += (!p.cell.planner && !CellDone(o.out_dir, p.cell.id));
   const int total = static_cast<int>(cells.size());
 
   for (size_t i = 0; i < cells.size(); ++i) {
     const Cell& cell = cells[i].cell;
-    const std::string dir = o.out_dir + "/cells/" + cell.id;
+    const std::string dir = CellDir(o.out_dir, cell.id);
     // A finished cell whose plan gained an evaluation scenario (a
     // per-scenario cell now trained for several) is evaluated on the ones
     // it lacks, and not trained again.
-    const bool was_done = fs::exists(dir + "/done");
+    const bool was_done = CellDone(o.out_dir, cell.id);
     auto report = [&](const Scenario& s) { return ReportPath(o.out_dir, cell.id, s.name); };
     if (was_done && MissingReports(o.out_dir, cell).empty()) {
       ++summary.done;

@@ -81,7 +81,10 @@ int64_t LatestLearnerUpdates(const std::string& metrics_path);
 // The updates a checkpoint's manifest records, -1 without one.
 int64_t CheckpointUpdates(const std::string& checkpoint_dir);
 
-// A cell's `dtd3 eval` report on a scenario: OUT/cells/<id>/eval/<scenario>.json.
+// A cell's directory, OUT/cells/<id>; whether it holds `done` (the cell is
+// finished); its `dtd3 eval` report on a scenario, <cell dir>/eval/<scenario>.json.
+std::string CellDir(const std::string& out_dir, const std::string& cell_id);
+bool CellDone(const std::string& out_dir, const std::string& cell_id);
 std::string ReportPath(const std::string& out_dir, const std::string& cell_id, const std::string& scenario);
 // The evaluation scenarios of `cell` that have no report yet.
 std::vector<std::string> MissingReports(const std::string& out_dir, const Cell& cell);

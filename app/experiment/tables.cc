@@ -61,8 +61,7 @@ std::vector<EvalRow> CollectRows(const std::vector<PlannedCell>& cells, const st
                                  const std::map<std::string, double>& cost_limits) {
   std::vector<EvalRow> rows;
   for (const auto& p : cells) {
-    const std::string dir = out_dir + "/cells/" + p.cell.id;
-    if (!fs::exists(dir + "/done")) continue;
+    if (!CellDone(out_dir, p.cell.id)) continue;
     for (const auto& s : p.cell.eval_scenarios) {
       const std::string report = ReportPath(out_dir, p.cell.id, s.name);
       if (!fs::exists(report)) continue;  // a finished cell not yet evaluated on a scenario added since
